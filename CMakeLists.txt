@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+project(spoofguard VERSION 0.1.0 LANGUAGES CXX)
+
+# Layers (DESIGN.md): runtime <- models <- verify <- synth. Each folder owns its CMakeLists.
+option(SPOOFGUARD_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SPOOFGUARD_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(SpoofguardWarnings)
+
+find_package(Eigen3 3.4 REQUIRED CONFIG)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(NLopt REQUIRED CONFIG)
+find_package(CHOLMOD REQUIRED)
+find_package(tomlplusplus REQUIRED CONFIG)
+find_package(nlohmann_json REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+
+add_subdirectory(runtime)
+add_subdirectory(models)
+add_subdirectory(verify)
+add_subdirectory(synth)
+
+if(SPOOFGUARD_BUILD_TESTS)
+  find_package(GTest REQUIRED CONFIG)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SPOOFGUARD_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED CONFIG)
+  add_subdirectory(benchmarks)
+endif()

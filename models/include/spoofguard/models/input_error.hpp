@@ -1,0 +1,29 @@
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace spoofguard::models {
+
+/// Bad input (a file, a key, a value). The message is one line that names the file, the key and
+/// what was expected, e.g. "models/x.toml: sensors.A_f: expected -A_f Hurwitz (eigenvalues of A_f
+/// with positive real part), got eigenvalue -1". Tools catch it once in main, print it, exit 2.
+class InputError : public std::runtime_error {
+ public:
+  InputError(const std::string& file, const std::string& key, const std::string& what_expected)
+      : std::runtime_error(file + ": " + key + ": " + what_expected), file_(file), key_(key) {}
+  const std::string& file() const noexcept { return file_; }
+  const std::string& key() const noexcept { return key_; }
+
+ private:
+  std::string file_;
+  std::string key_;
+};
+
+/// Numerical trouble (singular, ill-conditioned, non-finite) detected in a computation; never
+/// passed on silently. Tools treat it like bad input (exit 2) unless a check reports it as a result.
+class NumericalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace spoofguard::models

@@ -1,0 +1,99 @@
+#pragma once
+// Model files (docs/model-format.md): parsing, validation, and the augmented system (10)-(12).
+#include <Eigen/Dense>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace spoofguard::models {
+
+enum class ModelKind { kCarLike, kGeneric };
+
+struct VehicleSection {  // [vehicle], car_like only
+  double wheelbase = 0;  // l [m]
+  double v_max = 0;      // [m/s]
+  double delta_max = 0;  // [rad]
+  double k_d = 0;
+  double k_psi = 0;
+};
+
+struct AlarmSection {  // [alarm], optional, documented defaults
+  double threshold = 0.3;        // [m]
+  double clear_threshold = 0.15; // [m]
+  int on_steps = 5;
+  int off_steps = 20;
+};
+
+/// A constant of Assumption 3 ("auto": derived from the model's known f) or of the LMI ("search").
+struct Assumption3Section {
+  std::optional<double> rho;   // nullopt = "auto"
+  std::optional<double> beta;  // nullopt = "auto"
+  std::optional<double> eta;   // nullopt = "auto"
+};
+struct LmiSection {
+  std::optional<double> epsilon1;  // nullopt = "search"
+  std::optional<double> epsilon2;  // nullopt = "search"
+  std::optional<double> nu;        // nullopt = "search"
+};
+
+/// Operating envelope used by constants searches (optional [envelope] table).
+struct EnvelopeSection {
+  double max_state_error = 10.0;  // [m or rad], bound on |z~| components
+};
+
+struct Model {
+  std::string name;             // [model] name, a C++ identifier
+  ModelKind kind = ModelKind::kCarLike;
+  double dt = 0;                // [model] dt > 0
+  std::filesystem::path source; // file it was read from (empty when parsed from text)
+  std::string source_sha256;    // SHA-256 (hex) of the file's bytes
+  VehicleSection vehicle;
+  Eigen::MatrixXd A;            // n x n ([linear] A; I_3 for car_like)
+  Eigen::MatrixXd C;            // m x n
+  Eigen::MatrixXd Phi;          // m x q
+  Eigen::MatrixXd A_f;          // m x m, -A_f Hurwitz
+  Assumption3Section assumption3;
+  LmiSection lmi;
+  AlarmSection alarm;
+  EnvelopeSection envelope;
+
+  int n() const { return static_cast<int>(A.rows()); }
+  int m() const { return static_cast<int>(C.rows()); }
+  int q() const { return static_cast<int>(Phi.cols()); }
+  int p() const { return n() + m(); }
+};
+
+/// Reads and validates a model file; throws InputError naming file and key on any problem
+/// (unknown key, wrong shape, non-finite number, dt <= 0, -A_f not Hurwitz, ...).
+Model load_model(const std::filesystem::path& file);
+/// Same, from text; `file_label` is used in error messages.
+Model parse_model(std::string_view toml_text, const std::string& file_label);
+
+/// The augmented system (10)-(12): z = [x; w], z_{k+1} = Aa z + fa + Phi_a theta, h = Ca z.
+struct AugmentedSystem {
+  Eigen::MatrixXd A_ft;   // dt A_f (m x m)
+  Eigen::MatrixXd Aa;     // [A 0; A_ft C  I - A_ft] (p x p)
+  Eigen::MatrixXd Phi_a;  // [0; A_ft Phi] (p x q)
+  Eigen::MatrixXd Ca;     // [0 I_m] (m x p)
+};
+AugmentedSystem augment(const Model& model);
+
+/// f of (7) for car_like: dt [v cos phi, v sin phi, v/l tan delta] (errata (6): v/l).
+/// u = [v, delta]. For kGeneric models f is unknown: throws std::logic_error.
+Eigen::VectorXd nonlinearity(const Model& model, const Eigen::VectorXd& x, const Eigen::Vector2d& u);
+
+/// Matrices the runtime needs, derived from candidate gains K (p x p), L (m x p), Q (p x p):
+/// correction_gain = K^-1 L^T (21), xi = 2 (Phi_a Phi_a^T + Q)^-1 (24), attack_gain = Phi_a^T Xi,
+/// initial_state_map = C^+. Throws NumericalError when K or Phi_a Phi_a^T + Q is singular,
+/// not positive definite or ill-conditioned (condition number > 1e12), or any result is non-finite.
+struct ObserverMatrices {
+  Eigen::MatrixXd correction_gain;    // p x m
+  Eigen::MatrixXd xi;                 // p x p
+  Eigen::MatrixXd attack_gain;        // q x p
+  Eigen::MatrixXd initial_state_map;  // n x m
+};
+ObserverMatrices derive_observer_matrices(const Model& model, const Eigen::MatrixXd& K,
+                                          const Eigen::MatrixXd& L, const Eigen::MatrixXd& Q);
+
+}  // namespace spoofguard::models
