@@ -1,0 +1,18 @@
+find_package(OpenSSL REQUIRED)  # SHA-256 of model files for provenance
+
+add_library(spoofguard_models
+  src/model_file.cpp
+  src/augmented_system.cpp
+  src/observer_matrices.cpp
+  src/scenario_file.cpp
+  src/plant.cpp
+)
+add_library(spoofguard::models ALIAS spoofguard_models)
+target_compile_features(spoofguard_models PUBLIC cxx_std_17)
+target_include_directories(spoofguard_models PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(spoofguard_models
+  PUBLIC spoofguard::runtime Eigen3::Eigen
+  PRIVATE tomlplusplus::tomlplusplus OpenSSL::Crypto)
+spoofguard_warnings(spoofguard_models)

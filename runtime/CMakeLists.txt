@@ -1,0 +1,7 @@
+# Header-only runtime: C++17, standard library only, no heap, no exceptions, no I/O.
+add_library(spoofguard_runtime INTERFACE)
+add_library(spoofguard::runtime ALIAS spoofguard_runtime)
+target_compile_features(spoofguard_runtime INTERFACE cxx_std_17)
+target_include_directories(spoofguard_runtime INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)

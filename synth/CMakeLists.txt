@@ -1,0 +1,1 @@
+# synth: gain header and record emitter; LMI search later

@@ -1,0 +1,1 @@
+# tests for models/ (filled by its unit's work)

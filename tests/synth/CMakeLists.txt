@@ -1,0 +1,1 @@
+# tests for synth/ (filled by its unit's work)

@@ -1,0 +1,1 @@
+# tests for verify/ (filled by its unit's work)
