@@ -1,1 +1,20 @@
-# verify: checks of Theorem 2 / Assumption 3 (later issue), the simulator tool
+# verify: the checks of Theorem 2 and Assumption 3 (later issue), gains records, the simulator.
+add_library(spoofguard_verify
+  src/gains_record.cpp
+  src/simulation.cpp
+  src/trajectory_writer.cpp
+  src/figures.cpp
+)
+add_library(spoofguard::verify ALIAS spoofguard_verify)
+target_compile_features(spoofguard_verify PUBLIC cxx_std_17)
+target_include_directories(spoofguard_verify PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(spoofguard_verify
+  PUBLIC spoofguard::models spoofguard::runtime Eigen3::Eigen
+  PRIVATE nlohmann_json::nlohmann_json)
+spoofguard_warnings(spoofguard_verify)
+
+add_executable(spoofguard-sim tools/sim_main.cpp)
+target_link_libraries(spoofguard-sim PRIVATE spoofguard::verify nlohmann_json::nlohmann_json CLI11::CLI11)
+spoofguard_warnings(spoofguard-sim)

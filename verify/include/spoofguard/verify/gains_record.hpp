@@ -1,0 +1,26 @@
+#pragma once
+// Gains records (JSON): candidate K, L, Q from anyone, e.g. models/gains/paper_gains.json:
+//   {"model": "car_like_paper", "K": [[...]], "L": [[...]], "Q": [[...]]}  (row-major nested arrays)
+// Other fields (derived matrices, provenance written by spoofguard-emit) are allowed and ignored here.
+#include <Eigen/Dense>
+#include <filesystem>
+#include <string>
+
+#include "spoofguard/models/model.hpp"
+
+namespace spoofguard::verify {
+
+struct GainsRecord {
+  std::string model_name;
+  Eigen::MatrixXd K;  // p x p
+  Eigen::MatrixXd L;  // m x p
+  Eigen::MatrixXd Q;  // p x p
+  std::filesystem::path source;
+  std::string source_sha256;
+};
+
+/// Reads a gains record and checks it against `model`: "model" equals model.name, K and Q are
+/// p x p, L is m x p, every entry finite. Throws models::InputError naming file, key, expectation.
+GainsRecord load_gains_record(const std::filesystem::path& file, const models::Model& model);
+
+}  // namespace spoofguard::verify
