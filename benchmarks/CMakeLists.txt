@@ -1,1 +1,9 @@
-# benchmarks
+# Google Benchmark programs (docs/performance.md). Not run by ctest: timings are not tests.
+add_executable(runtime_step_benchmark runtime_step_benchmark.cpp)
+target_link_libraries(runtime_step_benchmark PRIVATE spoofguard::runtime spoofguard::paper_gains benchmark::benchmark)
+spoofguard_warnings(runtime_step_benchmark)
+
+add_executable(scenario_benchmark scenario_benchmark.cpp)
+target_link_libraries(scenario_benchmark PRIVATE spoofguard::verify benchmark::benchmark)
+target_compile_definitions(scenario_benchmark PRIVATE SPOOFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+spoofguard_warnings(scenario_benchmark)

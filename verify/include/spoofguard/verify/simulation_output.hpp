@@ -1,0 +1,27 @@
+#pragma once
+// What spoofguard-sim writes: trajectory.csv, metrics.json, path.png, attack.png.
+#include <filesystem>
+#include <string>
+
+#include "spoofguard/verify/simulation.hpp"
+
+namespace spoofguard::verify {
+
+/// CSV with the header of docs/simulation.md, one row per step, 17 significant digits.
+std::string trajectory_csv(const SimulationResult& result);
+/// metrics.json: the SimulationMetrics fields (rmse_theta1, rmse_theta2, ...), plus scenario name.
+std::string metrics_json(const SimulationResult& result, const std::string& scenario_name);
+
+struct FigureOutcome {
+  bool drawn = false;
+  std::string reason;  ///< why there are no figures, when drawn is false
+};
+/// path.png (path, true and measured trajectory: Fig. 2/3) and attack.png (theta and theta^ per
+/// channel: Fig. 4) with gnuplot's pngcairo terminal, from dir/trajectory.csv and dir/path.csv.
+FigureOutcome draw_figures(const SimulationResult& result, const std::filesystem::path& dir,
+                           const std::string& title);
+
+/// Writes via a temporary file in the same folder and a rename, so a reader never sees a partial file.
+void write_file_atomically(const std::filesystem::path& file, const std::string& content);
+
+}  // namespace spoofguard::verify

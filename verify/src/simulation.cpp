@@ -1,0 +1,233 @@
+#include "spoofguard/verify/simulation.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <random>
+#include <stdexcept>
+
+#include "runtime_gains.hpp"
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/plant.hpp"
+#include "spoofguard/runtime/runtime.hpp"
+
+namespace spoofguard::verify {
+
+const std::vector<double>& SimulationResult::column(const std::string& name) const {
+  for (std::size_t i = 0; i < column_names.size(); ++i) {
+    if (column_names[i] == name) return columns[i];
+  }
+  throw std::out_of_range("no trajectory column named " + name);
+}
+
+namespace {
+
+constexpr int kStates = 3;               // car_like: x, y, phi
+constexpr int kPathCapacity = 1 << 15;   // waypoints; the simulator holds the path on the heap
+
+using Clock = std::chrono::steady_clock;
+
+/// Column-wise trajectory log, in the CSV order of docs/simulation.md.
+class Recorder {
+ public:
+  Recorder(int outputs, int attacks, std::size_t rows) {
+    add("t");
+    add("x"), add("y"), add("phi");
+    for (int i = 1; i <= outputs; ++i) add("y" + std::to_string(i));
+    add("x_hat"), add("y_hat"), add("phi_hat");
+    for (int i = 1; i <= outputs; ++i) add("w" + std::to_string(i));
+    for (int i = 1; i <= outputs; ++i) add("w" + std::to_string(i) + "_hat");
+    for (int i = 1; i <= attacks; ++i) add("theta" + std::to_string(i));
+    for (int i = 1; i <= attacks; ++i) add("theta" + std::to_string(i) + "_hat");
+    for (const char* name : {"d", "psi", "d_fb", "psi_fb", "v", "delta", "alarm"}) add(name);
+    for (auto& column : result_.columns) column.reserve(rows);
+  }
+  /// Appends one value to the next column of the current row.
+  void push(double value) { result_.columns[next_++].push_back(value); }
+  void end_row() { next_ = 0; }
+  SimulationResult& result() { return result_; }
+
+ private:
+  void add(const std::string& name) {
+    result_.column_names.push_back(name);
+    result_.columns.emplace_back();
+  }
+  SimulationResult result_;
+  std::size_t next_ = 0;
+};
+
+double root_mean_square(double sum_of_squares, int count) {
+  return count > 0 ? std::sqrt(sum_of_squares / count) : 0.0;
+}
+
+template <int M, int Q>
+SimulationResult run(const models::Scenario& scenario, const models::ObserverMatrices& matrices) {
+  using Gains = runtime::Gains<double, kStates, M, Q>;
+  const models::Model& model = scenario.model;
+  const Gains gains = detail::make_runtime_gains<double, kStates, M, Q>(model, matrices);
+
+  auto path = std::make_unique<runtime::Path<double, kPathCapacity>>();
+  for (const auto& waypoint : scenario.path.waypoints) {
+    if (!path->push_back(waypoint.x(), waypoint.y())) {
+      throw models::InputError(scenario.source.string(), "path",
+                               "expected at most " + std::to_string(kPathCapacity) +
+                                   " waypoints after expansion, got " +
+                                   std::to_string(scenario.path.waypoints.size()));
+    }
+  }
+  path->set_closed(scenario.path.closed);
+  runtime::PathTracker<double, kPathCapacity> true_tracker(*path);
+  runtime::PathTracker<double, kPathCapacity> feedback_tracker(*path);
+  runtime::Observer<double, kStates, M, Q> observer(gains);
+  runtime::AttackAlarm<double> alarm(gains.alarm);
+
+  const double dt = model.dt;
+  const int steps = static_cast<int>(std::floor(scenario.duration / dt + 1e-9)) + 1;
+  const double onset = scenario.attack_onset();
+  // The state fed back from the measurement: measured components from y, the others from the
+  // truth (an unattacked sensor, e.g. the heading of the paper's setup): x_fb = x + C^+ (y - C x).
+  const Eigen::MatrixXd& state_map = matrices.initial_state_map;
+
+  std::mt19937_64 noise_generator(scenario.noise_seed);
+  std::normal_distribution<double> standard_normal(0.0, 1.0);
+
+  Recorder recorder(M, Q, static_cast<std::size_t>(steps));
+  SimulationMetrics metrics;
+  metrics.rmse_theta.assign(Q, 0.0);
+  double sum_d2 = 0, sum_psi2 = 0;
+  std::vector<double> sum_theta2(Q, 0.0);
+  Clock::duration runtime_time{};
+
+  Eigen::VectorXd x = scenario.initial_state;
+  const auto loop_start = Clock::now();
+  int step = 0;
+  for (; step < steps; ++step) {
+    const double t = step * dt;
+    const Eigen::VectorXd theta = scenario.attack_at(t);
+    Eigen::VectorXd y = model.C * x + model.Phi * theta;  // (8)
+    for (int i = 0; i < M; ++i) {
+      if (scenario.noise_std(i) > 0) y(i) += scenario.noise_std(i) * standard_normal(noise_generator);
+    }
+    std::array<double, M> measurement{};
+    for (int i = 0; i < M; ++i) measurement[i] = y(i);
+
+    if (step == 0) {
+      std::array<double, kStates> prior{};
+      for (int i = 0; i < kStates; ++i) prior[i] = scenario.initial_prior(i);
+      if (observer.initialize(measurement, prior) != runtime::StepStatus::kOk) {
+        throw models::NumericalError("observer initialization rejected the first measurement");
+      }
+    }
+
+    const auto runtime_start = Clock::now();
+    std::array<double, kStates> feedback{};
+    if (scenario.feedback == models::Feedback::kObserver) {
+      feedback = observer.state_estimate();
+    } else {
+      const Eigen::VectorXd from_measurement = x + state_map * (y - model.C * x);
+      for (int i = 0; i < kStates; ++i) feedback[i] = from_measurement(i);
+    }
+    const auto projected = feedback_tracker.project(feedback[0], feedback[1], feedback[2]);
+    const auto command = runtime::path_following_control(projected, gains.vehicle, gains.controller);
+    const std::array<double, 2> input{command.v, command.delta};
+    const auto& theta_hat = observer.attack_estimate();
+    const bool alarm_raised = alarm.update(theta_hat);
+    runtime_time += Clock::now() - runtime_start;
+
+    const auto true_projection = true_tracker.project(x(0), x(1), x(2));
+    const auto& x_hat = observer.state_estimate();
+
+    recorder.push(t);
+    for (int i = 0; i < kStates; ++i) recorder.push(x(i));
+    for (int i = 0; i < M; ++i) recorder.push(y(i));
+    for (int i = 0; i < kStates; ++i) recorder.push(x_hat[i]);
+    for (int i = 0; i < M; ++i) recorder.push(observer.filter_state()[i]);
+    for (int i = 0; i < M; ++i) recorder.push(observer.filter_estimate()[i]);
+    for (int i = 0; i < Q; ++i) recorder.push(theta(i));
+    for (int i = 0; i < Q; ++i) recorder.push(theta_hat[i]);
+    recorder.push(true_projection.d);
+    recorder.push(true_projection.psi);
+    recorder.push(projected.d);
+    recorder.push(projected.psi);
+    recorder.push(input[0]);
+    recorder.push(input[1]);
+    recorder.push(alarm_raised ? 1.0 : 0.0);
+    recorder.end_row();
+
+    sum_d2 += true_projection.d * true_projection.d;
+    sum_psi2 += true_projection.psi * true_projection.psi;
+    for (int i = 0; i < Q; ++i) sum_theta2[i] += (theta(i) - theta_hat[i]) * (theta(i) - theta_hat[i]);
+    if (t >= onset) {
+      metrics.max_abs_d_after_onset = std::max(metrics.max_abs_d_after_onset, std::abs(true_projection.d));
+      if (alarm_raised && !metrics.alarm_delay_s) metrics.alarm_delay_s = t - onset;
+    } else if (alarm_raised) {
+      ++metrics.false_alarm_steps;
+    }
+
+    const auto observer_start = Clock::now();
+    const runtime::StepStatus status = observer.step(measurement, input);
+    runtime_time += Clock::now() - observer_start;
+    if (status == runtime::StepStatus::kMeasurementNotFinite) ++metrics.measurement_rejected_steps;
+    else if (status != runtime::StepStatus::kOk) {
+      throw models::NumericalError("observer step failed at t = " + std::to_string(t));
+    }
+    if (projected.at_end || true_projection.at_end) {
+      metrics.path_end_reached = true;
+      ++step;
+      break;
+    }
+    x = models::plant_step(model, scenario.integration, scenario.rk4_substeps, x,
+                           Eigen::Vector2d(input[0], input[1]));
+  }
+  metrics.sim_wall_s = std::chrono::duration<double>(Clock::now() - loop_start).count();
+  metrics.steps = step;
+  metrics.mean_step_ns = std::chrono::duration<double, std::nano>(runtime_time).count() / step;
+  metrics.rmse_d = root_mean_square(sum_d2, step);
+  metrics.rmse_psi = root_mean_square(sum_psi2, step);
+  for (int i = 0; i < Q; ++i) metrics.rmse_theta[i] = root_mean_square(sum_theta2[i], step);
+
+  SimulationResult& result = recorder.result();
+  result.metrics = metrics;
+  for (const auto& waypoint : scenario.path.waypoints) {
+    result.path_x.push_back(waypoint.x());
+    result.path_y.push_back(waypoint.y());
+  }
+  return std::move(result);
+}
+
+template <int M>
+SimulationResult dispatch_attacks(const models::Scenario& scenario, const models::ObserverMatrices& matrices) {
+  switch (scenario.model.q()) {
+    case 1: return run<M, 1>(scenario, matrices);
+    case 2: return run<M, 2>(scenario, matrices);
+    case 3: return run<M, 3>(scenario, matrices);
+    default: break;
+  }
+  throw models::InputError(scenario.model_file.string(), "sensors.Phi",
+                           "expected 1 to 3 attack channels (columns) for the simulator, got " +
+                               std::to_string(scenario.model.q()));
+}
+
+}  // namespace
+
+SimulationResult simulate(const models::Scenario& scenario, const GainsRecord& gains) {
+  const models::Model& model = scenario.model;
+  if (model.kind != models::ModelKind::kCarLike) {
+    throw models::InputError(scenario.model_file.string(), "model.kind",
+                             "expected \"car_like\" (the simulator drives a car-like vehicle)");
+  }
+  const models::ObserverMatrices matrices = models::derive_observer_matrices(model, gains.K, gains.L, gains.Q);
+  switch (model.m()) {
+    case 1: return dispatch_attacks<1>(scenario, matrices);
+    case 2: return dispatch_attacks<2>(scenario, matrices);
+    case 3: return dispatch_attacks<3>(scenario, matrices);
+    default: break;
+  }
+  throw models::InputError(scenario.model_file.string(), "sensors.C",
+                           "expected 1 to 3 outputs (rows) for the simulator, got " + std::to_string(model.m()));
+}
+
+}  // namespace spoofguard::verify
