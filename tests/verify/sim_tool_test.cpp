@@ -1,0 +1,165 @@
+// spoofguard-sim as a user runs it: files, exact CSV header, exit codes, nothing written on bad input.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "spoofguard/models/scenario.hpp"
+#include "spoofguard/verify/gains_record.hpp"
+#include "spoofguard/verify/simulation.hpp"
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+namespace {
+
+struct Run {
+  int exit_code;
+  std::string stderr_text;
+};
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("spoofguard_sim_tool_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string read(const fs::path& file) {
+  std::ifstream stream(file);
+  std::stringstream buffer;
+  buffer << stream.rdbuf();
+  return buffer.str();
+}
+
+Run sim(const std::string& arguments, const fs::path& work, const std::string& environment = "") {
+  const fs::path err = work / "stderr.txt";
+  const std::string command = environment + " '" SPOOFGUARD_SIM "' " + arguments + " >'" +
+                              (work / "stdout.txt").string() + "' 2>'" + err.string() + "'";
+  const int status = std::system(command.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(err)};
+}
+
+std::string scenario(const std::string& name) {
+  return std::string(SPOOFGUARD_SOURCE_DIR) + "/models/scenarios/" + name + ".toml";
+}
+
+}  // namespace
+
+TEST(SimTool, WritesTheDocumentedFilesWithTheExactCsvHeader) {
+  const fs::path work = scratch("files");
+  const Run run = sim("'" + scenario("paper_observer_feedback") + "' --out '" + (work / "out").string() + "'", work);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  const std::string csv = read(work / "out" / "trajectory.csv");
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_EQ(header,
+            "t,x,y,phi,y1,y2,x_hat,y_hat,phi_hat,w1,w2,w1_hat,w2_hat,theta1,theta2,theta1_hat,"
+            "theta2_hat,d,psi,d_fb,psi_fb,v,delta,alarm");
+  const std::string metrics = read(work / "out" / "metrics.json");
+  for (const char* key : {"rmse_d", "rmse_psi", "rmse_theta1", "rmse_theta2", "max_abs_d_after_onset",
+                          "alarm_delay_s", "false_alarm_steps", "steps", "sim_wall_s", "mean_step_ns"}) {
+    EXPECT_THAT(metrics, HasSubstr(std::string("\"") + key + "\"")) << key;
+  }
+  EXPECT_TRUE(fs::exists(work / "out" / "path.png"));
+  EXPECT_TRUE(fs::exists(work / "out" / "attack.png"));
+}
+
+TEST(SimTool, CsvReplaysTheSimulationBitForBit) {
+  const fs::path work = scratch("replay");
+  ASSERT_EQ(sim("'" + scenario("paper_step_attack") + "' --no-figures --out '" + (work / "out").string() + "'", work).exit_code, 0);
+  namespace sm = spoofguard::models;
+  namespace sv = spoofguard::verify;
+  const sm::Scenario s = sm::load_scenario(scenario("paper_step_attack"));
+  const sv::SimulationResult result = sv::simulate(s, sv::load_gains_record(s.gains_file, s.model));
+  std::ifstream csv(work / "out" / "trajectory.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::size_t row = 0;
+  while (std::getline(csv, line)) {
+    std::stringstream cells(line);
+    std::string cell;
+    for (std::size_t c = 0; std::getline(cells, cell, ','); ++c) {
+      const double parsed = std::strtod(cell.c_str(), nullptr);
+      const double expected = result.columns.at(c).at(row);
+      ASSERT_EQ(std::memcmp(&parsed, &expected, sizeof parsed), 0)
+          << result.column_names[c] << " row " << row << ": " << cell;
+    }
+    ++row;
+  }
+  EXPECT_EQ(row, result.rows());
+}
+
+TEST(SimTool, WithoutGnuplotStillWritesCsvAndMetricsAndSaysWhy) {
+  const fs::path work = scratch("nognuplot");
+  const Run run = sim("'" + scenario("paper_no_attack") + "' --out '" + (work / "out").string() + "'", work,
+                      "env PATH=/nonexistent");
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_TRUE(fs::exists(work / "out" / "trajectory.csv"));
+  EXPECT_TRUE(fs::exists(work / "out" / "metrics.json"));
+  EXPECT_FALSE(fs::exists(work / "out" / "path.png"));
+  EXPECT_THAT(read(work / "stdout.txt"), HasSubstr("gnuplot"));
+}
+
+TEST(SimTool, MissingScenarioExitsTwoAndWritesNothing) {
+  const fs::path work = scratch("missing");
+  const Run run = sim("'" + (work / "nope.toml").string() + "' --out '" + (work / "out").string() + "'", work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.stderr_text, HasSubstr("nope.toml"));
+  EXPECT_FALSE(fs::exists(work / "out"));
+}
+
+TEST(SimTool, UsageErrorsExitTwo) {
+  const fs::path work = scratch("usage");
+  EXPECT_EQ(sim("", work).exit_code, 2);
+  EXPECT_EQ(sim("'" + scenario("paper_no_attack") + "'", work).exit_code, 2);  // no --out
+  EXPECT_EQ(sim("--version", work).exit_code, 0);
+}
+
+TEST(SimTool, GainsOfTheWrongShapeExitTwoAndWriteNothing) {
+  const fs::path work = scratch("badgains");
+  std::ofstream(work / "gains.json") << R"({"model": "car_like_paper", "K": [[1, 0], [0, 1]],
+    "L": [[0, 0, 0, 1, 0], [0, 0, 0, 0, 1]], "Q": [[0.1, 0], [0, 0.1]]})";
+  const Run run = sim("'" + scenario("paper_no_attack") + "' --gains '" + (work / "gains.json").string() +
+                          "' --out '" + (work / "out").string() + "'", work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.stderr_text, HasSubstr("gains.json"));
+  EXPECT_THAT(run.stderr_text, HasSubstr("K"));
+  EXPECT_FALSE(fs::exists(work / "out"));
+}
+
+TEST(SimTool, EveryBadModelFileExitsTwoNamingTheFile) {
+  const fs::path bad_models = fs::path(SPOOFGUARD_SOURCE_DIR) / "tests" / "models" / "bad_models";
+  ASSERT_TRUE(fs::is_directory(bad_models));
+  const std::string paper_scenario = read(scenario("paper_no_attack"));
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(bad_models)) {
+    if (entry.path().extension() != ".toml") continue;
+    const fs::path work = scratch("badmodel_" + entry.path().stem().string());
+    // The paper scenario, pointed at the bad model (paths made absolute).
+    std::string text = paper_scenario;
+    const std::string scenarios_dir = std::string(SPOOFGUARD_SOURCE_DIR) + "/models/scenarios/";
+    std::size_t at = 0;
+    while ((at = text.find("\"../", at)) != std::string::npos) {
+      text.replace(at, 4, "\"" + scenarios_dir + "../");
+      at += scenarios_dir.size();
+    }
+    const std::string model_key = "model = \"";
+    const std::size_t key_at = text.find(model_key);
+    ASSERT_NE(key_at, std::string::npos);
+    const std::size_t value_end = text.find('"', key_at + model_key.size());
+    text.replace(key_at, value_end + 1 - key_at, model_key + entry.path().string() + "\"");
+    std::ofstream(work / "scenario.toml") << text;
+    const Run run = sim("'" + (work / "scenario.toml").string() + "' --out '" + (work / "out").string() + "'", work);
+    EXPECT_EQ(run.exit_code, 2) << entry.path() << ": " << run.stderr_text;
+    EXPECT_THAT(run.stderr_text, HasSubstr(entry.path().filename().string())) << entry.path();
+    EXPECT_EQ(std::count(run.stderr_text.begin(), run.stderr_text.end(), '\n'), 1) << run.stderr_text;
+    EXPECT_FALSE(fs::exists(work / "out")) << entry.path();
+    ++count;
+  }
+  EXPECT_GE(count, 10);
+}
