@@ -1,6 +1,7 @@
 find_package(OpenSSL REQUIRED)  # SHA-256 of model files for provenance
 
 add_library(spoofguard_models
+  src/toml_reader.cpp
   src/model_file.cpp
   src/augmented_system.cpp
   src/observer_matrices.cpp

@@ -1,1 +1,4 @@
-# tests for models/ (filled by its unit's work)
+# Tests for models/: model files, augmented system, observer matrices, plant, scenarios.
+spoofguard_add_test(models_model_file_test SOURCES model_file_test.cpp LIBS spoofguard::models)
+spoofguard_add_test(models_augmented_system_test SOURCES augmented_system_test.cpp LIBS spoofguard::models)
+spoofguard_add_test(models_observer_matrices_test SOURCES observer_matrices_test.cpp LIBS spoofguard::models)

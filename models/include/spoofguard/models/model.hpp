@@ -48,6 +48,8 @@ struct Model {
   double dt = 0;                // [model] dt > 0
   std::filesystem::path source; // file it was read from (empty when parsed from text)
   std::string source_sha256;    // SHA-256 (hex) of the file's bytes
+  std::string description;      // [model] description (optional, free text)
+  bool has_vehicle = false;     // [vehicle] given (always true for car_like)
   VehicleSection vehicle;
   Eigen::MatrixXd A;            // n x n ([linear] A; I_3 for car_like)
   Eigen::MatrixXd C;            // m x n
@@ -67,7 +69,8 @@ struct Model {
 /// Reads and validates a model file; throws InputError naming file and key on any problem
 /// (unknown key, wrong shape, non-finite number, dt <= 0, -A_f not Hurwitz, ...).
 Model load_model(const std::filesystem::path& file);
-/// Same, from text; `file_label` is used in error messages.
+/// Same, from text; `file_label` is used in error messages (source stays empty, source_sha256 is
+/// the SHA-256 of `toml_text`).
 Model parse_model(std::string_view toml_text, const std::string& file_label);
 
 /// The augmented system (10)-(12): z = [x; w], z_{k+1} = Aa z + fa + Phi_a theta, h = Ca z.

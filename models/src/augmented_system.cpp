@@ -1,0 +1,69 @@
+// The augmented system (10)-(12) and the car-like nonlinearity f of (7).
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/model.hpp"
+
+namespace spoofguard::models {
+
+namespace {
+
+void check_model_shapes(const Model& model) {
+  const std::string file = model.source.empty() ? std::string("<model>") : model.source.string();
+  const Eigen::Index n = model.A.rows();
+  const Eigen::Index m = model.C.rows();
+  if (n == 0 || model.A.cols() != n) throw InputError(file, "linear.A", "expected a square n x n matrix with n >= 1");
+  if (m == 0 || model.C.cols() != n) throw InputError(file, "sensors.C", "expected m x n with m >= 1");
+  if (model.Phi.rows() != m || model.Phi.cols() == 0) throw InputError(file, "sensors.Phi", "expected m x q with q >= 1");
+  if (model.A_f.rows() != m || model.A_f.cols() != m) throw InputError(file, "sensors.A_f", "expected m x m");
+  if (!(model.dt > 0)) throw InputError(file, "model.dt", "expected a number > 0");
+}
+
+}  // namespace
+
+AugmentedSystem augment(const Model& model) {
+  check_model_shapes(model);
+  const Eigen::Index n = model.n();
+  const Eigen::Index m = model.m();
+  const Eigen::Index q = model.q();
+  const Eigen::Index p = n + m;
+
+  AugmentedSystem sys;
+  sys.A_ft = model.dt * model.A_f;  // A_ft = dt A_f, below (9)
+
+  // (11): Aa = [A 0; A_ft C  I_m - A_ft]
+  sys.Aa = Eigen::MatrixXd::Zero(p, p);
+  sys.Aa.topLeftCorner(n, n) = model.A;
+  sys.Aa.bottomLeftCorner(m, n) = sys.A_ft * model.C;
+  sys.Aa.bottomRightCorner(m, m) = Eigen::MatrixXd::Identity(m, m) - sys.A_ft;
+
+  // (11): Phi_a = [0; A_ft Phi]
+  sys.Phi_a = Eigen::MatrixXd::Zero(p, q);
+  sys.Phi_a.bottomRows(m) = sys.A_ft * model.Phi;
+
+  // (12): h = Ca z, Ca = [0 I_m]
+  sys.Ca = Eigen::MatrixXd::Zero(m, p);
+  sys.Ca.rightCols(m) = Eigen::MatrixXd::Identity(m, m);
+  return sys;
+}
+
+Eigen::VectorXd nonlinearity(const Model& model, const Eigen::VectorXd& x, const Eigen::Vector2d& u) {
+  if (model.kind != ModelKind::kCarLike) {
+    throw std::logic_error("nonlinearity: model '" + model.name +
+                           "' is kind = \"generic\": its f is not known to spoofguard");
+  }
+  if (x.size() != 3) {
+    throw std::invalid_argument("nonlinearity: car_like state has 3 entries, got " + std::to_string(x.size()));
+  }
+  // (4)-(6) as x_{k+1} = I x_k + f(x_k, u_k), errata (6): v/l.
+  const double v = u(0);
+  const double delta = u(1);
+  Eigen::VectorXd f(3);
+  f << model.dt * v * std::cos(x(2)), model.dt * v * std::sin(x(2)),
+      model.dt * v / model.vehicle.wheelbase * std::tan(delta);
+  return f;
+}
+
+}  // namespace spoofguard::models

@@ -1,0 +1,269 @@
+// Model files (docs/model-format.md): strict parsing and validation.
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <string>
+
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/model.hpp"
+#include "spoofguard/models/sha256.hpp"
+#include "toml_reader.hpp"
+
+namespace spoofguard::models {
+
+namespace {
+
+using detail::format_number;
+using detail::TableReader;
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool is_identifier(const std::string& name) {
+  if (name.empty()) return false;
+  auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
+  auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  if (!alpha(name[0])) return false;
+  for (char c : name) {
+    if (!alpha(c) && !digit(c)) return false;
+  }
+  static const char* const kKeywords[] = {
+      "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break",
+      "case", "catch", "char", "char8_t", "char16_t", "char32_t", "class", "compl", "concept",
+      "const", "consteval", "constexpr", "constinit", "const_cast", "continue", "co_await",
+      "co_return", "co_yield", "decltype", "default", "delete", "do", "double", "dynamic_cast",
+      "else", "enum", "explicit", "export", "extern", "false", "float", "for", "friend", "goto",
+      "if", "inline", "int", "long", "mutable", "namespace", "new", "noexcept", "not", "not_eq",
+      "nullptr", "operator", "or", "or_eq", "private", "protected", "public", "register",
+      "reinterpret_cast", "requires", "return", "short", "signed", "sizeof", "static",
+      "static_assert", "static_cast", "struct", "switch", "template", "this", "thread_local",
+      "throw", "true", "try", "typedef", "typeid", "typename", "union", "unsigned", "using",
+      "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq"};
+  for (const char* keyword : kKeywords) {
+    if (name == keyword) return false;
+  }
+  // Reserved identifiers: leading underscore + capital, or any double underscore.
+  if (name.size() >= 2 && name[0] == '_' && name[1] >= 'A' && name[1] <= 'Z') return false;
+  if (name.find("__") != std::string::npos) return false;
+  return true;
+}
+
+std::string shape(const Eigen::MatrixXd& m) {
+  return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
+}
+
+std::string format_complex(std::complex<double> z) {
+  if (z.imag() == 0.0) return format_number(z.real());
+  return format_number(z.real()) + (z.imag() < 0 ? " - " : " + ") +
+         format_number(std::abs(z.imag())) + "i";
+}
+
+TableReader required_table(const toml::table& root, const std::string& file,
+                           std::string_view name, const std::string& why) {
+  const toml::node* node = root.get(name);
+  if (node == nullptr) {
+    throw InputError(file, std::string(name),
+                     "expected a table [" + std::string(name) + "]" + why + ", got a missing table");
+  }
+  return TableReader(*node->as_table(), file, std::string(name));  // allow_tables checked type
+}
+
+double positive(const TableReader& t, std::string_view key, const std::string& unit = "") {
+  const double value = t.number(key);
+  if (!(value > 0)) {
+    t.fail(key, "expected a number > 0" + unit + ", got " + format_number(value));
+  }
+  return value;
+}
+
+int positive_int(const TableReader& t, std::string_view key) {
+  const std::int64_t value = t.integer(key);
+  if (value < 1 || value > std::numeric_limits<int>::max()) {
+    t.fail(key, "expected an integer >= 1, got " + std::to_string(value));
+  }
+  return static_cast<int>(value);
+}
+
+void read_model_table(const TableReader& t, Model& model) {
+  t.allow_only({"name", "kind", "dt", "description"});
+  model.name = t.string("name");
+  if (!is_identifier(model.name)) {
+    t.fail("name", "expected a C++ identifier ([A-Za-z_][A-Za-z0-9_]*, not a keyword or reserved), got \"" +
+                       model.name + "\"");
+  }
+  const std::string kind = t.string("kind");
+  if (kind == "car_like") {
+    model.kind = ModelKind::kCarLike;
+  } else if (kind == "generic") {
+    model.kind = ModelKind::kGeneric;
+  } else {
+    t.fail("kind", "expected \"car_like\" or \"generic\", got \"" + kind + "\"");
+  }
+  model.dt = t.number("dt");
+  if (!(model.dt > 0)) t.fail("dt", "expected a number > 0 [s], got " + format_number(model.dt));
+  if (t.has("description")) model.description = t.string("description");
+}
+
+void read_vehicle_table(const TableReader& t, Model& model) {
+  t.allow_only({"wheelbase", "v_max", "delta_max", "k_d", "k_psi"});
+  model.vehicle.wheelbase = positive(t, "wheelbase", " [m]");
+  model.vehicle.v_max = positive(t, "v_max", " [m/s]");
+  model.vehicle.delta_max = positive(t, "delta_max", " [rad]");
+  if (!(model.vehicle.delta_max < kPi / 2)) {
+    t.fail("delta_max", "expected a number < pi/2 = 1.5707963267948966 [rad] (tan(delta_max) finite), got " +
+                            format_number(model.vehicle.delta_max));
+  }
+  model.vehicle.k_d = positive(t, "k_d");
+  model.vehicle.k_psi = positive(t, "k_psi");
+  model.has_vehicle = true;
+}
+
+void read_alarm_table(const TableReader& t, AlarmSection& alarm) {
+  t.allow_only({"threshold", "clear_threshold", "on_steps", "off_steps"});
+  if (t.has("threshold")) alarm.threshold = positive(t, "threshold", " [m]");
+  if (t.has("clear_threshold")) {
+    alarm.clear_threshold = t.number("clear_threshold");
+    if (alarm.clear_threshold < 0) {
+      t.fail("clear_threshold", "expected a number >= 0 [m], got " + format_number(alarm.clear_threshold));
+    }
+  }
+  if (alarm.clear_threshold > alarm.threshold) {
+    t.fail("clear_threshold", "expected clear_threshold <= alarm.threshold = " +
+                                  format_number(alarm.threshold) + " (hysteresis), got " +
+                                  format_number(alarm.clear_threshold));
+  }
+  if (t.has("on_steps")) alarm.on_steps = positive_int(t, "on_steps");
+  if (t.has("off_steps")) alarm.off_steps = positive_int(t, "off_steps");
+}
+
+}  // namespace
+
+Model parse_model(std::string_view toml_text, const std::string& file_label) {
+  const std::string& file = file_label;
+  const toml::table root = detail::parse_toml(toml_text, file);
+  detail::allow_tables(root, file,
+                       {"model", "vehicle", "linear", "sensors", "assumption3", "lmi", "alarm", "envelope"});
+
+  Model model;
+  model.source_sha256 = sha256_hex(toml_text);
+
+  read_model_table(required_table(root, file, "model", ""), model);
+  const bool car_like = model.kind == ModelKind::kCarLike;
+
+  // [vehicle]: required for car_like, optional for generic (then used only by tools that drive it).
+  if (root.contains("vehicle")) {
+    read_vehicle_table(TableReader(*root.get("vehicle")->as_table(), file, "vehicle"), model);
+  } else if (car_like) {
+    required_table(root, file, "vehicle", " (required for kind = \"car_like\")");
+  }
+
+  // [linear] A: generic n x n (required); car_like I_3 (optional).
+  if (root.contains("linear")) {
+    const TableReader linear(*root.get("linear")->as_table(), file, "linear");
+    linear.allow_only({"A"});
+    if (car_like && !linear.has("A")) {
+      model.A = Eigen::MatrixXd::Identity(3, 3);
+    } else {
+      model.A = linear.matrix("A");
+      if (model.A.rows() != model.A.cols()) {
+        linear.fail("A", "expected a square n x n matrix, got " + shape(model.A));
+      }
+      if (car_like && (model.A.rows() != 3 || model.A != Eigen::MatrixXd::Identity(3, 3))) {
+        linear.fail("A", "expected the 3 x 3 identity for kind = \"car_like\" ((4)-(6): A = I_3), got " +
+                             shape(model.A) + (model.A.rows() == 3 ? " not the identity" : ""));
+      }
+    }
+  } else if (car_like) {
+    model.A = Eigen::MatrixXd::Identity(3, 3);
+  } else {
+    required_table(root, file, "linear", " with A (required for kind = \"generic\")");
+  }
+  const Eigen::Index n = model.A.rows();
+  const std::string n_source = car_like ? "n = 3 for car_like" : "n = " + std::to_string(n) + " from linear.A";
+
+  // [sensors] C (m x n), Phi (m x q), A_f (m x m), -A_f Hurwitz.
+  {
+    const TableReader sensors = required_table(root, file, "sensors", "");
+    sensors.allow_only({"C", "Phi", "A_f"});
+    model.C = sensors.matrix("C");
+    if (model.C.cols() != n) {
+      sensors.fail("C", "expected " + std::to_string(n) + " columns (" + n_source + "), got " + shape(model.C));
+    }
+    const Eigen::Index m = model.C.rows();
+    model.Phi = sensors.matrix("Phi");
+    if (model.Phi.rows() != m) {
+      sensors.fail("Phi", "expected " + std::to_string(m) + " rows (m = " + std::to_string(m) +
+                              ", the rows of sensors.C), got " + shape(model.Phi));
+    }
+    model.A_f = sensors.matrix("A_f");
+    if (model.A_f.rows() != m || model.A_f.cols() != m) {
+      sensors.fail("A_f", "expected " + std::to_string(m) + " x " + std::to_string(m) + " (m = " +
+                              std::to_string(m) + ", the rows of sensors.C), got " + shape(model.A_f));
+    }
+    const Eigen::VectorXcd eig = Eigen::EigenSolver<Eigen::MatrixXd>(model.A_f, false).eigenvalues();
+    Eigen::Index worst = 0;
+    for (Eigen::Index i = 1; i < eig.size(); ++i) {
+      if (eig(i).real() < eig(worst).real()) worst = i;
+    }
+    if (!(eig(worst).real() > 0)) {
+      sensors.fail("A_f", "expected -A_f Hurwitz (every eigenvalue of A_f with real part > 0), got eigenvalue " +
+                              format_complex(eig(worst)));
+    }
+  }
+
+  // [assumption3] rho, beta, eta: numbers, or "auto" where f is known (car_like).
+  {
+    const TableReader a3 = required_table(root, file, "assumption3", "");
+    a3.allow_only({"rho", "beta", "eta"});
+    auto read = [&](std::string_view key) -> std::optional<double> {
+      if (car_like) return a3.number_or_keyword(key, "auto");
+      const toml::node& node = a3.require(key);
+      if (node.is_string()) {
+        a3.fail(key, "expected a finite number (\"auto\" needs a known f, only kind = \"car_like\"), got " +
+                         detail::type_name(node));
+      }
+      return a3.number(key);
+    };
+    model.assumption3.rho = read("rho");
+    model.assumption3.beta = read("beta");
+    model.assumption3.eta = read("eta");
+  }
+
+  // [lmi] epsilon1, epsilon2 >= 0, nu > 0, or "search".
+  {
+    const TableReader lmi = required_table(root, file, "lmi", "");
+    lmi.allow_only({"epsilon1", "epsilon2", "nu"});
+    auto read = [&](std::string_view key, bool strictly_positive) -> std::optional<double> {
+      auto value = lmi.number_or_keyword(key, "search");
+      if (value && (strictly_positive ? !(*value > 0) : !(*value >= 0))) {
+        lmi.fail(key, std::string("expected a number ") + (strictly_positive ? "> 0" : ">= 0") +
+                          " or \"search\", got " + format_number(*value));
+      }
+      return value;
+    };
+    model.lmi.epsilon1 = read("epsilon1", false);
+    model.lmi.epsilon2 = read("epsilon2", false);
+    model.lmi.nu = read("nu", true);
+  }
+
+  if (root.contains("alarm")) {
+    read_alarm_table(TableReader(*root.get("alarm")->as_table(), file, "alarm"), model.alarm);
+  }
+  if (root.contains("envelope")) {
+    const TableReader envelope(*root.get("envelope")->as_table(), file, "envelope");
+    envelope.allow_only({"max_state_error"});
+    if (envelope.has("max_state_error")) {
+      model.envelope.max_state_error = positive(envelope, "max_state_error", " [m or rad]");
+    }
+  }
+  return model;
+}
+
+Model load_model(const std::filesystem::path& file) {
+  const std::string bytes = detail::read_file_bytes(file);
+  Model model = parse_model(bytes, file.string());
+  model.source = file;
+  return model;
+}
+
+}  // namespace spoofguard::models

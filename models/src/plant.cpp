@@ -1,0 +1,59 @@
+// The simulated vehicle: the discrete model (4)-(6), or RK4 integration of the continuous (1).
+#include "spoofguard/models/plant.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace spoofguard::models {
+
+namespace {
+
+// (1): x' = [v cos phi, v sin phi, v/l tan delta].
+Eigen::Vector3d car_like_rate(double wheelbase, const Eigen::Vector3d& x, double v, double tan_delta) {
+  return Eigen::Vector3d(v * std::cos(x(2)), v * std::sin(x(2)), v / wheelbase * tan_delta);
+}
+
+}  // namespace
+
+Eigen::VectorXd plant_step(const Model& model, Integration integration, int substeps,
+                           const Eigen::VectorXd& x, const Eigen::Vector2d& u) {
+  if (x.size() != model.n()) {
+    throw std::invalid_argument("plant_step: state has " + std::to_string(x.size()) + " entries, model '" +
+                                model.name + "' has n = " + std::to_string(model.n()));
+  }
+  if (model.kind == ModelKind::kGeneric) {
+    // f of a generic model is unknown: the plant is its linear part x_{k+1} = A x_k.
+    if (integration != Integration::kDiscrete) {
+      throw std::logic_error("plant_step: model '" + model.name +
+                             "' is kind = \"generic\": no continuous model to integrate with RK4");
+    }
+    return model.A * x;
+  }
+  const double v = u(0);
+  const double tan_delta = std::tan(u(1));
+  const double l = model.vehicle.wheelbase;
+  if (integration == Integration::kDiscrete) {
+    // (4)-(6) (errata: v/l in (6)).
+    Eigen::VectorXd next(3);
+    next << x(0) + model.dt * v * std::cos(x(2)), x(1) + model.dt * v * std::sin(x(2)),
+        x(2) + model.dt * v / l * tan_delta;
+    return next;
+  }
+  if (substeps < 1) {
+    throw std::invalid_argument("plant_step: substeps must be >= 1, got " + std::to_string(substeps));
+  }
+  // Classic RK4 on (1), inputs held constant over dt (zero-order hold), `substeps` equal steps.
+  const double h = model.dt / substeps;
+  Eigen::Vector3d s = x;
+  for (int i = 0; i < substeps; ++i) {
+    const Eigen::Vector3d k1 = car_like_rate(l, s, v, tan_delta);
+    const Eigen::Vector3d k2 = car_like_rate(l, s + 0.5 * h * k1, v, tan_delta);
+    const Eigen::Vector3d k3 = car_like_rate(l, s + 0.5 * h * k2, v, tan_delta);
+    const Eigen::Vector3d k4 = car_like_rate(l, s + h * k3, v, tan_delta);
+    s += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+  return Eigen::VectorXd(s);
+}
+
+}  // namespace spoofguard::models

@@ -1,0 +1,291 @@
+// Model files: the paper's model parsed against the paper's printed values, and bad files.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/model.hpp"
+#include "spoofguard/models/sha256.hpp"
+
+namespace sm = spoofguard::models;
+using ::testing::HasSubstr;
+
+namespace {
+
+const std::filesystem::path kSource = SPOOFGUARD_SOURCE_DIR;
+
+std::string load_error(const std::filesystem::path& file) {
+  try {
+    sm::load_model(file);
+  } catch (const sm::InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("WRONG EXCEPTION TYPE: ") + e.what();
+  }
+  return "NO ERROR";
+}
+
+std::string parse_error(const std::string& text) {
+  try {
+    sm::parse_model(text, "inline.toml");
+  } catch (const sm::InputError& e) {
+    return e.what();
+  }
+  return "NO ERROR";
+}
+
+}  // namespace
+
+TEST(ModelFile, PaperModelMatchesPaperValues) {
+  const sm::Model m = sm::load_model(kSource / "models/car_like_paper.toml");
+  EXPECT_EQ(m.name, "car_like_paper");
+  EXPECT_EQ(m.kind, sm::ModelKind::kCarLike);
+  EXPECT_DOUBLE_EQ(m.dt, 0.05);                       // notes.md: authors' code
+  EXPECT_DOUBLE_EQ(m.vehicle.wheelbase, 3.0);         // (38) l = 3 m
+  EXPECT_DOUBLE_EQ(m.vehicle.v_max, 2.0);             // (38) v_max = 2 m/s
+  EXPECT_DOUBLE_EQ(m.vehicle.k_d, 2.0);               // (38)
+  EXPECT_DOUBLE_EQ(m.vehicle.k_psi, 2.0);             // (38)
+  EXPECT_DOUBLE_EQ(m.vehicle.delta_max, M_PI / 5.0);  // Assumption 2
+  EXPECT_TRUE(m.has_vehicle);
+  ASSERT_EQ(m.n(), 3);
+  ASSERT_EQ(m.m(), 2);
+  ASSERT_EQ(m.q(), 2);
+  ASSERT_EQ(m.p(), 5);
+  EXPECT_EQ(m.A, Eigen::Matrix3d::Identity());
+  Eigen::MatrixXd C(2, 3);  // (37)
+  C << 1, 0, 0, 0, 1, 0;
+  EXPECT_EQ(m.C, C);
+  EXPECT_EQ(m.Phi, Eigen::Matrix2d::Identity());       // Phi = I_2
+  EXPECT_EQ(m.A_f, 10.0 * Eigen::Matrix2d::Identity()); // notes.md
+  ASSERT_TRUE(m.assumption3.rho && m.assumption3.beta && m.assumption3.eta);
+  EXPECT_DOUBLE_EQ(*m.assumption3.rho, -10.0);  // the paper's declared (invalid) value
+  EXPECT_DOUBLE_EQ(*m.assumption3.beta, 0.01);
+  EXPECT_DOUBLE_EQ(*m.assumption3.eta, 0.01);
+  ASSERT_TRUE(m.lmi.epsilon1 && m.lmi.epsilon2 && m.lmi.nu);
+  EXPECT_DOUBLE_EQ(*m.lmi.epsilon1, 1.0);
+  EXPECT_DOUBLE_EQ(*m.lmi.epsilon2, 100.0);
+  EXPECT_DOUBLE_EQ(*m.lmi.nu, 0.01);
+  EXPECT_DOUBLE_EQ(m.alarm.threshold, 0.3);
+  EXPECT_DOUBLE_EQ(m.alarm.clear_threshold, 0.15);
+  EXPECT_EQ(m.alarm.on_steps, 5);
+  EXPECT_EQ(m.alarm.off_steps, 20);
+  EXPECT_DOUBLE_EQ(m.envelope.max_state_error, 10.0);  // default
+  EXPECT_EQ(m.source, kSource / "models/car_like_paper.toml");
+  EXPECT_EQ(m.source_sha256, sm::sha256_file_hex(kSource / "models/car_like_paper.toml"));
+  EXPECT_EQ(m.source_sha256.size(), 64u);
+}
+
+TEST(ModelFile, HeadingModelHasSearchConstants) {
+  const sm::Model m = sm::load_model(kSource / "models/car_like_heading.toml");
+  EXPECT_EQ(m.name, "car_like_heading");
+  EXPECT_EQ(m.n(), 3);
+  EXPECT_EQ(m.m(), 3);
+  EXPECT_EQ(m.q(), 2);
+  EXPECT_EQ(m.C, Eigen::Matrix3d::Identity());
+  Eigen::MatrixXd Phi(3, 2);
+  Phi << 1, 0, 0, 1, 0, 0;
+  EXPECT_EQ(m.Phi, Phi);
+  EXPECT_EQ(m.A, Eigen::Matrix3d::Identity());  // default for car_like without [linear]
+  EXPECT_DOUBLE_EQ(*m.assumption3.rho, 0.05);
+  EXPECT_DOUBLE_EQ(*m.assumption3.beta, 0.0101);
+  EXPECT_FALSE(m.lmi.epsilon1.has_value());
+  EXPECT_FALSE(m.lmi.epsilon2.has_value());
+  EXPECT_FALSE(m.lmi.nu.has_value());
+}
+
+TEST(ModelFile, AutoConstantsAndDefaultsOnCarLike) {
+  const std::string text = R"(
+[model]
+name = "m"
+kind = "car_like"
+dt = 0.1
+[vehicle]
+wheelbase = 2
+v_max = 1
+delta_max = 0.5
+k_d = 1
+k_psi = 1
+[sensors]
+C = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+Phi = [[1], [0], [0]]
+A_f = [[2, 1, 0], [-1, 2, 0], [0, 0, 3]]
+[assumption3]
+rho = "auto"
+beta = "auto"
+eta = 0
+[lmi]
+epsilon1 = 0
+epsilon2 = "search"
+nu = 1e-3
+[envelope]
+max_state_error = 2.5
+)";
+  const sm::Model m = sm::parse_model(text, "inline.toml");
+  EXPECT_FALSE(m.assumption3.rho.has_value());
+  EXPECT_FALSE(m.assumption3.beta.has_value());
+  EXPECT_DOUBLE_EQ(*m.assumption3.eta, 0.0);
+  EXPECT_DOUBLE_EQ(*m.lmi.epsilon1, 0.0);
+  EXPECT_DOUBLE_EQ(m.envelope.max_state_error, 2.5);
+  EXPECT_EQ(m.alarm.on_steps, 5);  // defaults of model.hpp
+  EXPECT_EQ(m.alarm.off_steps, 20);
+  EXPECT_TRUE(m.source.empty());
+  EXPECT_EQ(m.source_sha256, sm::sha256_hex(text));
+}
+
+TEST(ModelFile, GenericModel) {
+  const std::string text = R"(
+[model]
+name = "double_integrator"
+kind = "generic"
+dt = 0.1
+[linear]
+A = [[1, 0.1], [0, 1]]
+[sensors]
+C = [[1, 0]]
+Phi = [[1]]
+A_f = [[5]]
+[assumption3]
+rho = 0
+beta = 0
+eta = 0
+[lmi]
+epsilon1 = "search"
+epsilon2 = "search"
+nu = "search"
+)";
+  const sm::Model m = sm::parse_model(text, "inline.toml");
+  EXPECT_EQ(m.kind, sm::ModelKind::kGeneric);
+  EXPECT_FALSE(m.has_vehicle);
+  EXPECT_EQ(m.n(), 2);
+  EXPECT_EQ(m.p(), 3);
+}
+
+TEST(ModelFile, ComplexEigenvaluesWithNegativeRealPartAreRejected) {
+  // A_f = [[-1, 5], [-5, -1]]: eigenvalues -1 +- 5i.
+  const std::string msg = parse_error(R"(
+[model]
+name = "m"
+kind = "generic"
+dt = 0.1
+[linear]
+A = [[1, 0], [0, 1]]
+[sensors]
+C = [[1, 0], [0, 1]]
+Phi = [[1], [0]]
+A_f = [[-1, 5], [-5, -1]]
+[assumption3]
+rho = 0
+beta = 0
+eta = 0
+[lmi]
+epsilon1 = 1
+epsilon2 = 1
+nu = 1
+)");
+  EXPECT_THAT(msg, HasSubstr("inline.toml: sensors.A_f: expected -A_f Hurwitz"));
+  EXPECT_THAT(msg, HasSubstr("-1 "));
+  EXPECT_THAT(msg, HasSubstr("5i"));
+}
+
+TEST(ModelFile, UnreadableFileNamesTheFile) {
+  const std::string msg = load_error(kSource / "tests/models/bad_models/does_not_exist.toml");
+  EXPECT_THAT(msg, HasSubstr("does_not_exist.toml: file: expected a readable file"));
+  const std::string dir = load_error(kSource / "tests/models/bad_models");
+  EXPECT_THAT(dir, HasSubstr("expected a readable file, got a directory"));
+}
+
+TEST(ModelFile, MessagesAreOneLine) {
+  const std::string msg = load_error(kSource / "tests/models/bad_models/syntax_error.toml");
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+}
+
+TEST(Sha256, KnownVectors) {
+  // FIPS 180-2 test vectors.
+  EXPECT_EQ(sm::sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(sm::sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_THROW(sm::sha256_file_hex(kSource / "no/such/file"), sm::InputError);
+}
+
+// ---- bad model files: one problem each, in tests/models/bad_models/ --------------------------
+
+struct BadModelCase {
+  const char* file;
+  const char* key;       // the key the message must name
+  const char* expected;  // another piece of the message
+};
+
+class BadModelFile : public ::testing::TestWithParam<BadModelCase> {};
+
+TEST_P(BadModelFile, IsRejectedWithFileAndKey) {
+  const BadModelCase& c = GetParam();
+  const std::filesystem::path file = kSource / "tests/models/bad_models" / c.file;
+  ASSERT_TRUE(std::filesystem::exists(file)) << file;
+  const std::string msg = load_error(file);
+  EXPECT_THAT(msg, HasSubstr(file.string() + ": ")) << msg;
+  EXPECT_THAT(msg, HasSubstr(std::string(": ") + c.key)) << msg;
+  EXPECT_THAT(msg, HasSubstr(c.expected)) << msg;
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  try {
+    sm::load_model(file);
+  } catch (const sm::InputError& e) {
+    EXPECT_EQ(e.file(), file.string());
+    EXPECT_THAT(e.key(), HasSubstr(c.key));
+  } catch (...) {
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    ModelFile, BadModelFile,
+    ::testing::Values(
+        BadModelCase{"unknown_key.toml", "vehicle.mass", "unknown key"},
+        BadModelCase{"unknown_table.toml", "controller", "unknown table"},
+        BadModelCase{"missing_key.toml", "model.dt", "missing key"},
+        BadModelCase{"missing_table.toml", "sensors", "missing table"},
+        BadModelCase{"wrong_type.toml", "vehicle.v_max", "expected a number, got a string \"fast\""},
+        BadModelCase{"wrong_type_integer.toml", "alarm.on_steps", "expected an integer, got a float"},
+        BadModelCase{"ragged_matrix.toml", "sensors.C", "rows of equal length, got row 2 with 2 entries"},
+        BadModelCase{"shape_C_vs_A.toml", "sensors.C", "expected 3 columns"},
+        BadModelCase{"shape_Phi_vs_C.toml", "sensors.Phi", "expected 2 rows"},
+        BadModelCase{"shape_A_f.toml", "sensors.A_f", "expected 2 x 2"},
+        BadModelCase{"nan_value.toml", "vehicle.k_d", "expected a finite number, got nan"},
+        BadModelCase{"inf_value.toml", "vehicle.wheelbase", "expected a finite number, got inf"},
+        BadModelCase{"nan_in_matrix.toml", "sensors.A_f[0][0]", "expected a finite number, got nan"},
+        BadModelCase{"dt_negative.toml", "model.dt", "expected a number > 0 [s], got -0.05"},
+        BadModelCase{"dt_zero.toml", "model.dt", "expected a number > 0 [s], got 0"},
+        BadModelCase{"non_hurwitz_A_f.toml", "sensors.A_f",
+                     "expected -A_f Hurwitz (every eigenvalue of A_f with real part > 0), got eigenvalue -1"},
+        BadModelCase{"bad_name.toml", "model.name", "expected a C++ identifier"},
+        BadModelCase{"bad_kind.toml", "model.kind", "expected \"car_like\" or \"generic\", got \"bicycle\""},
+        BadModelCase{"auto_on_generic.toml", "assumption3.rho", "\"auto\" needs a known f"},
+        BadModelCase{"generic_missing_linear.toml", "linear", "required for kind = \"generic\""},
+        BadModelCase{"car_like_A_not_identity.toml", "linear.A", "expected the 3 x 3 identity"},
+        BadModelCase{"delta_max_too_large.toml", "vehicle.delta_max", "expected a number < pi/2"},
+        BadModelCase{"nu_zero.toml", "lmi.nu", "expected a number > 0 or \"search\", got 0"},
+        BadModelCase{"negative_epsilon.toml", "lmi.epsilon1", "expected a number >= 0 or \"search\", got -1"},
+        BadModelCase{"bad_keyword.toml", "lmi.epsilon2", "or \"search\", got a string \"auto\""},
+        BadModelCase{"alarm_clear_above.toml", "alarm.clear_threshold", "expected clear_threshold <= alarm.threshold"},
+        BadModelCase{"syntax_error.toml", "line 11", "expected valid TOML"}),
+    [](const ::testing::TestParamInfo<BadModelCase>& info) {
+      std::string name = info.param.file;
+      name = name.substr(0, name.find('.'));
+      return name;
+    });
+
+TEST(ModelFile, EveryBadModelFileIsCovered) {
+  // Each file in bad_models/ must be rejected (another suite reuses them for exit code 2).
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kSource / "tests/models/bad_models")) {
+    if (entry.path().extension() != ".toml") continue;
+    ++count;
+    EXPECT_THAT(load_error(entry.path()), ::testing::Not(HasSubstr("NO ERROR"))) << entry.path();
+    EXPECT_THAT(load_error(entry.path()), ::testing::Not(HasSubstr("WRONG EXCEPTION"))) << entry.path();
+  }
+  EXPECT_GE(count, 27);
+}
+
+TEST(ModelFile, TopLevelKeyOutsideATableIsRejected) {
+  EXPECT_THAT(parse_error("answer = 42\n"), HasSubstr("inline.toml: answer: expected one of the tables"));
+}
