@@ -1,11 +1,425 @@
-// Scenario files: work in progress (the full loader lands in the next commit).
+// Scenario files (docs/scenarios.md): strict parsing, path expansion, attack profiles.
+#include <algorithm>
+#include <cmath>
 #include <limits>
-#include <stdexcept>
+#include <string>
 
+#include "spoofguard/models/input_error.hpp"
 #include "spoofguard/models/scenario.hpp"
+#include "toml_reader.hpp"
 
 namespace spoofguard::models {
-double Scenario::attack_onset() const { return std::numeric_limits<double>::infinity(); }
-Eigen::VectorXd Scenario::attack_at(double) const { return Eigen::VectorXd::Zero(static_cast<Eigen::Index>(attack.size())); }
-Scenario load_scenario(const std::filesystem::path&) { throw std::logic_error("load_scenario: not implemented yet"); }
+
+namespace {
+
+using detail::format_number;
+using detail::TableReader;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDefaultSpacing = 0.5;  // [m]
+
+// C1 smoothstep on [0, 1]: value and rate continuous at both ends.
+double smoothstep(double s) {
+  if (s <= 0) return 0;
+  if (s >= 1) return 1;
+  return s * s * (3.0 - 2.0 * s);
+}
+
+std::filesystem::path resolve(const std::filesystem::path& base_file, const std::string& relative) {
+  const std::filesystem::path rel(relative);
+  if (rel.is_absolute()) return rel.lexically_normal();
+  return (base_file.parent_path() / rel).lexically_normal();
+}
+
+std::filesystem::path existing_file(const TableReader& t, std::string_view key, const std::filesystem::path& base) {
+  const std::string value = t.string(key);
+  if (value.empty()) t.fail(key, "expected a file name, got an empty string");
+  const std::filesystem::path file = resolve(base, value);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    t.fail(key, "expected an existing file (relative to the scenario file), got \"" + value + "\" -> " +
+                    file.string() + " which does not exist");
+  }
+  return file;
+}
+
+bool is_scenario_name(const std::string& name) {
+  if (name.empty()) return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+  });
+}
+
+double positive(const TableReader& t, std::string_view key, const std::string& unit = "") {
+  const double value = t.number(key);
+  if (!(value > 0)) t.fail(key, "expected a number > 0" + unit + ", got " + format_number(value));
+  return value;
+}
+
+double non_negative(const TableReader& t, std::string_view key, const std::string& unit = "") {
+  const double value = t.number(key);
+  if (!(value >= 0)) t.fail(key, "expected a number >= 0" + unit + ", got " + format_number(value));
+  return value;
+}
+
+Eigen::VectorXd sized_vector(const TableReader& t, std::string_view key, Eigen::Index size,
+                             const std::string& what) {
+  Eigen::VectorXd v = t.vector(key);
+  if (v.size() != size) {
+    t.fail(key, "expected " + std::to_string(size) + " entries (" + what + "), got " + std::to_string(v.size()));
+  }
+  return v;
+}
+
+// Appends points from `from` (exclusive) to `to` (inclusive) with spacing <= `spacing`.
+void append_straight(std::vector<Eigen::Vector2d>& pts, const Eigen::Vector2d& to, double spacing) {
+  const Eigen::Vector2d from = pts.back();
+  const double length = (to - from).norm();
+  const int pieces = std::max(1, static_cast<int>(std::ceil(length / spacing - 1e-9)));
+  for (int i = 1; i <= pieces; ++i) {
+    pts.push_back(from + (to - from) * (static_cast<double>(i) / pieces));
+  }
+}
+
+// ---- path ------------------------------------------------------------------------------------
+
+void read_path_table(const TableReader& t, PathSpec& path) {
+  t.allow_only({"closed", "spacing", "start", "heading_deg", "segment", "waypoints"});
+  path.closed = t.has("closed") ? t.boolean("closed") : false;
+  const bool has_spacing = t.has("spacing");
+  const double spacing = has_spacing ? positive(t, "spacing", " [m]") : kDefaultSpacing;
+  const bool has_segments = t.has("segment");
+  const bool has_waypoints = t.has("waypoints");
+  if (has_segments == has_waypoints) {
+    t.fail(has_waypoints ? "waypoints" : "segment",
+           "expected exactly one of [[" + t.key_name("segment") + "]] or " + t.key_name("waypoints") +
+               ", got " + (has_segments ? "both" : "neither"));
+  }
+
+  std::vector<Eigen::Vector2d>& pts = path.waypoints;
+  pts.clear();
+  if (has_waypoints) {
+    if (t.has("start")) t.fail("start", "expected no start with waypoints (the first waypoint is the start)");
+    if (t.has("heading_deg")) t.fail("heading_deg", "expected no heading_deg with waypoints");
+    const Eigen::MatrixXd w = t.matrix("waypoints");
+    if (w.cols() != 2) t.fail("waypoints", "expected [[x, y], ...] (2 columns), got " + std::to_string(w.cols()) + " columns");
+    if (w.rows() < 2) t.fail("waypoints", "expected at least 2 waypoints, got " + std::to_string(w.rows()));
+    pts.emplace_back(w(0, 0), w(0, 1));
+    for (Eigen::Index i = 1; i < w.rows(); ++i) {
+      const Eigen::Vector2d next(w(i, 0), w(i, 1));
+      if ((next - pts.back()).norm() <= 1e-9) {
+        t.fail("waypoints", "expected distinct consecutive waypoints, got waypoint " + std::to_string(i + 1) +
+                                " equal to the one before");
+      }
+      if (has_spacing) {
+        append_straight(pts, next, spacing);
+      } else {
+        pts.push_back(next);
+      }
+    }
+  } else {
+    Eigen::Vector2d position(0, 0);
+    if (t.has("start")) {
+      const Eigen::VectorXd s = sized_vector(t, "start", 2, "[x, y] in m");
+      position = s;
+    }
+    double heading = t.has("heading_deg") ? t.number("heading_deg") * kPi / 180.0 : 0.0;
+    const toml::node& node = t.require("segment");
+    const auto* segments = node.as_array();
+    if (segments == nullptr || segments->empty() || !segments->is_array_of_tables()) {
+      t.fail("segment", "expected a non-empty array of tables [[" + t.key_name("segment") + "]], got " +
+                            detail::type_name(node));
+    }
+    pts.push_back(position);
+    for (std::size_t i = 0; i < segments->size(); ++i) {
+      const TableReader seg(*(*segments)[i].as_table(), t.file(), t.key_name("segment") + "[" + std::to_string(i) + "]");
+      const std::string kind = seg.string("kind");
+      if (kind == "straight") {
+        seg.allow_only({"kind", "length"});
+        const double length = positive(seg, "length", " [m]");
+        const Eigen::Vector2d to = pts.back() + length * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+        append_straight(pts, to, spacing);
+      } else if (kind == "arc") {
+        seg.allow_only({"kind", "radius", "angle_deg", "turn"});
+        const double radius = positive(seg, "radius", " [m]");
+        const double angle_deg = positive(seg, "angle_deg", " [degrees]");
+        if (angle_deg > 360.0) seg.fail("angle_deg", "expected at most 360 degrees, got " + format_number(angle_deg));
+        const std::string turn = seg.string("turn");
+        double sign = 0;
+        if (turn == "left") {
+          sign = 1;
+        } else if (turn == "right") {
+          sign = -1;
+        } else {
+          seg.fail("turn", "expected \"left\" or \"right\", got \"" + turn + "\"");
+        }
+        const double angle = angle_deg * kPi / 180.0;
+        const Eigen::Vector2d start = pts.back();
+        const Eigen::Vector2d center = start + sign * radius * Eigen::Vector2d(-std::sin(heading), std::cos(heading));
+        const int pieces = std::max(1, static_cast<int>(std::ceil(radius * angle / spacing - 1e-9)));
+        for (int k = 1; k <= pieces; ++k) {
+          const double h = heading + sign * angle * k / pieces;
+          pts.push_back(center + sign * radius * Eigen::Vector2d(std::sin(h), -std::cos(h)));
+        }
+        heading += sign * angle;
+      } else {
+        seg.fail("kind", "expected \"straight\" or \"arc\", got \"" + kind + "\"");
+      }
+    }
+  }
+
+  if (path.closed) {
+    double scale = 1.0;
+    for (const auto& p : pts) scale = std::max(scale, p.cwiseAbs().maxCoeff());
+    if ((pts.back() - pts.front()).norm() <= 1e-6 * scale) {
+      pts.pop_back();  // the runtime closes last -> first itself
+    } else {
+      // Close the gap with a straight chord at the path spacing (last point before the start).
+      const Eigen::Vector2d first = pts.front();
+      append_straight(pts, first, spacing);
+      pts.pop_back();
+    }
+    if (pts.size() < 3) t.fail("closed", "expected a closed path with at least 3 distinct points, got " + std::to_string(pts.size()));
+  }
+}
+
+// ---- attack ----------------------------------------------------------------------------------
+
+AttackComponent read_component(const TableReader& c) {
+  AttackComponent out;
+  const std::string kind = c.string("kind");
+  if (kind == "ramp") {
+    c.allow_only({"kind", "start", "duration", "amplitude"});
+    out.kind = AttackComponent::Kind::kRamp;
+    out.duration = positive(c, "duration", " [s] (use kind = \"step\" for an abrupt change)");
+  } else if (kind == "sine") {
+    c.allow_only({"kind", "start", "amplitude", "period", "fade_in"});
+    out.kind = AttackComponent::Kind::kSine;
+    out.period = positive(c, "period", " [s]");
+    out.fade_in = c.has("fade_in") ? non_negative(c, "fade_in", " [s]") : 0.0;
+  } else if (kind == "step") {
+    c.allow_only({"kind", "start", "amplitude"});
+    out.kind = AttackComponent::Kind::kStep;
+  } else {
+    c.fail("kind", "expected \"ramp\", \"sine\" or \"step\", got \"" + kind + "\"");
+  }
+  out.start = non_negative(c, "start", " [s]");
+  out.amplitude = c.number("amplitude");
+  return out;
+}
+
+std::vector<AttackChannel> read_attack_table(const TableReader& t, int q) {
+  t.allow_only({"channel"});
+  const toml::node& node = t.require("channel");
+  const auto* channels = node.as_array();
+  if (channels == nullptr || !channels->is_array_of_tables()) {
+    t.fail("channel", "expected an array of tables [[attack.channel]], got " + detail::type_name(node));
+  }
+  if (static_cast<int>(channels->size()) != q) {
+    t.fail("channel", "expected " + std::to_string(q) + " [[attack.channel]] tables (q = " + std::to_string(q) +
+                          ", the columns of the model's sensors.Phi), got " + std::to_string(channels->size()));
+  }
+  std::vector<AttackChannel> out(static_cast<std::size_t>(q));
+  for (std::size_t j = 0; j < channels->size(); ++j) {
+    const TableReader ch(*(*channels)[j].as_table(), t.file(), "attack.channel[" + std::to_string(j) + "]");
+    ch.allow_only({"components", "description"});
+    if (ch.has("description")) (void)ch.string("description");
+    if (!ch.has("components")) continue;  // an unattacked channel
+    const toml::node& cnode = ch.require("components");
+    const auto* comps = cnode.as_array();
+    if (comps == nullptr) ch.fail("components", "expected an array of inline tables {kind = ..., ...}, got " + detail::type_name(cnode));
+    for (std::size_t i = 0; i < comps->size(); ++i) {
+      const auto* table = (*comps)[i].as_table();
+      const std::string key = ch.key_name("components") + "[" + std::to_string(i) + "]";
+      if (table == nullptr) {
+        throw InputError(t.file(), key, "expected an inline table {kind = ..., ...}, got " + detail::type_name((*comps)[i]));
+      }
+      out[j].components.push_back(read_component(TableReader(*table, t.file(), key)));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+double Scenario::attack_onset() const {
+  double onset = std::numeric_limits<double>::infinity();
+  for (const auto& channel : attack) {
+    for (const auto& c : channel.components) {
+      if (c.amplitude != 0) onset = std::min(onset, c.start);
+    }
+  }
+  return onset;
+}
+
+Eigen::VectorXd Scenario::attack_at(double t) const {
+  Eigen::VectorXd theta = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(attack.size()));
+  for (std::size_t j = 0; j < attack.size(); ++j) {
+    double value = 0;
+    for (const auto& c : attack[j].components) {
+      if (t < c.start) continue;
+      const double s = t - c.start;
+      switch (c.kind) {
+        case AttackComponent::Kind::kRamp:
+          value += c.amplitude * smoothstep(s / c.duration);
+          break;
+        case AttackComponent::Kind::kSine: {
+          const double fade = c.fade_in > 0 ? smoothstep(s / c.fade_in) : 1.0;
+          value += c.amplitude * fade * std::sin(2.0 * kPi * s / c.period);
+          break;
+        }
+        case AttackComponent::Kind::kStep:
+          value += c.amplitude;
+          break;
+      }
+    }
+    theta(static_cast<Eigen::Index>(j)) = value;
+  }
+  return theta;
+}
+
+Scenario load_scenario(const std::filesystem::path& file) {
+  const std::string label = file.string();
+  const toml::table root = detail::parse_toml(detail::read_file_bytes(file), label);
+  detail::allow_tables(root, label, {"scenario", "plant", "observer", "noise", "path", "attack"});
+  auto table = [&](std::string_view name) -> const toml::table* {
+    const toml::node* node = root.get(name);
+    return node == nullptr ? nullptr : node->as_table();
+  };
+  auto required = [&](std::string_view name) {
+    const toml::table* t = table(name);
+    if (t == nullptr) {
+      throw InputError(label, std::string(name), "expected a table [" + std::string(name) + "], got a missing table");
+    }
+    return TableReader(*t, label, std::string(name));
+  };
+
+  Scenario sc;
+  sc.source = file;
+
+  // [scenario]
+  {
+    const TableReader s = required("scenario");
+    s.allow_only({"name", "description", "model", "gains", "duration", "feedback", "attack_update"});
+    sc.name = s.string("name");
+    if (!is_scenario_name(sc.name)) {
+      s.fail("name", "expected a name of letters, digits, '_' and '-', got \"" + sc.name + "\"");
+    }
+    if (s.has("description")) (void)s.string("description");
+    sc.model_file = existing_file(s, "model", file);
+    sc.model = load_model(sc.model_file);
+    if (s.has("gains")) sc.gains_file = existing_file(s, "gains", file);
+    sc.duration = positive(s, "duration", " [s]");
+    if (sc.duration < sc.model.dt) {
+      s.fail("duration", "expected at least one sample time (model.dt = " + format_number(sc.model.dt) +
+                             " s), got " + format_number(sc.duration));
+    }
+    const std::string feedback = s.string("feedback");
+    if (feedback == "observer") {
+      sc.feedback = Feedback::kObserver;
+    } else if (feedback == "measurement") {
+      sc.feedback = Feedback::kMeasurement;
+    } else {
+      s.fail("feedback", "expected \"observer\" or \"measurement\", got \"" + feedback + "\"");
+    }
+    if (s.has("attack_update")) {
+      const std::string update = s.string("attack_update");
+      if (update == "realizable") {
+        sc.attack_update = AttackUpdate::kRealizable;
+      } else if (update == "oracle") {
+        sc.attack_update = AttackUpdate::kOracle;
+      } else {
+        s.fail("attack_update", "expected \"realizable\" or \"oracle\", got \"" + update + "\"");
+      }
+    }
+  }
+  const Model& model = sc.model;
+  const Eigen::Index n = model.n();
+  const Eigen::Index m = model.m();
+
+  // [plant]
+  {
+    const TableReader p = required("plant");
+    p.allow_only({"integration", "substeps", "initial_state"});
+    if (p.has("integration")) {
+      const std::string integration = p.string("integration");
+      if (integration == "discrete") {
+        sc.integration = Integration::kDiscrete;
+      } else if (integration == "rk4") {
+        sc.integration = Integration::kRk4;
+        if (model.kind != ModelKind::kCarLike) {
+          p.fail("integration", "expected \"discrete\" for a generic model (no continuous model to integrate), got \"rk4\"");
+        }
+      } else {
+        p.fail("integration", "expected \"discrete\" or \"rk4\", got \"" + integration + "\"");
+      }
+    }
+    if (p.has("substeps")) {
+      const std::int64_t substeps = p.integer("substeps");
+      if (substeps < 1 || substeps > 100000) {
+        p.fail("substeps", "expected an integer in [1, 100000], got " + std::to_string(substeps));
+      }
+      sc.rk4_substeps = static_cast<int>(substeps);
+    }
+    sc.initial_state = sized_vector(p, "initial_state", n, "n = " + std::to_string(n) + " states of the model");
+  }
+
+  // [observer]
+  sc.initial_prior = sc.initial_state;  // the scheme needs a known initial state (notes.md)
+  if (const toml::table* t = table("observer")) {
+    const TableReader o(*t, label, "observer");
+    o.allow_only({"initial_prior"});
+    if (o.has("initial_prior")) {
+      sc.initial_prior = sized_vector(o, "initial_prior", n, "n = " + std::to_string(n) + " states of the model");
+    }
+  }
+
+  // [noise]
+  sc.noise_std = Eigen::VectorXd::Zero(m);
+  if (const toml::table* t = table("noise")) {
+    const TableReader z(*t, label, "noise");
+    z.allow_only({"std", "seed"});
+    if (z.has("std")) {
+      sc.noise_std = sized_vector(z, "std", m, "m = " + std::to_string(m) + " outputs of the model");
+      for (Eigen::Index i = 0; i < m; ++i) {
+        if (sc.noise_std(i) < 0) {
+          z.fail("std", "expected standard deviations >= 0, got " + format_number(sc.noise_std(i)) +
+                            " at index " + std::to_string(i));
+        }
+      }
+    }
+    if (z.has("seed")) {
+      const std::int64_t seed = z.integer("seed");
+      if (seed < 0) z.fail("seed", "expected an integer >= 0, got " + std::to_string(seed));
+      sc.noise_seed = static_cast<std::uint64_t>(seed);
+    }
+  }
+
+  // [path]: inline, or `file = "..."` naming a path file whose only table is [path].
+  {
+    const TableReader p = required("path");
+    if (p.has("file")) {
+      p.allow_only({"file"});
+      const std::filesystem::path path_file = existing_file(p, "file", file);
+      const std::string path_label = path_file.string();
+      const toml::table path_root = detail::parse_toml(detail::read_file_bytes(path_file), path_label);
+      detail::allow_tables(path_root, path_label, {"path"});
+      const toml::node* node = path_root.get("path");
+      if (node == nullptr) throw InputError(path_label, "path", "expected a table [path], got a missing table");
+      const TableReader inner(*node->as_table(), path_label, "path");
+      if (inner.has("file")) inner.fail("file", "expected the path itself (a path file cannot name another), got file");
+      read_path_table(inner, sc.path);
+    } else {
+      read_path_table(p, sc.path);
+    }
+  }
+
+  // [attack]: q channels, or none (no attack).
+  sc.attack.assign(static_cast<std::size_t>(model.q()), AttackChannel{});
+  if (const toml::table* t = table("attack")) {
+    sc.attack = read_attack_table(TableReader(*t, label, "attack"), model.q());
+  }
+  return sc;
+}
+
 }  // namespace spoofguard::models
