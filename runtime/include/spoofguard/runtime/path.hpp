@@ -40,7 +40,9 @@ struct PathProjection {
 
 /// Polyline of at most Capacity waypoints. Open: segments 0 .. size()-2. Closed: one more segment
 /// from the last waypoint back to the first. Consecutive equal waypoints give zero-length
-/// (degenerate) segments: allowed, never divided by, never preferred by the projection.
+/// (degenerate) segments: allowed, never divided by, never selected by the projection (a run of
+/// more repeated waypoints than the tracker's window is the caller's problem: the window counts
+/// segments, repeated or not).
 template <typename Scalar, std::size_t Capacity>
 class Path {
   static_assert(Capacity >= 2, "a path needs room for at least two waypoints");
@@ -212,7 +214,11 @@ class PathTracker {
         const std::size_t hi = (last_ + kWindowAhead < n) ? last_ + kWindowAhead : n - 1;
         for (std::size_t i = lo; i <= hi; ++i) consider(path, i, x, y, best);
       }
-      descend(path, n, closed, x, y, best);
+      if (best.set) {
+        descend(path, n, closed, x, y, best);
+      } else {  // only after reset(segment) into a long run of repeated waypoints
+        for (std::size_t i = 0; i < n; ++i) consider(path, i, x, y, best);
+      }
     }
 
     last_ = best.index;
@@ -250,21 +256,20 @@ class PathTracker {
     return c;
   }
 
-  // Strictly closer wins; on a tie a proper segment beats a degenerate one (a repeated waypoint is
-  // the end point of its neighbours, which carry the heading).
+  // Degenerate (zero-length) segments are never selected: a repeated waypoint is the end point of
+  // its proper neighbours, which carry the heading. Strictly closer wins (first one on a tie).
   static void consider(const PathType& path, std::size_t i, Scalar x, Scalar y,
                        Candidate& best) noexcept {
+    if (path.segment(i).length == Scalar(0)) return;
     const Candidate c = evaluate(path, i, x, y);
-    if (!best.set || c.dist2 < best.dist2 ||
-        (c.dist2 == best.dist2 && path.segment(best.index).length == Scalar(0) &&
-         path.segment(i).length > Scalar(0))) {
-      best = c;
-    }
+    if (!best.set || c.dist2 < best.dist2) best = c;
   }
 
+  // Local descent from the best of the window, at most kMaxDescent segments each way: forward
+  // while the distance does not increase, backward while it strictly decreases; degenerate
+  // segments are walked over (distance may tie) but never selected.
   static void descend(const PathType& path, std::size_t n, bool closed, Scalar x, Scalar y,
                       Candidate& best) noexcept {
-    // forward: move while the distance does not increase (crosses degenerate segments and ties)
     Candidate cur = best;
     for (std::size_t k = 0; k < kMaxDescent; ++k) {
       std::size_t next;
@@ -278,9 +283,8 @@ class PathTracker {
       const Candidate c = evaluate(path, next, x, y);
       if (!(c.dist2 <= cur.dist2)) break;
       cur = c;
-      if (c.dist2 < best.dist2 || path.segment(best.index).length == Scalar(0)) best = c;
+      if (path.segment(next).length > Scalar(0) && c.dist2 < best.dist2) best = c;
     }
-    // backward: move while the distance strictly decreases
     cur = best;
     for (std::size_t k = 0; k < kMaxDescent; ++k) {
       std::size_t prev;
@@ -291,10 +295,11 @@ class PathTracker {
       } else {
         break;
       }
+      const bool proper = path.segment(prev).length > Scalar(0);
       const Candidate c = evaluate(path, prev, x, y);
-      if (!(c.dist2 < cur.dist2)) break;
+      if (proper ? !(c.dist2 < cur.dist2) : !(c.dist2 <= cur.dist2)) break;
       cur = c;
-      best = c;
+      if (proper && c.dist2 < best.dist2) best = c;
     }
   }
 
