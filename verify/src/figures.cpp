@@ -35,9 +35,9 @@ std::string gnuplot_script(const SimulationResult& result, const std::filesystem
     << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\nset grid\nset key outside bottom center horizontal\n"
     << "plot '" << path << "' using 1:2 skip 1 with lines lw 2 lc rgb 'black' title 'path', \\\n"
     << "     '" << trajectory << "' using " << col("y1") << ":" << col("y2")
-    << " skip 1 with lines dt 2 lw 1.5 lc rgb 'red' title 'measured (y_1, y_2)', \\\n"
+    << " skip 1 with lines dt 2 lw 1.5 lc rgb 'red' title 'measured position (y1, y2)' noenhanced, \\\n"
     << "     '" << trajectory << "' using " << col("x_hat") << ":" << col("y_hat")
-    << " skip 1 with lines dt 3 lw 1.5 lc rgb 'dark-green' title 'estimated (x^, y^)', \\\n"
+    << " skip 1 with lines dt 3 lw 1.5 lc rgb 'dark-green' title 'estimated position' noenhanced, \\\n"
     << "     '" << trajectory << "' using " << col("x") << ":" << col("y")
     << " skip 1 with lines lw 2 lc rgb 'blue' title 'true trajectory'\n"
     << "unset output\nset size noratio\n";

@@ -80,7 +80,7 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
   }
   path->set_closed(scenario.path.closed);
   runtime::PathTracker<double, kPathCapacity> true_tracker(*path);
-  runtime::PathTracker<double, kPathCapacity> feedback_tracker(*path);
+  runtime::PathFollower<double, kPathCapacity> follower(*path, gains.vehicle, gains.controller);
   runtime::Observer<double, kStates, M, Q> observer(gains);
   runtime::AttackAlarm<double> alarm(gains.alarm);
 
@@ -130,14 +130,18 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
       const Eigen::VectorXd from_measurement = x + state_map * (y - model.C * x);
       for (int i = 0; i < kStates; ++i) feedback[i] = from_measurement(i);
     }
-    const auto projected = feedback_tracker.project(feedback[0], feedback[1], feedback[2]);
-    const auto command = runtime::path_following_control(projected, gains.vehicle, gains.controller);
+    runtime::PathProjection<double> projected;
+    runtime::Command<double> command;
+    const runtime::StepStatus follow_status = follower.step(feedback, command, projected);
     const std::array<double, 2> input{command.v, command.delta};
     const auto& theta_hat = observer.attack_estimate();
     const bool alarm_raised = alarm.update(theta_hat);
     runtime_time += Clock::now() - runtime_start;
 
-    const auto true_projection = true_tracker.project(x(0), x(1), x(2));
+    runtime::PathProjection<double> true_projection;
+    if (true_tracker.project(x(0), x(1), x(2), true_projection) != runtime::StepStatus::kOk) {
+      throw models::NumericalError("the true state left the finite range at t = " + std::to_string(t));
+    }
     const auto& x_hat = observer.state_estimate();
 
     recorder.push(t);
@@ -174,7 +178,7 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
     else if (status != runtime::StepStatus::kOk) {
       throw models::NumericalError("observer step failed at t = " + std::to_string(t));
     }
-    if (projected.at_end || true_projection.at_end) {
+    if (follow_status == runtime::StepStatus::kPathEnd) {
       metrics.path_end_reached = true;
       ++step;
       break;

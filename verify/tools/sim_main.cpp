@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
   namespace sv = spoofguard::verify;
   try {
     const spoofguard::models::Scenario scenario = spoofguard::models::load_scenario(scenario_file);
-    const std::filesystem::path record_file = gains_file.empty() ? scenario.gains_file : gains_file;
+    const std::filesystem::path record_file = gains_file.empty() ? scenario.gains_file : std::filesystem::path(gains_file);
     if (record_file.empty()) {
       throw spoofguard::models::InputError(scenario_file, "scenario.gains",
                                            "expected a gains record (here or with --gains)");

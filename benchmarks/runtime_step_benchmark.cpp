@@ -1,0 +1,74 @@
+// One runtime step as firmware runs it each tick: path projection + controller (15)-(16) on the
+// estimate, observer (21) with the realizable (22), attack alarm. Gains: the generated paper header.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <vector>
+
+#include "car_like_paper_gains.hpp"
+#include "spoofguard/runtime/runtime.hpp"
+
+namespace {
+
+namespace rt = spoofguard::runtime;
+namespace paper = spoofguard::gains::car_like_paper;
+
+constexpr std::size_t kPathPoints = 2000;
+constexpr int kSamples = 4096;
+
+template <typename Scalar>
+void BM_ObserverControllerStep(benchmark::State& state) {
+  const auto& gains = paper::kGains<Scalar>;
+  // A closed circle of radius 20 m; the measurements walk along it with a spoofed offset, so every
+  // branch of a real tick (projection window, unsaturated control, attack estimate) is exercised.
+  rt::Path<Scalar, kPathPoints> path(true);
+  const double radius = 20.0;
+  for (std::size_t i = 0; i < kPathPoints; ++i) {
+    const double a = 2 * M_PI * static_cast<double>(i) / kPathPoints;
+    path.push_back(static_cast<Scalar>(radius * std::cos(a)), static_cast<Scalar>(radius * std::sin(a)));
+  }
+  std::vector<rt::Vector<Scalar, paper::kOutputs>> measurements(kSamples);
+  for (int k = 0; k < kSamples; ++k) {
+    const double a = 0.005 * k;
+    measurements[k] = {static_cast<Scalar>(radius * std::cos(a) + 1.0),
+                       static_cast<Scalar>(radius * std::sin(a) - 0.5)};
+  }
+  rt::PathFollower<Scalar, kPathPoints> follower(path, gains.vehicle, gains.controller);
+  rt::Observer<Scalar, paper::kStates, paper::kOutputs, paper::kAttacks> observer(gains);
+  rt::AttackAlarm<Scalar> alarm(gains.alarm);
+  observer.initialize(measurements[0], {Scalar(radius), Scalar(0), Scalar(M_PI / 2)});
+  int k = 0;
+  for (auto _ : state) {
+    rt::Command<Scalar> command;
+    follower.step(observer.state_estimate(), command);
+    observer.step(measurements[k], {command.v, command.delta});
+    benchmark::DoNotOptimize(alarm.update(observer.attack_estimate()));
+    k = (k + 1) & (kSamples - 1);
+    if (k == 0) {  // keep the loop on the circle: restart from the first sample (outside timing cost is negligible)
+      observer.initialize(measurements[0], {Scalar(radius), Scalar(0), Scalar(M_PI / 2)});
+      follower.reset();
+    }
+  }
+  benchmark::DoNotOptimize(observer.attack_estimate());
+}
+BENCHMARK_TEMPLATE(BM_ObserverControllerStep, double);
+BENCHMARK_TEMPLATE(BM_ObserverControllerStep, float);
+
+template <typename Scalar>
+void BM_ObserverStepOnly(benchmark::State& state) {
+  const auto& gains = paper::kGains<Scalar>;
+  rt::Observer<Scalar, paper::kStates, paper::kOutputs, paper::kAttacks> observer(gains);
+  observer.initialize({Scalar(1), Scalar(2)}, {Scalar(1), Scalar(2), Scalar(0.3)});
+  const rt::Vector<Scalar, 2> y{Scalar(1.5), Scalar(2.1)};
+  const typename decltype(observer)::Input u{Scalar(1.2), Scalar(0.1)};
+  for (auto _ : state) {
+    observer.step(y, u);
+    benchmark::DoNotOptimize(observer.attack_estimate());
+  }
+}
+BENCHMARK_TEMPLATE(BM_ObserverStepOnly, double);
+BENCHMARK_TEMPLATE(BM_ObserverStepOnly, float);
+
+}  // namespace
+
+BENCHMARK_MAIN();
