@@ -1,1 +1,26 @@
-# synth: gain header and record emitter; LMI search later
+# synth: the gains header and record emitter (spoofguard-emit); the LMI search comes later.
+add_library(spoofguard_synth
+  src/emitter.cpp
+  src/atomic_write.cpp
+)
+add_library(spoofguard::synth ALIAS spoofguard_synth)
+target_compile_features(spoofguard_synth PUBLIC cxx_std_17)
+target_include_directories(spoofguard_synth PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(spoofguard_synth
+  PUBLIC spoofguard::verify spoofguard::models Eigen3::Eigen
+  PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(spoofguard_synth PRIVATE SPOOFGUARD_VERSION="${PROJECT_VERSION}")
+spoofguard_warnings(spoofguard_synth)
+
+add_executable(spoofguard-emit tools/emit_main.cpp)
+target_link_libraries(spoofguard-emit PRIVATE spoofguard::synth CLI11::CLI11)
+spoofguard_warnings(spoofguard-emit)
+
+# The paper's gains header, generated at build time (never typed, never committed):
+# #include "car_like_paper_gains.hpp" after linking spoofguard::paper_gains.
+spoofguard_generate_gains(spoofguard_paper_gains
+  MODEL ${PROJECT_SOURCE_DIR}/models/car_like_paper.toml
+  GAINS ${PROJECT_SOURCE_DIR}/models/gains/paper_gains.json)
+add_library(spoofguard::paper_gains ALIAS spoofguard_paper_gains)

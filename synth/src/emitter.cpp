@@ -1,0 +1,357 @@
+#include "spoofguard/synth/emitter.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <string_view>
+#include <vector>
+
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/synth/atomic_write.hpp"
+
+#ifndef SPOOFGUARD_VERSION
+#define SPOOFGUARD_VERSION "unknown"
+#endif
+
+namespace spoofguard::synth {
+namespace {
+
+using models::InputError;
+using models::NumericalError;
+using ordered_json = nlohmann::ordered_json;
+
+std::string shape(const Eigen::MatrixXd& m) {
+  return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
+}
+
+// The namespace spoofguard::gains::<name> and the file name <name>_gains.hpp both need a plain,
+// non-reserved C++ identifier.
+bool is_keyword(std::string_view s) {
+  static constexpr std::string_view kKeywords[] = {
+      "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break",
+      "case", "catch", "char", "char8_t", "char16_t", "char32_t", "class", "compl", "concept",
+      "const", "consteval", "constexpr", "constinit", "const_cast", "continue", "co_await",
+      "co_return", "co_yield", "decltype", "default", "delete", "do", "double", "dynamic_cast",
+      "else", "enum", "explicit", "export", "extern", "false", "float", "for", "friend", "goto",
+      "if", "inline", "int", "long", "mutable", "namespace", "new", "noexcept", "not", "not_eq",
+      "nullptr", "operator", "or", "or_eq", "private", "protected", "public", "register",
+      "reinterpret_cast", "requires", "return", "short", "signed", "sizeof", "static",
+      "static_assert", "static_cast", "struct", "switch", "template", "this", "thread_local",
+      "throw", "true", "try", "typedef", "typeid", "typename", "union", "unsigned", "using",
+      "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq", "final", "override",
+      "import", "module", "std", "runtime"};
+  for (std::string_view k : kKeywords) {
+    if (s == k) return true;
+  }
+  return false;
+}
+
+void check_name(const models::Model& model) {
+  const std::string& name = model.name;
+  auto bad = [&](const std::string& why) {
+    throw InputError(model.source.string(), "model.name",
+                     "expected a C++ identifier usable as a namespace (" + why + "), got \"" +
+                         name + "\"");
+  };
+  if (name.empty()) bad("non-empty");
+  const auto is_alpha = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
+  };
+  const auto is_digit = [](char c) { return c >= '0' && c <= '9'; };
+  if (!is_alpha(name.front())) bad("starting with a letter or '_'");
+  for (char c : name) {
+    if (!is_alpha(c) && !is_digit(c)) bad("letters, digits and '_' only");
+  }
+  if (name.find("__") != std::string::npos) bad("no '__', reserved");
+  if (name.size() >= 2 && name[0] == '_' && name[1] >= 'A' && name[1] <= 'Z') {
+    bad("not '_' followed by an upper-case letter, reserved");
+  }
+  if (is_keyword(name)) bad("not a keyword or a name the header uses");
+}
+
+void check_shapes(const models::Model& model, const Eigen::MatrixXd& K, const Eigen::MatrixXd& L,
+                  const Eigen::MatrixXd& Q, const GainsProvenance& provenance) {
+  const std::string model_file = model.source.string();
+  const Eigen::Index n = model.A.rows(), m = model.C.rows(), q = model.Phi.cols(), p = n + m;
+  auto expect_shape = [&](const Eigen::MatrixXd& x, Eigen::Index rows, Eigen::Index cols,
+                          const std::string& file, const std::string& key) {
+    if (x.rows() != rows || x.cols() != cols) {
+      throw InputError(file, key,
+                       "expected " + std::to_string(rows) + " x " + std::to_string(cols) +
+                           ", got " + shape(x));
+    }
+  };
+  if (n < 1) throw InputError(model_file, "linear.A", "expected at least one state, got 0");
+  if (m < 1) throw InputError(model_file, "sensors.C", "expected at least one output, got 0");
+  if (q < 1) {
+    throw InputError(model_file, "sensors.Phi",
+                     "expected at least one attack channel (a C++ array cannot have size 0), got 0");
+  }
+  expect_shape(model.A, n, n, model_file, "linear.A");
+  expect_shape(model.C, m, n, model_file, "sensors.C");
+  expect_shape(model.Phi, m, q, model_file, "sensors.Phi");
+  expect_shape(model.A_f, m, m, model_file, "sensors.A_f");
+  const std::string gains_file = provenance.gains_file.string();
+  expect_shape(K, p, p, gains_file, "K");
+  expect_shape(L, m, p, gains_file, "L");
+  expect_shape(Q, p, p, gains_file, "Q");
+}
+
+// Every number the header carries must be finite and must convert to float without overflow
+// (the header is instantiated for float too: an out-of-range constant is ill-formed narrowing).
+void check_value(double v, const std::string& what) {
+  if (!std::isfinite(v)) {
+    throw NumericalError(what + ": expected a finite number, got " + std::to_string(v));
+  }
+  if (std::fabs(v) > static_cast<double>(std::numeric_limits<float>::max())) {
+    throw NumericalError(what + ": expected a value within the range of float (the header is "
+                                "also instantiated for float), got " + format_literal(v));
+  }
+}
+void check_matrix(const Eigen::MatrixXd& x, const std::string& name) {
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    for (Eigen::Index j = 0; j < x.cols(); ++j) {
+      check_value(x(i, j), name + "[" + std::to_string(i) + "][" + std::to_string(j) + "]");
+    }
+  }
+}
+void expect_derived_shape(const Eigen::MatrixXd& x, Eigen::Index rows, Eigen::Index cols,
+                          const std::string& name) {
+  if (x.rows() != rows || x.cols() != cols) {
+    throw NumericalError(name + ": expected " + std::to_string(rows) + " x " +
+                         std::to_string(cols) + " from derive_observer_matrices, got " + shape(x));
+  }
+}
+
+// One line of a comment may not carry a control character (a newline would end the comment).
+std::string comment_safe(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char c : s) {
+    out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+  }
+  return out;
+}
+
+std::string row_literal(const Eigen::MatrixXd& x, Eigen::Index i) {
+  std::string out = "{";
+  for (Eigen::Index j = 0; j < x.cols(); ++j) {
+    if (j > 0) out += ", ";
+    out += format_literal(x(i, j));
+  }
+  return out + "}";
+}
+
+// "{{a, b},\n     {c, d}}" aligned under the opening brace.
+std::string matrix_literal(const Eigen::MatrixXd& x, const std::string& indent) {
+  std::string out = "{";
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    if (i > 0) out += ",\n" + indent + " ";
+    out += row_literal(x, i);
+  }
+  return out + "}";
+}
+
+void comment_matrix(std::ostringstream& out, const std::string& label, const Eigen::MatrixXd& x) {
+  out << "//   " << label << " (" << shape(x) << "):\n";
+  for (Eigen::Index i = 0; i < x.rows(); ++i) out << "//     " << row_literal(x, i) << "\n";
+}
+
+ordered_json matrix_json(const Eigen::MatrixXd& x) {
+  ordered_json rows = ordered_json::array();
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    ordered_json row = ordered_json::array();
+    for (Eigen::Index j = 0; j < x.cols(); ++j) row.push_back(x(i, j));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::string or_none(const std::string& s) { return s.empty() ? "(none)" : s; }
+
+}  // namespace
+
+std::string generator_string() { return std::string("spoofguard-emit ") + SPOOFGUARD_VERSION; }
+
+std::string format_literal(double value) {
+  if (!std::isfinite(value)) {
+    throw NumericalError("format_literal: expected a finite number, got " + std::to_string(value));
+  }
+  std::array<char, 64> buffer{};
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value,
+                                    std::chars_format::general, 17);  // == "%.17g", any locale
+  std::string text(buffer.data(), result.ptr);
+  if (text.find_first_of(".e") == std::string::npos) text += ".0";
+  return text;
+}
+
+EmittedGains render_gains(const models::Model& model, const Eigen::MatrixXd& K,
+                          const Eigen::MatrixXd& L, const Eigen::MatrixXd& Q,
+                          const GainsProvenance& provenance) {
+  check_name(model);
+  check_shapes(model, K, L, Q, provenance);
+  const Eigen::Index n = model.A.rows(), m = model.C.rows(), q = model.Phi.cols(), p = n + m;
+
+  // (21), (22), (24): the same derivation spoofguard-verify and the simulator use.
+  const models::ObserverMatrices derived = models::derive_observer_matrices(model, K, L, Q);
+  const models::AugmentedSystem augmented = models::augment(model);
+  expect_derived_shape(derived.correction_gain, p, m, "correction_gain");
+  expect_derived_shape(derived.xi, p, p, "xi");
+  expect_derived_shape(derived.attack_gain, q, p, "attack_gain");
+  expect_derived_shape(derived.initial_state_map, n, m, "initial_state_map");
+  expect_derived_shape(augmented.A_ft, m, m, "A_ft");
+
+  check_value(model.dt, "dt");
+  check_matrix(model.A, "A");
+  check_matrix(model.C, "C");
+  check_matrix(model.Phi, "Phi");
+  check_matrix(augmented.A_ft, "A_ft");
+  check_matrix(derived.correction_gain, "correction_gain");
+  check_matrix(derived.xi, "xi");
+  check_matrix(derived.attack_gain, "attack_gain");
+  check_matrix(derived.initial_state_map, "initial_state_map");
+  check_matrix(K, "K");
+  check_matrix(L, "L");
+  check_matrix(Q, "Q");
+  const models::VehicleSection& v = model.vehicle;
+  const models::AlarmSection& a = model.alarm;
+  check_value(v.wheelbase, "vehicle.wheelbase");
+  check_value(v.v_max, "vehicle.v_max");
+  check_value(v.delta_max, "vehicle.delta_max");
+  check_value(v.k_d, "vehicle.k_d");
+  check_value(v.k_psi, "vehicle.k_psi");
+  check_value(a.threshold, "alarm.threshold");
+  check_value(a.clear_threshold, "alarm.clear_threshold");
+
+  EmittedGains out;
+  out.model_name = model.name;
+  out.header_filename = model.name + "_gains.hpp";
+  out.record_filename = model.name + "_gains.json";
+  const std::string model_file = model.source.string();
+  const std::string gains_file = provenance.gains_file.string();
+
+  // ---- header --------------------------------------------------------------------------------
+  std::ostringstream h;
+  h << "// Generated by " << generator_string() << ". Do not edit.\n"
+    << "// Gains of model \"" << model.name << "\" for spoofguard::runtime. spoofguard-emit does not\n"
+    << "// verify them (Theorem 2): run spoofguard-verify on the gains record.\n"
+    << "// provenance:\n"
+    << "//   model file:   \"" << comment_safe(or_none(model_file)) << "\"\n"
+    << "//   model sha256: " << comment_safe(or_none(model.source_sha256)) << "\n"
+    << "//   gains file:   \"" << comment_safe(or_none(gains_file)) << "\"\n"
+    << "//   gains sha256: " << comment_safe(or_none(provenance.gains_sha256)) << "\n"
+    << "//   record:       " << out.record_filename << " (the same numbers, and xi)\n";
+  comment_matrix(h, "K", K);
+  comment_matrix(h, "L", L);
+  comment_matrix(h, "Q", Q);
+  h << "#pragma once\n"
+    << "#include \"spoofguard/runtime/gains.hpp\"\n\n"
+    << "namespace spoofguard::gains::" << model.name << " {\n\n"
+    << "inline constexpr int kStates = " << n << ";\n"
+    << "inline constexpr int kOutputs = " << m << ";\n"
+    << "inline constexpr int kAttacks = " << q << ";\n\n"
+    << "template <typename Scalar>\n"
+    << "using GainsType = runtime::Gains<Scalar, kStates, kOutputs, kAttacks>;\n\n"
+    << "// Fields in the order of runtime::Gains. Literals have 17 significant digits: the double\n"
+    << "// instantiation holds exactly the values of the record; float rounds them once.\n"
+    << "template <typename Scalar>\n"
+    << "inline constexpr GainsType<Scalar> kGains = {\n";
+  const std::string ind = "    ";
+  auto field = [&](const std::string& comment, const std::string& literal) {
+    h << ind << "// " << comment << "\n" << ind << literal << ",\n";
+  };
+  field("dt [s]", format_literal(model.dt));
+  field("A", matrix_literal(model.A, ind));
+  field("C", matrix_literal(model.C, ind));
+  field("Phi", matrix_literal(model.Phi, ind));
+  field("A_ft = dt A_f", matrix_literal(augmented.A_ft, ind));
+  field("correction_gain = K^-1 L^T", matrix_literal(derived.correction_gain, ind));
+  field("attack_gain = Phi_a^T Xi, Xi = 2 (Phi_a Phi_a^T + Q)^-1",
+        matrix_literal(derived.attack_gain, ind));
+  field("initial_state_map = C^+", matrix_literal(derived.initial_state_map, ind));
+  field("vehicle: wheelbase [m], v_max [m/s], delta_max [rad]",
+        "{" + format_literal(v.wheelbase) + ", " + format_literal(v.v_max) + ", " +
+            format_literal(v.delta_max) + "}");
+  field("controller: k_d, k_psi",
+        "{" + format_literal(v.k_d) + ", " + format_literal(v.k_psi) + "}");
+  h << ind << "// alarm: threshold [m], clear_threshold [m], on_steps, off_steps\n"
+    << ind << "{" << format_literal(a.threshold) << ", " << format_literal(a.clear_threshold)
+    << ", " << a.on_steps << ", " << a.off_steps << "},\n"
+    << "};\n\n"
+    << "}  // namespace spoofguard::gains::" << model.name << "\n";
+  out.header_text = h.str();
+
+  // ---- record --------------------------------------------------------------------------------
+  ordered_json r;
+  r["model"] = model.name;
+  r["K"] = matrix_json(K);
+  r["L"] = matrix_json(L);
+  r["Q"] = matrix_json(Q);
+  ordered_json d;
+  d["dt"] = model.dt;
+  d["A"] = matrix_json(model.A);
+  d["C"] = matrix_json(model.C);
+  d["Phi"] = matrix_json(model.Phi);
+  d["A_ft"] = matrix_json(augmented.A_ft);
+  d["correction_gain"] = matrix_json(derived.correction_gain);
+  d["xi"] = matrix_json(derived.xi);
+  d["attack_gain"] = matrix_json(derived.attack_gain);
+  d["initial_state_map"] = matrix_json(derived.initial_state_map);
+  r["derived"] = std::move(d);
+  r["vehicle"] = {{"wheelbase", v.wheelbase}, {"v_max", v.v_max}, {"delta_max", v.delta_max}};
+  r["controller"] = {{"k_d", v.k_d}, {"k_psi", v.k_psi}};
+  r["alarm"] = {{"threshold", a.threshold},
+                {"clear_threshold", a.clear_threshold},
+                {"on_steps", a.on_steps},
+                {"off_steps", a.off_steps}};
+  r["provenance"] = {{"generator", generator_string()},
+                     {"model_file", model_file},
+                     {"model_sha256", model.source_sha256},
+                     {"gains_file", gains_file},
+                     {"gains_sha256", provenance.gains_sha256},
+                     {"verified", false}};
+  // nlohmann writes doubles as the shortest text that reads back to the same double.
+  out.record_text = r.dump(2) + "\n";
+  return out;
+}
+
+EmittedGains render_gains(const models::Model& model, const verify::GainsRecord& record) {
+  return render_gains(model, record.K, record.L, record.Q,
+                      GainsProvenance{record.source, record.source_sha256});
+}
+
+WrittenFiles write_emitted(const EmittedGains& emitted, const std::filesystem::path& out_dir,
+                           bool header_only) {
+  std::error_code ec;
+  const bool existed = std::filesystem::exists(out_dir, ec);
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec || !std::filesystem::is_directory(out_dir)) {
+    throw InputError(out_dir.string(), "--out",
+                     "expected a directory that exists or can be created, got " +
+                         (ec ? ec.message() : std::string("not a directory")));
+  }
+  WrittenFiles written;
+  try {
+    written.header = out_dir / emitted.header_filename;
+    // Stage everything first: a failure here removes the temporaries and leaves the targets as
+    // they were.
+    StagedFile header(written.header, emitted.header_text);
+    std::optional<StagedFile> record;
+    if (!header_only) {
+      written.record = out_dir / emitted.record_filename;
+      record.emplace(written.record, emitted.record_text);
+    }
+    header.commit();
+    if (record) record->commit();
+  } catch (...) {
+    if (!existed) std::filesystem::remove(out_dir, ec);  // only if we created it and it is empty
+    throw;
+  }
+  return written;
+}
+
+}  // namespace spoofguard::synth

@@ -1,0 +1,95 @@
+// spoofguard-emit MODEL.toml --gains RECORD.json --out DIR [--header-only-path]
+// Renders the given gains into a C++ header and a JSON gains record, without verifying them.
+// Exit 0: written; 2: bad input, usage or numerical trouble (one line on stderr, nothing written).
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/model.hpp"
+#include "spoofguard/synth/emitter.hpp"
+#include "spoofguard/verify/gains_record.hpp"
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitBadInput = 2;
+
+std::string one_line(std::string s) {
+  for (char& c : s) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace synth = spoofguard::synth;
+  namespace models = spoofguard::models;
+
+  CLI::App app{
+      "spoofguard-emit: write the C++ gains header <name>_gains.hpp and the JSON gains record\n"
+      "<name>_gains.json for a model file and GIVEN candidate gains K, L, Q.",
+      "spoofguard-emit"};
+  app.footer(
+      "The gains are emitted as given and NOT verified: nothing here checks Theorem 2 or\n"
+      "Assumption 3 (the paper's printed gains, for one, cannot be certified; see\n"
+      "docs/ and paper/notes.md). Check a record with spoofguard-verify; spoofguard-synth\n"
+      "searches for gains and verifies them.\n"
+      "Exit status: 0 written; 2 bad input, usage or numerical trouble (one line on stderr\n"
+      "naming the file, the key and what was expected; nothing is written).");
+  app.set_version_flag("--version", synth::generator_string());
+
+  std::string model_file;
+  std::string gains_file;
+  std::string out_dir;
+  bool header_only_path = false;
+  app.add_option("MODEL", model_file, "model file (TOML, docs/model-format.md)")->required();
+  app.add_option("--gains", gains_file,
+                 "gains record (JSON): {\"model\": name, \"K\": p x p, \"L\": m x p, \"Q\": p x p}")
+      ->required();
+  app.add_option("--out", out_dir, "output directory (created if missing)")->required();
+  app.add_flag("--header-only-path", header_only_path,
+               "print only the path of the written header on stdout (for scripts)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "spoofguard-emit: " << one_line(e.what()) << " (see --help)\n";
+    return kExitBadInput;
+  }
+
+  try {
+    // Validate and compute everything before the first byte is written.
+    const models::Model model = models::load_model(model_file);
+    const spoofguard::verify::GainsRecord record =
+        spoofguard::verify::load_gains_record(gains_file, model);
+    const synth::EmittedGains emitted = synth::render_gains(model, record);
+    const synth::WrittenFiles written = synth::write_emitted(emitted, out_dir);
+    if (header_only_path) {
+      std::cout << written.header.string() << "\n";
+    } else {
+      std::cout << "spoofguard-emit: wrote " << written.header.string() << "\n"
+                << "spoofguard-emit: wrote " << written.record.string() << "\n"
+                << "spoofguard-emit: gains emitted as given, not verified "
+                   "(run spoofguard-verify on the record)\n";
+    }
+    return kExitOk;
+  } catch (const models::InputError& e) {
+    std::cerr << "spoofguard-emit: " << one_line(e.what()) << "\n";
+  } catch (const models::NumericalError& e) {
+    std::cerr << "spoofguard-emit: " << gains_file << ": numerical trouble: " << one_line(e.what())
+              << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "spoofguard-emit: " << one_line(e.what()) << "\n";
+  }
+  return kExitBadInput;
+}

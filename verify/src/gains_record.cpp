@@ -1,0 +1,241 @@
+#include "spoofguard/verify/gains_record.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/sha256.hpp"
+
+namespace spoofguard::verify {
+namespace {
+
+using json = nlohmann::json;
+using models::InputError;
+
+std::string read_bytes(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) {
+    throw InputError(file.string(), "file", "expected a readable gains record (JSON), got a directory");
+  }
+  errno = 0;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) {
+    const int err = errno;
+    throw InputError(file.string(), "file",
+                     std::string("expected a readable gains record (JSON), got ") +
+                         (err != 0 ? std::strerror(err) : "a file that cannot be opened"));
+  }
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) {
+    throw InputError(file.string(), "file", "expected a readable gains record (JSON), got a read error");
+  }
+  return bytes;
+}
+
+// "line L, column C (byte B)" of a 1-based byte offset as the parser reports it.
+std::string position(const std::string& bytes, std::size_t byte) {
+  std::size_t line = 1, column = 1;
+  const std::size_t end = std::min(byte > 0 ? byte - 1 : 0, bytes.size());
+  for (std::size_t i = 0; i < end; ++i) {
+    if (bytes[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(column) + " (byte " +
+         std::to_string(byte) + ")";
+}
+
+// First pass over the text (SAX): syntax errors and number overflow (1e999) with their byte
+// position and the key being read, and duplicate keys (which the DOM parser would silently merge).
+class ValidatingSax : public nlohmann::json_sax<json> {
+ public:
+  explicit ValidatingSax(const std::string& file, const std::string& bytes)
+      : file_(file), bytes_(bytes) {}
+
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t&) override { return value(); }
+  bool binary(binary_t&) override { return value(); }
+  bool start_object(std::size_t) override {
+    value();
+    frames_.push_back(Frame{true, {}, -1, {}});
+    return true;
+  }
+  bool key(string_t& k) override {
+    Frame& f = frames_.back();
+    f.key = k;
+    if (!f.keys.insert(k).second) {
+      throw InputError(file_, path(), "expected each key once in an object, got it twice");
+    }
+    return true;
+  }
+  bool end_object() override {
+    frames_.pop_back();
+    return true;
+  }
+  bool start_array(std::size_t) override {
+    value();
+    frames_.push_back(Frame{false, {}, -1, {}});
+    return true;
+  }
+  bool end_array() override {
+    frames_.pop_back();
+    return true;
+  }
+  bool parse_error(std::size_t byte, const std::string& token,
+                   const nlohmann::detail::exception& ex) override {
+    // The failing token is the next element of the innermost array, if any.
+    if (!frames_.empty() && !frames_.back().object) ++frames_.back().index;
+    const std::string at = path().empty() ? "" : path() + " at ";
+    if (ex.id == 406) {  // out_of_range.406: number overflow, e.g. 1e999; `byte` is its last char
+      const std::size_t start = byte >= token.size() ? byte - token.size() + 1 : byte;
+      throw InputError(file_, at + position(bytes_, start),
+                       "expected a finite number, got '" + token + "' (overflows a double)");
+    }
+    const std::string where = at + position(bytes_, byte);
+    std::string what = ex.what();
+    // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..." -> tail
+    const std::size_t colon = what.find(": ");
+    if (colon != std::string::npos) what = what.substr(colon + 2);
+    throw InputError(file_, where, "expected valid JSON, got " + what);
+  }
+
+ private:
+  struct Frame {
+    bool object;
+    std::string key;
+    long index;
+    std::set<std::string> keys;
+  };
+  bool value() {
+    if (!frames_.empty() && !frames_.back().object) ++frames_.back().index;
+    return true;
+  }
+  std::string path() const {
+    std::string out;
+    for (const Frame& f : frames_) {
+      if (f.object) {
+        out += (out.empty() ? "" : ".") + f.key;
+      } else if (f.index >= 0) {
+        out += "[" + std::to_string(f.index) + "]";
+      }
+    }
+    return out;
+  }
+
+  std::string file_;
+  const std::string& bytes_;
+  std::vector<Frame> frames_;
+};
+
+std::string type_of(const json& j) {
+  if (j.is_number()) {
+    std::ostringstream s;
+    s << "number " << j.dump();
+    return s.str();
+  }
+  if (j.is_string()) return "string " + j.dump();
+  if (j.is_boolean()) return std::string("boolean ") + (j.get<bool>() ? "true" : "false");
+  if (j.is_null()) return "null";
+  if (j.is_array()) return "an array of " + std::to_string(j.size());
+  if (j.is_object()) return "an object";
+  return j.type_name();
+}
+
+Eigen::MatrixXd read_matrix(const std::string& file, const json& root, const std::string& key,
+                            Eigen::Index rows, Eigen::Index cols, const std::string& what) {
+  const std::string expect = "expected a " + std::to_string(rows) + " x " + std::to_string(cols) +
+                             " array of rows of finite numbers (" + what + ")";
+  const auto it = root.find(key);
+  if (it == root.end()) throw InputError(file, key, expect + ", got nothing (missing key)");
+  const json& j = *it;
+  if (!j.is_array()) throw InputError(file, key, expect + ", got " + type_of(j));
+  if (static_cast<Eigen::Index>(j.size()) != rows) {
+    throw InputError(file, key, expect + ", got " + std::to_string(j.size()) + " rows");
+  }
+  Eigen::MatrixXd m(rows, cols);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const json& row = j[static_cast<std::size_t>(i)];
+    const std::string row_key = key + "[" + std::to_string(i) + "]";
+    if (!row.is_array()) {
+      throw InputError(file, row_key,
+                       "expected a row of " + std::to_string(cols) + " numbers, got " + type_of(row));
+    }
+    if (static_cast<Eigen::Index>(row.size()) != cols) {
+      throw InputError(file, row_key,
+                       "expected a row of " + std::to_string(cols) + " numbers (" + what +
+                           "), got " + std::to_string(row.size()));
+    }
+    for (Eigen::Index c = 0; c < cols; ++c) {
+      const json& x = row[static_cast<std::size_t>(c)];
+      const std::string x_key = row_key + "[" + std::to_string(c) + "]";
+      if (!x.is_number()) {
+        throw InputError(file, x_key, "expected a finite number, got " + type_of(x));
+      }
+      const double value = x.get<double>();
+      if (!std::isfinite(value)) {
+        throw InputError(file, x_key, "expected a finite number, got " + x.dump());
+      }
+      m(i, c) = value;
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+GainsRecord load_gains_record(const std::filesystem::path& file, const models::Model& model) {
+  const std::string label = file.string();
+  const std::string bytes = read_bytes(file);
+
+  ValidatingSax sax(label, bytes);
+  json::sax_parse(bytes, &sax);  // throws InputError on the first problem
+  const json root = json::parse(bytes);
+
+  if (!root.is_object()) {
+    throw InputError(label, "(top level)", "expected a JSON object {\"model\", \"K\", \"L\", \"Q\"}, got " +
+                                               type_of(root));
+  }
+  const auto name = root.find("model");
+  if (name == root.end()) {
+    throw InputError(label, "model", "expected the model name \"" + model.name + "\", got nothing (missing key)");
+  }
+  if (!name->is_string()) {
+    throw InputError(label, "model", "expected the model name \"" + model.name + "\" (a string), got " +
+                                         type_of(*name));
+  }
+  if (name->get<std::string>() != model.name) {
+    throw InputError(label, "model",
+                     "expected \"" + model.name + "\"" +
+                         (model.source.empty() ? std::string()
+                                               : " (the name in " + model.source.string() + ")") +
+                         ", got \"" + name->get<std::string>() + "\"");
+  }
+
+  const Eigen::Index p = model.p(), m = model.m();
+  GainsRecord record;
+  record.model_name = model.name;
+  record.K = read_matrix(label, root, "K", p, p, "p x p, p = n + m");
+  record.L = read_matrix(label, root, "L", m, p, "m x p");
+  record.Q = read_matrix(label, root, "Q", p, p, "p x p, p = n + m");
+  record.source = file;
+  record.source_sha256 = models::sha256_hex(bytes);
+  return record;
+}
+
+}  // namespace spoofguard::verify
