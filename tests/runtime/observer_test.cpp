@@ -90,7 +90,9 @@ Design<M, Q> random_design(std::mt19937& gen) {
   const MatrixXd A = MatrixXd::Identity(N, N) + random_matrix(gen, N, N, 0.1);
   const MatrixXd C = random_matrix(gen, M, N, 1.0);
   const MatrixXd Phi = random_matrix(gen, M, Q, 1.0);
-  const MatrixXd Aft = dt * (random_spd(gen, M, 5.0));
+  // A_f = SPD + skew: -A_f Hurwitz, and not symmetric (so a transposed index shows)
+  const MatrixXd S = random_matrix(gen, M, M, 1.0);
+  const MatrixXd Aft = dt * (random_spd(gen, M, 5.0) + (S - S.transpose()));
   return make_design<M, Q>(A, C, Phi, Aft, random_spd(gen, p, 1.0), random_matrix(gen, M, p, 1.0),
                            random_spd(gen, p, 0.1), dt);
 }
