@@ -1,0 +1,154 @@
+// Zero heap allocations in the step functions: global operator new/delete are replaced in this
+// executable and count every allocation; the second test shows the counter sees a std::vector.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "spoofguard/runtime/runtime.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+
+void* counted_alloc(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(n == 0 ? 1 : n);
+}
+void* counted_aligned_alloc(std::size_t n, std::align_val_t al) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t a = static_cast<std::size_t>(al);
+  const std::size_t size = ((n == 0 ? 1 : n) + a - 1) / a * a;
+  return std::aligned_alloc(a, size);
+}
+}  // namespace
+
+// Replacements of the global allocation functions (all forms). malloc/free underneath, so
+// AddressSanitizer still sees every block.
+void* operator new(std::size_t n) {
+  if (void* p = counted_alloc(n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  if (void* p = counted_alloc(n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return counted_alloc(n); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return counted_alloc(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  if (void* p = counted_aligned_alloc(n, a)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  if (void* p = counted_aligned_alloc(n, a)) return p;
+  throw std::bad_alloc();
+}
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return counted_aligned_alloc(n, a);
+}
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return counted_aligned_alloc(n, a);
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+
+namespace {
+
+namespace rt = spoofguard::runtime;
+
+void* volatile g_sink = nullptr;  // makes an allocation observable, so it cannot be elided
+
+template <typename T>
+rt::Gains<T, 3, 2, 2> paper_gains() {
+  const T g = T(1) / T(0.35);
+  return rt::Gains<T, 3, 2, 2>{
+      T(0.05),
+      {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
+      {{1, 0, 0}, {0, 1, 0}},
+      {{1, 0}, {0, 1}},
+      {{T(0.5), 0}, {0, T(0.5)}},
+      {{0, 0}, {0, 0}, {0, 0}, {T(0.1), 0}, {0, T(0.1)}},
+      {{0, 0, 0, g, 0}, {0, 0, 0, 0, g}},
+      {{1, 0}, {0, 1}, {0, 0}},
+      {T(3), T(2), T(0.6283185307179586)},
+      {T(2), T(2)},
+      {T(1), T(0.5), 3, 3}};
+}
+
+template <typename T>
+class AllocationTest : public ::testing::Test {};
+using Scalars = ::testing::Types<float, double>;
+TYPED_TEST_SUITE(AllocationTest, Scalars);
+
+// static storage: the path object is large and must not be on the heap or count as a step cost
+template <typename T>
+rt::Path<T, 2048> g_path(true);
+
+TYPED_TEST(AllocationTest, TenThousandStepsAllocateNothing) {
+  using T = TypeParam;
+  rt::Path<T, 2048>& path = g_path<T>;
+  path.clear();
+  for (int i = 0; i < 2000; ++i) {  // closed loop of 2000 points (ellipse), so 10,000 steps never end
+    const double a = 6.283185307179586 * i / 2000;
+    path.push_back(static_cast<T>(60 * std::cos(a)), static_cast<T>(40 * std::sin(a)));
+  }
+  const auto g = paper_gains<T>();
+
+  const long before = g_allocations.load();
+  // everything from here on lives on the stack
+  rt::Observer<T, 3, 2, 2> obs(g);
+  rt::PathFollower<T, 2048> follower(path, g.vehicle, g.controller);
+  rt::PathTracker<T, 2048> truth_tracker(path);
+  rt::AttackAlarm<T> alarm(g.alarm);
+  const rt::CarLikeDynamics<T> car(g.dt, g.vehicle.wheelbase);
+  std::array<T, 3> x{T(60), T(1), T(1.6)};
+  int ok_steps = 0, alarms = 0;
+  T sum_d = T(0);
+  obs.initialize({x[0], x[1]}, x);
+  for (int k = 0; k < 10000; ++k) {
+    const std::array<T, 2> theta{k > 5000 ? T(0.001) * T(k - 5000) : T(0), T(0)};
+    const std::array<T, 2> y{x[0] + theta[0], x[1] + theta[1]};
+    rt::Command<T> cmd;
+    rt::PathProjection<T> proj;
+    if (follower.step(obs.state_estimate(), cmd, proj) == rt::StepStatus::kOk) ++ok_steps;
+    if (obs.step(y, {cmd.v, cmd.delta}) != rt::StepStatus::kOk) --ok_steps;
+    if (alarm.update(obs.attack_estimate())) ++alarms;
+    truth_tracker.project(x, proj);
+    sum_d += std::fabs(proj.d);
+    x = car.step(x, {cmd.v, cmd.delta});
+  }
+  const long after = g_allocations.load();
+  EXPECT_EQ(after - before, 0);
+  // the loop did real work (and the optimizer could not drop it)
+  EXPECT_EQ(ok_steps, 10000);
+  EXPECT_GT(alarms, 1000);
+  EXPECT_LT(sum_d / T(10000), T(1));
+}
+
+TEST(AllocationCounterTest, CountsAVectorAllocation) {
+  const long before = g_allocations.load();
+  {
+    std::vector<int> v(100, 1);
+    g_sink = v.data();
+  }
+  {
+    auto* p = new double[7];
+    g_sink = p;
+    delete[] p;
+  }
+  const long after = g_allocations.load();
+  EXPECT_EQ(after - before, 2);
+}
+
+}  // namespace
