@@ -171,6 +171,46 @@ ordered_json matrix_json(const Eigen::MatrixXd& x) {
   return rows;
 }
 
+// JSON with two-space indentation in which an array of scalars (a matrix row) stays on one line.
+// Scalars are written by nlohmann (doubles as the shortest text that reads back to the same bits).
+void dump_compact_rows(const ordered_json& j, int depth, std::string& out) {
+  const std::string pad(static_cast<std::size_t>(2 * (depth + 1)), ' ');
+  const std::string close_pad(static_cast<std::size_t>(2 * depth), ' ');
+  if (j.is_object()) {
+    if (j.empty()) {
+      out += "{}";
+      return;
+    }
+    out += "{\n";
+    bool first = true;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (!first) out += ",\n";
+      first = false;
+      out += pad + ordered_json(it.key()).dump() + ": ";
+      dump_compact_rows(it.value(), depth + 1, out);
+    }
+    out += "\n" + close_pad + "}";
+  } else if (j.is_array()) {
+    bool scalars = true;
+    for (const auto& x : j) scalars = scalars && !x.is_structured();
+    if (scalars) {
+      out += "[";
+      for (std::size_t i = 0; i < j.size(); ++i) out += (i > 0 ? ", " : "") + j[i].dump();
+      out += "]";
+      return;
+    }
+    out += "[\n";
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (i > 0) out += ",\n";
+      out += pad;
+      dump_compact_rows(j[i], depth + 1, out);
+    }
+    out += "\n" + close_pad + "]";
+  } else {
+    out += j.dump();
+  }
+}
+
 std::string or_none(const std::string& s) { return s.empty() ? "(none)" : s; }
 
 }  // namespace
@@ -315,7 +355,9 @@ EmittedGains render_gains(const models::Model& model, const Eigen::MatrixXd& K,
                      {"gains_sha256", provenance.gains_sha256},
                      {"verified", false}};
   // nlohmann writes doubles as the shortest text that reads back to the same double.
-  out.record_text = r.dump(2) + "\n";
+  out.record_text.clear();
+  dump_compact_rows(r, 0, out.record_text);
+  out.record_text += "\n";
   return out;
 }
 

@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
   app.footer(
       "The gains are emitted as given and NOT verified: nothing here checks Theorem 2 or\n"
       "Assumption 3 (the paper's printed gains, for one, cannot be certified; see\n"
-      "docs/ and paper/notes.md). Check a record with spoofguard-verify; spoofguard-synth\n"
+      "docs/math.md). Check a record with spoofguard-verify; spoofguard-synth\n"
       "searches for gains and verifies them.\n"
       "Exit status: 0 written; 2 bad input, usage or numerical trouble (one line on stderr\n"
       "naming the file, the key and what was expected; nothing is written).");
