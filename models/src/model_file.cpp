@@ -209,6 +209,19 @@ Model parse_model(std::string_view toml_text, const std::string& file_label) {
       sensors.fail("A_f", "expected -A_f Hurwitz (every eigenvalue of A_f with real part > 0), got eigenvalue " +
                               format_complex(eig(worst)));
     }
+    // The filter (9) runs in discrete time: w_{k+1} = (I - dt A_f) w_k + ..., stable only when every
+    // eigenvalue of I - dt A_f lies inside the unit circle (-A_f Hurwitz alone allows dt A_f = 3 I).
+    const Eigen::MatrixXd filter = Eigen::MatrixXd::Identity(m, m) - model.dt * model.A_f;
+    const Eigen::VectorXcd filter_eig = Eigen::EigenSolver<Eigen::MatrixXd>(filter, false).eigenvalues();
+    Eigen::Index largest = 0;
+    for (Eigen::Index i = 1; i < filter_eig.size(); ++i) {
+      if (std::abs(filter_eig(i)) > std::abs(filter_eig(largest))) largest = i;
+    }
+    if (!(std::abs(filter_eig(largest)) < 1)) {
+      sensors.fail("A_f", "expected every eigenvalue of I - dt A_f inside the unit circle (the discrete filter (9) "
+                          "is stable), got eigenvalue " + format_complex(filter_eig(largest)) + " with dt = " +
+                          detail::format_number(model.dt));
+    }
   }
 
   // [assumption3] rho, beta, eta: numbers, or "auto" where f is known (car_like).

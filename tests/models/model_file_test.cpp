@@ -257,6 +257,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadModelCase{"dt_zero.toml", "model.dt", "expected a number > 0 [s], got 0"},
         BadModelCase{"non_hurwitz_A_f.toml", "sensors.A_f",
                      "expected -A_f Hurwitz (every eigenvalue of A_f with real part > 0), got eigenvalue -1"},
+        BadModelCase{"unstable_discrete_filter.toml", "sensors.A_f",
+                     "expected every eigenvalue of I - dt A_f inside the unit circle"},
         BadModelCase{"bad_name.toml", "model.name", "expected a C++ identifier"},
         BadModelCase{"bad_kind.toml", "model.kind", "expected \"car_like\" or \"generic\", got \"bicycle\""},
         BadModelCase{"auto_on_generic.toml", "assumption3.rho", "\"auto\" needs a known f"},
@@ -283,7 +285,7 @@ TEST(ModelFile, EveryBadModelFileIsCovered) {
     EXPECT_THAT(load_error(entry.path()), ::testing::Not(HasSubstr("NO ERROR"))) << entry.path();
     EXPECT_THAT(load_error(entry.path()), ::testing::Not(HasSubstr("WRONG EXCEPTION"))) << entry.path();
   }
-  EXPECT_GE(count, 27);
+  EXPECT_GE(count, 28);
 }
 
 TEST(ModelFile, TopLevelKeyOutsideATableIsRejected) {
