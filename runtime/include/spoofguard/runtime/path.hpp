@@ -260,7 +260,7 @@ class PathTracker {
   // its proper neighbours, which carry the heading. Strictly closer wins (first one on a tie).
   static void consider(const PathType& path, std::size_t i, Scalar x, Scalar y,
                        Candidate& best) noexcept {
-    if (path.segment(i).length == Scalar(0)) return;
+    if (!(path.segment(i).length > Scalar(0))) return;
     const Candidate c = evaluate(path, i, x, y);
     if (!best.set || c.dist2 < best.dist2) best = c;
   }
