@@ -46,9 +46,22 @@ function(spoofguard_generate_gains target)
   set(out_dir "${CMAKE_BINARY_DIR}/generated/${target}")
   set(header "${out_dir}/${name}_gains.hpp")
   set(record "${out_dir}/${name}_gains.json")
+  # Inputs inside the source tree are passed relative to it, so the provenance comment of the
+  # generated header names "models/..." and does not depend on where the checkout lives.
+  set(model_arg "${model}")
+  set(gains_arg "${gains}")
+  file(RELATIVE_PATH model_relative "${PROJECT_SOURCE_DIR}" "${model}")
+  file(RELATIVE_PATH gains_relative "${PROJECT_SOURCE_DIR}" "${gains}")
+  if(NOT model_relative MATCHES "^\\.\\.")
+    set(model_arg "${model_relative}")
+  endif()
+  if(NOT gains_relative MATCHES "^\\.\\.")
+    set(gains_arg "${gains_relative}")
+  endif()
   add_custom_command(
     OUTPUT "${header}" "${record}"
-    COMMAND spoofguard-emit "${model}" --gains "${gains}" --out "${out_dir}"
+    COMMAND spoofguard-emit "${model_arg}" --gains "${gains_arg}" --out "${out_dir}"
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
     DEPENDS "${model}" "${gains}" spoofguard-emit
     COMMENT "spoofguard-emit: ${name}_gains.hpp from ${model} and ${gains}"
     VERBATIM)

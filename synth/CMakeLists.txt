@@ -1,7 +1,6 @@
 # synth: the gains header and record emitter (spoofguard-emit); the LMI search comes later.
 add_library(spoofguard_synth
   src/emitter.cpp
-  src/atomic_write.cpp
 )
 add_library(spoofguard::synth ALIAS spoofguard_synth)
 target_compile_features(spoofguard_synth PUBLIC cxx_std_17)

@@ -1,7 +1,9 @@
 # verify: the checks of Theorem 2 and Assumption 3 (later issue), gains records, the simulator.
 add_library(spoofguard_verify
+  src/atomic_write.cpp
   src/gains_record.cpp
   src/simulation.cpp
+  src/printed_attack_update.cpp
   src/trajectory_writer.cpp
   src/figures.cpp
 )

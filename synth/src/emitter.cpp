@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "spoofguard/models/input_error.hpp"
-#include "spoofguard/synth/atomic_write.hpp"
+#include "spoofguard/verify/atomic_write.hpp"
 
 #ifndef SPOOFGUARD_VERSION
 #define SPOOFGUARD_VERSION "unknown"
@@ -22,6 +22,7 @@ namespace {
 
 using models::InputError;
 using models::NumericalError;
+using verify::StagedFile;
 using ordered_json = nlohmann::ordered_json;
 
 std::string shape(const Eigen::MatrixXd& m) {

@@ -16,7 +16,7 @@
 
 #include "header_literals.hpp"
 #include "spoofguard/models/input_error.hpp"
-#include "spoofguard/synth/atomic_write.hpp"
+#include "spoofguard/verify/atomic_write.hpp"
 #include "spoofguard/verify/gains_record.hpp"
 
 namespace spoofguard::synth {
@@ -27,6 +27,8 @@ using ::testing::Not;
 using test_support::header_literals;
 using test_support::record_numbers;
 using test_support::same_bits;
+using verify::StagedFile;
+using verify::write_file_atomically;
 
 namespace fs = std::filesystem;
 

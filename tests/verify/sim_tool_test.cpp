@@ -18,7 +18,7 @@ using ::testing::HasSubstr;
 
 namespace {
 
-struct Run {
+struct ToolRun {
   int exit_code;
   std::string stderr_text;
 };
@@ -37,7 +37,7 @@ std::string read(const fs::path& file) {
   return buffer.str();
 }
 
-Run sim(const std::string& arguments, const fs::path& work, const std::string& environment = "") {
+ToolRun sim(const std::string& arguments, const fs::path& work, const std::string& environment = "") {
   const fs::path err = work / "stderr.txt";
   const std::string command = environment + " '" SPOOFGUARD_SIM "' " + arguments + " >'" +
                               (work / "stdout.txt").string() + "' 2>'" + err.string() + "'";
@@ -53,7 +53,7 @@ std::string scenario(const std::string& name) {
 
 TEST(SimTool, WritesTheDocumentedFilesWithTheExactCsvHeader) {
   const fs::path work = scratch("files");
-  const Run run = sim("'" + scenario("paper_observer_feedback") + "' --out '" + (work / "out").string() + "'", work);
+  const ToolRun run = sim("'" + scenario("paper_observer_feedback") + "' --out '" + (work / "out").string() + "'", work);
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
   const std::string csv = read(work / "out" / "trajectory.csv");
   const std::string header = csv.substr(0, csv.find('\n'));
@@ -96,7 +96,7 @@ TEST(SimTool, CsvReplaysTheSimulationBitForBit) {
 
 TEST(SimTool, WithoutGnuplotStillWritesCsvAndMetricsAndSaysWhy) {
   const fs::path work = scratch("nognuplot");
-  const Run run = sim("'" + scenario("paper_no_attack") + "' --out '" + (work / "out").string() + "'", work,
+  const ToolRun run = sim("'" + scenario("paper_no_attack") + "' --out '" + (work / "out").string() + "'", work,
                       "env PATH=/nonexistent");
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
   EXPECT_TRUE(fs::exists(work / "out" / "trajectory.csv"));
@@ -107,7 +107,7 @@ TEST(SimTool, WithoutGnuplotStillWritesCsvAndMetricsAndSaysWhy) {
 
 TEST(SimTool, MissingScenarioExitsTwoAndWritesNothing) {
   const fs::path work = scratch("missing");
-  const Run run = sim("'" + (work / "nope.toml").string() + "' --out '" + (work / "out").string() + "'", work);
+  const ToolRun run = sim("'" + (work / "nope.toml").string() + "' --out '" + (work / "out").string() + "'", work);
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_THAT(run.stderr_text, HasSubstr("nope.toml"));
   EXPECT_FALSE(fs::exists(work / "out"));
@@ -124,7 +124,7 @@ TEST(SimTool, GainsOfTheWrongShapeExitTwoAndWriteNothing) {
   const fs::path work = scratch("badgains");
   std::ofstream(work / "gains.json") << R"({"model": "car_like_paper", "K": [[1, 0], [0, 1]],
     "L": [[0, 0, 0, 1, 0], [0, 0, 0, 0, 1]], "Q": [[0.1, 0], [0, 0.1]]})";
-  const Run run = sim("'" + scenario("paper_no_attack") + "' --gains '" + (work / "gains.json").string() +
+  const ToolRun run = sim("'" + scenario("paper_no_attack") + "' --gains '" + (work / "gains.json").string() +
                           "' --out '" + (work / "out").string() + "'", work);
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_THAT(run.stderr_text, HasSubstr("gains.json"));
@@ -154,7 +154,7 @@ TEST(SimTool, EveryBadModelFileExitsTwoNamingTheFile) {
     const std::size_t value_end = text.find('"', key_at + model_key.size());
     text.replace(key_at, value_end + 1 - key_at, model_key + entry.path().string() + "\"");
     std::ofstream(work / "scenario.toml") << text;
-    const Run run = sim("'" + (work / "scenario.toml").string() + "' --out '" + (work / "out").string() + "'", work);
+    const ToolRun run = sim("'" + (work / "scenario.toml").string() + "' --out '" + (work / "out").string() + "'", work);
     EXPECT_EQ(run.exit_code, 2) << entry.path() << ": " << run.stderr_text;
     EXPECT_THAT(run.stderr_text, HasSubstr(entry.path().filename().string())) << entry.path();
     EXPECT_EQ(std::count(run.stderr_text.begin(), run.stderr_text.end(), '\n'), 1) << run.stderr_text;

@@ -196,3 +196,44 @@ TEST(SimulationReplay, MeasurementFeedbackUsesTheSpoofedPosition) {
   }
   EXPECT_GT(differing, 100u);
 }
+
+// notes.md: the realizable (22) equals the printed (22) whenever C x~ = 0. With the paper's gains
+// and an exact model x^ is exact dead reckoning, so the oracle run must reproduce the realizable run.
+TEST(OracleAttackUpdate, EqualsTheRealizableUpdateWhenTheStateEstimateIsExact) {
+  sm::Scenario scenario = sm::load_scenario(scenario_path("paper_observer_feedback"));
+  const sv::GainsRecord gains = sv::load_gains_record(scenario.gains_file, scenario.model);
+  scenario.attack_update = sm::AttackUpdate::kOracle;
+  const sv::SimulationResult oracle = sv::simulate(scenario, gains);
+  const auto& realizable = run("paper_observer_feedback");
+  ASSERT_EQ(oracle.rows(), realizable.rows());
+  for (const char* name : {"theta1_hat", "theta2_hat", "x_hat", "y_hat", "x", "y"}) {
+    for (std::size_t k = 0; k < oracle.rows(); ++k) {
+      ASSERT_NEAR(oracle.column(name)[k], realizable.column(name)[k], 1e-9) << name << " step " << k;
+    }
+  }
+}
+
+// With model mismatch (the plant integrates (1) by RK4, the observer predicts with (4)-(6)) the
+// state estimate drifts, C x~ != 0, and the realizable update carries the coupling term instead.
+TEST(OracleAttackUpdate, DiffersFromTheRealizableUpdateUnderModelMismatch) {
+  sm::Scenario scenario = sm::load_scenario(scenario_path("paper_observer_feedback"));
+  const sv::GainsRecord gains = sv::load_gains_record(scenario.gains_file, scenario.model);
+  scenario.integration = sm::Integration::kRk4;
+  const sv::SimulationResult realizable = sv::simulate(scenario, gains);
+  scenario.attack_update = sm::AttackUpdate::kOracle;
+  const sv::SimulationResult oracle = sv::simulate(scenario, gains);
+  double largest_difference = 0;
+  for (std::size_t k = 0; k < std::min(oracle.rows(), realizable.rows()); ++k) {
+    largest_difference = std::max(largest_difference,
+                                  std::abs(oracle.column("theta1_hat")[k] - realizable.column("theta1_hat")[k]));
+  }
+  EXPECT_GT(largest_difference, 1e-3);
+  // The realizable estimate reads the dead-reckoning drift as attack (notes.md): before the onset
+  // its attack estimate is no longer zero.
+  const auto& t = realizable.column("t");
+  double before_onset = 0;
+  for (std::size_t k = 0; k < realizable.rows() && t[k] < 70.0; ++k) {
+    before_onset = std::max(before_onset, std::abs(realizable.column("theta1_hat")[k]));
+  }
+  EXPECT_GT(before_onset, 1e-4);
+}

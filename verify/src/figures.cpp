@@ -1,6 +1,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "spoofguard/verify/atomic_write.hpp"
 #include "spoofguard/verify/simulation_output.hpp"
 
 namespace spoofguard::verify {

@@ -9,6 +9,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "printed_attack_update.hpp"
 #include "runtime_gains.hpp"
 #include "spoofguard/models/input_error.hpp"
 #include "spoofguard/models/plant.hpp"
@@ -59,6 +60,23 @@ class Recorder {
   std::size_t next_ = 0;
 };
 
+template <std::size_t K>
+Eigen::VectorXd to_eigen(const std::array<double, K>& values) {
+  Eigen::VectorXd result(static_cast<Eigen::Index>(K));
+  for (std::size_t i = 0; i < K; ++i) result(static_cast<Eigen::Index>(i)) = values[i];
+  return result;
+}
+
+/// z = [x; w] of (10).
+template <typename StateLike, typename FilterLike>
+Eigen::VectorXd augmented(const StateLike& x, const FilterLike& w) {
+  const auto n = static_cast<Eigen::Index>(x.size()), m = static_cast<Eigen::Index>(w.size());
+  Eigen::VectorXd z(n + m);
+  for (Eigen::Index i = 0; i < n; ++i) z(i) = x[static_cast<std::size_t>(i)];
+  for (Eigen::Index i = 0; i < m; ++i) z(n + i) = w[static_cast<std::size_t>(i)];
+  return z;
+}
+
 double root_mean_square(double sum_of_squares, int count) {
   return count > 0 ? std::sqrt(sum_of_squares / count) : 0.0;
 }
@@ -102,6 +120,9 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
   Clock::duration runtime_time{};
 
   Eigen::VectorXd x = scenario.initial_state;
+  const bool oracle = scenario.attack_update == models::AttackUpdate::kOracle;
+  const detail::PrintedAttackUpdate printed_update(model, matrices);
+  Eigen::VectorXd w_true = model.C * x + model.Phi * scenario.attack_at(0.0);  // (9) at rest, = y_0 without noise
   const auto loop_start = Clock::now();
   int step = 0;
   for (; step < steps; ++step) {
@@ -171,6 +192,8 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
       ++metrics.false_alarm_steps;
     }
 
+    const Eigen::VectorXd z_hat = augmented(observer.state_estimate(), observer.filter_estimate());
+    const Eigen::VectorXd theta_hat_before = to_eigen(theta_hat);
     const auto observer_start = Clock::now();
     const runtime::StepStatus status = observer.step(measurement, input);
     runtime_time += Clock::now() - observer_start;
@@ -183,8 +206,23 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
       ++step;
       break;
     }
-    x = models::plant_step(model, scenario.integration, scenario.rk4_substeps, x,
-                           Eigen::Vector2d(input[0], input[1]));
+    const Eigen::Vector2d u(input[0], input[1]);
+    const Eigen::VectorXd x_next = models::plant_step(model, scenario.integration, scenario.rk4_substeps, x, u);
+    const Eigen::VectorXd w_true_next = printed_update.next_filter_state(w_true, x, theta);
+    if (oracle) {
+      // Printed (22): replace the realizable theta^_{k+1} by the one computed from the truth.
+      const Eigen::VectorXd theta_next = printed_update.next(
+          theta_hat_before, augmented(x, w_true), z_hat, augmented(x_next, w_true_next),
+          augmented(observer.state_estimate(), observer.filter_estimate()), u);
+      std::array<double, Q> theta_override{};
+      for (int i = 0; i < Q; ++i) theta_override[i] = theta_next(i);
+      if (observer.set_state(observer.state_estimate(), observer.filter_state(), observer.filter_estimate(),
+                             theta_override) != runtime::StepStatus::kOk) {
+        throw models::NumericalError("printed (22) gave a non-finite attack estimate at t = " + std::to_string(t));
+      }
+    }
+    x = x_next;
+    w_true = w_true_next;
   }
   metrics.sim_wall_s = std::chrono::duration<double>(Clock::now() - loop_start).count();
   metrics.steps = step;

@@ -1,9 +1,6 @@
 #include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <system_error>
 
-#include "spoofguard/models/input_error.hpp"
 #include "spoofguard/verify/simulation_output.hpp"
 
 namespace spoofguard::verify {
@@ -55,26 +52,6 @@ std::string metrics_json(const SimulationResult& result, const std::string& scen
   json["sim_wall_s"] = m.sim_wall_s;
   json["mean_step_ns"] = m.mean_step_ns;
   return json.dump(2) + "\n";
-}
-
-void write_file_atomically(const std::filesystem::path& file, const std::string& content) {
-  const std::filesystem::path temporary = file.string() + ".tmp";
-  {
-    std::ofstream stream(temporary, std::ios::binary | std::ios::trunc);
-    stream.write(content.data(), static_cast<std::streamsize>(content.size()));
-    stream.close();
-    if (!stream) {
-      std::error_code ignored;
-      std::filesystem::remove(temporary, ignored);
-      throw models::InputError(file.string(), "(output)", "expected a writable file");
-    }
-  }
-  std::error_code error;
-  std::filesystem::rename(temporary, file, error);
-  if (error) {
-    std::filesystem::remove(temporary, error);
-    throw models::InputError(file.string(), "(output)", "expected to rename the temporary file into place");
-  }
 }
 
 }  // namespace spoofguard::verify

@@ -10,6 +10,7 @@
 #include "spoofguard/models/scenario.hpp"
 #include "spoofguard/verify/gains_record.hpp"
 #include "spoofguard/verify/simulation.hpp"
+#include "spoofguard/verify/atomic_write.hpp"
 #include "spoofguard/verify/simulation_output.hpp"
 
 namespace {

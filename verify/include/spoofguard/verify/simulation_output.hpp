@@ -21,7 +21,4 @@ struct FigureOutcome {
 FigureOutcome draw_figures(const SimulationResult& result, const std::filesystem::path& dir,
                            const std::string& title);
 
-/// Writes via a temporary file in the same folder and a rename, so a reader never sees a partial file.
-void write_file_atomically(const std::filesystem::path& file, const std::string& content);
-
 }  // namespace spoofguard::verify

@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <string_view>
 
-namespace spoofguard::synth {
+namespace spoofguard::verify {
 
 /// A complete temporary file beside its target, not yet visible under the target's name.
 /// commit() renames it over the target; the destructor removes it if it was never committed.
@@ -31,4 +31,4 @@ class StagedFile {
 /// Stages and commits one file.
 void write_file_atomically(const std::filesystem::path& target, std::string_view contents);
 
-}  // namespace spoofguard::synth
+}  // namespace spoofguard::verify

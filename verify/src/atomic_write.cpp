@@ -1,4 +1,4 @@
-#include "spoofguard/synth/atomic_write.hpp"
+#include "spoofguard/verify/atomic_write.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -13,7 +13,7 @@
 
 #include "spoofguard/models/input_error.hpp"
 
-namespace spoofguard::synth {
+namespace spoofguard::verify {
 namespace {
 
 [[noreturn]] void fail(const std::filesystem::path& target, const std::string& what, int err) {
@@ -96,4 +96,4 @@ void write_file_atomically(const std::filesystem::path& target, std::string_view
   staged.commit();
 }
 
-}  // namespace spoofguard::synth
+}  // namespace spoofguard::verify
