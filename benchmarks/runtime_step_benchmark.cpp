@@ -13,18 +13,20 @@ namespace {
 namespace rt = spoofguard::runtime;
 namespace paper = spoofguard::gains::car_like_paper;
 
-constexpr std::size_t kPathPoints = 2000;
+constexpr std::size_t kPathCapacity = 10000;
 constexpr int kSamples = 4096;
 
 template <typename Scalar>
 void BM_ObserverControllerStep(benchmark::State& state) {
   const auto& gains = paper::kGains<Scalar>;
-  // A closed circle of radius 20 m; the measurements walk along it with a spoofed offset, so every
-  // branch of a real tick (projection window, unsaturated control, attack estimate) is exercised.
-  rt::Path<Scalar, kPathPoints> path(true);
+  // A closed circle of radius 20 m with state.range(0) waypoints; the measurements walk along it
+  // with a spoofed offset, so every part of a real tick (projection window, control, attack
+  // estimate) runs. The incremental search makes the cost independent of the number of waypoints.
+  const auto points = static_cast<std::size_t>(state.range(0));
+  rt::Path<Scalar, kPathCapacity> path(true);
   const double radius = 20.0;
-  for (std::size_t i = 0; i < kPathPoints; ++i) {
-    const double a = 2 * M_PI * static_cast<double>(i) / kPathPoints;
+  for (std::size_t i = 0; i < points; ++i) {
+    const double a = 2 * M_PI * static_cast<double>(i) / static_cast<double>(points);
     path.push_back(static_cast<Scalar>(radius * std::cos(a)), static_cast<Scalar>(radius * std::sin(a)));
   }
   std::vector<rt::Vector<Scalar, paper::kOutputs>> measurements(kSamples);
@@ -33,7 +35,7 @@ void BM_ObserverControllerStep(benchmark::State& state) {
     measurements[k] = {static_cast<Scalar>(radius * std::cos(a) + 1.0),
                        static_cast<Scalar>(radius * std::sin(a) - 0.5)};
   }
-  rt::PathFollower<Scalar, kPathPoints> follower(path, gains.vehicle, gains.controller);
+  rt::PathFollower<Scalar, kPathCapacity> follower(path, gains.vehicle, gains.controller);
   rt::Observer<Scalar, paper::kStates, paper::kOutputs, paper::kAttacks> observer(gains);
   rt::AttackAlarm<Scalar> alarm(gains.alarm);
   observer.initialize(measurements[0], {Scalar(radius), Scalar(0), Scalar(M_PI / 2)});
@@ -44,15 +46,15 @@ void BM_ObserverControllerStep(benchmark::State& state) {
     observer.step(measurements[k], {command.v, command.delta});
     benchmark::DoNotOptimize(alarm.update(observer.attack_estimate()));
     k = (k + 1) & (kSamples - 1);
-    if (k == 0) {  // keep the loop on the circle: restart from the first sample (outside timing cost is negligible)
+    if (k == 0) {  // back to the first sample: one full path search per 4096 steps (amortized)
       observer.initialize(measurements[0], {Scalar(radius), Scalar(0), Scalar(M_PI / 2)});
       follower.reset();
     }
   }
   benchmark::DoNotOptimize(observer.attack_estimate());
 }
-BENCHMARK_TEMPLATE(BM_ObserverControllerStep, double);
-BENCHMARK_TEMPLATE(BM_ObserverControllerStep, float);
+BENCHMARK_TEMPLATE(BM_ObserverControllerStep, double)->Arg(10)->Arg(10000);
+BENCHMARK_TEMPLATE(BM_ObserverControllerStep, float)->Arg(10)->Arg(10000);
 
 template <typename Scalar>
 void BM_ObserverStepOnly(benchmark::State& state) {
