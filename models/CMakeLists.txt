@@ -8,6 +8,7 @@ add_library(spoofguard_models
   src/scenario_file.cpp
   src/plant.cpp
   src/sha256.cpp
+  src/model_name.cpp
 )
 add_library(spoofguard::models ALIAS spoofguard_models)
 target_compile_features(spoofguard_models PUBLIC cxx_std_17)

@@ -7,6 +7,7 @@
 
 #include "spoofguard/models/input_error.hpp"
 #include "spoofguard/models/model.hpp"
+#include "spoofguard/models/model_name.hpp"
 #include "spoofguard/models/sha256.hpp"
 #include "toml_reader.hpp"
 
@@ -18,35 +19,6 @@ using detail::format_number;
 using detail::TableReader;
 
 constexpr double kPi = 3.14159265358979323846;
-
-bool is_identifier(const std::string& name) {
-  if (name.empty()) return false;
-  auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
-  auto digit = [](char c) { return c >= '0' && c <= '9'; };
-  if (!alpha(name[0])) return false;
-  for (char c : name) {
-    if (!alpha(c) && !digit(c)) return false;
-  }
-  static const char* const kKeywords[] = {
-      "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break",
-      "case", "catch", "char", "char8_t", "char16_t", "char32_t", "class", "compl", "concept",
-      "const", "consteval", "constexpr", "constinit", "const_cast", "continue", "co_await",
-      "co_return", "co_yield", "decltype", "default", "delete", "do", "double", "dynamic_cast",
-      "else", "enum", "explicit", "export", "extern", "false", "float", "for", "friend", "goto",
-      "if", "inline", "int", "long", "mutable", "namespace", "new", "noexcept", "not", "not_eq",
-      "nullptr", "operator", "or", "or_eq", "private", "protected", "public", "register",
-      "reinterpret_cast", "requires", "return", "short", "signed", "sizeof", "static",
-      "static_assert", "static_cast", "struct", "switch", "template", "this", "thread_local",
-      "throw", "true", "try", "typedef", "typeid", "typename", "union", "unsigned", "using",
-      "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq"};
-  for (const char* keyword : kKeywords) {
-    if (name == keyword) return false;
-  }
-  // Reserved identifiers: leading underscore + capital, or any double underscore.
-  if (name.size() >= 2 && name[0] == '_' && name[1] >= 'A' && name[1] <= 'Z') return false;
-  if (name.find("__") != std::string::npos) return false;
-  return true;
-}
 
 std::string shape(const Eigen::MatrixXd& m) {
   return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
@@ -87,8 +59,8 @@ int positive_int(const TableReader& t, std::string_view key) {
 void read_model_table(const TableReader& t, Model& model) {
   t.allow_only({"name", "kind", "dt", "description"});
   model.name = t.string("name");
-  if (!is_identifier(model.name)) {
-    t.fail("name", "expected a C++ identifier ([A-Za-z_][A-Za-z0-9_]*, not a keyword or reserved), got \"" +
+  if (const std::string problem = model_name_problem(model.name); !problem.empty()) {
+    t.fail("name", "expected a C++ identifier usable as a namespace (" + problem + "), got \"" +
                        model.name + "\"");
   }
   const std::string kind = t.string("kind");

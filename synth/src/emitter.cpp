@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/model_name.hpp"
 #include "spoofguard/verify/atomic_write.hpp"
 
 #ifndef SPOOFGUARD_VERSION
@@ -29,49 +30,12 @@ std::string shape(const Eigen::MatrixXd& m) {
   return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
 }
 
-// The namespace spoofguard::gains::<name> and the file name <name>_gains.hpp both need a plain,
-// non-reserved C++ identifier.
-bool is_keyword(std::string_view s) {
-  static constexpr std::string_view kKeywords[] = {
-      "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break",
-      "case", "catch", "char", "char8_t", "char16_t", "char32_t", "class", "compl", "concept",
-      "const", "consteval", "constexpr", "constinit", "const_cast", "continue", "co_await",
-      "co_return", "co_yield", "decltype", "default", "delete", "do", "double", "dynamic_cast",
-      "else", "enum", "explicit", "export", "extern", "false", "float", "for", "friend", "goto",
-      "if", "inline", "int", "long", "mutable", "namespace", "new", "noexcept", "not", "not_eq",
-      "nullptr", "operator", "or", "or_eq", "private", "protected", "public", "register",
-      "reinterpret_cast", "requires", "return", "short", "signed", "sizeof", "static",
-      "static_assert", "static_cast", "struct", "switch", "template", "this", "thread_local",
-      "throw", "true", "try", "typedef", "typeid", "typename", "union", "unsigned", "using",
-      "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq", "final", "override",
-      "import", "module", "std", "runtime"};
-  for (std::string_view k : kKeywords) {
-    if (s == k) return true;
-  }
-  return false;
-}
-
 void check_name(const models::Model& model) {
-  const std::string& name = model.name;
-  auto bad = [&](const std::string& why) {
+  if (const std::string problem = models::model_name_problem(model.name); !problem.empty()) {
     throw InputError(model.source.string(), "model.name",
-                     "expected a C++ identifier usable as a namespace (" + why + "), got \"" +
-                         name + "\"");
-  };
-  if (name.empty()) bad("non-empty");
-  const auto is_alpha = [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
-  };
-  const auto is_digit = [](char c) { return c >= '0' && c <= '9'; };
-  if (!is_alpha(name.front())) bad("starting with a letter or '_'");
-  for (char c : name) {
-    if (!is_alpha(c) && !is_digit(c)) bad("letters, digits and '_' only");
+                     "expected a C++ identifier usable as a namespace (" + problem + "), got \"" +
+                         model.name + "\"");
   }
-  if (name.find("__") != std::string::npos) bad("no '__', reserved");
-  if (name.size() >= 2 && name[0] == '_' && name[1] >= 'A' && name[1] <= 'Z') {
-    bad("not '_' followed by an upper-case letter, reserved");
-  }
-  if (is_keyword(name)) bad("not a keyword or a name the header uses");
 }
 
 void check_shapes(const models::Model& model, const Eigen::MatrixXd& K, const Eigen::MatrixXd& L,

@@ -7,6 +7,7 @@
 #include <new>
 #include <vector>
 
+#include "paper_gains_by_hand.hpp"
 #include "spoofguard/runtime/runtime.hpp"
 
 namespace {
@@ -69,22 +70,7 @@ namespace rt = spoofguard::runtime;
 
 void* volatile g_sink = nullptr;  // makes an allocation observable, so it cannot be elided
 
-template <typename T>
-rt::Gains<T, 3, 2, 2> paper_gains() {
-  const T g = T(1) / T(0.35);
-  return rt::Gains<T, 3, 2, 2>{
-      T(0.05),
-      {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
-      {{1, 0, 0}, {0, 1, 0}},
-      {{1, 0}, {0, 1}},
-      {{T(0.5), 0}, {0, T(0.5)}},
-      {{0, 0}, {0, 0}, {0, 0}, {T(0.1), 0}, {0, T(0.1)}},
-      {{0, 0, 0, g, 0}, {0, 0, 0, 0, g}},
-      {{1, 0}, {0, 1}, {0, 0}},
-      {T(3), T(2), T(0.6283185307179586)},
-      {T(2), T(2)},
-      {T(1), T(0.5), 3, 3}};
-}
+using spoofguard::test_support::paper_gains_by_hand;
 
 template <typename T>
 class AllocationTest : public ::testing::Test {};
@@ -103,7 +89,7 @@ TYPED_TEST(AllocationTest, TenThousandStepsAllocateNothing) {
     const double a = 6.283185307179586 * i / 2000;
     path.push_back(static_cast<T>(60 * std::cos(a)), static_cast<T>(40 * std::sin(a)));
   }
-  const auto g = paper_gains<T>();
+  const auto g = paper_gains_by_hand<T>();
 
   const long before = g_allocations.load();
   // everything from here on lives on the stack

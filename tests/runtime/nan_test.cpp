@@ -7,30 +7,14 @@
 #include <limits>
 #include <random>
 
+#include "paper_gains_by_hand.hpp"
 #include "spoofguard/runtime/runtime.hpp"
 
 namespace {
 
 namespace rt = spoofguard::runtime;
 
-// paper gains written out by hand: C = [I2 0], Phi = I2, A = I3, A_ft = 0.5 I2,
-// K^-1 L^T = 0.1 [0; 0; 0; I2], Phi_a^T Xi = [0 0 0 g I2] with g = 0.5 * 2 / (0.25 + 0.1) = 1 / 0.35
-template <typename T>
-rt::Gains<T, 3, 2, 2> paper_gains() {
-  const T g = T(1) / T(0.35);
-  return rt::Gains<T, 3, 2, 2>{
-      T(0.05),
-      {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
-      {{1, 0, 0}, {0, 1, 0}},
-      {{1, 0}, {0, 1}},
-      {{T(0.5), 0}, {0, T(0.5)}},
-      {{0, 0}, {0, 0}, {0, 0}, {T(0.1), 0}, {0, T(0.1)}},
-      {{0, 0, 0, g, 0}, {0, 0, 0, 0, g}},
-      {{1, 0}, {0, 1}, {0, 0}},
-      {T(3), T(2), T(0.6283185307179586)},
-      {T(2), T(2)},
-      {T(1), T(0.5), 3, 3}};
-}
+using spoofguard::test_support::paper_gains_by_hand;
 
 template <typename T>
 class NanTest : public ::testing::Test {};
@@ -58,7 +42,7 @@ TYPED_TEST(NanTest, BadMeasurementKeepsPrediction) {
   const T nan = std::numeric_limits<T>::quiet_NaN();
   const T inf = std::numeric_limits<T>::infinity();
   for (const std::array<T, 2>& bad : {std::array<T, 2>{nan, T(1)}, {T(1), inf}, {-inf, T(0)}, {nan, nan}}) {
-    const auto g = paper_gains<T>();
+    const auto g = paper_gains_by_hand<T>();
     rt::Observer<T, 3, 2, 2> obs(g);
     warm_up(obs);
     const auto x = obs.state_estimate();
@@ -89,7 +73,7 @@ TYPED_TEST(NanTest, BadMeasurementKeepsPrediction) {
 TYPED_TEST(NanTest, BadInputLeavesStateUnchanged) {
   using T = TypeParam;
   const T nan = std::numeric_limits<T>::quiet_NaN();
-  const auto g = paper_gains<T>();
+  const auto g = paper_gains_by_hand<T>();
   rt::Observer<T, 3, 2, 2> obs(g);
   warm_up(obs);
   const auto x = obs.state_estimate();
@@ -107,7 +91,7 @@ TYPED_TEST(NanTest, BadInputLeavesStateUnchanged) {
 
 TYPED_TEST(NanTest, OverflowIsNumericalFailureAndStateUnchanged) {
   using T = TypeParam;
-  const auto g = paper_gains<T>();
+  const auto g = paper_gains_by_hand<T>();
   rt::Observer<T, 3, 2, 2> obs(g);
   warm_up(obs);
   const auto x = obs.state_estimate();
@@ -127,7 +111,7 @@ TYPED_TEST(NanTest, RandomGarbageNeverReachesStateOrOutputs) {
   using T = TypeParam;
   const T nan = std::numeric_limits<T>::quiet_NaN();
   const T inf = std::numeric_limits<T>::infinity();
-  const auto g = paper_gains<T>();
+  const auto g = paper_gains_by_hand<T>();
   rt::Observer<T, 3, 2, 2> obs(g);
   rt::Path<T, 8> path;
   path.push_back(T(-10), T(0));
