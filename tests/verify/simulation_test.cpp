@@ -237,3 +237,36 @@ TEST(OracleAttackUpdate, DiffersFromTheRealizableUpdateUnderModelMismatch) {
   }
   EXPECT_GT(before_onset, 1e-4);
 }
+
+// Measurement noise: seeded and reproducible, with the declared standard deviation per channel.
+TEST(SimulationNoise, IsSeededAndHasTheDeclaredStandardDeviation) {
+  sm::Scenario scenario = sm::load_scenario(scenario_path("paper_no_attack"));
+  const sv::GainsRecord gains = sv::load_gains_record(scenario.gains_file, scenario.model);
+  scenario.noise_std = Eigen::Vector2d(0.1, 0.3);
+  scenario.noise_seed = 7;
+  const sv::SimulationResult first = sv::simulate(scenario, gains);
+  const sv::SimulationResult again = sv::simulate(scenario, gains);
+  scenario.noise_seed = 8;
+  const sv::SimulationResult other = sv::simulate(scenario, gains);
+  ASSERT_EQ(first.rows(), again.rows());
+  EXPECT_EQ(first.column("y1"), again.column("y1"));
+  EXPECT_NE(first.column("y1"), other.column("y1"));
+  const char* positions[] = {"x", "y"};
+  for (int channel = 0; channel < 2; ++channel) {
+    const auto& measured = first.column("y" + std::to_string(channel + 1));
+    const auto& truth = first.column(positions[channel]);
+    double sum = 0, sum2 = 0;
+    for (std::size_t k = 0; k < first.rows(); ++k) {
+      const double noise = measured[k] - truth[k];  // no attack in this scenario
+      sum += noise;
+      sum2 += noise * noise;
+    }
+    const double count = static_cast<double>(first.rows());
+    const double mean = sum / count, std_dev = std::sqrt(sum2 / count - mean * mean);
+    const double declared = scenario.noise_std(channel);
+    // 3601 samples: the sample standard deviation is within 5 % of sigma with overwhelming
+    // probability (its relative standard error is 1/sqrt(2 N) = 1.2 %), the mean within 5 sigma/sqrt(N).
+    EXPECT_NEAR(std_dev, declared, 0.05 * declared) << channel;
+    EXPECT_NEAR(mean, 0.0, 5 * declared / std::sqrt(count)) << channel;
+  }
+}
