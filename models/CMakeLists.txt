@@ -9,6 +9,7 @@ add_library(spoofguard_models
   src/plant.cpp
   src/sha256.cpp
   src/model_name.cpp
+  src/input_file.cpp
 )
 add_library(spoofguard::models ALIAS spoofguard_models)
 target_compile_features(spoofguard_models PUBLIC cxx_std_17)

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/input_file.hpp"
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/models/model_name.hpp"
 #include "spoofguard/models/sha256.hpp"
@@ -245,7 +246,7 @@ Model parse_model(std::string_view toml_text, const std::string& file_label) {
 }
 
 Model load_model(const std::filesystem::path& file) {
-  const std::string bytes = detail::read_file_bytes(file);
+  const std::string bytes = read_input_file(file);
   Model model = parse_model(bytes, file.string());
   model.source = file;
   return model;

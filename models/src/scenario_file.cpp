@@ -5,6 +5,7 @@
 #include <string>
 
 #include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/input_file.hpp"
 #include "spoofguard/models/scenario.hpp"
 #include "toml_reader.hpp"
 
@@ -280,7 +281,7 @@ Eigen::VectorXd Scenario::attack_at(double t) const {
 
 Scenario load_scenario(const std::filesystem::path& file) {
   const std::string label = file.string();
-  const toml::table root = detail::parse_toml(detail::read_file_bytes(file), label);
+  const toml::table root = detail::parse_toml(read_input_file(file), label);
   detail::allow_tables(root, label, {"scenario", "plant", "observer", "noise", "path", "attack"});
   auto table = [&](std::string_view name) -> const toml::table* {
     const toml::node* node = root.get(name);
@@ -313,6 +314,12 @@ Scenario load_scenario(const std::filesystem::path& file) {
     if (sc.duration < sc.model.dt) {
       s.fail("duration", "expected at least one sample time (model.dt = " + format_number(sc.model.dt) +
                              " s), got " + format_number(sc.duration));
+    }
+    // The simulator keeps the whole trajectory in memory (24 columns of doubles per step).
+    constexpr double kMaxSteps = 1e7;
+    if (sc.duration / sc.model.dt > kMaxSteps) {
+      s.fail("duration", "expected at most 1e7 steps (duration / model.dt), got " +
+                             format_number(sc.duration / sc.model.dt) + " steps");
     }
     const std::string feedback = s.string("feedback");
     if (feedback == "observer") {
@@ -402,7 +409,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
       p.allow_only({"file"});
       const std::filesystem::path path_file = existing_file(p, "file", file);
       const std::string path_label = path_file.string();
-      const toml::table path_root = detail::parse_toml(detail::read_file_bytes(path_file), path_label);
+      const toml::table path_root = detail::parse_toml(read_input_file(path_file), path_label);
       detail::allow_tables(path_root, path_label, {"path"});
       const toml::node* node = path_root.get("path");
       if (node == nullptr) throw InputError(path_label, "path", "expected a table [path], got a missing table");

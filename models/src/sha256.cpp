@@ -1,4 +1,5 @@
 #include "spoofguard/models/sha256.hpp"
+#include "spoofguard/models/input_file.hpp"
 
 #include <openssl/evp.h>
 
@@ -29,7 +30,7 @@ std::string sha256_hex(std::string_view bytes) {
 }
 
 std::string sha256_file_hex(const std::filesystem::path& file) {
-  return sha256_hex(detail::read_file_bytes(file));
+  return sha256_hex(read_input_file(file));
 }
 
 }  // namespace spoofguard::models

@@ -30,26 +30,6 @@ bool contains(std::initializer_list<std::string_view> names, std::string_view na
 
 }  // namespace
 
-std::string read_file_bytes(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec)) {
-    throw InputError(file.string(), "file", "expected a readable file, got a directory");
-  }
-  errno = 0;
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    throw InputError(file.string(), "file",
-                     std::string("expected a readable file, got ") +
-                         (err != 0 ? std::strerror(err) : "an error opening it"));
-  }
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) {
-    throw InputError(file.string(), "file", "expected a readable file, got a read error");
-  }
-  return bytes;
-}
-
 toml::table parse_toml(std::string_view text, const std::string& label) {
   try {
     return toml::parse(text, std::string_view(label));

@@ -15,9 +15,6 @@
 
 namespace spoofguard::models::detail {
 
-/// Reads a file's bytes; InputError(file, "file", ...) when it cannot be read.
-std::string read_file_bytes(const std::filesystem::path& file);
-
 /// Parses TOML text; a syntax error becomes InputError(label, "line L, column C", ...).
 toml::table parse_toml(std::string_view text, const std::string& label);
 

@@ -292,6 +292,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenarioCase{"missing_model", "model = \"", "model = \"nowhere/", "scenario.model", "expected an existing file"},
         BadScenarioCase{"missing_duration", "duration = 10.0\n", "", "scenario.duration", "missing key"},
         BadScenarioCase{"duration_zero", "duration = 10.0", "duration = 0.0", "scenario.duration", "expected a number > 0"},
+        BadScenarioCase{"duration_huge", "duration = 10.0", "duration = 1e12", "scenario.duration", "expected at most 1e7 steps"},
         BadScenarioCase{"integration", "[plant]\n", "[plant]\nintegration = \"euler\"\n", "plant.integration", "expected \"discrete\" or \"rk4\""},
         BadScenarioCase{"substeps", "[plant]\n", "[plant]\nsubsteps = 0\n", "plant.substeps", "expected an integer in [1, 100000]"},
         BadScenarioCase{"component_kind", "kind = \"ramp\"", "kind = \"saw\"", "attack.channel[0].components[0].kind", "expected \"ramp\", \"sine\" or \"step\""},

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
+#include <algorithm>
 
 #include "spoofguard/models/scenario.hpp"
 #include "spoofguard/verify/gains_record.hpp"
@@ -44,6 +46,8 @@ ToolRun sim(const std::string& arguments, const fs::path& work, const std::strin
   const int status = std::system(command.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(err)};
 }
+
+int lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
 
 std::string scenario(const std::string& name) {
   return std::string(SPOOFGUARD_SOURCE_DIR) + "/models/scenarios/" + name + ".toml";
@@ -102,7 +106,8 @@ TEST(SimTool, WithoutGnuplotStillWritesCsvAndMetricsAndSaysWhy) {
   EXPECT_TRUE(fs::exists(work / "out" / "trajectory.csv"));
   EXPECT_TRUE(fs::exists(work / "out" / "metrics.json"));
   EXPECT_FALSE(fs::exists(work / "out" / "path.png"));
-  EXPECT_THAT(read(work / "stdout.txt"), HasSubstr("gnuplot"));
+  EXPECT_THAT(run.stderr_text, HasSubstr("no figures: gnuplot not found"));
+  EXPECT_EQ(lines(run.stderr_text), 1) << run.stderr_text;
 }
 
 TEST(SimTool, MissingScenarioExitsTwoAndWritesNothing) {
@@ -113,11 +118,73 @@ TEST(SimTool, MissingScenarioExitsTwoAndWritesNothing) {
   EXPECT_FALSE(fs::exists(work / "out"));
 }
 
-TEST(SimTool, UsageErrorsExitTwo) {
+TEST(SimTool, UsageErrorsExitTwoWithOneLine) {
   const fs::path work = scratch("usage");
-  EXPECT_EQ(sim("", work).exit_code, 2);
-  EXPECT_EQ(sim("'" + scenario("paper_no_attack") + "'", work).exit_code, 2);  // no --out
+  for (const std::string& arguments : {std::string(""), "'" + scenario("paper_no_attack") + "'",  // no --out
+                                      "'" + scenario("paper_no_attack") + "' --out x --bogus"}) {
+    const ToolRun run = sim(arguments, work);
+    EXPECT_EQ(run.exit_code, 2) << arguments;
+    EXPECT_EQ(lines(run.stderr_text), 1) << run.stderr_text;
+  }
   EXPECT_EQ(sim("--version", work).exit_code, 0);
+  EXPECT_EQ(sim("--help", work).exit_code, 0);
+}
+
+TEST(SimTool, OutputPathsAreNeverInterpretedByAShell) {
+  const fs::path work = scratch("quote");
+  const fs::path out = work / "it's; touch pwned; '";
+  const ToolRun run = sim("\"" + scenario("paper_no_attack") + "\" --out \"" + out.string() + "\"", work);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_FALSE(fs::exists(work / "pwned"));
+  EXPECT_FALSE(fs::exists("pwned"));
+  EXPECT_TRUE(fs::exists(out / "path.png")) << "gnuplot must read and write files whose names hold a quote";
+  EXPECT_TRUE(fs::exists(out / "attack.png"));
+}
+
+TEST(SimTool, AFailedWriteLeavesNoFileBehind) {
+  const fs::path work = scratch("failedwrite");
+  fs::create_directories(work / "out" / "metrics.json");  // a directory where a file must go
+  const ToolRun run = sim("'" + scenario("paper_no_attack") + "' --out '" + (work / "out").string() + "'", work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.stderr_text, HasSubstr("metrics.json"));
+  EXPECT_EQ(lines(run.stderr_text), 1) << run.stderr_text;
+  std::vector<std::string> left;
+  for (const auto& entry : fs::directory_iterator(work / "out")) left.push_back(entry.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"metrics.json"});
+}
+
+TEST(SimTool, JsonCopiesTheMetricsAndNoFiguresRemovesStaleOnes) {
+  const fs::path work = scratch("json");
+  const std::string out = (work / "out").string();
+  ASSERT_EQ(sim("'" + scenario("paper_no_attack") + "' --out '" + out + "'", work).exit_code, 0);
+  ASSERT_TRUE(fs::exists(work / "out" / "path.png"));
+  const ToolRun run = sim("'" + scenario("paper_observer_feedback") + "' --no-figures --json '" +
+                              (work / "copy.json").string() + "' --out '" + out + "'", work);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_EQ(read(work / "copy.json"), read(work / "out" / "metrics.json"));
+  EXPECT_THAT(read(work / "copy.json"), HasSubstr("paper_observer_feedback"));
+  EXPECT_FALSE(fs::exists(work / "out" / "path.png")) << "a figure of the earlier run would not match the CSV";
+  EXPECT_FALSE(fs::exists(work / "out" / "attack.png"));
+}
+
+TEST(SimTool, NonRegularAndHugeInputsExitTwo) {
+  const fs::path work = scratch("devzero");
+  ToolRun run = sim("/dev/zero --out '" + (work / "out").string() + "'", work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.stderr_text, HasSubstr("/dev/zero"));
+  std::string text = read(scenario("paper_no_attack"));
+  const std::string scenarios_dir = std::string(SPOOFGUARD_SOURCE_DIR) + "/models/scenarios/";
+  for (std::size_t at = 0; (at = text.find("\"../", at)) != std::string::npos; at += scenarios_dir.size()) {
+    text.replace(at, 4, "\"" + scenarios_dir + "../");
+  }
+  const std::size_t duration = text.find("duration = ");
+  ASSERT_NE(duration, std::string::npos);
+  text.replace(duration, text.find('\n', duration) - duration, "duration = 1e12");
+  std::ofstream(work / "long.toml") << text;
+  run = sim("'" + (work / "long.toml").string() + "' --out '" + (work / "out").string() + "'", work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.stderr_text, HasSubstr("scenario.duration"));
+  EXPECT_FALSE(fs::exists(work / "out"));
 }
 
 TEST(SimTool, GainsOfTheWrongShapeExitTwoAndWriteNothing) {

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "spoofguard/models/scenario.hpp"
@@ -269,4 +270,28 @@ TEST(SimulationNoise, IsSeededAndHasTheDeclaredStandardDeviation) {
     EXPECT_NEAR(std_dev, declared, 0.05 * declared) << channel;
     EXPECT_NEAR(mean, 0.0, 5 * declared / std::sqrt(count)) << channel;
   }
+}
+
+// The true d is the distance to the nearest point of the whole path, even when the spoofed vehicle
+// is far off it: checked against a brute-force distance to the polyline computed here.
+TEST(SimulationReplay, TrueCrossTrackErrorIsTheDistanceToTheWholePath) {
+  const auto& r = run("paper_spoofed_feedback");
+  const auto& px = r.path_x;
+  const auto& py = r.path_y;
+  ASSERT_GT(px.size(), 2u);
+  double largest = 0;
+  for (std::size_t k = 0; k < r.rows(); ++k) {
+    const double x = r.column("x")[k], y = r.column("y")[k];
+    double nearest = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < px.size(); ++i) {  // closed path: the last segment returns to the first point
+      const std::size_t j = (i + 1) % px.size();
+      const double ux = px[j] - px[i], uy = py[j] - py[i];
+      const double length2 = ux * ux + uy * uy;
+      const double s = length2 > 0 ? std::clamp(((x - px[i]) * ux + (y - py[i]) * uy) / length2, 0.0, 1.0) : 0.0;
+      nearest = std::min(nearest, std::hypot(x - px[i] - s * ux, y - py[i] - s * uy));
+    }
+    ASSERT_NEAR(std::abs(r.column("d")[k]), nearest, 1e-9) << "step " << k;
+    largest = std::max(largest, nearest);
+  }
+  EXPECT_GE(largest, 5.0);  // the spoofed run does leave the path
 }

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "spoofguard/models/input_error.hpp"
@@ -16,16 +17,22 @@
 namespace spoofguard::verify {
 namespace {
 
-[[noreturn]] void fail(const std::filesystem::path& target, const std::string& what, int err) {
-  throw models::InputError(target.string(), "--out",
+[[noreturn]] void fail(const std::filesystem::path& target, const std::string& option,
+                       const std::string& what, int err) {
+  throw models::InputError(target.string(), option,
                            "expected a writable output directory, got " + what + ": " +
                                std::strerror(err));
 }
 
 }  // namespace
 
-StagedFile::StagedFile(const std::filesystem::path& target, std::string_view contents)
-    : target_(target) {
+StagedFile::StagedFile(const std::filesystem::path& target, std::string_view contents,
+                       std::string option)
+    : target_(target), option_(std::move(option)) {
+  // rename(2) onto a directory fails only at commit(), after other files may have been committed:
+  // refuse it here, while nothing is written yet.
+  std::error_code ec;
+  if (std::filesystem::is_directory(target, ec)) fail(target, option_, "a directory in its place", EISDIR);
   std::filesystem::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
   std::string pattern = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
@@ -34,7 +41,7 @@ StagedFile::StagedFile(const std::filesystem::path& target, std::string_view con
   const int fd = ::mkstemp(buffer.data());
   if (fd < 0) {
     const int err = errno;
-    fail(target, "cannot create a temporary file in " + dir.string(), err);
+    fail(target, option_, "cannot create a temporary file in " + dir.string(), err);
   }
   temp_ = std::filesystem::path(buffer.data());
 
@@ -43,7 +50,7 @@ StagedFile::StagedFile(const std::filesystem::path& target, std::string_view con
     ::close(fd);
     std::error_code ignored;
     std::filesystem::remove(temp_, ignored);
-    fail(target, what + " " + temp_.string(), err);
+    fail(target, option_, what + " " + temp_.string(), err);
   };
   // mkstemp creates 0600; generated sources are ordinary files (0644, less the umask).
   const mode_t mask = ::umask(0);
@@ -65,12 +72,13 @@ StagedFile::StagedFile(const std::filesystem::path& target, std::string_view con
     const int err = errno;
     std::error_code ignored;
     std::filesystem::remove(temp_, ignored);
-    fail(target, "cannot close " + temp_.string(), err);
+    fail(target, option_, "cannot close " + temp_.string(), err);
   }
 }
 
 StagedFile::StagedFile(StagedFile&& other) noexcept
-    : target_(std::move(other.target_)), temp_(std::move(other.temp_)), committed_(other.committed_) {
+    : target_(std::move(other.target_)), temp_(std::move(other.temp_)), option_(std::move(other.option_)),
+      committed_(other.committed_) {
   other.committed_ = true;  // the moved-from object owns nothing
   other.temp_.clear();
 }
@@ -86,7 +94,7 @@ void StagedFile::commit() {
   if (committed_) return;
   if (std::rename(temp_.c_str(), target_.c_str()) != 0) {
     const int err = errno;
-    fail(target_, "cannot rename " + temp_.string() + " to " + target_.string(), err);
+    fail(target_, option_, "cannot rename " + temp_.string() + " to " + target_.string(), err);
   }
   committed_ = true;
 }

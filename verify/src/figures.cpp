@@ -1,12 +1,64 @@
-#include <cstdlib>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
 #include <sstream>
+#include <system_error>
+#include <vector>
 
 #include "spoofguard/verify/atomic_write.hpp"
 #include "spoofguard/verify/simulation_output.hpp"
 
+extern char** environ;
+
 namespace spoofguard::verify {
 
 namespace {
+
+/// A gnuplot single-quoted string: a ' inside is written twice (gnuplot's only escape there).
+std::string quoted(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) {
+    out += c;
+    if (c == '\'') out += '\'';
+  }
+  return out + "'";
+}
+
+/// First line of a file, for a one-line report of what gnuplot complained about.
+std::string first_line(const std::filesystem::path& file) {
+  std::ifstream stream(file);
+  std::string line;
+  while (std::getline(stream, line)) {
+    if (line.find_first_not_of(" \t^") != std::string::npos) return line;
+  }
+  return "";
+}
+
+/// Runs `gnuplot script` without a shell (no quoting of user paths through /bin/sh), its stderr
+/// into `log`. Returns 0 on success, the exit status otherwise, -1 if gnuplot is not on PATH.
+int run_gnuplot(const std::filesystem::path& script, const std::filesystem::path& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::string program = "gnuplot", argument = script.string();
+  std::vector<char*> argv{program.data(), argument.data(), nullptr};
+  pid_t child = 0;
+  const int spawn_error = posix_spawnp(&child, "gnuplot", &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawn_error == ENOENT) return -1;
+  if (spawn_error != 0) return spawn_error;
+  int status = 0;
+  while (waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 127) return -1;  // exec failed: not found
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
 
 /// gnuplot column number (1-based) of a trajectory column.
 int column_number(const SimulationResult& result, const std::string& name) {
@@ -25,36 +77,36 @@ int attack_channels(const SimulationResult& result) {
 std::string gnuplot_script(const SimulationResult& result, const std::filesystem::path& dir,
                            const std::string& title) {
   const auto col = [&](const std::string& name) { return std::to_string(column_number(result, name)); };
-  const std::string trajectory = (dir / "trajectory.csv").string();
-  const std::string path = (dir / "path.csv").string();
+  const std::string trajectory = quoted((dir / "trajectory.csv").string());
+  const std::string path = quoted((dir / "path.csv").string());
   std::ostringstream s;
   s << "set datafile separator ','\n"
     << "set terminal pngcairo size 1100,800 enhanced font 'Sans,11'\n"
     // Fig. 2 / Fig. 3: the path, the true trajectory and the (spoofed) measured positions.
-    << "set output '" << (dir / "path.png").string() << "'\n"
-    << "set title '" << title << ": path following (Fig. 2/3)' noenhanced\n"
+    << "set output " << quoted((dir / "path.png").string()) << "\n"
+    << "set title " << quoted(title + ": path following (Fig. 2/3)") << " noenhanced\n"
     << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\nset grid\nset key outside bottom center horizontal\n"
-    << "plot '" << path << "' using 1:2 skip 1 with lines lw 2 lc rgb 'black' title 'path', \\\n"
-    << "     '" << trajectory << "' using " << col("y1") << ":" << col("y2")
+    << "plot " << path << " using 1:2 skip 1 with lines lw 2 lc rgb 'black' title 'path', \\\n"
+    << "     " << trajectory << " using " << col("y1") << ":" << col("y2")
     << " skip 1 with lines dt 2 lw 1.5 lc rgb 'red' title 'measured position (y1, y2)' noenhanced, \\\n"
-    << "     '" << trajectory << "' using " << col("x_hat") << ":" << col("y_hat")
+    << "     " << trajectory << " using " << col("x_hat") << ":" << col("y_hat")
     << " skip 1 with lines dt 3 lw 1.5 lc rgb 'dark-green' title 'estimated position' noenhanced, \\\n"
-    << "     '" << trajectory << "' using " << col("x") << ":" << col("y")
+    << "     " << trajectory << " using " << col("x") << ":" << col("y")
     << " skip 1 with lines lw 2 lc rgb 'blue' title 'true trajectory'\n"
     << "unset output\nset size noratio\n";
   // Fig. 4: true and estimated attack magnitude per channel.
   const int channels = attack_channels(result);
   s << "set terminal pngcairo size 1100," << 300 * channels + 100 << " enhanced font 'Sans,11'\n"
-    << "set output '" << (dir / "attack.png").string() << "'\n"
-    << "set multiplot layout " << channels << ",1 title '" << title
-    << ": sensor attack and its estimate (Fig. 4)' noenhanced\n"
+    << "set output " << quoted((dir / "attack.png").string()) << "\n"
+    << "set multiplot layout " << channels << ",1 title "
+    << quoted(title + ": sensor attack and its estimate (Fig. 4)") << " noenhanced\n"
     << "set key inside top left\nset xlabel 't [s]'\n";
   for (int i = 1; i <= channels; ++i) {
     const std::string channel = std::to_string(i);
     s << "set title 'channel " << channel << "'\nset ylabel '{/Symbol q}_" << channel << " [m]'\n"
-      << "plot '" << trajectory << "' using " << col("t") << ":" << col("theta" + channel)
+      << "plot " << trajectory << " using " << col("t") << ":" << col("theta" + channel)
       << " skip 1 with lines lw 2 lc rgb 'black' title 'true {/Symbol q}_" << channel << "', \\\n"
-      << "     '" << trajectory << "' using " << col("t") << ":" << col("theta" + channel + "_hat")
+      << "     " << trajectory << " using " << col("t") << ":" << col("theta" + channel + "_hat")
       << " skip 1 with lines dt 2 lw 2 lc rgb 'blue' title 'estimate'\n";
   }
   s << "unset multiplot\nunset output\n";
@@ -63,11 +115,17 @@ std::string gnuplot_script(const SimulationResult& result, const std::filesystem
 
 }  // namespace
 
+void remove_figures(const std::filesystem::path& dir) {
+  std::error_code ignored;
+  for (const char* name : {"path.png", "attack.png", "path.csv", "figures.gp", "gnuplot.log"}) {
+    std::filesystem::remove(dir / name, ignored);
+  }
+}
+
 FigureOutcome draw_figures(const SimulationResult& result, const std::filesystem::path& dir,
                            const std::string& title) {
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
-    return {false, "gnuplot not found on PATH (Debian package gnuplot-nox); CSV and metrics are written"};
-  }
+  // Figures of an earlier run into the same folder must not survive next to a new CSV.
+  remove_figures(dir);
   std::string path_csv = "x,y\n";
   for (std::size_t i = 0; i < result.path_x.size(); ++i) {
     path_csv += std::to_string(result.path_x[i]) + "," + std::to_string(result.path_y[i]) + "\n";
@@ -75,12 +133,20 @@ FigureOutcome draw_figures(const SimulationResult& result, const std::filesystem
   write_file_atomically(dir / "path.csv", path_csv);
   const std::filesystem::path script = dir / "figures.gp";
   write_file_atomically(script, gnuplot_script(result, dir, title));
-  const std::string command = "gnuplot '" + script.string() + "' 2>'" + (dir / "gnuplot.log").string() + "'";
-  if (std::system(command.c_str()) != 0) {
-    return {false, "gnuplot failed; see " + (dir / "gnuplot.log").string()};
+  const std::filesystem::path log = dir / "gnuplot.log";
+  const int status = run_gnuplot(script, log);
+  if (status == 0) {
+    std::error_code ignored;
+    std::filesystem::remove(log, ignored);
+    return {true, ""};
   }
-  std::filesystem::remove(dir / "gnuplot.log");
-  return {true, ""};
+  const std::string complaint = status < 0 ? "" : first_line(log);
+  remove_figures(dir);
+  if (status < 0) {
+    return {false, "gnuplot not found on PATH (Debian package gnuplot-nox); CSV and metrics are written"};
+  }
+  return {false, "gnuplot failed (" + (complaint.empty() ? "exit " + std::to_string(status) : complaint) +
+                     "); CSV and metrics are written"};
 }
 
 }  // namespace spoofguard::verify

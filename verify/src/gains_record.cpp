@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/input_file.hpp"
 #include "spoofguard/models/sha256.hpp"
 
 namespace spoofguard::verify {
@@ -20,26 +21,6 @@ namespace {
 
 using json = nlohmann::json;
 using models::InputError;
-
-std::string read_bytes(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec)) {
-    throw InputError(file.string(), "file", "expected a readable gains record (JSON), got a directory");
-  }
-  errno = 0;
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    throw InputError(file.string(), "file",
-                     std::string("expected a readable gains record (JSON), got ") +
-                         (err != 0 ? std::strerror(err) : "a file that cannot be opened"));
-  }
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) {
-    throw InputError(file.string(), "file", "expected a readable gains record (JSON), got a read error");
-  }
-  return bytes;
-}
 
 // "line L, column C (byte B)" of a 1-based byte offset as the parser reports it.
 std::string position(const std::string& bytes, std::size_t byte) {
@@ -201,7 +182,7 @@ Eigen::MatrixXd read_matrix(const std::string& file, const json& root, const std
 
 GainsRecord load_gains_record(const std::filesystem::path& file, const models::Model& model) {
   const std::string label = file.string();
-  const std::string bytes = read_bytes(file);
+  const std::string bytes = models::read_input_file(file, "gains record (JSON)");
 
   ValidatingSax sax(label, bytes);
   json::sax_parse(bytes, &sax);  // throws InputError on the first problem

@@ -97,6 +97,9 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
     }
   }
   path->set_closed(scenario.path.closed);
+  // The true errors d, psi are against the nearest point of the whole path: a full search every
+  // step (the runtime's tracker is local by design and follows the segment it locked on, which is
+  // what the controller wants but not what "distance to the path" means once the vehicle is far off).
   runtime::PathTracker<double, kPathCapacity> true_tracker(*path);
   runtime::PathFollower<double, kPathCapacity> follower(*path, gains.vehicle, gains.controller);
   runtime::Observer<double, kStates, M, Q> observer(gains);
@@ -160,6 +163,7 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
     runtime_time += Clock::now() - runtime_start;
 
     runtime::PathProjection<double> true_projection;
+    true_tracker.reset();
     if (true_tracker.project(x(0), x(1), x(2), true_projection) != runtime::StepStatus::kOk) {
       throw models::NumericalError("the true state left the finite range at t = " + std::to_string(t));
     }
@@ -230,6 +234,14 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
   metrics.rmse_d = root_mean_square(sum_d2, step);
   metrics.rmse_psi = root_mean_square(sum_psi2, step);
   for (int i = 0; i < Q; ++i) metrics.rmse_theta[i] = root_mean_square(sum_theta2[i], step);
+  // Overflowing inputs (an attack of 1e308 m, a start at 1e300 m) must not end as a silent null.
+  bool finite = std::isfinite(metrics.rmse_d) && std::isfinite(metrics.rmse_psi) &&
+                std::isfinite(metrics.max_abs_d_after_onset);
+  for (double value : metrics.rmse_theta) finite = finite && std::isfinite(value);
+  if (!finite) {
+    throw models::NumericalError("the run's metrics are not finite (overflow): check the scenario's "
+                                 "initial_state and attack amplitudes");
+  }
 
   SimulationResult& result = recorder.result();
   result.metrics = metrics;

@@ -3,21 +3,34 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <iostream>
+#include <optional>
 #include <string>
+#include <system_error>
 
 #include "spoofguard/models/input_error.hpp"
 #include "spoofguard/models/scenario.hpp"
+#include "spoofguard/verify/atomic_write.hpp"
 #include "spoofguard/verify/gains_record.hpp"
 #include "spoofguard/verify/simulation.hpp"
-#include "spoofguard/verify/atomic_write.hpp"
 #include "spoofguard/verify/simulation_output.hpp"
 
 namespace {
 
 constexpr const char* kVersion = "spoofguard-sim 0.1.0";
+constexpr int kExitBadInput = 2;
 
-void print_metrics(const spoofguard::verify::SimulationResult& result, const std::string& name) {
+namespace fs = std::filesystem;
+namespace sm = spoofguard::models;
+namespace sv = spoofguard::verify;
+
+std::string one_line(std::string text) {
+  for (char& c : text) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return text;
+}
+
+void print_metrics(const sv::SimulationResult& result, const std::string& name) {
   const auto& m = result.metrics;
   std::printf("%-28s %s\n", "scenario", name.c_str());
   std::printf("%-28s %.4f m\n", "rmse_d", m.rmse_d);
@@ -37,64 +50,125 @@ void print_metrics(const spoofguard::verify::SimulationResult& result, const std
   std::printf("%-28s %.0f ns\n", "mean_step_ns", m.mean_step_ns);
 }
 
+/// Creates the output folder; remembers whether this run created it, so a failure can take it back.
+class OutputDirectory {
+ public:
+  explicit OutputDirectory(const fs::path& dir) : dir_(dir) {
+    std::error_code error;
+    const bool existed = fs::exists(dir, error);
+    if (existed && !fs::is_directory(dir, error)) {
+      throw sm::InputError(dir.string(), "--out", "expected a directory, got an existing non-directory");
+    }
+    if (!existed) {
+      if (!fs::create_directories(dir, error) || error) {
+        throw sm::InputError(dir.string(), "--out",
+                             "expected a directory that can be created (" + error.message() + ")");
+      }
+      created_ = true;
+    }
+  }
+  void keep() { created_ = false; }
+  ~OutputDirectory() {
+    if (created_) {
+      std::error_code ignored;
+      fs::remove_all(dir_, ignored);
+    }
+  }
+  OutputDirectory(const OutputDirectory&) = delete;
+  OutputDirectory& operator=(const OutputDirectory&) = delete;
+
+ private:
+  fs::path dir_;
+  bool created_ = false;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
       "spoofguard-sim: closed-loop simulation of the observer (21) with the realizable attack "
       "update (22) and the path-following controller (15)-(16).\nWrites DIR/trajectory.csv, "
-      "DIR/metrics.json, DIR/path.png and DIR/attack.png.\nExit 0: done; 2: bad input."};
+      "DIR/metrics.json, DIR/path.png and DIR/attack.png (docs/simulation.md).",
+      "spoofguard-sim"};
+  app.footer("Exit status: 0 done; 2 bad input, usage or numerical trouble (one line on stderr naming\n"
+             "the file, the key and what was expected; nothing is written).");
   std::string scenario_file;
   std::string gains_file;
   std::string out_dir;
+  std::string json_file;
   bool quiet = false;
   bool no_figures = false;
-  app.add_option("scenario", scenario_file, "scenario file (TOML)")->required();
+  app.add_option("scenario", scenario_file, "scenario file (TOML, docs/scenarios.md)")->required();
   app.add_option("--gains", gains_file, "gains record (JSON); default: the one the scenario names");
-  app.add_option("--out", out_dir, "output directory")->required();
-  app.add_flag("--quiet", quiet, "print nothing but errors");
+  app.add_option("--out", out_dir, "output directory (created if missing)")->required();
+  app.add_option("--json", json_file, "also write the metrics (as in DIR/metrics.json) to this file");
+  app.add_flag("--quiet", quiet, "print only errors and warnings (no metrics table)");
   app.add_flag("--no-figures", no_figures, "skip path.png and attack.png");
   app.set_version_flag("--version", kVersion);
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    const int code = app.exit(error);
-    return code == 0 ? 0 : 2;
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "spoofguard-sim: %s (see --help)\n", one_line(e.what()).c_str());
+    return kExitBadInput;
   }
 
-  namespace sv = spoofguard::verify;
   try {
-    const spoofguard::models::Scenario scenario = spoofguard::models::load_scenario(scenario_file);
-    const std::filesystem::path record_file = gains_file.empty() ? scenario.gains_file : std::filesystem::path(gains_file);
+    const sm::Scenario scenario = sm::load_scenario(scenario_file);
+    const fs::path record_file = gains_file.empty() ? scenario.gains_file : fs::path(gains_file);
     if (record_file.empty()) {
-      throw spoofguard::models::InputError(scenario_file, "scenario.gains",
-                                           "expected a gains record (here or with --gains)");
+      throw sm::InputError(scenario_file, "scenario.gains", "expected a gains record (here or with --gains)");
     }
     const sv::GainsRecord gains = sv::load_gains_record(record_file, scenario.model);
     const sv::SimulationResult result = sv::simulate(scenario, gains);
+    const std::string metrics = sv::metrics_json(result, scenario.name);
 
-    // Everything is validated and computed: only now touch the output directory.
-    const std::filesystem::path dir(out_dir);
-    std::filesystem::create_directories(dir);
-    sv::write_file_atomically(dir / "trajectory.csv", sv::trajectory_csv(result));
-    sv::write_file_atomically(dir / "metrics.json", sv::metrics_json(result, scenario.name));
+    // Everything is validated and computed: only now touch the file system. Every file is staged
+    // complete before the first one is renamed into place; a failure removes a folder this run made.
+    const fs::path dir(out_dir);
+    OutputDirectory output(dir);
+    sv::StagedFile trajectory(dir / "trajectory.csv", sv::trajectory_csv(result));
+    sv::StagedFile metrics_file(dir / "metrics.json", metrics);
+    std::optional<sv::StagedFile> json_copy;
+    if (!json_file.empty()) json_copy.emplace(fs::path(json_file), metrics, "--json");
+    trajectory.commit();
+    metrics_file.commit();
+    if (json_copy) json_copy->commit();
+    output.keep();
+
     std::string figures_note;
-    if (!no_figures) {
+    if (no_figures) {
+      sv::remove_figures(dir);
+    } else {
       const sv::FigureOutcome figures = sv::draw_figures(result, dir, scenario.name);
-      figures_note = figures.drawn ? "path.png, attack.png" : "no figures: " + figures.reason;
+      if (figures.drawn) {
+        figures_note = "; path.png, attack.png";
+      } else {
+        std::fprintf(stderr, "spoofguard-sim: warning: no figures: %s\n", figures.reason.c_str());
+      }
     }
     if (!quiet) {
       print_metrics(result, scenario.name);
-      std::printf("wrote %s: trajectory.csv, metrics.json%s%s\n", dir.string().c_str(),
-                  figures_note.empty() ? "" : "; ", figures_note.c_str());
+      std::printf("wrote %s: trajectory.csv, metrics.json%s\n", dir.string().c_str(), figures_note.c_str());
     }
     return 0;
-  } catch (const spoofguard::models::InputError& error) {
-    std::fprintf(stderr, "spoofguard-sim: %s\n", error.what());
-  } catch (const spoofguard::models::NumericalError& error) {
-    std::fprintf(stderr, "spoofguard-sim: numerical error: %s\n", error.what());
-  } catch (const std::filesystem::filesystem_error& error) {
-    std::fprintf(stderr, "spoofguard-sim: %s\n", error.what());
+  } catch (const sm::InputError& error) {
+    std::fprintf(stderr, "spoofguard-sim: %s\n", one_line(error.what()).c_str());
+  } catch (const sm::NumericalError& error) {
+    std::fprintf(stderr, "spoofguard-sim: numerical error: %s\n", one_line(error.what()).c_str());
+  } catch (const fs::filesystem_error& error) {
+    std::fprintf(stderr, "spoofguard-sim: %s: --out: expected a writable directory (%s)\n", out_dir.c_str(),
+                 error.code().message().c_str());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "spoofguard-sim: %s: out of memory while reading or simulating the scenario\n",
+                 scenario_file.c_str());
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "spoofguard-sim: %s: %s\n", scenario_file.c_str(), one_line(error.what()).c_str());
   }
-  return 2;
+  return kExitBadInput;
 }

@@ -1,6 +1,7 @@
 #pragma once
 // Atomic file output (DESIGN.md: a failed run never leaves a partial file behind).
 #include <filesystem>
+#include <string>
 #include <string_view>
 
 namespace spoofguard::verify {
@@ -10,8 +11,9 @@ namespace spoofguard::verify {
 class StagedFile {
  public:
   /// Creates "<dir>/.<name>.XXXXXX" (mkstemp), writes `contents`, fsyncs and closes it.
-  /// Throws models::InputError(target, "--out", ...) when any of that fails.
-  StagedFile(const std::filesystem::path& target, std::string_view contents);
+  /// Throws models::InputError(target, option, ...) when any of that fails; `option` names the
+  /// command-line option that chose the target.
+  StagedFile(const std::filesystem::path& target, std::string_view contents, std::string option = "--out");
   ~StagedFile();
   StagedFile(const StagedFile&) = delete;
   StagedFile& operator=(const StagedFile&) = delete;
@@ -25,6 +27,7 @@ class StagedFile {
  private:
   std::filesystem::path target_;
   std::filesystem::path temp_;
+  std::string option_;
   bool committed_ = false;
 };
 

@@ -18,7 +18,11 @@ struct FigureOutcome {
 };
 /// path.png (path, true and measured trajectory: Fig. 2/3) and attack.png (theta and theta^ per
 /// channel: Fig. 4) with gnuplot's pngcairo terminal, from dir/trajectory.csv and dir/path.csv.
+/// Draws nothing when gnuplot is missing or fails (the outcome says why) and then leaves no
+/// figure files behind; figures of an earlier run into the same folder are removed first.
 FigureOutcome draw_figures(const SimulationResult& result, const std::filesystem::path& dir,
                            const std::string& title);
+/// Removes path.png, attack.png and their inputs (path.csv, figures.gp) from dir, if present.
+void remove_figures(const std::filesystem::path& dir);
 
 }  // namespace spoofguard::verify
