@@ -1,5 +1,6 @@
 // Zero heap allocations in the step functions: global operator new/delete are replaced in this
-// executable and count every allocation; the second test shows the counter sees a std::vector.
+// executable and count every allocation, and (outside sanitizer builds, whose runtime owns malloc)
+// so are malloc, calloc and realloc; the counter tests show both hooks see what they should.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -12,6 +13,7 @@
 
 namespace {
 std::atomic<long> g_allocations{0};
+std::atomic<long> g_malloc_calls{0};
 
 void* counted_alloc(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
@@ -24,6 +26,28 @@ void* counted_aligned_alloc(std::size_t n, std::align_val_t al) {
   return std::aligned_alloc(a, size);
 }
 }  // namespace
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kMallocHooked = false;  // the sanitizer runtime interposes malloc itself
+#else
+constexpr bool kMallocHooked = true;
+// glibc's own entry points, so the replacements below can forward to them.
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+extern "C" void* malloc(std::size_t n) {
+  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t count, std::size_t n) {
+  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(count, n);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+#endif
 
 // Replacements of the global allocation functions (all forms). malloc/free underneath, so
 // AddressSanitizer still sees every block.
@@ -92,6 +116,7 @@ TYPED_TEST(AllocationTest, TenThousandStepsAllocateNothing) {
   const auto g = paper_gains_by_hand<T>();
 
   const long before = g_allocations.load();
+  const long mallocs_before = g_malloc_calls.load();
   // everything from here on lives on the stack
   rt::Observer<T, 3, 2, 2> obs(g);
   rt::PathFollower<T, 2048> follower(path, g.vehicle, g.controller);
@@ -115,7 +140,9 @@ TYPED_TEST(AllocationTest, TenThousandStepsAllocateNothing) {
     x = car.step(x, {cmd.v, cmd.delta});
   }
   const long after = g_allocations.load();
+  const long mallocs_after = g_malloc_calls.load();
   EXPECT_EQ(after - before, 0);
+  EXPECT_EQ(mallocs_after - mallocs_before, 0);
   // the loop did real work (and the optimizer could not drop it)
   EXPECT_EQ(ok_steps, 10000);
   EXPECT_GT(alarms, 1000);
@@ -135,6 +162,20 @@ TEST(AllocationCounterTest, CountsAVectorAllocation) {
   }
   const long after = g_allocations.load();
   EXPECT_EQ(after - before, 2);
+}
+
+TEST(AllocationCounterTest, CountsMallocCallocAndRealloc) {
+  if (!kMallocHooked) GTEST_SKIP() << "sanitizer build: malloc belongs to the sanitizer runtime";
+  const long before = g_malloc_calls.load();
+  void* p = std::malloc(16);
+  g_sink = p;
+  p = std::realloc(p, 64);
+  g_sink = p;
+  std::free(p);
+  void* q = std::calloc(4, 8);
+  g_sink = q;
+  std::free(q);
+  EXPECT_EQ(g_malloc_calls.load() - before, 3);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <type_traits>
 
 #include "spoofguard/runtime/car_like.hpp"
+#include "spoofguard/runtime/follower.hpp"
 #include "spoofguard/runtime/path.hpp"
 
 namespace {

@@ -153,11 +153,14 @@ struct Reference {
   // one step; zh = [x^; w^]
   void step(VectorXd& zh, VectorXd& th, VectorXd& w, const VectorXd& y, const VectorXd& u) const {
     const VectorXd xh = zh.head(N);
-    VectorXd res = VectorXd::Zero(p);
-    res.tail(M) = d->Aft * (y - d->C * xh - d->Phi * th);                          // [0; r_k]
     const VectorXd zn = Aa * zh + fa(xh, u) + Phia * th + d->Mcorr * (w - Ca * zh);  // (21)
-    th = th + d->Gamma * res;                                                        // realizable (22)
-    w = (MatrixXd::Identity(M, M) - d->Aft) * w + d->Aft * y;                        // (9)
+    const VectorXd w_next = (MatrixXd::Identity(M, M) - d->Aft) * w + d->Aft * y;   // (9) from y
+    // Realizable (22) by its definition in notes.md: the w-block residual of the filter,
+    // r_k = w_{k+1} - (I - A_ft) w_k - A_ft (C x^_k + Phi theta^_k), not its simplified form.
+    VectorXd res = VectorXd::Zero(p);
+    res.tail(M) = w_next - (MatrixXd::Identity(M, M) - d->Aft) * w - d->Aft * (d->C * xh + d->Phi * th);
+    th = th + d->Gamma * res;
+    w = w_next;
     zh = zn;
   }
 };

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "spoofguard/runtime/car_like.hpp"
+#include "spoofguard/runtime/follower.hpp"
 #include "spoofguard/runtime/controller.hpp"
 
 namespace {

@@ -14,6 +14,7 @@
 #include "spoofguard/runtime/alarm.hpp"
 #include "spoofguard/runtime/car_like.hpp"
 #include "spoofguard/runtime/controller.hpp"
+#include "spoofguard/runtime/follower.hpp"
 #include "spoofguard/runtime/gains.hpp"
 #include "spoofguard/runtime/observer.hpp"
 #include "spoofguard/runtime/path.hpp"
