@@ -14,7 +14,7 @@ target_compile_definitions(spoofguard_synth PRIVATE SPOOFGUARD_VERSION="${PROJEC
 spoofguard_warnings(spoofguard_synth)
 
 add_executable(spoofguard-emit tools/emit_main.cpp)
-target_link_libraries(spoofguard-emit PRIVATE spoofguard::synth CLI11::CLI11)
+target_link_libraries(spoofguard-emit PRIVATE spoofguard::synth spoofguard::tool_support)
 spoofguard_warnings(spoofguard-emit)
 
 # The paper's gains header, generated at build time (never typed, never committed):

@@ -17,6 +17,12 @@ target_link_libraries(spoofguard_verify
   PRIVATE nlohmann_json::nlohmann_json)
 spoofguard_warnings(spoofguard_verify)
 
+# Command-line conventions shared by every spoofguard tool (header-only).
+add_library(spoofguard_tool_support INTERFACE)
+add_library(spoofguard::tool_support ALIAS spoofguard_tool_support)
+target_include_directories(spoofguard_tool_support INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/tools/include>)
+target_link_libraries(spoofguard_tool_support INTERFACE CLI11::CLI11)
+
 add_executable(spoofguard-sim tools/sim_main.cpp)
-target_link_libraries(spoofguard-sim PRIVATE spoofguard::verify nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(spoofguard-sim PRIVATE spoofguard::verify spoofguard::tool_support)
 spoofguard_warnings(spoofguard-sim)

@@ -7,21 +7,16 @@
 #include <string>
 
 #include "spoofguard/models/input_error.hpp"
+#include "spoofguard/tools/command_line.hpp"
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/synth/emitter.hpp"
 #include "spoofguard/verify/gains_record.hpp"
 
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitBadInput = 2;
-
-std::string one_line(std::string s) {
-  for (char& c : s) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  return s;
-}
+using spoofguard::tools::kExitBadInput;
+using spoofguard::tools::kExitOk;
+using spoofguard::tools::one_line;
 
 }  // namespace
 
@@ -54,17 +49,8 @@ int main(int argc, char** argv) {
   app.add_flag("--header-only-path", header_only_path,
                "print only the path of the written header on stdout (for scripts)");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "spoofguard-emit: " << one_line(e.what()) << " (see --help)\n";
-    return kExitBadInput;
+  if (const auto exit_code = spoofguard::tools::parse_command_line(app, argc, argv, "spoofguard-emit")) {
+    return *exit_code;
   }
 
   try {

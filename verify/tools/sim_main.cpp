@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "spoofguard/models/input_error.hpp"
+#include "spoofguard/tools/command_line.hpp"
 #include "spoofguard/models/scenario.hpp"
 #include "spoofguard/verify/atomic_write.hpp"
 #include "spoofguard/verify/gains_record.hpp"
@@ -17,18 +18,12 @@
 namespace {
 
 constexpr const char* kVersion = "spoofguard-sim 0.1.0";
-constexpr int kExitBadInput = 2;
+using spoofguard::tools::kExitBadInput;
+using spoofguard::tools::one_line;
 
 namespace fs = std::filesystem;
 namespace sm = spoofguard::models;
 namespace sv = spoofguard::verify;
-
-std::string one_line(std::string text) {
-  for (char& c : text) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  return text;
-}
 
 void print_metrics(const sv::SimulationResult& result, const std::string& name) {
   const auto& m = result.metrics;
@@ -105,17 +100,8 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "print only errors and warnings (no metrics table)");
   app.add_flag("--no-figures", no_figures, "skip path.png and attack.png");
   app.set_version_flag("--version", kVersion);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "spoofguard-sim: %s (see --help)\n", one_line(e.what()).c_str());
-    return kExitBadInput;
+  if (const auto exit_code = spoofguard::tools::parse_command_line(app, argc, argv, "spoofguard-sim")) {
+    return *exit_code;
   }
 
   try {
