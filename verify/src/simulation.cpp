@@ -125,7 +125,8 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
   Eigen::VectorXd x = scenario.initial_state;
   const bool oracle = scenario.attack_update == models::AttackUpdate::kOracle;
   const detail::PrintedAttackUpdate printed_update(model, matrices);
-  Eigen::VectorXd w_true = model.C * x + model.Phi * scenario.attack_at(0.0);  // (9) at rest, = y_0 without noise
+  // The true w of (9) (noise-free), tracked for the oracle mode only: at rest, w_0 = C x_0 + Phi theta_0.
+  Eigen::VectorXd w_true = model.C * x + model.Phi * scenario.attack_at(0.0);
   const auto loop_start = Clock::now();
   int step = 0;
   for (; step < steps; ++step) {
@@ -196,8 +197,12 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
       ++metrics.false_alarm_steps;
     }
 
-    const Eigen::VectorXd z_hat = augmented(observer.state_estimate(), observer.filter_estimate());
-    const Eigen::VectorXd theta_hat_before = to_eigen(theta_hat);
+    // The printed (22) needs z^_k and theta^_k from before the step; only the oracle mode pays for them.
+    Eigen::VectorXd z_hat, theta_hat_before;
+    if (oracle) {
+      z_hat = augmented(observer.state_estimate(), observer.filter_estimate());
+      theta_hat_before = to_eigen(theta_hat);
+    }
     const auto observer_start = Clock::now();
     const runtime::StepStatus status = observer.step(measurement, input);
     runtime_time += Clock::now() - observer_start;
@@ -212,8 +217,8 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
     }
     const Eigen::Vector2d u(input[0], input[1]);
     const Eigen::VectorXd x_next = models::plant_step(model, scenario.integration, scenario.rk4_substeps, x, u);
-    const Eigen::VectorXd w_true_next = printed_update.next_filter_state(w_true, x, theta);
     if (oracle) {
+      const Eigen::VectorXd w_true_next = printed_update.next_filter_state(w_true, x, theta);
       // Printed (22): replace the realizable theta^_{k+1} by the one computed from the truth.
       const Eigen::VectorXd theta_next = printed_update.next(
           theta_hat_before, augmented(x, w_true), z_hat, augmented(x_next, w_true_next),
@@ -224,9 +229,9 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
                              theta_override) != runtime::StepStatus::kOk) {
         throw models::NumericalError("printed (22) gave a non-finite attack estimate at t = " + std::to_string(t));
       }
+      w_true = w_true_next;
     }
     x = x_next;
-    w_true = w_true_next;
   }
   metrics.sim_wall_s = std::chrono::duration<double>(Clock::now() - loop_start).count();
   metrics.steps = step;
