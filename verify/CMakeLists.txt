@@ -1,5 +1,16 @@
-# verify: the checks of Theorem 2 and Assumption 3 (later issue), gains records, the simulator.
+# verify: the checks of Theorem 2 and Assumption 3, gains records, the simulator.
 add_library(spoofguard_verify
+  src/lmi.cpp
+  src/negative_definite.cpp
+  src/cholmod_cholesky.cpp
+  src/multiplier_search.cpp
+  src/assumption3.cpp
+  src/structure_check.cpp
+  src/detectability.cpp
+  src/alpha_check.cpp
+  src/error_simulation.cpp
+  src/verification.cpp
+  src/verification_report.cpp
   src/atomic_write.cpp
   src/gains_record.cpp
   src/simulation.cpp
@@ -14,7 +25,7 @@ target_include_directories(spoofguard_verify PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(spoofguard_verify
   PUBLIC spoofguard::models spoofguard::runtime Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json NLopt::nlopt CHOLMOD::CHOLMOD)
 spoofguard_warnings(spoofguard_verify)
 
 # Command-line conventions shared by every spoofguard tool (header-only).
@@ -26,3 +37,7 @@ target_link_libraries(spoofguard_tool_support INTERFACE CLI11::CLI11)
 add_executable(spoofguard-sim tools/sim_main.cpp)
 target_link_libraries(spoofguard-sim PRIVATE spoofguard::verify spoofguard::tool_support)
 spoofguard_warnings(spoofguard-sim)
+
+add_executable(spoofguard-verify tools/verify_main.cpp)
+target_link_libraries(spoofguard-verify PRIVATE spoofguard::verify spoofguard::tool_support)
+spoofguard_warnings(spoofguard-verify)

@@ -1,0 +1,98 @@
+#pragma once
+// Assumption 3 of the paper: the one-sided Lipschitz condition (13), the quadratic
+// inner-boundedness (14), and the Lipschitz constant c of (30)-(32), searched over the model's
+// operating envelope with NLopt (docs/verify.md "Assumption 3", docs/math.md 5).
+#include <Eigen/Dense>
+#include <optional>
+#include <string>
+
+#include "spoofguard/models/model.hpp"
+#include "spoofguard/verify/verdict.hpp"
+
+namespace spoofguard::verify {
+
+/// A point of the search: true augmented state z, estimate z^, input u (both use the same u).
+struct Assumption3Point {
+  Eigen::VectorXd z;      ///< p = n + m
+  Eigen::VectorXd z_hat;  ///< p
+  Eigen::Vector2d u;      ///< [v, delta]
+};
+
+/// The three ratios whose suprema are the tight constants, at one point (z~ = z - z^ != 0,
+/// Delta f = f_a(z, u) - f_a(z^, u)):
+///   one_sided = z~^T Delta f / |z~|^2                          (13): rho  >= sup
+///   inner     = (|Delta f|^2 - eta z~^T Delta f) / |z~|^2      (14): beta >= sup, for this eta
+///   lipschitz = |Delta f| / |z~|                               (30): c    >= sup
+struct Assumption3Ratios {
+  double one_sided = 0, inner = 0, lipschitz = 0;
+};
+/// Throws std::logic_error for a model whose f is unknown (kind generic), std::invalid_argument
+/// when z = z^.
+Assumption3Ratios assumption3_ratios(const models::Model& model, const Assumption3Point& point,
+                                     double eta);
+
+/// The envelope searched: v in [0, v_max], |delta| <= delta_max, any heading, each component of
+/// z~ up to max_state_error in magnitude (model [vehicle] and [envelope]).
+struct Assumption3Envelope {
+  double v_max = 0;
+  double delta_max = 0;
+  double max_state_error = 0;
+};
+Assumption3Envelope assumption3_envelope(const models::Model& model);
+
+struct Assumption3SearchOptions {
+  unsigned seed = 20261212;
+  int random_starts = 64;          ///< random multistart local refinements
+  int global_evaluations = 20000;  ///< budget of the global algorithm (GN_DIRECT_L) per ratio
+  int local_evaluations = 2000;    ///< budget of each local refinement
+};
+
+/// The supremum found of one ratio, and where.
+struct WorstCase {
+  double value = 0;
+  Assumption3Point witness;
+  int evaluations = 0;
+};
+
+/// Analytic tight constants, when spoofguard knows them (car_like: docs/math.md D19-D21):
+/// rho* = a/2, beta*(eta) = a (a + sqrt(a^2 + eta^2)) / 2, c* = a, with a = dt v_max.
+struct AnalyticConstants {
+  double rho = 0, beta = 0, lipschitz = 0;
+};
+std::optional<AnalyticConstants> analytic_constants(const models::Model& model, double eta);
+
+/// The searches of the three suprema (for a known f). eta is the value used in (14).
+struct Assumption3Search {
+  WorstCase one_sided;  ///< sup z~^T Delta f / |z~|^2 -> rho_tight
+  WorstCase inner;      ///< sup (|Delta f|^2 - eta z~^T Delta f)/|z~|^2 -> beta_tight
+  WorstCase lipschitz;  ///< sup |Delta f| / |z~| -> c
+  double eta = 0;
+};
+/// Throws std::logic_error for a model whose f is unknown.
+Assumption3Search search_assumption3(const models::Model& model, double eta,
+                                     const Assumption3SearchOptions& options = {});
+
+/// Check 3 of spoofguard-verify.
+struct Assumption3Check {
+  Verdict verdict = Verdict::kNotChecked;  ///< pass: declared constants valid; not_checked: f unknown
+  std::string reason;                      ///< one sentence, always filled
+  std::optional<double> rho_declared, beta_declared, eta_declared;  ///< nullopt = "auto"
+  double eta_used = 0;                     ///< the eta of (14) (declared, or the auto choice)
+  std::optional<Assumption3Search> search; ///< absent when f is unknown
+  std::optional<AnalyticConstants> analytic;
+  double rho_tight = 0;    ///< max(search, analytic): a valid rho; the smallest one up to the search
+  double beta_tight = 0;   ///< same for beta at eta_used
+  double lipschitz_c = 0;  ///< same for c
+  bool rho_valid = true, beta_valid = true;
+  /// Points where the declared constant is violated, evaluated: (13) z~^T Delta f - rho |z~|^2 > 0,
+  /// (14) |Delta f|^2 - beta |z~|^2 - eta z~^T Delta f > 0.
+  std::optional<Assumption3Point> rho_witness, beta_witness;
+  double rho_violation = 0, beta_violation = 0;  ///< the positive amount at the witness (0 if none)
+};
+/// Searches the envelope and compares with the model's declared constants. "auto" constants are
+/// valid by construction (they are filled from rho_tight, beta_tight); eta "auto" uses
+/// epsilon1/epsilon2 when both are declared (c2 = c3 = 0), otherwise 0 (docs/verify.md).
+Assumption3Check check_assumption3(const models::Model& model,
+                                   const Assumption3SearchOptions& options = {});
+
+}  // namespace spoofguard::verify
