@@ -42,9 +42,16 @@ Assumption3Envelope assumption3_envelope(const models::Model& model);
 
 struct Assumption3SearchOptions {
   unsigned seed = 20261212;
-  int random_starts = 64;          ///< random multistart local refinements
-  int global_evaluations = 20000;  ///< budget of the global algorithm (GN_DIRECT_L) per ratio
-  int local_evaluations = 2000;    ///< budget of each local refinement
+  // Budgets per ratio. The defaults find the car-like suprema to ~1e-9 relative (the gap left by
+  // min_error) in ~0.1 s for the three ratios (release build); see docs/verify.md.
+  int random_starts = 8;           ///< random multistart local refinements (LN_BOBYQA)
+  int global_evaluations = 5000;   ///< budget of the global algorithm (GN_DIRECT_L) per ratio
+  int local_evaluations = 1000;    ///< budget of each local refinement (LN_BOBYQA)
+  /// Smallest error magnitude searched (max_i |z~_i|, log-scale from max_state_error down to it). The
+  /// suprema are approached as z~ -> 0; below ~1e-4 the rounding of Delta f = f(z) - f(z^) in double
+  /// precision (relative 1e-16 / |z~|) exceeds the remaining gap to the supremum (~|z~|^2).
+  double min_error = 1e-4;
+  int witness_starts = 4;          ///< random starts of the worst-violation search (invalid constants)
 };
 
 /// The supremum found of one ratio, and where.
