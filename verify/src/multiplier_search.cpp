@@ -1,1 +1,164 @@
-// placeholder: being written
+// search_multipliers: epsilon1, epsilon2, nu that maximize the margin -lambda_max of (27) for fixed
+// K, L, rho, beta, eta (docs/verify.md, "LMI (27)", multiplier search). NLopt stays in this file.
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <nlopt.hpp>
+#include <vector>
+
+#include "spoofguard/verify/lmi.hpp"
+
+namespace spoofguard::verify {
+namespace {
+
+constexpr double kLogLower = -8.0;  // free multipliers stay in [1e-8, 1e8]
+constexpr double kLogUpper = 8.0;
+
+enum Slot { kEpsilon1 = 0, kEpsilon2 = 1, kNu = 2 };
+
+// The objective: lambda_max of (27) as a function of the free multipliers in log10 space.
+// M is affine in (c1, c2, c3, c4), so the constant part is assembled once and the c_i are added
+// on the diagonals of the blocks (same arithmetic as assemble_lmi27: one addition per entry).
+class Objective {
+ public:
+  Objective(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
+            const Eigen::MatrixXd& L, const LmiConstants& start, const FreeMultipliers& free)
+      : start_(start), p_(K.rows()) {
+    LmiConstants zero = start;
+    zero.epsilon1 = zero.epsilon2 = zero.nu = 0;
+    zero.rho = zero.beta = zero.eta = 0;
+    base_ = assemble_lmi27(system, K, L, zero);
+    if (free.epsilon1) slots_.push_back(kEpsilon1);
+    if (free.epsilon2) slots_.push_back(kEpsilon2);
+    if (free.nu) slots_.push_back(kNu);
+  }
+
+  int dimension() const { return static_cast<int>(slots_.size()); }
+
+  LmiConstants constants_at(const std::vector<double>& x) const {
+    LmiConstants k = start_;
+    for (std::size_t i = 0; i < slots_.size(); ++i) {
+      const double value = std::pow(10.0, std::clamp(x[i], kLogLower, kLogUpper));
+      if (slots_[i] == kEpsilon1) k.epsilon1 = value;
+      if (slots_[i] == kEpsilon2) k.epsilon2 = value;
+      if (slots_[i] == kNu) k.nu = value;
+    }
+    return k;
+  }
+
+  double lambda_max(const LmiConstants& k) {
+    ++evaluations_;
+    const LmiCoefficients c = lmi_coefficients(k);
+    work_ = base_;
+    const Eigen::Index p = p_;
+    work_.block(0, 0, p, p).diagonal().array() += c.c1;
+    work_.block(0, p, p, p).diagonal().array() += c.c2;
+    work_.block(p, 0, p, p).diagonal().array() += c.c3;
+    work_.block(p, p, p, p).diagonal().array() += c.c4;
+    solver_.compute(work_, Eigen::EigenvaluesOnly);
+    if (solver_.info() != Eigen::Success) return std::numeric_limits<double>::max();
+    const double value = solver_.eigenvalues()(work_.rows() - 1);
+    return std::isfinite(value) ? value : std::numeric_limits<double>::max();
+  }
+
+  double operator()(const std::vector<double>& x) {
+    const LmiConstants k = constants_at(x);
+    const double value = lambda_max(k);
+    if (value < best_value_) {
+      best_value_ = value;
+      best_x_ = x;
+    }
+    return value;
+  }
+
+  static double callback(const std::vector<double>& x, std::vector<double>& gradient, void* data) {
+    (void)gradient;  // derivative-free algorithms only
+    return (*static_cast<Objective*>(data))(x);
+  }
+
+  const std::vector<double>& best_x() const { return best_x_; }
+  double best_value() const { return best_value_; }
+  int evaluations() const { return evaluations_; }
+
+ private:
+  LmiConstants start_;
+  Eigen::Index p_;
+  std::vector<Slot> slots_;
+  Eigen::MatrixXd base_;
+  Eigen::MatrixXd work_;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver_;
+  std::vector<double> best_x_;
+  double best_value_ = std::numeric_limits<double>::infinity();
+  int evaluations_ = 0;
+};
+
+// One NLopt run from x (in place); every NLopt failure is caught here: the objective keeps the best
+// point it has seen, which is what the search returns (nlopt::roundoff_limited and forced_stop
+// still leave usable points behind).
+void run(nlopt::algorithm algorithm, Objective& objective, std::vector<double> x, int max_evaluations,
+         double initial_step) {
+  if (max_evaluations <= 0) return;
+  try {
+    const auto n = static_cast<unsigned>(objective.dimension());
+    nlopt::opt opt(algorithm, n);
+    opt.set_lower_bounds(std::vector<double>(n, kLogLower));
+    opt.set_upper_bounds(std::vector<double>(n, kLogUpper));
+    opt.set_min_objective(&Objective::callback, &objective);
+    opt.set_maxeval(max_evaluations);
+    opt.set_xtol_abs(1e-9);
+    opt.set_ftol_abs(1e-13);
+    if (initial_step > 0) opt.set_initial_step(std::vector<double>(n, initial_step));
+    double value = 0;
+    opt.optimize(x, value);
+  } catch (const std::exception&) {
+    // nlopt::roundoff_limited, nlopt::forced_stop, std::invalid_argument, std::runtime_error,
+    // std::bad_alloc: the best point seen so far stays in the objective.
+  }
+}
+
+}  // namespace
+
+MultiplierSearch search_multipliers(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
+                                    const Eigen::MatrixXd& L, const LmiConstants& start,
+                                    const FreeMultipliers& free) {
+  Objective objective(system, K, L, start, free);  // validates sizes and finiteness
+  MultiplierSearch out;
+  if (!free.any()) {
+    out.constants = start;
+    out.lambda_max = objective.lambda_max(start);
+    out.evaluations = objective.evaluations();
+    return out;
+  }
+  // Start point: the given values (clamped into the box; non-positive values start at 1).
+  std::vector<double> x0;
+  const auto start_log = [](double value) {
+    return value > 0 ? std::clamp(std::log10(value), kLogLower, kLogUpper) : 0.0;
+  };
+  if (free.epsilon1) x0.push_back(start_log(start.epsilon1));
+  if (free.epsilon2) x0.push_back(start_log(start.epsilon2));
+  if (free.nu) x0.push_back(start_log(start.nu));
+  objective(x0);
+
+  // Budget: each evaluation is a symmetric eigenvalue problem of order N = 3p, O(N^3).
+  const double N = 3.0 * static_cast<double>(K.rows());
+  const double affordable = 4e8 / (N * N * N);
+  const int dimension = objective.dimension();
+  const int global = static_cast<int>(std::clamp(affordable * 0.5, 30.0, 150.0 * dimension));
+  const int local = static_cast<int>(std::clamp(affordable * 0.25, 30.0, 300.0));
+
+  // Global pass (deterministic DIRECT-L over the whole log box), then local polishing from the
+  // best point, derivative-free (lambda_max is not differentiable where eigenvalues cross).
+  run(nlopt::GN_DIRECT_L, objective, x0, global, 0);
+  run(nlopt::LN_BOBYQA, objective, objective.best_x(), local, 0.25);
+  run(nlopt::LN_NELDERMEAD, objective, objective.best_x(), local, 0.05);
+
+  out.constants = objective.constants_at(objective.best_x());
+  out.lambda_max = objective.best_value();
+  out.evaluations = objective.evaluations();
+  return out;
+}
+
+}  // namespace spoofguard::verify

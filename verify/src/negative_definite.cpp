@@ -1,1 +1,195 @@
-// placeholder: being written
+// certify_negative_definite: a decision of M < 0 that survives rounding (docs/verify.md, "LMI (27)";
+// docs/math.md 6.4). References: N. J. Higham, Accuracy and Stability of Numerical Algorithms,
+// 2nd ed., SIAM 2002: Lemma 3.1/3.5 (gamma_k, inner products), Theorem 10.3 (Cholesky backward
+// error); Weyl's inequality; the residual bound for symmetric eigenpairs (Parlett, The Symmetric
+// Eigenvalue Problem, Thm 4.5.1).
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Sparse>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cholmod_cholesky.hpp"
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/verify/lmi.hpp"
+
+namespace spoofguard::verify {
+namespace {
+
+constexpr double kUnitRoundoff = 0x1p-53;  // u for IEEE double, round to nearest
+constexpr int kDenseLimit = 300;           // kAutomatic: dense up to this many rows
+// Every bound below is itself evaluated in floating point; a relative error of (N + 10) u in
+// evaluating it is covered by this factor (N < 10^13).
+constexpr double kBoundSafety = 1.01;
+
+double gamma(double k) {
+  const double ku = k * kUnitRoundoff;
+  return ku / (1.0 - ku);
+}
+
+std::string format(double x) {
+  std::ostringstream out;
+  out.precision(17);
+  out << x;
+  return out.str();
+}
+
+bool dense_llt_completes(const Eigen::MatrixXd& A) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(A);
+  if (llt.info() != Eigen::Success) return false;
+  const Eigen::VectorXd d = llt.matrixLLT().diagonal();
+  return d.allFinite() && (d.array() > 0.0).all();
+}
+
+}  // namespace
+
+std::string to_string(Definiteness definiteness) {
+  switch (definiteness) {
+    case Definiteness::kCertified: return "certified";
+    case Definiteness::kViolated: return "violated";
+    case Definiteness::kInconclusive: return "inconclusive";
+  }
+  return "inconclusive";
+}
+
+NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
+                                                      double formation_error_bound,
+                                                      CholeskyBackend backend) {
+  // --- validate before any work
+  if (M.rows() != M.cols() || M.rows() == 0) {
+    throw models::NumericalError("certify_negative_definite: M is " + std::to_string(M.rows()) +
+                                 " x " + std::to_string(M.cols()) +
+                                 ", expected a non-empty square matrix");
+  }
+  const Eigen::Index n = M.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!std::isfinite(M(i, j))) {
+        throw models::NumericalError("certify_negative_definite: M(" + std::to_string(i) + ", " +
+                                     std::to_string(j) + ") is " + format(M(i, j)) +
+                                     ", expected a finite number");
+      }
+    }
+  }
+  if (!std::isfinite(formation_error_bound) || formation_error_bound < 0) {
+    throw std::invalid_argument("certify_negative_definite: formation_error_bound is " +
+                                format(formation_error_bound) +
+                                ", expected a finite number >= 0");
+  }
+  const double N = static_cast<double>(n);
+  const double frobenius = M.norm();
+  if (!std::isfinite(frobenius)) {
+    throw models::NumericalError("certify_negative_definite: ||M||_F overflows");
+  }
+  // Symmetry to rounding: |M(i,j) - M(j,i)| <= 64 N u ||M||_F.
+  const double symmetry_tolerance = 64.0 * N * kUnitRoundoff * frobenius;
+  double asymmetry = 0;
+  Eigen::Index ai = 0, aj = 0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      const double d = std::abs(M(i, j) - M(j, i));
+      if (d > asymmetry) {
+        asymmetry = d;
+        ai = i;
+        aj = j;
+      }
+    }
+  }
+  if (asymmetry > symmetry_tolerance) {
+    throw models::NumericalError(
+        "certify_negative_definite: M is not symmetric: |M(" + std::to_string(ai) + ", " +
+        std::to_string(aj) + ") - M(" + std::to_string(aj) + ", " + std::to_string(ai) +
+        ")| = " + format(asymmetry) + " exceeds the rounding tolerance " +
+        format(symmetry_tolerance));
+  }
+  // x^T M x = x^T S x with S the symmetric part; forming S rounds each entry by at most u |s_ij|.
+  Eigen::MatrixXd S = M;
+  double symmetrization_error = 0;
+  if (asymmetry > 0) {
+    S = 0.5 * (M + M.transpose());
+    symmetrization_error = kUnitRoundoff * S.norm();
+  }
+
+  NegativeDefiniteCertificate out;
+  out.formation_error_bound = formation_error_bound;
+  out.backend = backend == CholeskyBackend::kAutomatic
+                    ? (n <= kDenseLimit ? CholeskyBackend::kDense : CholeskyBackend::kCholmod)
+                    : backend;
+
+  // --- largest eigenpair of S (dense symmetric solver)
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(S, Eigen::ComputeEigenvectors);
+  if (eig.info() != Eigen::Success) {
+    throw models::NumericalError("certify_negative_definite: the symmetric eigensolver did not converge");
+  }
+  const double lambda = eig.eigenvalues()(n - 1);
+  const Eigen::VectorXd v = eig.eigenvectors().col(n - 1);
+  out.lambda_max = lambda;
+  out.eigenvector = v;
+
+  // Eigenvalue bound (a posteriori): S has an eigenvalue within ||S v - lambda v||_2 / ||v||_2 of
+  // lambda, so lambda_max(S) >= lambda - that. The residual is computed with an error of at most
+  // gamma_{N+1} (|S||v| + |lambda||v|) entrywise (Higham Lemma 3.5).
+  const Eigen::VectorXd residual = S * v - lambda * v;
+  const Eigen::VectorXd residual_rounding =
+      gamma(N + 1) * (S.cwiseAbs() * v.cwiseAbs() + std::abs(lambda) * v.cwiseAbs());
+  const double v_norm = v.norm() * (1.0 - gamma(N + 1));
+  out.eigenvalue_error_bound =
+      kBoundSafety * (residual.norm() + residual_rounding.norm()) / v_norm;
+
+  // Factorization bound (Higham Thm 10.3): a completed Cholesky of the computed A = -(S + tau I)
+  // gives R^T R = A + Delta, |Delta| <= g |R^T||R|, g = gamma_{N+1}; so
+  // ||Delta||_2 <= g ||R||_F^2 = g trace(R^T R) <= g / (1 - g) trace(A), and
+  // trace(A) <= sum_i max(0, -s_ii). Forming the diagonal of A (one subtraction) adds at most
+  // u (|s_ii| + tau) <= 2 u (max|s_ii| + rest of tau).
+  const double g = gamma(N + 1);
+  double trace_bound = 0;
+  double max_abs_diagonal = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    trace_bound += std::max(0.0, -S(i, i));
+    max_abs_diagonal = std::max(max_abs_diagonal, std::abs(S(i, i)));
+  }
+  const double cholesky_term = g / (1.0 - g) * trace_bound;
+  const double before_shift =
+      formation_error_bound + out.eigenvalue_error_bound + cholesky_term + symmetrization_error;
+  const double shift_rounding = 2.0 * kUnitRoundoff * (max_abs_diagonal + before_shift);
+  out.factorization_error_bound =
+      kBoundSafety * (cholesky_term + symmetrization_error + shift_rounding);
+  out.tau = formation_error_bound + out.factorization_error_bound + out.eigenvalue_error_bound;
+
+  // --- decision
+  if (lambda > out.tau) {
+    // lambda_max(M_exact) >= lambda_max(S) - ||E|| >= lambda - eigenvalue bound - formation bound > 0.
+    out.definiteness = Definiteness::kViolated;
+    return out;
+  }
+  if (!(lambda < -out.tau)) {
+    out.definiteness = Definiteness::kInconclusive;
+    return out;
+  }
+  Eigen::MatrixXd A = -S;
+  A.diagonal().array() -= out.tau;
+  if (out.backend == CholeskyBackend::kDense) {
+    out.factorization_completed = dense_llt_completes(A);
+  } else {
+    std::vector<Eigen::Triplet<double>> entries;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (Eigen::Index i = j; i < n; ++i) {
+        if (A(i, j) != 0.0 || i == j) entries.emplace_back(static_cast<int>(i), static_cast<int>(j), A(i, j));
+      }
+    }
+    Eigen::SparseMatrix<double> sparse(n, n);
+    sparse.setFromTriplets(entries.begin(), entries.end());
+    sparse.makeCompressed();
+    out.nonzeros = static_cast<long long>(sparse.nonZeros());
+    out.factorization_completed = detail::cholmod_llt(sparse).completed;
+  }
+  out.definiteness =
+      out.factorization_completed ? Definiteness::kCertified : Definiteness::kInconclusive;
+  return out;
+}
+
+}  // namespace spoofguard::verify
