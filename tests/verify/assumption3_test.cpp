@@ -321,6 +321,26 @@ TEST(Assumption3Check, TightValuesExactlyAreValid) {
   EXPECT_GT(t.cross - 0.0499999L * t.error2, 0);
 }
 
+TEST(Assumption3Check, BelowSupremumByRoundingIsInvalidAndSaysWhetherAWitnessExists) {
+  // rho = rho* (1 - 1e-11): invalid (rho* is the supremum), but the violation is of the order of the
+  // rounding of Delta f at the error sizes where it exists. Either a witness that the library's own
+  // evaluation shows, or the reason says that none is given; never a pass.
+  const sv::Assumption3Check check = sv::check_assumption3(paper_variant("0.0499999999995", "0.01", "0.0"));
+  EXPECT_EQ(check.verdict, sv::Verdict::kFail);
+  EXPECT_FALSE(check.rho_valid);
+  EXPECT_TRUE(check.beta_valid);
+  if (check.rho_witness) {
+    EXPECT_GT(check.rho_violation, 0.0);
+    expect_in_envelope(sm::load_model(kPaperFile), *check.rho_witness);
+  } else {
+    EXPECT_DOUBLE_EQ(check.rho_violation, 0.0);
+    EXPECT_THAT(check.reason, HasSubstr("no witness"));
+  }
+  // Within the relative rounding tolerance 1e-12 of the supremum: valid.
+  const sv::Assumption3Check within = sv::check_assumption3(paper_variant("0.04999999999999995", "0.01", "0.0"));
+  EXPECT_TRUE(within.rho_valid) << within.reason;
+}
+
 TEST(Assumption3Check, AutoConstantsAreValidAndEtaAutoIsEpsilonRatio) {
   const sv::Assumption3Check check = sv::check_assumption3(paper_variant("\"auto\"", "\"auto\"", "\"auto\""));
   EXPECT_EQ(check.verdict, sv::Verdict::kPass) << check.reason;
@@ -330,6 +350,12 @@ TEST(Assumption3Check, AutoConstantsAreValidAndEtaAutoIsEpsilonRatio) {
   EXPECT_DOUBLE_EQ(check.eta_used, 1.0 / 100.0);  // epsilon1 / epsilon2 of the paper
   EXPECT_NEAR(check.beta_tight, 0.0100249, 5e-8);
   EXPECT_THAT(check.reason, HasSubstr("rho auto"));
+  // Without declared epsilon1, epsilon2 (the heading model searches them), eta auto is 0.
+  const std::string heading = replace_once(read_text(kHeadingFile), "\neta = 0.01", "\neta = \"auto\"");
+  const sv::Assumption3Check zero = sv::check_assumption3(sm::parse_model(heading, "heading_auto.toml"));
+  EXPECT_DOUBLE_EQ(zero.eta_used, 0.0);
+  EXPECT_EQ(zero.verdict, sv::Verdict::kPass) << zero.reason;
+  EXPECT_NEAR(zero.beta_tight, 0.01, 1e-15);
 }
 
 TEST(Assumption3Check, GenericModelIsNotChecked) {

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <limits>
 #include <new>
@@ -37,6 +38,11 @@ struct PairTerms {
   double cross = 0;   ///< z~^T Delta f
   double error2 = 0;  ///< |z~|^2
   double df2 = 0;     ///< |Delta f|^2
+  /// Bound on the rounding error of the evaluated Delta f (Euclidean norm): 4 eps |(|f(z)| + |f(z^)|)|,
+  /// a few ulps of each value of f, which is what the subtraction of two nearly equal values leaves.
+  double df_error = 0;
+  double z_tilde_norm() const { return std::sqrt(error2); }
+  double df_norm() const { return std::sqrt(df2); }
 };
 
 void check_point_shape(const models::Model& model, const Assumption3Point& point) {
@@ -69,7 +75,9 @@ PairTerms pair_terms(const models::Model& model, const Assumption3Point& point) 
                            " entries");
   }
   delta_f.head(n) = f - f_hat;
-  return {z_tilde.dot(delta_f), z_tilde.squaredNorm(), delta_f.squaredNorm()};
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double df_error = 4 * eps * (f.cwiseAbs() + f_hat.cwiseAbs()).norm();
+  return {z_tilde.dot(delta_f), z_tilde.squaredNorm(), delta_f.squaredNorm(), df_error};
 }
 
 /// What one search maximizes.
@@ -80,6 +88,23 @@ enum class Target {
   kRhoViolation,  ///< z~^T Delta f - rho |z~|^2                     (13) violated when > 0
   kBetaViolation, ///< |Delta f|^2 - beta |z~|^2 - eta z~^T Delta f  (14) violated when > 0
 };
+
+/// A bound on the rounding error of the violation amounts (kRhoViolation, kBetaViolation) at a point:
+/// the propagated error of Delta f plus a few ulps per term. A witness is reported only when its
+/// violation exceeds this bound, so it does not rest on rounding.
+double rounding_bound(Target target, const PairTerms& t, double eta, double constant, int p) {
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double ulps = 8 * eps * p;
+  const double cross_abs = t.z_tilde_norm() * t.df_norm();
+  switch (target) {
+    case Target::kRhoViolation:
+      return t.z_tilde_norm() * t.df_error + ulps * (cross_abs + std::abs(constant) * t.error2);
+    case Target::kBetaViolation:
+      return (2 * t.df_norm() + t.df_error) * t.df_error + std::abs(eta) * t.z_tilde_norm() * t.df_error +
+             ulps * (t.df2 + std::abs(constant) * t.error2 + std::abs(eta) * cross_abs);
+    default: return 0;
+  }
+}
 
 double target_value(Target target, const PairTerms& t, double eta, double constant) {
   switch (target) {
@@ -190,6 +215,8 @@ struct Objective {
     const PairTerms terms = pair_terms(*model, point);
     double value = terms.error2 > 0 ? target_value(target, terms, eta, constant)
                                     : -std::numeric_limits<double>::infinity();
+    // The witness searches maximize the violation that survives rounding.
+    value -= rounding_bound(target, terms, eta, constant, layout->p);
     if (!std::isfinite(value)) return -1e300;  // not a usable point (z~ = 0 after rounding, or f not finite)
     if (value > best) {
       best = value;
@@ -326,10 +353,25 @@ SearchWithParameters search_with_parameters(const models::Model& model, double e
   return out;
 }
 
-std::string fmt(double value) {
+std::string fmt(double value, int digits = 6) {
   char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
   return buffer;
+}
+
+/// A declared value as written in a model file (the shortest text that reads back as the same double),
+/// and the tight value with at least 6 digits and as many more as it takes to tell the two apart.
+std::pair<std::string, std::string> fmt_pair(double declared, double tight) {
+  std::string declared_text = fmt(declared, 17);
+  for (int digits = 6; digits < 17; ++digits) {
+    if (std::strtod(fmt(declared, digits).c_str(), nullptr) == declared) {
+      declared_text = fmt(declared, digits);
+      break;
+    }
+  }
+  int digits = 6;
+  while (digits < 17 && declared != tight && fmt(tight, digits) == declared_text) ++digits;
+  return {declared_text, fmt(tight, digits)};
 }
 
 struct Witness {
@@ -343,17 +385,22 @@ struct Witness {
 std::optional<Witness> find_witness(const models::Model& model, const Layout& layout, Target target, double eta,
                                     double constant, const std::vector<double>& ratio_best,
                                     const Assumption3SearchOptions& options) {
-  Objective violation = maximize(model, layout, target, eta, constant, options, {ratio_best},
-                                 std::max(options.witness_starts, 0), false);
-  if (violation.best > 0) return Witness{decode_full(layout, violation.best_full), violation.best};
+  const auto accept = [&](const Assumption3Point& point) -> std::optional<Witness> {
+    const PairTerms terms = pair_terms(model, point);
+    if (!(terms.error2 > 0)) return std::nullopt;
+    const double amount = target_value(target, terms, eta, constant);
+    if (amount > rounding_bound(target, terms, eta, constant, layout.p)) return Witness{point, amount};
+    return std::nullopt;
+  };
+  const Objective violation = maximize(model, layout, target, eta, constant, options, {ratio_best},
+                                       std::max(options.witness_starts, 0), false);
+  if (violation.best > 0) {
+    if (auto witness = accept(decode_full(layout, violation.best_full))) return witness;
+  }
   std::vector<double> full = ratio_best;
   for (int k = 1; k <= kRefineDecades; ++k) {
     full[layout.log_index()] = ratio_best[layout.log_index()] - k;
-    const Assumption3Point point = decode_full(layout, full);
-    const PairTerms terms = pair_terms(model, point);
-    if (!(terms.error2 > 0)) break;
-    const double amount = target_value(target, terms, eta, constant);
-    if (amount > 0) return Witness{point, amount};
+    if (auto witness = accept(decode_full(layout, full))) return witness;
   }
   return std::nullopt;
 }
@@ -441,8 +488,9 @@ Assumption3Check check_assumption3(const models::Model& model, const Assumption3
     const double rho = *check.rho_declared;
     const std::optional<Witness> witness = find_witness(model, found.layout, Target::kRhoViolation, check.eta_used,
                                                         rho, found.one_sided_full, options);
-    std::string text = "rho = " + fmt(rho) + " is invalid (the tight value over the envelope is " +
-                       fmt(check.rho_tight) + ")";
+    const auto [declared_text, tight_text] = fmt_pair(rho, check.rho_tight);
+    std::string text = "rho = " + declared_text + " is invalid (the tight value over the envelope is " +
+                       tight_text + ")";
     if (witness) {
       check.rho_witness = witness->point;
       check.rho_violation = witness->violation;
@@ -450,7 +498,7 @@ Assumption3Check check_assumption3(const models::Model& model, const Assumption3
       text += ": at the witness (" + describe_point(witness->point) + ") z~^T Delta f = " + fmt(t.cross) +
               " > rho |z~|^2 = " + fmt(rho * t.error2);
     } else {
-      text += ", but below it by less than double precision can show at any point, so no witness is given";
+      text += ", but below it by so little that no point shows the violation above the rounding of its evaluation, so no witness is given";
     }
     failures.push_back(text);
   }
@@ -459,8 +507,9 @@ Assumption3Check check_assumption3(const models::Model& model, const Assumption3
     const double beta = *check.beta_declared;
     const std::optional<Witness> witness = find_witness(model, found.layout, Target::kBetaViolation,
                                                         check.eta_used, beta, found.inner_full, options);
-    std::string text = "beta = " + fmt(beta) + " is invalid for " + eta_text + " (the tight value is " +
-                       fmt(check.beta_tight) + ")";
+    const auto [declared_text, tight_text] = fmt_pair(beta, check.beta_tight);
+    std::string text = "beta = " + declared_text + " is invalid for " + eta_text + " (the tight value is " +
+                       tight_text + ")";
     if (witness) {
       check.beta_witness = witness->point;
       check.beta_violation = witness->violation;
@@ -468,17 +517,21 @@ Assumption3Check check_assumption3(const models::Model& model, const Assumption3
       text += ": at the witness (" + describe_point(witness->point) + ") |Delta f|^2 = " + fmt(t.df2) +
               " > beta |z~|^2 + eta z~^T Delta f = " + fmt(beta * t.error2 + check.eta_used * t.cross);
     } else {
-      text += ", but below it by less than double precision can show at any point, so no witness is given";
+      text += ", but below it by so little that no point shows the violation above the rounding of its evaluation, so no witness is given";
     }
     failures.push_back(text);
   }
 
   if (failures.empty()) {
     check.verdict = Verdict::kPass;
-    const std::string rho_text = check.rho_declared ? "rho = " + fmt(*check.rho_declared) + " >= " + fmt(check.rho_tight)
+    const auto ge = [](double declared, double tight) {
+      const auto [d, t] = fmt_pair(declared, tight);
+      return d + " >= " + t;
+    };
+    const std::string rho_text = check.rho_declared ? "rho = " + ge(*check.rho_declared, check.rho_tight)
                                                     : "rho auto = " + fmt(check.rho_tight);
     const std::string beta_text = check.beta_declared
-                                      ? "beta = " + fmt(*check.beta_declared) + " >= " + fmt(check.beta_tight)
+                                      ? "beta = " + ge(*check.beta_declared, check.beta_tight)
                                       : "beta auto = " + fmt(check.beta_tight);
     check.reason = "Assumption 3 holds over the envelope: " + rho_text + " and " + beta_text + " for " + eta_text +
                    " (tight values: search and docs/math.md D19-D20)";
