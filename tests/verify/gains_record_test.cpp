@@ -119,6 +119,33 @@ TEST_F(GainsRecordTest, ExtraFieldsAreIgnoredAndNumbersKeepTheirBits) {
   EXPECT_EQ(std::memcmp(&r.K(4, 4), &expected, sizeof(double)), 0);
 }
 
+TEST_F(GainsRecordTest, OptionalConstantsAreReadWhenPresent) {
+  const GainsRecord absent = load_gains_record(write(record()), model_);
+  EXPECT_FALSE(absent.epsilon1 || absent.epsilon2 || absent.nu || absent.rho || absent.beta || absent.eta);
+
+  std::string text = record();
+  text.insert(1, "\"epsilon1\": 2.5, \"epsilon2\": 40, \"nu\": 0.125, \"rho\": -0.5, \"beta\": 0, \"eta\": 0.0625,");
+  const GainsRecord r = load_gains_record(write(text), model_);
+  EXPECT_EQ(r.epsilon1, 2.5);
+  EXPECT_EQ(r.epsilon2, 40.0);
+  EXPECT_EQ(r.nu, 0.125);
+  EXPECT_EQ(r.rho, -0.5);
+  EXPECT_EQ(r.beta, 0.0);
+  EXPECT_EQ(r.eta, 0.0625);
+}
+
+TEST_F(GainsRecordTest, OptionalConstantsMustBeNumbersAndMultipliersPositive) {
+  std::string text = record();
+  text.insert(1, "\"nu\": 0,");
+  EXPECT_THAT(error(text, "nu"), HasSubstr("expected a finite number > 0, got 0"));
+  text = record();
+  text.insert(1, "\"epsilon2\": \"search\",");
+  EXPECT_THAT(error(text, "epsilon2"), HasSubstr("got string"));
+  text = record();
+  text.insert(1, "\"rho\": [1],");
+  EXPECT_THAT(error(text, "rho"), HasSubstr("expected a finite number"));
+}
+
 TEST_F(GainsRecordTest, UnreadableFile) {
   const fs::path missing = dir_ / "absent.json";
   try {

@@ -1,1 +1,293 @@
-// placeholder: being written
+// Tests for verify/src/verification.cpp and verification_report.cpp: the whole verification of the
+// paper's gains and of hand-built heading gains, and every field of the JSON report (docs/verify.md).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "spoofguard/verify/verification.hpp"
+
+namespace spoofguard::verify {
+namespace {
+
+using json = nlohmann::json;
+using ::testing::HasSubstr;
+
+struct Fixture {
+  models::Model model;
+  GainsRecord gains;
+};
+
+Fixture paper() {
+  Fixture f{models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_paper.toml"), {}};
+  f.gains = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", f.model);
+  return f;
+}
+Fixture heading() {
+  Fixture f{models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml"), {}};
+  f.gains = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", f.model);
+  return f;
+}
+
+const json& check(const json& doc, const std::string& name) {
+  for (const json& c : doc.at("checks")) {
+    if (c.at("name") == name) return c;
+  }
+  throw std::runtime_error("no check " + name);
+}
+
+// The car-like Delta f written here again: dt v [cos phi - cos phi^, sin phi - sin phi^, 0, ...].
+double one_sided_excess(const json& witness, double dt, double rho) {
+  const auto z = witness.at("z").get<std::vector<double>>();
+  const auto zh = witness.at("z_hat").get<std::vector<double>>();
+  const auto u = witness.at("u").get<std::vector<double>>();
+  double inner = 0, norm2 = 0;
+  for (std::size_t i = 0; i < z.size(); ++i) norm2 += (z[i] - zh[i]) * (z[i] - zh[i]);
+  inner += (z[0] - zh[0]) * dt * u[0] * (std::cos(z[2]) - std::cos(zh[2]));
+  inner += (z[1] - zh[1]) * dt * u[0] * (std::sin(z[2]) - std::sin(zh[2]));
+  return inner - rho * norm2;
+}
+
+class PaperReport : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const Fixture f = paper();
+    report_ = new VerificationReport(verify_gains(f.model, f.gains));
+    doc_ = new json(json::parse(report_json(*report_)));
+  }
+  static void TearDownTestSuite() {
+    delete report_;
+    delete doc_;
+  }
+  static VerificationReport* report_;
+  static json* doc_;
+};
+VerificationReport* PaperReport::report_ = nullptr;
+json* PaperReport::doc_ = nullptr;
+
+TEST_F(PaperReport, TopLevelFields) {
+  const json& d = *doc_;
+  EXPECT_EQ(d.at("tool"), "spoofguard-verify");
+  EXPECT_EQ(d.at("verdict"), "fail");
+  EXPECT_EQ(d.at("model").at("name"), "car_like_paper");
+  EXPECT_EQ(d.at("model").at("sha256").get<std::string>().size(), 64u);
+  EXPECT_THAT(d.at("gains").at("file").get<std::string>(), HasSubstr("paper_gains.json"));
+  EXPECT_EQ(d.at("gains").at("sha256").get<std::string>().size(), 64u);
+  EXPECT_EQ(d.at("scalar"), "double");
+  EXPECT_TRUE(d.at("scenarios").is_array());
+  EXPECT_GT(d.at("wall_time_s").get<double>(), 0.0);
+  std::vector<std::string> names;
+  for (const json& c : d.at("checks")) {
+    names.push_back(c.at("name"));
+    const std::string v = c.at("verdict");
+    EXPECT_TRUE(v == "pass" || v == "fail" || v == "inconclusive" || v == "not_checked") << v;
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"structure", "lmi", "assumption3", "detectability", "alpha", "simulation"}));
+}
+
+TEST_F(PaperReport, Structure) {
+  const json& c = check(*doc_, "structure");
+  EXPECT_EQ(c.at("verdict"), "pass");
+  EXPECT_TRUE(c.at("problems").empty());
+  EXPECT_TRUE(c.at("sizes_match").get<bool>());
+  EXPECT_TRUE(c.at("all_finite").get<bool>());
+  EXPECT_EQ(c.at("k_asymmetry"), 0.0);
+  EXPECT_EQ(c.at("k_relative_asymmetry"), 0.0);
+  EXPECT_EQ(c.at("q_asymmetry"), 0.0);
+  EXPECT_EQ(c.at("symmetry_tolerance"), kSymmetryTolerance);
+  EXPECT_NEAR(c.at("k_min_eigenvalue").get<double>(), 10.0, 1e-12);
+  EXPECT_NEAR(c.at("k_max_eigenvalue").get<double>(), 10.0, 1e-12);
+  EXPECT_NEAR(c.at("q_min_eigenvalue").get<double>(), 0.1, 1e-14);
+  EXPECT_NEAR(c.at("q_max_eigenvalue").get<double>(), 0.1, 1e-14);
+  EXPECT_NEAR(c.at("k_condition").get<double>(), 1.0, 1e-12);
+}
+
+TEST_F(PaperReport, LmiCertifiedWithTheDeclaredConstants) {
+  const json& c = check(*doc_, "lmi");
+  EXPECT_EQ(c.at("verdict"), "pass");
+  EXPECT_EQ(c.at("definiteness"), "certified");
+  EXPECT_NEAR(c.at("lambda_max").get<double>(), -1.819, 5e-4);  // docs/math.md 6.2
+  EXPECT_NEAR(c.at("margin").get<double>(), 1.819, 5e-4);
+  EXPECT_NEAR(c.at("lambda_max_schur").get<double>(), -4.629, 5e-4);
+  const double tau = c.at("tau").get<double>();
+  EXPECT_GT(tau, 0.0);
+  EXPECT_LT(tau, 1e-10);
+  EXPECT_GE(tau, c.at("formation_error_bound").get<double>() + c.at("factorization_error_bound").get<double>());
+  EXPECT_GE(c.at("eigenvalue_error_bound").get<double>(), 0.0);
+  EXPECT_EQ(c.at("size"), 15);
+  EXPECT_EQ(c.at("backend"), "dense_llt");
+  EXPECT_TRUE(c.at("factorization_completed").get<bool>());
+  EXPECT_EQ(c.at("nonzeros"), 0);
+  EXPECT_TRUE(c.at("eigenvector").is_null());
+  EXPECT_TRUE(c.at("multiplier_search").is_null());
+  const json& k = c.at("constants");
+  EXPECT_EQ(k.at("rho").at("value"), -10.0);
+  EXPECT_EQ(k.at("rho").at("source"), "declared");
+  EXPECT_EQ(k.at("beta").at("value"), 0.01);
+  EXPECT_EQ(k.at("eta").at("value"), 0.01);
+  EXPECT_EQ(k.at("epsilon1").at("value"), 1.0);
+  EXPECT_EQ(k.at("epsilon2").at("value"), 100.0);
+  EXPECT_EQ(k.at("nu").at("value"), 0.01);
+  // c1 = 0.01 - 10 + 100 * 0.01 = -8.99, c2 = c3 = (0.01 * 100 - 1) / 2 = 0, c4 = -100.
+  EXPECT_NEAR(c.at("coefficients").at("c1").get<double>(), -8.99, 1e-12);
+  EXPECT_NEAR(c.at("coefficients").at("c2").get<double>(), 0.0, 1e-15);
+  EXPECT_NEAR(c.at("coefficients").at("c3").get<double>(), 0.0, 1e-15);
+  EXPECT_EQ(c.at("coefficients").at("c4"), -100.0);
+}
+
+TEST_F(PaperReport, Assumption3InvalidWithAWitness) {
+  const json& c = check(*doc_, "assumption3");
+  EXPECT_EQ(c.at("verdict"), "fail");
+  EXPECT_THAT(c.at("reason").get<std::string>(), HasSubstr("rho"));
+  EXPECT_EQ(c.at("rho_declared"), -10.0);
+  EXPECT_EQ(c.at("beta_declared"), 0.01);
+  EXPECT_EQ(c.at("eta_declared"), 0.01);
+  EXPECT_EQ(c.at("eta_used"), 0.01);
+  // docs/math.md D19, D20, D21: 0.05, 0.1 (0.1 + sqrt(0.0101)) / 2, 0.1.
+  EXPECT_NEAR(c.at("rho_tight").get<double>(), 0.05, 0.0005);
+  EXPECT_NEAR(c.at("beta_tight").get<double>(), 0.1 * (0.1 + std::sqrt(0.0101)) / 2.0, 1e-4);
+  EXPECT_NEAR(c.at("lipschitz_c").get<double>(), 0.1, 0.001);
+  EXPECT_NEAR(c.at("analytic").at("rho").get<double>(), 0.05, 1e-15);
+  EXPECT_NEAR(c.at("analytic").at("lipschitz_c").get<double>(), 0.1, 1e-15);
+  for (const char* s : {"one_sided", "inner", "lipschitz"}) {
+    const json& w = c.at("search").at(s);
+    EXPECT_GT(w.at("evaluations").get<int>(), 0) << s;
+    EXPECT_EQ(w.at("witness").at("z").size(), 5u) << s;
+  }
+  EXPECT_FALSE(c.at("rho_valid").get<bool>());
+  EXPECT_FALSE(c.at("beta_valid").get<bool>());  // 0.01 < beta*(0.01) = 0.0100249
+  const json& w = c.at("witness").at("one_sided");
+  ASSERT_FALSE(w.is_null());
+  const double excess = one_sided_excess(w, 0.05, -10.0);
+  EXPECT_GT(excess, 0.0) << "the witness violates (13) when evaluated independently";
+  EXPECT_NEAR(w.at("violation").get<double>(), excess, 1e-9 * std::max(1.0, excess));
+  EXPECT_EQ(w.at("z_error").size(), 5u);
+  EXPECT_FALSE(c.at("witness").at("inner").is_null());
+}
+
+TEST_F(PaperReport, DetectabilityNamesTheHeading) {
+  const json& c = check(*doc_, "detectability");
+  EXPECT_EQ(c.at("verdict"), "fail");
+  EXPECT_GT(c.at("tolerance").get<double>(), 0.0);
+  EXPECT_GT(c.at("unit_circle_tolerance").get<double>(), 0.0);
+  ASSERT_EQ(c.at("undetectable_modes").size(), 1u);
+  const json& m = c.at("undetectable_modes")[0];
+  EXPECT_NEAR(m.at("eigenvalue").get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(m.at("eigenvalue_imag").get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(m.at("eigenvalue_abs").get<double>(), 1.0, 1e-12);
+  const auto v = m.at("direction").get<std::vector<double>>();
+  ASSERT_EQ(v.size(), 5u);
+  EXPECT_NEAR(v[2], 1.0, 1e-12);
+  EXPECT_EQ(m.at("direction_imag").size(), 5u);
+  EXPECT_EQ(m.at("states")[2], "phi");
+  EXPECT_LT(m.at("pbh_sigma_min").get<double>(), 1e-12);
+  EXPECT_THAT(m.at("description").get<std::string>(), HasSubstr("heading error phi"));
+  EXPECT_THAT(c.at("consequence").get<std::string>(), HasSubstr("c1 = -8.99 < 0"));
+}
+
+TEST_F(PaperReport, AlphaNumbers) {
+  const json& c = check(*doc_, "alpha");
+  EXPECT_EQ(c.at("verdict"), "fail");  // rho(G) = 1: the heading is never corrected
+  for (const char* k : {"alpha_min", "alpha_min_paper_mu", "rho_G", "rho_theta", "sigma_max_phi_a",
+                        "sigma_min_phi_a", "q_min", "q_max", "k_min", "k_max", "lipschitz_c", "nu", "norm_G",
+                        "mu", "mu_paper"}) {
+    EXPECT_TRUE(c.at(k).is_number()) << k;
+  }
+  EXPECT_NEAR(c.at("rho_G").get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(c.at("rho_theta").get<double>(), 3.0 / 7.0, 1e-12);
+  EXPECT_NEAR(c.at("sigma_max_phi_a").get<double>(), 0.5, 1e-15);
+  // docs/math.md 8.2 with the searched c (within 1 % of 0.1): alpha_min ~ 4665.
+  EXPECT_NEAR(c.at("alpha_min").get<double>(), 4665.1, 0.02 * 4665.1);
+  EXPECT_FALSE(c.at("g_contracts").get<bool>());
+  EXPECT_TRUE(c.at("theta_contracts").get<bool>());
+  EXPECT_THAT(c.at("reason").get<std::string>(), HasSubstr("rho(G)"));
+}
+
+TEST_F(PaperReport, SimulationIsEvidence) {
+  const json& c = check(*doc_, "simulation");
+  EXPECT_EQ(c.at("verdict"), "fail");
+  EXPECT_TRUE(c.at("evidence_not_proof").get<bool>());
+  EXPECT_EQ(c.at("seed"), ErrorSimulationOptions{}.seed);
+  EXPECT_EQ(c.at("initial_error"), 1.0);
+  ASSERT_EQ(c.at("results").size(), 2u);
+  for (const json& r : c.at("results")) {
+    EXPECT_EQ(r.at("trajectory"), "envelope");
+    EXPECT_EQ(r.at("runs"), 100);
+    EXPECT_EQ(r.at("steps"), 2000);
+    for (const char* k : {"worst_final_ratio", "median_final_ratio"}) EXPECT_TRUE(r.at(k).is_number()) << k;
+    EXPECT_TRUE(r.at("runs_reaching_1_percent").is_number_integer());
+    EXPECT_TRUE(r.at("worst_steps_to_1_percent").is_null());
+    EXPECT_FALSE(r.at("diverged").get<bool>());
+  }
+  EXPECT_EQ(c.at("results")[0].at("system"), "printed (25)-(26)");
+  EXPECT_EQ(c.at("results")[1].at("system"), "realizable observer");
+}
+
+TEST_F(PaperReport, TableSaysWhatFailedAndWhy) {
+  const std::string table = report_table(*report_);
+  EXPECT_THAT(table, HasSubstr("verdict: fail"));
+  EXPECT_THAT(table, HasSubstr("lmi (27)"));
+  EXPECT_THAT(table, HasSubstr("certified"));
+  EXPECT_THAT(table, HasSubstr("heading error phi"));
+  EXPECT_THAT(table, HasSubstr("alpha_min"));
+  EXPECT_THAT(table, HasSubstr("rho -10 vs rho* 0.05"));
+}
+
+TEST(VerificationReport, HandBuiltHeadingGainsPassEveryCheck) {
+  const Fixture f = heading();
+  const VerificationReport r = verify_gains(f.model, f.gains);
+  const json d = json::parse(report_json(r));
+  EXPECT_EQ(d.at("verdict"), "pass") << report_table(r);
+  for (const json& c : d.at("checks")) EXPECT_EQ(c.at("verdict"), "pass") << c.dump();
+  const json& lmi = check(d, "lmi");
+  EXPECT_GT(lmi.at("margin").get<double>(), lmi.at("tau").get<double>());
+  EXPECT_EQ(lmi.at("constants").at("epsilon1").at("source"), "searched");
+  EXPECT_FALSE(lmi.at("multiplier_search").is_null());
+  EXPECT_FALSE(check(d, "assumption3").contains("witness"));
+  EXPECT_TRUE(check(d, "detectability").at("undetectable_modes").empty());
+}
+
+TEST(VerificationReport, FloatGainsAreCheckedAsTheFirmwareHoldsThem) {
+  const Fixture f = heading();
+  VerifyOptions options;
+  options.scalar = ScalarType::kFloat;
+  options.error_simulation.runs = 10;
+  const VerificationReport r = verify_gains(f.model, f.gains, options);
+  EXPECT_EQ(json::parse(report_json(r)).at("scalar"), "float");
+  EXPECT_EQ(r.verdict, Verdict::kPass) << report_table(r);
+  // The held correction gain is the float one.
+  const GainsRecord held = gains_as_held(f.model, f.gains, ScalarType::kFloat);
+  const Eigen::MatrixXd M = held.K.fullPivLu().solve(held.L.transpose());
+  EXPECT_LT((M - M.cast<float>().cast<double>()).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(VerificationReport, RecordedMultipliersAreUsed) {
+  Fixture f = heading();
+  f.gains.epsilon1 = 0.3;
+  f.gains.epsilon2 = 30.0;
+  f.gains.nu = 0.01;
+  VerifyOptions options;
+  options.error_simulation.runs = 10;
+  const VerificationReport r = verify_gains(f.model, f.gains, options);
+  ASSERT_TRUE(r.lmi.has_value());
+  EXPECT_EQ(r.lmi->sources.epsilon2, ConstantSource::kRecord);
+  EXPECT_EQ(r.lmi->constants.epsilon2, 30.0);
+  EXPECT_FALSE(r.lmi->multiplier_search.has_value());
+}
+
+TEST(VerificationReport, BrokenStructureSkipsTheChecksThatNeedIt) {
+  Fixture f = paper();
+  f.gains.K(0, 0) = -1.0;
+  const VerificationReport r = verify_gains(f.model, f.gains);
+  const json d = json::parse(report_json(r));
+  EXPECT_EQ(d.at("verdict"), "fail");
+  EXPECT_EQ(check(d, "structure").at("verdict"), "fail");
+  for (const char* name : {"lmi", "alpha", "simulation"}) {
+    EXPECT_EQ(check(d, name).at("verdict"), "not_checked") << name;
+    EXPECT_THAT(check(d, name).at("reason").get<std::string>(), HasSubstr("structure check failed"));
+  }
+}
+
+}  // namespace
+}  // namespace spoofguard::verify

@@ -178,6 +178,20 @@ Eigen::MatrixXd read_matrix(const std::string& file, const json& root, const std
   return m;
 }
 
+// An optional finite number; `positive` also requires > 0.
+std::optional<double> read_optional_number(const std::string& file, const json& root,
+                                           const std::string& key, bool positive) {
+  const auto it = root.find(key);
+  if (it == root.end()) return std::nullopt;
+  const std::string expect = positive ? "expected a finite number > 0" : "expected a finite number";
+  if (!it->is_number()) throw InputError(file, key, expect + ", got " + type_of(*it));
+  const double value = it->get<double>();
+  if (!std::isfinite(value) || (positive && !(value > 0))) {
+    throw InputError(file, key, expect + ", got " + it->dump());
+  }
+  return value;
+}
+
 }  // namespace
 
 GainsRecord load_gains_record(const std::filesystem::path& file, const models::Model& model) {
@@ -214,6 +228,12 @@ GainsRecord load_gains_record(const std::filesystem::path& file, const models::M
   record.K = read_matrix(label, root, "K", p, p, "p x p, p = n + m");
   record.L = read_matrix(label, root, "L", m, p, "m x p");
   record.Q = read_matrix(label, root, "Q", p, p, "p x p, p = n + m");
+  record.epsilon1 = read_optional_number(label, root, "epsilon1", true);
+  record.epsilon2 = read_optional_number(label, root, "epsilon2", true);
+  record.nu = read_optional_number(label, root, "nu", true);
+  record.rho = read_optional_number(label, root, "rho", false);
+  record.beta = read_optional_number(label, root, "beta", false);
+  record.eta = read_optional_number(label, root, "eta", false);
   record.source = file;
   record.source_sha256 = models::sha256_hex(bytes);
   return record;

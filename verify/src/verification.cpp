@@ -1,1 +1,154 @@
-// placeholder: being written
+#include "spoofguard/verify/verification.hpp"
+
+#include <chrono>
+
+#include "spoofguard/models/input_error.hpp"
+
+namespace spoofguard::verify {
+namespace {
+
+Eigen::MatrixXd round_to_float(const Eigen::MatrixXd& m) { return m.cast<float>().cast<double>(); }
+
+bool blocks_pass(Verdict v) { return v == Verdict::kPass || v == Verdict::kNotChecked; }
+
+}  // namespace
+
+std::string to_string(ScalarType scalar) { return scalar == ScalarType::kFloat ? "float" : "double"; }
+
+GainsRecord gains_as_held(const models::Model& model, const GainsRecord& gains, ScalarType scalar) {
+  if (scalar == ScalarType::kDouble) return gains;
+  GainsRecord held = gains;
+  held.K = round_to_float(gains.K);
+  held.L = round_to_float(gains.L);
+  held.Q = round_to_float(gains.Q);
+  // The firmware multiplies with M_f = float(K_f^-1 L_f^T); (27) is a statement about
+  // G = Aa - M Ca, so it is checked with L_eff^T = K_f M_f (then K_f^-1 L_eff^T = M_f).
+  const models::ObserverMatrices om = models::derive_observer_matrices(model, held.K, held.L, held.Q);
+  const Eigen::MatrixXd M_f = round_to_float(om.correction_gain);
+  held.L = (held.K * M_f).transpose();
+  return held;
+}
+
+VerificationReport verify_gains(const models::Model& model, const GainsRecord& gains,
+                                const VerifyOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  VerificationReport report;
+  report.model_name = model.name;
+  report.model_file = model.source;
+  report.model_sha256 = model.source_sha256;
+  report.gains_file = gains.source;
+  report.gains_sha256 = gains.source_sha256;
+  report.scalar = options.scalar;
+  report.scenarios = options.scenarios;
+  report.state_names = augmented_state_names(model);
+  report.error_simulation_options = options.error_simulation;
+
+  const models::AugmentedSystem system = models::augment(model);
+
+  // 1. Structure, on the gains rounded to the chosen scalar.
+  GainsRecord rounded = gains;
+  if (options.scalar == ScalarType::kFloat) {
+    rounded.K = round_to_float(gains.K);
+    rounded.L = round_to_float(gains.L);
+    rounded.Q = round_to_float(gains.Q);
+  }
+  report.structure = check_structure(model, rounded.K, rounded.L, rounded.Q);
+  const bool structure_ok = report.structure.verdict == Verdict::kPass;
+  GainsRecord held = rounded;
+  if (structure_ok) {
+    held = gains_as_held(model, gains, options.scalar);
+    held.K = 0.5 * (held.K + held.K.transpose());  // within kSymmetryTolerance of K; (27) needs K = K^T
+    held.Q = 0.5 * (held.Q + held.Q.transpose());
+  }
+
+  // 3. Assumption 3 first: "auto" constants of (27) come from it.
+  report.assumption3 = check_assumption3(model, options.assumption3);
+  const Assumption3Check& a3 = report.assumption3;
+  const bool f_known = a3.search.has_value();
+
+  LmiConstants constants;
+  LmiConstantSources sources;
+  FreeMultipliers free;
+  std::string missing;
+  const auto constant = [&](const std::optional<double>& declared, const std::optional<double>& recorded,
+                            std::optional<double> automatic, double& value, ConstantSource& source,
+                            const char* name) {
+    if (declared) {
+      value = *declared;
+      source = ConstantSource::kDeclared;
+    } else if (automatic) {
+      value = *automatic;
+      source = ConstantSource::kAuto;
+    } else if (recorded) {
+      value = *recorded;
+      source = ConstantSource::kRecord;
+    } else {
+      missing += std::string(missing.empty() ? "" : ", ") + name;
+    }
+  };
+  constant(model.assumption3.rho, gains.rho, f_known ? std::optional<double>(a3.rho_tight) : std::nullopt,
+           constants.rho, sources.rho, "rho");
+  constant(model.assumption3.beta, gains.beta, f_known ? std::optional<double>(a3.beta_tight) : std::nullopt,
+           constants.beta, sources.beta, "beta");
+  constant(model.assumption3.eta, gains.eta, f_known ? std::optional<double>(a3.eta_used) : std::nullopt,
+           constants.eta, sources.eta, "eta");
+  const auto multiplier = [&](const std::optional<double>& declared, const std::optional<double>& recorded,
+                              double& value, ConstantSource& source, bool& is_free) {
+    if (declared) {
+      value = *declared;
+      source = ConstantSource::kDeclared;
+    } else if (recorded) {
+      value = *recorded;
+      source = ConstantSource::kRecord;
+    } else {
+      value = 1.0;  // start of the search
+      source = ConstantSource::kSearched;
+      is_free = true;
+    }
+  };
+  multiplier(model.lmi.epsilon1, gains.epsilon1, constants.epsilon1, sources.epsilon1, free.epsilon1);
+  multiplier(model.lmi.epsilon2, gains.epsilon2, constants.epsilon2, sources.epsilon2, free.epsilon2);
+  multiplier(model.lmi.nu, gains.nu, constants.nu, sources.nu, free.nu);
+
+  // 2. LMI (27).
+  if (!structure_ok) {
+    report.lmi_skipped = SkippedCheck{"not checked: the structure check failed"};
+  } else if (!missing.empty()) {
+    report.lmi_skipped = SkippedCheck{"not checked: " + missing +
+                                      " \"auto\" but f is unknown for this model kind and the gains "
+                                      "record does not carry them"};
+  } else {
+    report.lmi = check_lmi(system, held.K, held.L, constants, sources, free, options.backend);
+  }
+  const double c1 = report.lmi ? report.lmi->coefficients.c1 : lmi_coefficients(constants).c1;
+
+  // 4. Detectability (needs only the model).
+  report.detectability = check_detectability(model, system, c1);
+
+  // 5. alpha (32).
+  if (!structure_ok) {
+    report.alpha_skipped = SkippedCheck{"not checked: the structure check failed"};
+  } else if (!f_known) {
+    report.alpha_skipped = SkippedCheck{"not checked: the Lipschitz constant c of (30) is unknown for this f"};
+  } else {
+    const double nu = report.lmi ? report.lmi->constants.nu : constants.nu;
+    report.alpha = check_alpha(system, held.K, held.L, held.Q, nu, a3.lipschitz_c);
+  }
+
+  // 6. Error dynamics by simulation.
+  if (!structure_ok) {
+    report.simulation_skipped = SkippedCheck{"not checked: the structure check failed"};
+  } else {
+    report.simulation = check_error_simulation(model, held, options.scenarios, options.error_simulation);
+  }
+
+  bool pass = structure_ok && blocks_pass(a3.verdict) && report.detectability->verdict == Verdict::kPass;
+  pass = pass && report.lmi && report.lmi->verdict == Verdict::kPass;
+  pass = pass && (!report.alpha || report.alpha->verdict == Verdict::kPass);
+  pass = pass && (!report.simulation || blocks_pass(report.simulation->verdict));
+  report.verdict = pass ? Verdict::kPass : Verdict::kFail;
+  report.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+}  // namespace spoofguard::verify

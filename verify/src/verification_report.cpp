@@ -1,1 +1,309 @@
-// placeholder: being written
+// The report of verify_gains as JSON (docs/verify.md, "The JSON report") and as the printed table.
+#include <cmath>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "spoofguard/verify/verification.hpp"
+
+namespace spoofguard::verify {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+// Non-finite numbers become null (JSON has no Inf/NaN); docs/verify.md says which fields can be null.
+json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+json opt(const std::optional<double>& x) { return x ? num(*x) : json(nullptr); }
+json vec(const Eigen::VectorXd& v) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(num(v(i)));
+  return a;
+}
+
+json point_json(const Assumption3Point& p, double violation) {
+  return json{{"z", vec(p.z)},
+              {"z_hat", vec(p.z_hat)},
+              {"z_error", vec(p.z - p.z_hat)},
+              {"u", vec(p.u)},
+              {"violation", num(violation)}};
+}
+
+json worst_json(const WorstCase& w) {
+  return json{{"value", num(w.value)}, {"evaluations", w.evaluations},
+              {"witness", json{{"z", vec(w.witness.z)}, {"z_hat", vec(w.witness.z_hat)}, {"u", vec(w.witness.u)}}}};
+}
+
+json structure_json(const StructureCheck& s) {
+  return json{{"name", "structure"},
+              {"verdict", to_string(s.verdict)},
+              {"problems", s.problems},
+              {"sizes_match", s.sizes_match},
+              {"all_finite", s.all_finite},
+              {"k_asymmetry", num(s.k_asymmetry)},
+              {"k_relative_asymmetry", num(s.k_relative_asymmetry)},
+              {"q_asymmetry", num(s.q_asymmetry)},
+              {"symmetry_tolerance", kSymmetryTolerance},
+              {"k_min_eigenvalue", num(s.k_min_eigenvalue)},
+              {"k_max_eigenvalue", num(s.k_max_eigenvalue)},
+              {"q_min_eigenvalue", num(s.q_min_eigenvalue)},
+              {"q_max_eigenvalue", num(s.q_max_eigenvalue)},
+              {"k_condition", num(s.k_condition)}};
+}
+
+json skipped_json(const char* name, const SkippedCheck& s) {
+  return json{{"name", name}, {"verdict", to_string(Verdict::kNotChecked)}, {"reason", s.reason}};
+}
+
+json lmi_json(const LmiCheck& l) {
+  const auto constant = [](double value, ConstantSource source) {
+    return json{{"value", num(value)}, {"source", to_string(source)}};
+  };
+  const NegativeDefiniteCertificate& c = l.certificate;
+  json j{{"name", "lmi"},
+         {"verdict", to_string(l.verdict)},
+         {"definiteness", to_string(c.definiteness)},
+         {"lambda_max", num(c.lambda_max)},
+         {"tau", num(c.tau)},
+         {"margin", num(l.margin)},
+         {"lambda_max_schur", num(l.lambda_max_schur)},
+         {"size", c.eigenvector.size()},
+         {"formation_error_bound", num(c.formation_error_bound)},
+         {"factorization_error_bound", num(c.factorization_error_bound)},
+         {"eigenvalue_error_bound", num(c.eigenvalue_error_bound)},
+         {"backend", c.backend == CholeskyBackend::kCholmod ? "cholmod" : "dense_llt"},
+         {"factorization_completed", c.factorization_completed},
+         {"nonzeros", c.nonzeros},
+         {"constants", json{{"rho", constant(l.constants.rho, l.sources.rho)},
+                            {"beta", constant(l.constants.beta, l.sources.beta)},
+                            {"eta", constant(l.constants.eta, l.sources.eta)},
+                            {"epsilon1", constant(l.constants.epsilon1, l.sources.epsilon1)},
+                            {"epsilon2", constant(l.constants.epsilon2, l.sources.epsilon2)},
+                            {"nu", constant(l.constants.nu, l.sources.nu)}}},
+         {"coefficients", json{{"c1", num(l.coefficients.c1)}, {"c2", num(l.coefficients.c2)},
+                               {"c3", num(l.coefficients.c3)}, {"c4", num(l.coefficients.c4)}}}};
+  j["eigenvector"] = l.verdict == Verdict::kPass ? json(nullptr) : vec(c.eigenvector);
+  j["multiplier_search"] = l.multiplier_search
+                               ? json{{"lambda_max", num(l.multiplier_search->lambda_max)},
+                                      {"evaluations", l.multiplier_search->evaluations}}
+                               : json(nullptr);
+  return j;
+}
+
+json assumption3_json(const Assumption3Check& a) {
+  json j{{"name", "assumption3"},
+         {"verdict", to_string(a.verdict)},
+         {"reason", a.reason},
+         {"rho_declared", opt(a.rho_declared)},
+         {"beta_declared", opt(a.beta_declared)},
+         {"eta_declared", opt(a.eta_declared)},
+         {"eta_used", num(a.eta_used)}};
+  if (!a.search) {
+    for (const char* k : {"rho_tight", "beta_tight", "lipschitz_c", "analytic", "search", "rho_valid", "beta_valid"}) {
+      j[k] = nullptr;
+    }
+    return j;
+  }
+  j["rho_tight"] = num(a.rho_tight);
+  j["beta_tight"] = num(a.beta_tight);
+  j["lipschitz_c"] = num(a.lipschitz_c);
+  j["analytic"] = a.analytic ? json{{"rho", num(a.analytic->rho)}, {"beta", num(a.analytic->beta)},
+                                    {"lipschitz_c", num(a.analytic->lipschitz)}}
+                             : json(nullptr);
+  j["search"] = json{{"one_sided", worst_json(a.search->one_sided)},
+                     {"inner", worst_json(a.search->inner)},
+                     {"lipschitz", worst_json(a.search->lipschitz)}};
+  j["rho_valid"] = a.rho_valid;
+  j["beta_valid"] = a.beta_valid;
+  if (a.verdict == Verdict::kFail) {
+    j["witness"] = json{{"one_sided", a.rho_witness ? point_json(*a.rho_witness, a.rho_violation) : json(nullptr)},
+                        {"inner", a.beta_witness ? point_json(*a.beta_witness, a.beta_violation) : json(nullptr)}};
+  }
+  return j;
+}
+
+json detectability_json(const DetectabilityCheck& d, const std::vector<std::string>& names) {
+  json modes = json::array();
+  for (const UndetectableMode& m : d.modes) {
+    json re = json::array(), im = json::array();
+    for (Eigen::Index i = 0; i < m.direction.size(); ++i) {
+      re.push_back(num(m.direction(i).real()));
+      im.push_back(num(m.direction(i).imag()));
+    }
+    modes.push_back(json{{"eigenvalue", num(m.eigenvalue.real())},
+                         {"eigenvalue_imag", num(m.eigenvalue.imag())},
+                         {"eigenvalue_abs", num(std::abs(m.eigenvalue))},
+                         {"direction", re},
+                         {"direction_imag", im},
+                         {"states", names},
+                         {"pbh_sigma_min", num(m.pbh_sigma_min)},
+                         {"description", m.description}});
+  }
+  return json{{"name", "detectability"},
+              {"verdict", to_string(d.verdict)},
+              {"tolerance", num(d.tolerance)},
+              {"unit_circle_tolerance", num(d.unit_circle_tolerance)},
+              {"undetectable_modes", modes},
+              {"consequence", d.consequence}};
+}
+
+json alpha_json(const AlphaCheck& a) {
+  return json{{"name", "alpha"},
+              {"verdict", to_string(a.verdict)},
+              {"reason", a.reason},
+              {"alpha_min", num(a.alpha_min)},
+              {"alpha_min_paper_mu", num(a.alpha_min_paper)},
+              {"rho_G", num(a.rho_G)},
+              {"rho_theta", num(a.rho_theta)},
+              {"sigma_max_phi_a", num(a.sigma_max_phi_a)},
+              {"sigma_min_phi_a", num(a.sigma_min_phi_a)},
+              {"q_min", num(a.q_min)},
+              {"q_max", num(a.q_max)},
+              {"k_min", num(a.k_min)},
+              {"k_max", num(a.k_max)},
+              {"lipschitz_c", num(a.lipschitz_c)},
+              {"nu", num(a.nu)},
+              {"norm_G", num(a.norm_G)},
+              {"mu", num(a.mu)},
+              {"mu_paper", num(a.mu_paper)},
+              {"g_contracts", a.rho_G < 1.0},
+              {"theta_contracts", a.rho_theta < 1.0}};
+}
+
+json simulation_json(const ErrorSimulationCheck& s, const ErrorSimulationOptions& options) {
+  json results = json::array();
+  for (const ErrorDecay& e : s.results) {
+    results.push_back(json{{"trajectory", e.trajectory},
+                           {"system", e.system},
+                           {"runs", e.runs},
+                           {"steps", e.steps},
+                           {"worst_final_ratio", num(e.worst_final_ratio)},
+                           {"median_final_ratio", num(e.median_final_ratio)},
+                           {"runs_reaching_1_percent", e.runs_reaching_1_percent},
+                           {"worst_steps_to_1_percent",
+                            e.worst_steps_to_1_percent ? json(*e.worst_steps_to_1_percent) : json(nullptr)},
+                           {"diverged", e.diverged}});
+  }
+  return json{{"name", "simulation"},
+              {"verdict", to_string(s.verdict)},
+              {"reason", s.reason},
+              {"evidence_not_proof", true},
+              {"seed", options.seed},
+              {"initial_error", options.initial_error},
+              {"results", results}};
+}
+
+std::string fmt(double x, int precision = 6) {
+  if (!std::isfinite(x)) return std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf");
+  std::ostringstream s;
+  s << std::setprecision(precision) << x;
+  return s.str();
+}
+
+}  // namespace
+
+std::string report_json(const VerificationReport& r) {
+  json checks = json::array();
+  checks.push_back(structure_json(r.structure));
+  checks.push_back(r.lmi ? lmi_json(*r.lmi) : skipped_json("lmi", *r.lmi_skipped));
+  checks.push_back(assumption3_json(r.assumption3));
+  checks.push_back(detectability_json(*r.detectability, r.state_names));
+  checks.push_back(r.alpha ? alpha_json(*r.alpha) : skipped_json("alpha", *r.alpha_skipped));
+  checks.push_back(r.simulation ? simulation_json(*r.simulation, r.error_simulation_options)
+                                : skipped_json("simulation", *r.simulation_skipped));
+  json scenarios = json::array();
+  for (const auto& s : r.scenarios) scenarios.push_back(s.string());
+  const json doc{{"tool", "spoofguard-verify"},
+                 {"verdict", to_string(r.verdict)},
+                 {"model", json{{"name", r.model_name}, {"file", r.model_file.string()}, {"sha256", r.model_sha256}}},
+                 {"gains", json{{"file", r.gains_file.string()}, {"sha256", r.gains_sha256}}},
+                 {"scalar", to_string(r.scalar)},
+                 {"scenarios", scenarios},
+                 {"wall_time_s", num(r.wall_time_s)},
+                 {"checks", checks}};
+  return doc.dump(2) + "\n";
+}
+
+std::string report_table(const VerificationReport& r) {
+  std::ostringstream out;
+  out << "spoofguard-verify: model " << r.model_name << " (" << r.model_file.string() << "), gains "
+      << r.gains_file.string() << ", scalar " << to_string(r.scalar) << "\n\n";
+  const auto row = [&](const std::string& name, Verdict v, const std::string& numbers) {
+    out << "  " << std::left << std::setw(15) << name << std::setw(14) << to_string(v) << numbers << "\n";
+  };
+  out << "  " << std::left << std::setw(15) << "check" << std::setw(14) << "verdict" << "deciding numbers\n";
+  const StructureCheck& s = r.structure;
+  row("structure", s.verdict,
+      s.sizes_match && s.all_finite
+          ? "min eig K " + fmt(s.k_min_eigenvalue) + ", min eig Q " + fmt(s.q_min_eigenvalue) +
+                ", asymmetry K " + fmt(s.k_asymmetry)
+          : (s.problems.empty() ? "" : s.problems.front()));
+  if (r.lmi) {
+    const LmiCheck& l = *r.lmi;
+    row("lmi (27)", l.verdict,
+        "lambda_max " + fmt(l.certificate.lambda_max) + ", tau " + fmt(l.certificate.tau, 3) + " (" +
+            to_string(l.certificate.definiteness) + ", margin " + fmt(l.margin) + ")");
+  } else {
+    row("lmi (27)", Verdict::kNotChecked, r.lmi_skipped->reason);
+  }
+  const Assumption3Check& a = r.assumption3;
+  if (a.search) {
+    row("assumption3", a.verdict,
+        "rho " + (a.rho_declared ? fmt(*a.rho_declared) : std::string("auto")) + " vs rho* " + fmt(a.rho_tight) +
+            ", beta " + (a.beta_declared ? fmt(*a.beta_declared) : std::string("auto")) + " vs beta* " +
+            fmt(a.beta_tight) + " (eta " + fmt(a.eta_used) + ")");
+  } else {
+    row("assumption3", a.verdict, a.reason);
+  }
+  const DetectabilityCheck& d = *r.detectability;
+  row("detectability", d.verdict,
+      d.modes.empty() ? "no undetectable mode with |lambda| >= 1"
+                      : std::to_string(d.modes.size()) + " undetectable mode(s): " + d.modes.front().description);
+  if (r.alpha) {
+    const AlphaCheck& al = *r.alpha;
+    row("alpha (32)", al.verdict,
+        "alpha_min " + fmt(al.alpha_min) + ", rho(G) " + fmt(al.rho_G) + ", rho(I - Phi_a^T Xi Phi_a) " +
+            fmt(al.rho_theta));
+  } else {
+    row("alpha (32)", Verdict::kNotChecked, r.alpha_skipped->reason);
+  }
+  if (r.simulation) {
+    const ErrorSimulationCheck& sim = *r.simulation;
+    std::string numbers;
+    for (const ErrorDecay& e : sim.results) {
+      if (!numbers.empty()) numbers += "; ";
+      numbers += e.trajectory + " " + (e.system == "printed (25)-(26)" ? "printed" : "realizable") +
+                 ": worst final/initial " + fmt(e.worst_final_ratio, 3);
+    }
+    row("simulation", sim.verdict, numbers);
+  } else {
+    row("simulation", Verdict::kNotChecked, r.simulation_skipped->reason);
+  }
+  out << "\nverdict: " << to_string(r.verdict) << "\n";
+
+  // What the failures mean, in sentences.
+  std::ostringstream details;
+  for (const auto& problem : s.problems) details << "  structure: " << problem << "\n";
+  if (r.lmi) {
+    const LmiCheck& l = *r.lmi;
+    details << "  lmi: constants rho " << fmt(l.constants.rho) << " (" << to_string(l.sources.rho) << "), beta "
+            << fmt(l.constants.beta) << " (" << to_string(l.sources.beta) << "), eta " << fmt(l.constants.eta)
+            << " (" << to_string(l.sources.eta) << "), epsilon1 " << fmt(l.constants.epsilon1) << " ("
+            << to_string(l.sources.epsilon1) << "), epsilon2 " << fmt(l.constants.epsilon2) << " ("
+            << to_string(l.sources.epsilon2) << "), nu " << fmt(l.constants.nu) << " (" << to_string(l.sources.nu)
+            << "); c1 = " << fmt(l.coefficients.c1) << "\n";
+    if (l.verdict == Verdict::kPass) {
+      details << "  lmi: M + tau I < 0 shown by a completed Cholesky factorization of -(M + tau I) ("
+              << (l.certificate.backend == CholeskyBackend::kCholmod ? "CHOLMOD" : "dense LLT")
+              << "): (27) holds despite rounding\n";
+    }
+  }
+  if (a.verdict != Verdict::kPass) details << "  assumption3: " << a.reason << "\n";
+  for (const UndetectableMode& m : d.modes) details << "  detectability: " << m.description << "\n";
+  if (!d.modes.empty()) details << "  detectability: " << d.consequence << "\n";
+  if (r.alpha && r.alpha->verdict != Verdict::kPass) details << "  alpha: " << r.alpha->reason << "\n";
+  if (r.simulation) details << "  simulation: " << r.simulation->reason << "\n";
+  if (!details.str().empty()) out << "\n" << details.str();
+  return out.str();
+}
+
+}  // namespace spoofguard::verify

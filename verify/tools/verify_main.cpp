@@ -1,1 +1,101 @@
-int main() { return 2; }
+// spoofguard-verify: every check of Theorem 2 and Assumption 3 on candidate gains (docs/verify.md).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/model.hpp"
+#include "spoofguard/models/scenario.hpp"
+#include "spoofguard/tools/command_line.hpp"
+#include "spoofguard/verify/atomic_write.hpp"
+#include "spoofguard/verify/gains_record.hpp"
+#include "spoofguard/verify/verification.hpp"
+
+namespace {
+
+constexpr const char* kVersion = "spoofguard-verify 0.1.0";
+using spoofguard::tools::kExitBadInput;
+using spoofguard::tools::kExitCheckFailed;
+using spoofguard::tools::kExitOk;
+using spoofguard::tools::one_line;
+
+namespace fs = std::filesystem;
+namespace sm = spoofguard::models;
+namespace sv = spoofguard::verify;
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "spoofguard-verify: checks candidate observer gains K, L, Q against a model: structure, LMI (27)\n"
+      "with a certificate that survives rounding, Assumption 3 (13)-(14) with witnesses, detectability\n"
+      "of (Aa, Ca), the alpha condition (32), and the error decay by simulation (docs/verify.md).",
+      "spoofguard-verify"};
+  app.footer("Exit status: 0 every check passed; 1 a check failed or was inconclusive (the table says which\n"
+             "and why); 2 bad input, usage or numerical trouble (one line on stderr naming the file, the key\n"
+             "and what was expected; nothing is written).");
+  std::string model_file;
+  std::string gains_file;
+  std::string scalar = "double";
+  std::string json_file;
+  std::vector<std::string> scenario_files;
+  unsigned seed = sv::ErrorSimulationOptions{}.seed;
+  int runs = sv::ErrorSimulationOptions{}.runs;
+  bool quiet = false;
+  app.add_option("model", model_file, "model file (TOML, docs/model-format.md)")->required();
+  app.add_option("--gains", gains_file, "candidate gains record (JSON: model, K, L, Q)")->required();
+  app.add_option("--scalar", scalar, "check the gains as held in double or rounded to float")
+      ->check(CLI::IsMember({"double", "float"}));
+  app.add_option("--json", json_file, "also write the report as JSON to this file");
+  app.add_option("--scenario", scenario_files, "scenario(s) whose true trajectories the simulation check uses")
+      ->take_all();
+  app.add_option("--seed", seed, "seed of the random initial errors of the simulation check");
+  app.add_option("--runs", runs, "random initial errors per trajectory (at least 100 for the report)")
+      ->check(CLI::Range(1, 100000));
+  app.add_flag("--quiet", quiet, "print only the verdict line");
+  app.set_version_flag("--version", kVersion);
+  if (const auto exit_code = spoofguard::tools::parse_command_line(app, argc, argv, "spoofguard-verify")) {
+    return *exit_code;
+  }
+
+  try {
+    // Validate every input before any work.
+    const sm::Model model = sm::load_model(model_file);
+    const sv::GainsRecord gains = sv::load_gains_record(gains_file, model);
+    sv::VerifyOptions options;
+    options.scalar = scalar == "float" ? sv::ScalarType::kFloat : sv::ScalarType::kDouble;
+    options.error_simulation.seed = seed;
+    options.error_simulation.runs = runs;
+    for (const std::string& file : scenario_files) {
+      const sm::Scenario scenario = sm::load_scenario(file);
+      if (scenario.model.name != model.name) {
+        throw sm::InputError(file, "scenario.model",
+                             "expected a scenario of model \"" + model.name + "\" (the model verified), got \"" +
+                                 scenario.model.name + "\"");
+      }
+      options.scenarios.emplace_back(file);
+    }
+
+    const sv::VerificationReport report = sv::verify_gains(model, gains, options);
+    if (!json_file.empty()) sv::StagedFile(json_file, sv::report_json(report), "--json").commit();
+    if (quiet) {
+      std::printf("verdict: %s\n", std::string(sv::to_string(report.verdict)).c_str());
+    } else {
+      std::fputs(sv::report_table(report).c_str(), stdout);
+    }
+    return report.verdict == sv::Verdict::kPass ? kExitOk : kExitCheckFailed;
+  } catch (const sm::InputError& error) {
+    std::fprintf(stderr, "spoofguard-verify: %s\n", one_line(error.what()).c_str());
+  } catch (const sm::NumericalError& error) {
+    std::fprintf(stderr, "spoofguard-verify: %s: numerical error: %s\n", gains_file.c_str(),
+                 one_line(error.what()).c_str());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "spoofguard-verify: %s: out of memory\n", model_file.c_str());
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "spoofguard-verify: %s: %s\n", model_file.c_str(), one_line(error.what()).c_str());
+  }
+  return kExitBadInput;
+}

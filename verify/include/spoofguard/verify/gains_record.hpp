@@ -1,9 +1,12 @@
 #pragma once
 // Gains records (JSON): candidate K, L, Q from anyone, e.g. models/gains/paper_gains.json:
 //   {"model": "car_like_paper", "K": [[...]], "L": [[...]], "Q": [[...]]}  (row-major nested arrays)
+// Optional numbers "epsilon1", "epsilon2", "nu", "rho", "beta", "eta" (written by synth) are the
+// constants the gains were designed with; verify uses the multipliers when the model says "search".
 // Other fields (derived matrices, provenance written by spoofguard-emit) are allowed and ignored here.
 #include <Eigen/Dense>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "spoofguard/models/model.hpp"
@@ -15,12 +18,14 @@ struct GainsRecord {
   Eigen::MatrixXd K;  // p x p
   Eigen::MatrixXd L;  // m x p
   Eigen::MatrixXd Q;  // p x p
+  std::optional<double> epsilon1, epsilon2, nu;  // S-procedure multipliers of (35), if recorded
+  std::optional<double> rho, beta, eta;          // Assumption-3 constants, if recorded
   std::filesystem::path source;
   std::string source_sha256;
 };
 
 /// Reads a gains record and checks it against `model`: "model" equals model.name, K and Q are
-/// p x p, L is m x p, every entry finite. Throws models::InputError naming file, key, expectation.
+/// p x p, L is m x p, every entry finite, each optional constant a finite number (multipliers > 0). Throws models::InputError naming file, key, expectation.
 GainsRecord load_gains_record(const std::filesystem::path& file, const models::Model& model);
 
 }  // namespace spoofguard::verify

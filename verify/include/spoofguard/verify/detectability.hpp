@@ -1,0 +1,40 @@
+#pragma once
+// Check 4 of spoofguard-verify: detectability of (Aa, Ca) by the PBH test (docs/math.md 7.2).
+#include <Eigen/Dense>
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "spoofguard/models/model.hpp"
+#include "spoofguard/verify/verdict.hpp"
+
+namespace spoofguard::verify {
+
+/// A mode of Aa with |lambda| >= 1 that Ca does not see: Aa v = lambda v, Ca v = 0.
+struct UndetectableMode {
+  std::complex<double> eigenvalue;
+  Eigen::VectorXcd direction;    ///< unit v (z coordinates), phase chosen so the largest entry is real > 0
+  double pbh_sigma_min = 0;      ///< smallest singular value of [Aa - lambda I; Ca]
+  std::string description;       ///< e.g. "heading error phi: Aa v = v, Ca v = 0"
+};
+
+struct DetectabilityCheck {
+  Verdict verdict = Verdict::kFail;  ///< pass: (Aa, Ca) detectable
+  double tolerance = 0;              ///< sigma_min <= tolerance counts as rank deficient
+  double unit_circle_tolerance = 0;  ///< |lambda| >= 1 - this counts as on or outside the circle
+  std::vector<UndetectableMode> modes;
+  std::string consequence;           ///< what an undetectable mode means for (27) (notes.md)
+};
+
+/// PBH test on every eigenvalue of Aa with |lambda| >= 1 - unit_circle_tolerance: rank deficiency of
+/// [Aa - lambda I; Ca] when sigma_min <= tolerance = 1e-9 max(1, ||[Aa; Ca]||_2).
+/// `c1` is c1 = nu + epsilon1 rho + epsilon2 beta of (35) for the constants in use (named in the
+/// consequence when a mode exists).
+DetectabilityCheck check_detectability(const models::Model& model, const models::AugmentedSystem& system,
+                                       double c1);
+
+/// Names of the augmented state z = [x; w]: car_like "x", "y", "phi", then "w1".."wm"; generic
+/// "x1".."xn", "w1".."wm".
+std::vector<std::string> augmented_state_names(const models::Model& model);
+
+}  // namespace spoofguard::verify

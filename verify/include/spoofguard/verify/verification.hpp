@@ -1,0 +1,80 @@
+#pragma once
+// spoofguard-verify's library entry: every check of Theorem 2 and Assumption 3 on candidate gains
+// (docs/verify.md). synth calls the same function on what it writes.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "spoofguard/models/model.hpp"
+#include "spoofguard/verify/alpha_check.hpp"
+#include "spoofguard/verify/assumption3.hpp"
+#include "spoofguard/verify/detectability.hpp"
+#include "spoofguard/verify/error_simulation.hpp"
+#include "spoofguard/verify/gains_record.hpp"
+#include "spoofguard/verify/lmi.hpp"
+#include "spoofguard/verify/structure_check.hpp"
+#include "spoofguard/verify/verdict.hpp"
+
+namespace spoofguard::verify {
+
+enum class ScalarType { kDouble, kFloat };
+std::string to_string(ScalarType scalar);
+
+struct VerifyOptions {
+  ScalarType scalar = ScalarType::kDouble;
+  std::vector<std::filesystem::path> scenarios;
+  Assumption3SearchOptions assumption3;
+  ErrorSimulationOptions error_simulation;
+  CholeskyBackend backend = CholeskyBackend::kAutomatic;
+};
+
+/// The gains as a firmware of the chosen scalar holds them: for float, K, L, Q rounded to float and
+/// L replaced by L_eff = (K_f M_f)^T, where M_f = float(K_f^-1 L_f^T) is the correction gain the
+/// firmware multiplies with, so (27) is checked for the G = Aa - M_f Ca that actually runs.
+/// For double, the record unchanged. Throws models::NumericalError when K_f is singular.
+GainsRecord gains_as_held(const models::Model& model, const GainsRecord& gains, ScalarType scalar);
+
+/// A check that did not run (an earlier one failed, or it does not apply), with the reason.
+struct SkippedCheck {
+  std::string reason;
+};
+
+struct VerificationReport {
+  std::string model_name;
+  std::filesystem::path model_file;
+  std::string model_sha256;
+  std::filesystem::path gains_file;
+  std::string gains_sha256;
+  ScalarType scalar = ScalarType::kDouble;
+  std::vector<std::filesystem::path> scenarios;
+  std::vector<std::string> state_names;            ///< of z = [x; w], for the directions
+  ErrorSimulationOptions error_simulation_options; ///< seed and sizes the simulation check used
+
+  StructureCheck structure;
+  std::optional<LmiCheck> lmi;                  ///< absent when skipped (lmi_skipped says why)
+  std::optional<SkippedCheck> lmi_skipped;
+  Assumption3Check assumption3;
+  std::optional<DetectabilityCheck> detectability;
+  std::optional<AlphaCheck> alpha;
+  std::optional<SkippedCheck> alpha_skipped;
+  std::optional<ErrorSimulationCheck> simulation;
+  std::optional<SkippedCheck> simulation_skipped;
+
+  Verdict verdict = Verdict::kFail;  ///< pass iff no check failed or was inconclusive
+  double wall_time_s = 0;
+};
+
+/// Runs checks 1-6. The constants of (27): rho, beta, eta as declared, or the tight values of the
+/// Assumption-3 search for "auto"; epsilon1, epsilon2, nu as declared, else from the gains record,
+/// else searched for these gains. Throws models::InputError for scenarios of another model.
+VerificationReport verify_gains(const models::Model& model, const GainsRecord& gains,
+                                const VerifyOptions& options = {});
+
+/// The report as the JSON document of docs/verify.md (2-space indented, numbers to 17 digits).
+std::string report_json(const VerificationReport& report);
+/// The report as the table spoofguard-verify prints: one line per check (check, verdict, the
+/// numbers that decide it), then the details of failures and what they mean.
+std::string report_table(const VerificationReport& report);
+
+}  // namespace spoofguard::verify
