@@ -1,1 +1,158 @@
-// placeholder: being written
+// spoofguard-verify as a user runs it: exit codes 0 / 1 / 2, the table, the JSON report, one-line
+// errors naming file and key, and nothing written on bad input.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+namespace {
+
+struct ToolRun {
+  int exit_code;
+  std::string stdout_text;
+  std::string stderr_text;
+};
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("spoofguard_verify_tool_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string read(const fs::path& file) {
+  std::ifstream stream(file);
+  std::stringstream buffer;
+  buffer << stream.rdbuf();
+  return buffer.str();
+}
+
+std::string source(const std::string& relative) { return std::string(SPOOFGUARD_SOURCE_DIR) + "/" + relative; }
+
+ToolRun verify(const std::string& arguments, const fs::path& work) {
+  const fs::path out = work / "stdout.txt", err = work / "stderr.txt";
+  const std::string command =
+      "'" SPOOFGUARD_VERIFY "' " + arguments + " >'" + out.string() + "' 2>'" + err.string() + "'";
+  const int status = std::system(command.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(out), read(err)};
+}
+
+int lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+const std::string kPaper = "'" + source("models/car_like_paper.toml") + "' --gains '" +
+                           source("models/gains/paper_gains.json") + "'";
+const std::string kHeading = "'" + source("models/car_like_heading.toml") + "' --gains '" +
+                             source("models/gains/heading_hand_gains.json") + "'";
+
+// Expects exit 2 with one line on stderr containing `needle`, and no report file.
+void expect_bad_input(const std::string& arguments, const std::string& needle, const std::string& name) {
+  const fs::path work = scratch(name);
+  const fs::path report = work / "report.json";
+  const ToolRun run = verify(arguments + " --json '" + report.string() + "'", work);
+  EXPECT_EQ(run.exit_code, 2) << arguments << "\n" << run.stdout_text;
+  EXPECT_EQ(lines(run.stderr_text), 1) << run.stderr_text;
+  EXPECT_THAT(run.stderr_text, HasSubstr(needle)) << arguments;
+  EXPECT_FALSE(fs::exists(report)) << "nothing written on bad input";
+  EXPECT_TRUE(run.stdout_text.empty()) << run.stdout_text;
+}
+
+}  // namespace
+
+TEST(VerifyTool, PaperGainsFailWithExitOneAndSayWhy) {
+  const fs::path work = scratch("paper");
+  const fs::path report = work / "report.json";
+  const ToolRun run = verify(kPaper + " --json '" + report.string() + "'", work);
+  EXPECT_EQ(run.exit_code, 1) << run.stderr_text;
+  EXPECT_TRUE(run.stderr_text.empty()) << run.stderr_text;
+  EXPECT_THAT(run.stdout_text, HasSubstr("verdict: fail"));
+  EXPECT_THAT(run.stdout_text, HasSubstr("certified"));
+  EXPECT_THAT(run.stdout_text, HasSubstr("rho = -10 is invalid"));
+  EXPECT_THAT(run.stdout_text, HasSubstr("heading error phi"));
+  const nlohmann::json doc = nlohmann::json::parse(read(report));
+  EXPECT_EQ(doc.at("verdict"), "fail");
+  EXPECT_EQ(doc.at("checks").size(), 6u);
+  EXPECT_EQ(doc.at("checks")[1].at("verdict"), "pass");  // (27) certified with the declared rho = -10
+  EXPECT_EQ(doc.at("checks")[2].at("verdict"), "fail");  // ... which is not a valid constant
+}
+
+TEST(VerifyTool, HeadingGainsPassWithExitZero) {
+  const fs::path work = scratch("heading");
+  const ToolRun run = verify(kHeading, work);
+  EXPECT_EQ(run.exit_code, 0) << run.stdout_text << run.stderr_text;
+  EXPECT_THAT(run.stdout_text, HasSubstr("verdict: pass"));
+  const ToolRun as_float = verify(kHeading + " --scalar float --quiet", work);
+  EXPECT_EQ(as_float.exit_code, 0) << as_float.stdout_text;
+  EXPECT_EQ(as_float.stdout_text, "verdict: pass\n");
+}
+
+TEST(VerifyTool, ScenariosFeedTheSimulationCheck) {
+  const fs::path work = scratch("scenario");
+  const fs::path report = work / "report.json";
+  const ToolRun run = verify(kPaper + " --runs 100 --scenario '" + source("models/scenarios/paper_step_attack.toml") +
+                                 "' '" + source("models/scenarios/paper_no_attack.toml") + "' --json '" +
+                                 report.string() + "'",
+                             work);
+  EXPECT_EQ(run.exit_code, 1) << run.stderr_text;
+  const nlohmann::json doc = nlohmann::json::parse(read(report));
+  const nlohmann::json& results = doc.at("checks")[5].at("results");
+  ASSERT_EQ(results.size(), 4u);
+  EXPECT_EQ(results[0].at("trajectory"), "paper_step_attack");
+  EXPECT_EQ(results[2].at("trajectory"), "paper_no_attack");
+  EXPECT_EQ(doc.at("scenarios").size(), 2u);
+}
+
+TEST(VerifyTool, HelpAndVersionExitZero) {
+  const fs::path work = scratch("help");
+  const ToolRun help = verify("--help", work);
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_THAT(help.stdout_text, HasSubstr("--scalar"));
+  EXPECT_THAT(help.stdout_text, HasSubstr("Exit status"));
+  const ToolRun version = verify("--version", work);
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_THAT(version.stdout_text, HasSubstr("spoofguard-verify"));
+}
+
+TEST(VerifyTool, BadInputExitsTwoWithOneLineAndWritesNothing) {
+  expect_bad_input("", "model is required", "usage");
+  expect_bad_input("'" + source("models/car_like_paper.toml") + "'", "--gains", "no_gains");
+  expect_bad_input(kPaper + " --scalar half", "--scalar", "scalar");
+  expect_bad_input(kPaper + " --runs 0", "--runs", "runs");
+  expect_bad_input("'" + source("models/does_not_exist.toml") + "' --gains '" + source("models/gains/paper_gains.json") + "'",
+                   "does_not_exist.toml: file: expected a readable file", "missing_model");
+  expect_bad_input("'" + source("tests/models/bad_models/nan_in_matrix.toml") + "' --gains '" +
+                       source("models/gains/paper_gains.json") + "'",
+                   "nan_in_matrix.toml", "bad_model");
+  // Gains of another model: the record names car_like_heading.
+  expect_bad_input("'" + source("models/car_like_paper.toml") + "' --gains '" +
+                       source("models/gains/heading_hand_gains.json") + "'",
+                   "heading_hand_gains.json: model: expected \"car_like_paper\"", "other_gains");
+  expect_bad_input(kHeading + " --scenario '" + source("models/scenarios/paper_step_attack.toml") + "'",
+                   "paper_step_attack.toml: scenario.model: expected a scenario of model \"car_like_heading\"",
+                   "other_scenario");
+}
+
+TEST(VerifyTool, BrokenGainsRecordNamesTheKey) {
+  const fs::path work = scratch("broken_record");
+  const fs::path record = work / "gains.json";
+  std::ofstream(record) << R"({"model": "car_like_paper", "K": [[1]], "L": [[0]], "Q": [[1]]})";
+  expect_bad_input("'" + source("models/car_like_paper.toml") + "' --gains '" + record.string() + "'",
+                   "gains.json: K: expected a 5 x 5 array", "broken_record_run");
+}
+
+TEST(VerifyTool, UnwritableReportIsBadInputAfterTheChecks) {
+  const fs::path work = scratch("unwritable");
+  const ToolRun run = verify(kPaper + " --json '" + (work / "no_such_dir" / "r.json").string() + "'", work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(lines(run.stderr_text), 1);
+  EXPECT_THAT(run.stderr_text, HasSubstr("--json"));
+  EXPECT_FALSE(fs::exists(work / "no_such_dir"));
+}
