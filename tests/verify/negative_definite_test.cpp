@@ -6,7 +6,11 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
 #include <random>
 #include <vector>
 
@@ -82,6 +86,8 @@ std::vector<Case> random_cases() {
 
 TEST(NegativeDefinite, AgreesWithIndependentEigenvaluesOnRandomMatrices) {
   int certified = 0, violated = 0, inconclusive = 0, boundary_inconclusive = 0;
+  double tau_min = 1, tau_max = 0;
+  std::map<double, std::string> boundary_outcomes;
   for (const Case& c : random_cases()) {
     const double norm = c.M.norm();
     // The construction error is of order n u ||M||: the known d and the long double route agree.
@@ -126,9 +132,14 @@ TEST(NegativeDefinite, AgreesWithIndependentEigenvaluesOnRandomMatrices) {
           EXPECT_EQ(cert.definiteness, Definiteness::kInconclusive) << c.d_max;
         }
         if (cert.definiteness == Definiteness::kInconclusive) ++boundary_inconclusive;
+        boundary_outcomes[c.d_max] += to_string(cert.definiteness).substr(0, 4) + " ";
         break;
     }
+    tau_min = std::min(tau_min, cert.tau);
+    tau_max = std::max(tau_max, cert.tau);
   }
+  std::printf("tau in [%.2e, %.2e]\n", tau_min, tau_max);
+  for (const auto& [d, outcomes] : boundary_outcomes) std::printf("  d_max %+.0e: %s\n", d, outcomes.c_str());
   EXPECT_GT(certified, 60);
   EXPECT_GT(violated, 60);
   EXPECT_GE(boundary_inconclusive, 20);  // 0, +-1e-15, +-3e-14 at least

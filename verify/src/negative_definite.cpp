@@ -2,7 +2,7 @@
 // docs/math.md 6.4). References: N. J. Higham, Accuracy and Stability of Numerical Algorithms,
 // 2nd ed., SIAM 2002: Lemma 3.1/3.5 (gamma_k, inner products), Theorem 10.3 (Cholesky backward
 // error); Weyl's inequality; the residual bound for symmetric eigenpairs (Parlett, The Symmetric
-// Eigenvalue Problem, Thm 4.5.1).
+// Eigenvalue Problem, ch. 4).
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Sparse>

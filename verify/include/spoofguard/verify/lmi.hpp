@@ -30,7 +30,8 @@ LmiCoefficients lmi_coefficients(const LmiConstants& constants);
 ///   [ -K + c1 I   P^T + c2 I   P^T ]
 ///   [  P + c3 I   K + c4 I     0   ]
 ///   [  P          0           -K   ]
-/// K must be p x p, L m x p (sizes of `system`); throws std::invalid_argument otherwise.
+/// K must be p x p, L m x p (sizes of `system`); throws std::invalid_argument otherwise, and
+/// models::NumericalError for a non-finite entry or constant. The result is exactly symmetric when K is.
 Eigen::MatrixXd assemble_lmi27(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
                                const Eigen::MatrixXd& L, const LmiConstants& constants);
 
@@ -58,17 +59,29 @@ struct NegativeDefiniteCertificate {
   Definiteness definiteness = Definiteness::kInconclusive;
   double lambda_max = 0;            ///< largest eigenvalue of the computed M (dense symmetric solver)
   Eigen::VectorXd eigenvector;      ///< its unit eigenvector (always filled)
-  double tau = 0;                   ///< the shift: formation bound + factorization bound (+ eigensolver bound)
+  /// The shift: exactly formation_error_bound + factorization_error_bound + eigenvalue_error_bound.
+  /// kCertified: lambda < -tau and Cholesky of -(M + tau I) completed; kViolated: lambda > tau.
+  double tau = 0;
   double formation_error_bound = 0; ///< given by the caller (e.g. lmi27_formation_error_bound)
-  double factorization_error_bound = 0;  ///< backward error of Cholesky of an N x N matrix (Higham 10.3)
-  double eigenvalue_error_bound = 0;     ///< backward error of the symmetric eigensolver
+  /// g/(1-g) sum_i max(0, -M_ii) with g = gamma_{N+1} (Higham Thm 10.3, ||Delta||_2 <= g tr(R^T R)),
+  /// plus the rounding of forming -(M + tau I) (and of symmetrizing M, if it was not exactly symmetric).
+  double factorization_error_bound = 0;
+  /// A posteriori: ||M v - lambda v||_2 / ||v||_2 with its own rounding; M has an eigenvalue within
+  /// this distance of lambda, so lambda_max(M) >= lambda - eigenvalue_error_bound.
+  double eigenvalue_error_bound = 0;
   CholeskyBackend backend = CholeskyBackend::kDense;  ///< the one actually used (never kAutomatic)
-  bool factorization_completed = false;  ///< Cholesky of -(M + tau I) succeeded
-  long long nonzeros = 0;           ///< nonzeros of M passed to CHOLMOD (0 for the dense backend)
+  bool factorization_completed = false;  ///< Cholesky of -(M + tau I) succeeded (only tried if lambda < -tau)
+  /// Entries (lower triangle with the diagonal) of -(M + tau I) passed to CHOLMOD; 0 when the
+  /// dense backend was used or no factorization was attempted.
+  long long nonzeros = 0;
 };
 
-/// Decides M < 0 for a symmetric M in a way that survives rounding (docs/verify.md, "LMI (27)").
-/// Throws models::NumericalError if M is not square, not symmetric to rounding, or not finite.
+/// Decides M < 0 for a symmetric M in a way that survives rounding (docs/verify.md, "LMI (27)"):
+/// kCertified implies that M_exact is negative definite for every M_exact with
+/// ||M_exact - M||_2 <= formation_error_bound; kViolated implies lambda_max(M_exact) > 0.
+/// Throws models::NumericalError if M is empty, not square, not symmetric to rounding
+/// (|M_ij - M_ji| > 64 N u ||M||_F), or not finite; std::invalid_argument if formation_error_bound
+/// is negative or not finite.
 NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
                                                       double formation_error_bound,
                                                       CholeskyBackend backend = CholeskyBackend::kAutomatic);
@@ -91,7 +104,9 @@ struct FreeMultipliers {
 
 /// The multipliers that maximize the margin -lambda_max(M) of (27) for fixed K, L, rho, beta, eta
 /// (lambda_max is convex in them, so this is a small convex problem; NLopt, derivative-free).
-/// Free multipliers stay in [1e-8, 1e8]. Returns the constants with the free ones replaced.
+/// Free multipliers stay in [1e-8, 1e8]. A free nu is then raised by half the margin found (nu
+/// only costs margin, and alpha_min of (32) divides by it), so the returned lambda_max is about half
+/// the best. Returns the constants with the free ones replaced.
 struct MultiplierSearch {
   LmiConstants constants;
   double lambda_max = 0;
@@ -111,7 +126,9 @@ struct LmiCheck {
   LmiCoefficients coefficients;
   NegativeDefiniteCertificate certificate;
   double margin = 0;               ///< -lambda_max(M): positive when (27) holds
-  double lambda_max_schur = 0;     ///< lambda_max of (36), the equivalent form before the Schur step
+  /// lambda_max of (36) with G = Aa - K^-1 L^T Ca, the equivalent form before the Schur step (an
+  /// independent second route, not rounding-certified); NaN when K is not positive definite.
+  double lambda_max_schur = 0;
   std::optional<MultiplierSearch> multiplier_search;  ///< when some multipliers were searched
 };
 LmiCheck check_lmi(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
