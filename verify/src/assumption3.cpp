@@ -534,7 +534,8 @@ Assumption3Check check_assumption3(const models::Model& model, const Assumption3
                                       ? "beta = " + ge(*check.beta_declared, check.beta_tight)
                                       : "beta auto = " + fmt(check.beta_tight);
     check.reason = "Assumption 3 holds over the envelope: " + rho_text + " and " + beta_text + " for " + eta_text +
-                   " (tight values: search and docs/math.md D19-D20)";
+                   (check.analytic ? " (tight values: the search and the analytic suprema of docs/math.md D19-D20)"
+                                   : " (tight values: the search)");
   } else {
     check.verdict = Verdict::kFail;
     check.reason = failures.front();

@@ -92,7 +92,9 @@ struct Assumption3Check {
   double lipschitz_c = 0;  ///< same for c
   bool rho_valid = true, beta_valid = true;
   /// Points where the declared constant is violated, evaluated: (13) z~^T Delta f - rho |z~|^2 > 0,
-  /// (14) |Delta f|^2 - beta |z~|^2 - eta z~^T Delta f > 0.
+  /// (14) |Delta f|^2 - beta |z~|^2 - eta z~^T Delta f > 0, by more than a bound on the rounding of that
+  /// evaluation. Empty when the constant is valid, or when it is invalid (below the analytic supremum)
+  /// by so little that no point shows it; `reason` then says so.
   std::optional<Assumption3Point> rho_witness, beta_witness;
   double rho_violation = 0, beta_violation = 0;  ///< the positive amount at the witness (0 if none)
 };
