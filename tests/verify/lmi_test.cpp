@@ -274,7 +274,10 @@ TEST(MultiplierSearch, FindsFeasibleMultipliersForTheHeadingModelAtLeastAsGoodAs
               grid_best, found.lambda_max, found.constants.epsilon1, found.constants.epsilon2,
               found.constants.nu, found.evaluations);
   EXPECT_LT(found.lambda_max, 0.0);
-  EXPECT_LE(found.lambda_max, grid_best + 1e-9);
+  // The best margin is at least the grid's; a free nu then takes half of it (nu + s adds at most s
+  // to lambda_max), so the returned lambda_max is at most half the grid's best.
+  EXPECT_LE(found.lambda_max, grid_best / 2.0 + 1e-9);
+  EXPECT_GT(found.constants.nu, 1e-3) << "nu balanced, not left at its lower bound";
   EXPECT_GT(found.evaluations, 10);
   for (double x : {found.constants.epsilon1, found.constants.epsilon2, found.constants.nu}) {
     EXPECT_GE(x, 1e-8);
@@ -311,7 +314,7 @@ TEST(MultiplierSearch, FindsFeasibleMultipliersForTheHeadingModelAtLeastAsGoodAs
   const MultiplierSearch nu_only = search_multipliers(s, gains.K, gains.L, found.constants, only_nu);
   EXPECT_EQ(nu_only.constants.epsilon1, found.constants.epsilon1);
   EXPECT_EQ(nu_only.constants.epsilon2, found.constants.epsilon2);
-  EXPECT_LE(nu_only.lambda_max, found.lambda_max + 1e-9);
+  EXPECT_LE(nu_only.lambda_max, found.lambda_max / 2.0 + 1e-9);
   // Nothing free: the value at the start.
   const MultiplierSearch none = search_multipliers(s, gains.K, gains.L, start, {});
   EXPECT_EQ(none.constants.epsilon1, 1.0);

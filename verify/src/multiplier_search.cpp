@@ -1,5 +1,6 @@
 // search_multipliers: epsilon1, epsilon2, nu that maximize the margin -lambda_max of (27) for fixed
-// K, L, rho, beta, eta (docs/verify.md, "LMI (27)", multiplier search). NLopt stays in this file.
+// K, L, rho, beta, eta (docs/verify.md, "LMI (27)", multiplier search), then a free nu raised to half
+// that margin. NLopt stays in this file.
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
@@ -157,6 +158,19 @@ MultiplierSearch search_multipliers(const models::AugmentedSystem& system, const
 
   out.constants = objective.constants_at(objective.best_x());
   out.lambda_max = objective.best_value();
+  // nu only costs margin (it adds nu I to the first diagonal block), so the search drives it to its
+  // lower bound, and alpha_min of (32), which divides by nu, explodes. Spend half the margin on nu:
+  // M(nu + s) <= M(nu) + s I, so lambda_max rises by at most s = margin / 2 and (27) keeps at least
+  // half its margin; the value is recomputed, not assumed.
+  if (free.nu && out.lambda_max < 0) {
+    LmiConstants balanced = out.constants;
+    balanced.nu += -out.lambda_max / 2.0;
+    const double lambda = objective.lambda_max(balanced);
+    if (lambda < 0) {
+      out.constants = balanced;
+      out.lambda_max = lambda;
+    }
+  }
   out.evaluations = objective.evaluations();
   return out;
 }
