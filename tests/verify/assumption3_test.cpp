@@ -163,6 +163,12 @@ TEST(Assumption3Ratios, RejectsEqualPointsAndGenericModels) {
   EXPECT_THROW(sv::search_assumption3(generic, 0.0), std::logic_error);
 }
 
+TEST(Assumption3Search, RejectsNonFiniteEta) {
+  const sm::Model paper = sm::load_model(kPaperFile);
+  EXPECT_THROW(sv::search_assumption3(paper, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(sv::search_assumption3(paper, HUGE_VAL), std::invalid_argument);
+}
+
 TEST(Assumption3Envelope, ReadsVehicleAndEnvelope) {
   const sm::Model paper = sm::load_model(kPaperFile);
   const sv::Assumption3Envelope e = sv::assumption3_envelope(paper);
