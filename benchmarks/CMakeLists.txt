@@ -7,3 +7,8 @@ add_executable(scenario_benchmark scenario_benchmark.cpp)
 target_link_libraries(scenario_benchmark PRIVATE spoofguard::verify benchmark::benchmark)
 target_compile_definitions(scenario_benchmark PRIVATE SPOOFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 spoofguard_warnings(scenario_benchmark)
+
+add_executable(verify_benchmark verify_benchmark.cpp)
+target_link_libraries(verify_benchmark PRIVATE spoofguard::verify benchmark::benchmark)
+target_compile_definitions(verify_benchmark PRIVATE SPOOFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+spoofguard_warnings(verify_benchmark)
