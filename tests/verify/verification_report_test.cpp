@@ -136,6 +136,33 @@ TEST_F(PaperReport, LmiCertifiedWithTheDeclaredConstants) {
   EXPECT_EQ(c.at("coefficients").at("c4"), -100.0);
 }
 
+TEST_F(PaperReport, LmiWithTheTightConstantsIsViolated) {
+  // docs/math.md 6.2 and 7.1: with valid constants no multipliers make (27) negative definite.
+  const json& t = check(*doc_, "lmi").at("with_tight_constants");
+  ASSERT_FALSE(t.is_null());
+  EXPECT_EQ(t.at("verdict"), "fail");
+  EXPECT_EQ(t.at("definiteness"), "violated");
+  EXPECT_GT(t.at("lambda_max").get<double>(), t.at("tau").get<double>());
+  EXPECT_NEAR(t.at("constants").at("rho").at("value").get<double>(), 0.05, 1e-12);
+  EXPECT_EQ(t.at("constants").at("rho").at("source"), "auto");
+  EXPECT_EQ(t.at("constants").at("epsilon2").at("source"), "searched");
+  EXPECT_FALSE(t.contains("name"));
+  // The witness of the violation: v^T M v > 0, with M assembled from the constants in the report.
+  const auto v = t.at("eigenvector").get<std::vector<double>>();
+  ASSERT_EQ(v.size(), 15u);
+  const Fixture f = paper();
+  LmiConstants k;
+  k.rho = t.at("constants").at("rho").at("value");
+  k.beta = t.at("constants").at("beta").at("value");
+  k.eta = t.at("constants").at("eta").at("value");
+  k.epsilon1 = t.at("constants").at("epsilon1").at("value");
+  k.epsilon2 = t.at("constants").at("epsilon2").at("value");
+  k.nu = t.at("constants").at("nu").at("value");
+  const Eigen::MatrixXd M = assemble_lmi27(models::augment(f.model), f.gains.K, f.gains.L, k);
+  const Eigen::VectorXd ev = Eigen::Map<const Eigen::VectorXd>(v.data(), 15);
+  EXPECT_GT(ev.dot(M * ev), 0.0);
+}
+
 TEST_F(PaperReport, Assumption3InvalidWithAWitness) {
   const json& c = check(*doc_, "assumption3");
   EXPECT_EQ(c.at("verdict"), "fail");
@@ -246,6 +273,7 @@ TEST(VerificationReport, HandBuiltHeadingGainsPassEveryCheck) {
   EXPECT_FALSE(lmi.at("multiplier_search").is_null());
   EXPECT_FALSE(check(d, "assumption3").contains("witness"));
   EXPECT_TRUE(check(d, "detectability").at("undetectable_modes").empty());
+  EXPECT_TRUE(lmi.at("with_tight_constants").is_null()) << "constants valid: no second LMI";
 }
 
 TEST(VerificationReport, FloatGainsAreCheckedAsTheFirmwareHoldsThem) {

@@ -120,6 +120,16 @@ VerificationReport verify_gains(const models::Model& model, const GainsRecord& g
   } else {
     report.lmi = check_lmi(system, held.K, held.L, constants, sources, free, options.backend);
   }
+  if (structure_ok && f_known && a3.verdict == Verdict::kFail) {
+    LmiConstants tight = constants;
+    LmiConstantSources tight_sources = sources;
+    tight.rho = a3.rho_tight;
+    tight.beta = a3.beta_tight;
+    tight.eta = a3.eta_used;
+    tight_sources.rho = tight_sources.beta = tight_sources.eta = ConstantSource::kAuto;
+    report.lmi_with_tight_constants =
+        check_lmi(system, held.K, held.L, tight, tight_sources, FreeMultipliers{true, true, true}, options.backend);
+  }
   const double c1 = report.lmi ? report.lmi->coefficients.c1 : lmi_coefficients(constants).c1;
 
   // 4. Detectability (needs only the model).

@@ -204,7 +204,16 @@ std::string fmt(double x, int precision = 6) {
 std::string report_json(const VerificationReport& r) {
   json checks = json::array();
   checks.push_back(structure_json(r.structure));
-  checks.push_back(r.lmi ? lmi_json(*r.lmi) : skipped_json("lmi", *r.lmi_skipped));
+  json lmi = r.lmi ? lmi_json(*r.lmi) : skipped_json("lmi", *r.lmi_skipped);
+  if (r.lmi) {
+    json tight = nullptr;
+    if (r.lmi_with_tight_constants) {
+      tight = lmi_json(*r.lmi_with_tight_constants);
+      tight.erase("name");
+    }
+    lmi["with_tight_constants"] = tight;
+  }
+  checks.push_back(lmi);
   checks.push_back(assumption3_json(r.assumption3));
   checks.push_back(detectability_json(*r.detectability, r.state_names));
   checks.push_back(r.alpha ? alpha_json(*r.alpha) : skipped_json("alpha", *r.alpha_skipped));
@@ -244,6 +253,14 @@ std::string report_table(const VerificationReport& r) {
             to_string(l.certificate.definiteness) + ", margin " + fmt(l.margin) + ")");
   } else {
     row("lmi (27)", Verdict::kNotChecked, r.lmi_skipped->reason);
+  }
+  if (r.lmi_with_tight_constants) {
+    const LmiCheck& t = *r.lmi_with_tight_constants;
+    out << "  " << std::left << std::setw(15) << "  valid consts" << std::setw(14)
+        << to_string(t.certificate.definiteness)
+        << "(27) with rho* " + fmt(t.constants.rho) + ", beta* " + fmt(t.constants.beta) +
+               ", multipliers searched: lambda_max " + fmt(t.certificate.lambda_max)
+        << "\n";
   }
   const Assumption3Check& a = r.assumption3;
   if (a.search) {

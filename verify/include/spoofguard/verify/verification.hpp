@@ -54,6 +54,10 @@ struct VerificationReport {
   StructureCheck structure;
   std::optional<LmiCheck> lmi;                  ///< absent when skipped (lmi_skipped says why)
   std::optional<SkippedCheck> lmi_skipped;
+  /// When check 3 finds a declared constant invalid: (27) again with the tight rho, beta (eta kept)
+  /// and every multiplier searched, so the report shows what the gains give with valid constants.
+  /// Informative: the verdict already fails on assumption3.
+  std::optional<LmiCheck> lmi_with_tight_constants;
   Assumption3Check assumption3;
   std::optional<DetectabilityCheck> detectability;
   std::optional<AlphaCheck> alpha;
