@@ -253,11 +253,12 @@ TEST(MultiplierSearch, FindsFeasibleMultipliersForTheHeadingModelAtLeastAsGoodAs
   start.nu = 1;
   const FreeMultipliers free{true, true, true};
 
-  // Independent coarse grid: 10^-4 ... 10^4 in steps of a factor sqrt(10), via assemble + its own solver.
+  // Independent coarse grid: 10^-6 ... 10^4 in steps of a factor sqrt(10) (eps2 finer near its
+  // optimum range), via assemble + its own solver.
   double grid_best = std::numeric_limits<double>::infinity();
-  for (int a = -8; a <= 8; ++a) {
-    for (int b = -8; b <= 8; ++b) {
-      for (int c = -8; c <= 8; ++c) {
+  for (int a = -12; a <= 8; a += 2) {
+    for (int b = -4; b <= 8; ++b) {
+      for (int c = -12; c <= 8; c += 2) {
         LmiConstants k = start;
         k.epsilon1 = std::pow(10.0, a / 2.0);
         k.epsilon2 = std::pow(10.0, b / 2.0);

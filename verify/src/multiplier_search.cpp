@@ -96,9 +96,9 @@ class Objective {
   int evaluations_ = 0;
 };
 
-// One NLopt run from x (in place); every NLopt failure is caught here: the objective keeps the best
-// point it has seen, which is what the search returns (nlopt::roundoff_limited and forced_stop
-// still leave usable points behind).
+// One NLopt run from x; every NLopt failure is caught here: the objective keeps the best point it
+// has seen, which is what the search returns (nlopt::roundoff_limited and forced_stop still leave
+// usable points behind).
 void run(nlopt::algorithm algorithm, Objective& objective, std::vector<double> x, int max_evaluations,
          double initial_step) {
   if (max_evaluations <= 0) return;
@@ -109,14 +109,43 @@ void run(nlopt::algorithm algorithm, Objective& objective, std::vector<double> x
     opt.set_upper_bounds(std::vector<double>(n, kLogUpper));
     opt.set_min_objective(&Objective::callback, &objective);
     opt.set_maxeval(max_evaluations);
-    opt.set_xtol_abs(1e-9);
-    opt.set_ftol_abs(1e-13);
-    if (initial_step > 0) opt.set_initial_step(std::vector<double>(n, initial_step));
+    if (initial_step > 0) {  // local: stop on a tiny step; the global pass uses its whole budget
+      opt.set_xtol_abs(1e-10);
+      opt.set_initial_step(std::vector<double>(n, initial_step));
+    }
     double value = 0;
     opt.optimize(x, value);
   } catch (const std::exception&) {
     // nlopt::roundoff_limited, nlopt::forced_stop, std::invalid_argument, std::runtime_error,
     // std::bad_alloc: the best point seen so far stays in the objective.
+  }
+}
+
+// Deterministic compass search from the best point (robust where lambda_max has a kink, which
+// stalls the model-based local methods): try +-step on each coordinate, halve the step when none
+// improves.
+void compass(Objective& objective, int max_evaluations) {
+  std::vector<double> x = objective.best_x();
+  double value = objective.best_value();
+  double step = 0.5;
+  const int stop = objective.evaluations() + max_evaluations;
+  while (step > 1e-9 && objective.evaluations() < stop) {
+    bool improved = false;
+    for (std::size_t i = 0; i < x.size() && objective.evaluations() < stop; ++i) {
+      for (const double sign : {-1.0, 1.0}) {
+        std::vector<double> y = x;
+        y[i] = std::clamp(y[i] + sign * step, kLogLower, kLogUpper);
+        if (y[i] == x[i]) continue;
+        const double v = objective(y);
+        if (v < value) {
+          x = y;
+          value = v;
+          improved = true;
+          break;
+        }
+      }
+    }
+    if (!improved) step /= 2;
   }
 }
 
@@ -150,11 +179,17 @@ MultiplierSearch search_multipliers(const models::AugmentedSystem& system, const
   const int global = static_cast<int>(std::clamp(affordable * 0.5, 30.0, 150.0 * dimension));
   const int local = static_cast<int>(std::clamp(affordable * 0.25, 30.0, 300.0));
 
-  // Global pass (deterministic DIRECT-L over the whole log box), then local polishing from the
-  // best point, derivative-free (lambda_max is not differentiable where eigenvalues cross).
+  // Global pass (deterministic DIRECT-L over the whole log box), then rounds of local polishing
+  // from the best point, derivative-free (lambda_max is not differentiable where eigenvalues
+  // cross), until a round gains less than 1e-12.
   run(nlopt::GN_DIRECT_L, objective, x0, global, 0);
-  run(nlopt::LN_BOBYQA, objective, objective.best_x(), local, 0.25);
-  run(nlopt::LN_NELDERMEAD, objective, objective.best_x(), local, 0.05);
+  for (int round = 0; round < 4; ++round) {
+    const double before = objective.best_value();
+    run(nlopt::LN_BOBYQA, objective, objective.best_x(), local, 0.5);
+    run(nlopt::LN_NELDERMEAD, objective, objective.best_x(), local, 0.1);
+    compass(objective, local);
+    if (!(objective.best_value() < before - 1e-12)) break;
+  }
 
   out.constants = objective.constants_at(objective.best_x());
   out.lambda_max = objective.best_value();
