@@ -16,6 +16,7 @@
 
 #include "../../verify/src/cholmod_cholesky.hpp"  // private adapter, tested directly
 #include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/model.hpp"
 #include "spoofguard/verify/lmi.hpp"
 
 namespace spoofguard::verify {
@@ -158,6 +159,36 @@ TEST(NegativeDefinite, FormationBoundWidensTheInconclusiveBand) {
   const Eigen::MatrixXd plus = -M;  // eigenvalues 1e-3 ... 3
   EXPECT_EQ(certify_negative_definite(plus, 1e-2).definiteness, Definiteness::kViolated);
   EXPECT_EQ(certify_negative_definite(plus, 1e-2 * 1e3).definiteness, Definiteness::kInconclusive);
+}
+
+TEST(NegativeDefinite, LmiMatricesWithin1e9OfTheBoundaryAtLargeScaleAreInconclusive) {
+  // (27) for the paper's gains is homogeneous: scaling K, L and the multipliers by 1e5 scales M by
+  // 1e5 and its rounding bound with it (tau of order 1e-7). Shift M so that its largest eigenvalue
+  // is +-1e-9, +-1e-10, 0 (the shift by a multiple of I is exact in the eigenvalues up to rounding of
+  // the diagonal): all within tau, so inconclusive; never certified when lambda_max >= 0.
+  const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_paper.toml");
+  const models::AugmentedSystem sys = models::augment(model);
+  Eigen::MatrixXd K = 1e5 * 10.0 * Eigen::MatrixXd::Identity(5, 5);
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(2, 5);
+  L(0, 3) = L(1, 4) = 1e5;
+  LmiConstants c;
+  c.rho = -10, c.beta = 0.01, c.eta = 0.01, c.epsilon1 = 1e5, c.epsilon2 = 1e7, c.nu = 1e3;
+  const Eigen::MatrixXd M = assemble_lmi27(sys, K, L, c);
+  const double formation = lmi27_formation_error_bound(sys, K, L, c);
+  const long double top = lambda_max_long_double(M);
+  for (double target : {-1e-9, -1e-10, 0.0, 1e-10, 1e-9}) {
+    const Eigen::MatrixXd shifted =
+        M + static_cast<double>(static_cast<long double>(target) - top) * Eigen::MatrixXd::Identity(15, 15);
+    const long double truth = lambda_max_long_double(shifted);
+    const NegativeDefiniteCertificate cert = certify_negative_definite(shifted, formation);
+    EXPECT_GT(cert.tau, 1e-9) << "rounding bound at this scale";
+    EXPECT_EQ(cert.definiteness, Definiteness::kInconclusive) << target;
+    if (truth >= 0) {
+      EXPECT_NE(cert.definiteness, Definiteness::kCertified) << target;
+    }
+  }
+  // The unshifted matrix (lambda_max = 1e5 * -1.8188) is certified at the same scale.
+  EXPECT_EQ(certify_negative_definite(M, formation).definiteness, Definiteness::kCertified);
 }
 
 TEST(NegativeDefinite, DenseAndCholmodAgreeOnRandomMatrices) {
