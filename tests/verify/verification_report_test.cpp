@@ -277,17 +277,32 @@ TEST(VerificationReport, HandBuiltHeadingGainsPassEveryCheck) {
 }
 
 TEST(VerificationReport, FloatGainsAreCheckedAsTheFirmwareHoldsThem) {
-  const Fixture f = heading();
+  Fixture f = heading();
+  // Entries that float cannot hold exactly: K scaled by 1 + 1/3 * 2^-20 (K^-1 L^T keeps its value
+  // only up to rounding), L by 1/3.
+  f.gains.K *= 1.0 + 1.0 / 3.0 * 0x1.0p-20;
+  f.gains.L /= 3.0;
   VerifyOptions options;
   options.scalar = ScalarType::kFloat;
   options.error_simulation.runs = 10;
   const VerificationReport r = verify_gains(f.model, f.gains, options);
   EXPECT_EQ(json::parse(report_json(r)).at("scalar"), "float");
   EXPECT_EQ(r.verdict, Verdict::kPass) << report_table(r);
-  // The held correction gain is the float one.
-  const GainsRecord held = gains_as_held(f.model, f.gains, ScalarType::kFloat);
-  const Eigen::MatrixXd M = held.K.fullPivLu().solve(held.L.transpose());
-  EXPECT_LT((M - M.cast<float>().cast<double>()).cwiseAbs().maxCoeff(), 1e-12);
+  // What the emitter writes and a float firmware holds: the double-derived gains rounded once.
+  const models::ObserverMatrices om = models::derive_observer_matrices(f.model, f.gains.K, f.gains.L, f.gains.Q);
+  const Eigen::MatrixXd M_f = om.correction_gain.cast<float>().cast<double>();
+  const Eigen::MatrixXd gamma_f = om.attack_gain.cast<float>().cast<double>();
+  const HeldGains held = gains_as_held(f.model, f.gains, ScalarType::kFloat);
+  EXPECT_EQ(held.correction_gain, M_f);
+  EXPECT_EQ(held.attack_gain, gamma_f);
+  EXPECT_NE(M_f, om.correction_gain) << "the test needs gains that float rounds";
+  // (27) is checked for G = Aa - M_f Ca: K^-1 L_eff^T reproduces M_f to rounding.
+  const Eigen::MatrixXd M_eff = held.K.llt().solve(held.L.transpose());
+  EXPECT_LT((M_eff - M_f).cwiseAbs().maxCoeff(), 1e-12 * M_f.cwiseAbs().maxCoeff());
+  // The double check keeps the record's L (K symmetric).
+  const HeldGains as_double = gains_as_held(f.model, f.gains, ScalarType::kDouble);
+  EXPECT_EQ(as_double.L, f.gains.L);
+  EXPECT_EQ(as_double.correction_gain, om.correction_gain);
 }
 
 TEST(VerificationReport, RecordedMultipliersAreUsed) {

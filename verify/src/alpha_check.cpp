@@ -28,6 +28,21 @@ std::string number(double x) {
 AlphaCheck check_alpha(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
                        const Eigen::MatrixXd& L, const Eigen::MatrixXd& Q, double nu,
                        double lipschitz_c) {
+  const Eigen::FullPivLU<Eigen::MatrixXd> k_lu(K);
+  if (!k_lu.isInvertible()) throw models::NumericalError("alpha check: K is singular");
+  // Xi = 2 (Phi_a Phi_a^T + Q)^-1 (24), attack gain Phi_a^T Xi.
+  const Eigen::MatrixXd S_inner = system.Phi_a * system.Phi_a.transpose() + Q;
+  const Eigen::LDLT<Eigen::MatrixXd> s_ldlt(0.5 * (S_inner + S_inner.transpose()));
+  if (s_ldlt.info() != Eigen::Success || !s_ldlt.isPositive()) {
+    throw models::NumericalError("alpha check: Phi_a Phi_a^T + Q is not positive definite");
+  }
+  const Eigen::MatrixXd attack_gain = (2.0 * s_ldlt.solve(system.Phi_a)).transpose();
+  return check_alpha(system, K, Q, k_lu.solve(L.transpose()), attack_gain, nu, lipschitz_c);
+}
+
+AlphaCheck check_alpha(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
+                       const Eigen::MatrixXd& Q, const Eigen::MatrixXd& correction_gain,
+                       const Eigen::MatrixXd& attack_gain, double nu, double lipschitz_c) {
   AlphaCheck r;
   const Eigen::Index p = system.Aa.rows();
   r.nu = nu;
@@ -43,9 +58,7 @@ AlphaCheck check_alpha(const models::AugmentedSystem& system, const Eigen::Matri
   r.k_min = k_eig.eigenvalues().minCoeff();
   r.k_max = k_eig.eigenvalues().maxCoeff();
 
-  const Eigen::FullPivLU<Eigen::MatrixXd> k_lu(K);
-  if (!k_lu.isInvertible()) throw models::NumericalError("alpha check: K is singular");
-  const Eigen::MatrixXd G = system.Aa - k_lu.solve(L.transpose()) * system.Ca;  // (23)
+  const Eigen::MatrixXd G = system.Aa - correction_gain * system.Ca;  // (23)
   if (!G.allFinite()) throw models::NumericalError("alpha check: G = Aa - K^-1 L^T Ca is not finite");
   r.norm_G = Eigen::JacobiSVD<Eigen::MatrixXd>(G).singularValues()(0);
   r.mu = r.norm_G + lipschitz_c;
@@ -53,15 +66,9 @@ AlphaCheck check_alpha(const models::AugmentedSystem& system, const Eigen::Matri
                    .singularValues()(0);
   r.rho_G = spectral_radius(G);
 
-  // (26): theta~_{k+1} = (I - Phi_a^T Xi Phi_a) theta~_k, Xi = 2 (Phi_a Phi_a^T + Q)^-1 (24).
-  const Eigen::MatrixXd S_inner = system.Phi_a * system.Phi_a.transpose() + Q;
-  const Eigen::LDLT<Eigen::MatrixXd> s_ldlt(0.5 * (S_inner + S_inner.transpose()));
-  if (s_ldlt.info() != Eigen::Success || !s_ldlt.isPositive()) {
-    throw models::NumericalError("alpha check: Phi_a Phi_a^T + Q is not positive definite");
-  }
-  const Eigen::MatrixXd xi_phi = 2.0 * s_ldlt.solve(system.Phi_a);  // Xi Phi_a
+  // (26): theta~_{k+1} = (I - Phi_a^T Xi Phi_a) theta~_k.
   const Eigen::Index q = system.Phi_a.cols();
-  r.rho_theta = spectral_radius(Eigen::MatrixXd::Identity(q, q) - system.Phi_a.transpose() * xi_phi);
+  r.rho_theta = spectral_radius(Eigen::MatrixXd::Identity(q, q) - attack_gain * system.Phi_a);
 
   const double bracket_factor = std::pow(r.sigma_max_phi_a * r.sigma_max_phi_a + r.q_max, 2) / (4.0 * r.q_min);
   if (nu > 0 && r.q_min > 0) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <sstream>
+#include <stdexcept>
 
 #include "spoofguard/models/input_error.hpp"
 #include "spoofguard/models/scenario.hpp"
@@ -161,6 +163,17 @@ Decay realizable_run(const models::Model& model, const models::AugmentedSystem& 
   return d;
 }
 
+std::string worst_ratio_text(const std::vector<ErrorDecay>& results) {
+  double worst = 0;
+  for (const ErrorDecay& e : results) {
+    if (e.system == "realizable observer") worst = std::max(worst, e.worst_final_ratio);
+  }
+  std::ostringstream s;
+  s.precision(3);
+  s << worst;
+  return s.str();
+}
+
 ErrorDecay summarize(const std::string& trajectory, const std::string& system, int steps,
                      const std::vector<Decay>& runs) {
   ErrorDecay e;
@@ -192,6 +205,18 @@ ErrorDecay summarize(const std::string& trajectory, const std::string& system, i
 ErrorSimulationCheck check_error_simulation(const models::Model& model, const GainsRecord& gains,
                                             const std::vector<std::filesystem::path>& scenarios,
                                             const ErrorSimulationOptions& options) {
+  if (model.kind != models::ModelKind::kCarLike) {
+    return check_error_simulation(model, gains, MatrixXd(), MatrixXd(), scenarios, options);
+  }
+  const models::ObserverMatrices om = models::derive_observer_matrices(model, gains.K, gains.L, gains.Q);
+  return check_error_simulation(model, gains, om.correction_gain, om.attack_gain, scenarios, options);
+}
+
+ErrorSimulationCheck check_error_simulation(const models::Model& model, const GainsRecord& gains,
+                                            const Eigen::MatrixXd& correction_gain,
+                                            const Eigen::MatrixXd& attack_gain,
+                                            const std::vector<std::filesystem::path>& scenarios,
+                                            const ErrorSimulationOptions& options) {
   ErrorSimulationCheck check;
   if (model.kind != models::ModelKind::kCarLike) {
     check.verdict = Verdict::kNotChecked;
@@ -199,10 +224,13 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const Ga
     return check;
   }
   const models::AugmentedSystem sys = models::augment(model);
-  const models::ObserverMatrices om = models::derive_observer_matrices(model, gains.K, gains.L, gains.Q);
-  const MatrixXd G = sys.Aa - om.correction_gain * sys.Ca;  // (23)
-  const MatrixXd S = om.attack_gain * sys.Phi_a;            // Phi_a^T Xi Phi_a (26)
-  const MatrixXd gamma_w = om.attack_gain.rightCols(model.m());
+  if (correction_gain.rows() != model.p() || correction_gain.cols() != model.m() ||
+      attack_gain.rows() != model.q() || attack_gain.cols() != model.p()) {
+    throw std::invalid_argument("check_error_simulation: correction gain must be p x m, attack gain q x p");
+  }
+  const MatrixXd G = sys.Aa - correction_gain * sys.Ca;  // (23)
+  const MatrixXd S = attack_gain * sys.Phi_a;            // Phi_a^T Xi Phi_a (26)
+  const MatrixXd gamma_w = attack_gain.rightCols(model.m());
 
   std::vector<Trajectory> trajectories;
   if (scenarios.empty()) {
@@ -211,8 +239,14 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const Ga
     for (const auto& file : scenarios) trajectories.push_back(scenario_trajectory(model, gains, file));
   }
 
-  std::mt19937_64 rng(options.seed);
-  std::uniform_real_distribution<double> uniform(-options.initial_error, options.initial_error);
+  // Uniform in [-e, e] from the top 53 bits of mt19937_64 (bit-identical on every standard library,
+  // unlike std::uniform_real_distribution).
+  std::mt19937_64 engine(options.seed);
+  const auto uniform = [&](std::mt19937_64& e) {
+    const double unit = static_cast<double>(e() >> 11) * 0x1.0p-53;  // [0, 1)
+    return options.initial_error * (2.0 * unit - 1.0);
+  };
+  std::mt19937_64& rng = engine;
   bool all_printed_decay = true, realizable_diverged = false;
   for (const Trajectory& t : trajectories) {
     std::vector<Decay> printed, realizable;
@@ -221,7 +255,7 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const Ga
       for (Eigen::Index i = 0; i < z_err.size(); ++i) z_err(i) = uniform(rng);
       for (Eigen::Index i = 0; i < theta_err.size(); ++i) theta_err(i) = uniform(rng);
       printed.push_back(printed_error_run(model, sys, G, S, t, z_err, theta_err));
-      realizable.push_back(realizable_run(model, sys, om.correction_gain, gamma_w, t, z_err, theta_err));
+      realizable.push_back(realizable_run(model, sys, correction_gain, gamma_w, t, z_err, theta_err));
     }
     check.results.push_back(summarize(t.name, "printed (25)-(26)", t.steps(), printed));
     check.results.push_back(summarize(t.name, "realizable observer", t.steps(), realizable));
@@ -237,7 +271,8 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const Ga
                          ? "every run of the printed error system (25)-(26) fell below 1 % of its initial error"
                          : "some run of the printed error system (25)-(26) did not fall below 1 % of its initial error";
   what += realizable_diverged ? "; the realizable observer diverged (the runtime would blow up with these gains)"
-                              : "; the realizable observer stayed bounded";
+                              : "; the realizable observer did not diverge (worst final/initial " +
+                                    worst_ratio_text(check.results) + ")";
   check.reason = what + "; evidence from " + std::to_string(options.runs) +
                  " seeded random initial errors per trajectory, not a proof (the realizable observer is not "
                  "asked to decay: its neutral direction is docs/math.md 9.2)";

@@ -1,6 +1,7 @@
 #include "spoofguard/verify/verification.hpp"
 
 #include <chrono>
+#include <limits>
 
 #include "spoofguard/models/input_error.hpp"
 
@@ -15,17 +16,23 @@ bool blocks_pass(Verdict v) { return v == Verdict::kPass || v == Verdict::kNotCh
 
 std::string to_string(ScalarType scalar) { return scalar == ScalarType::kFloat ? "float" : "double"; }
 
-GainsRecord gains_as_held(const models::Model& model, const GainsRecord& gains, ScalarType scalar) {
-  if (scalar == ScalarType::kDouble) return gains;
-  GainsRecord held = gains;
-  held.K = round_to_float(gains.K);
-  held.L = round_to_float(gains.L);
-  held.Q = round_to_float(gains.Q);
-  // The firmware multiplies with M_f = float(K_f^-1 L_f^T); (27) is a statement about
-  // G = Aa - M Ca, so it is checked with L_eff^T = K_f M_f (then K_f^-1 L_eff^T = M_f).
-  const models::ObserverMatrices om = models::derive_observer_matrices(model, held.K, held.L, held.Q);
-  const Eigen::MatrixXd M_f = round_to_float(om.correction_gain);
-  held.L = (held.K * M_f).transpose();
+HeldGains gains_as_held(const models::Model& model, const GainsRecord& gains, ScalarType scalar) {
+  HeldGains held;
+  held.K = 0.5 * (gains.K + gains.K.transpose());
+  held.Q = 0.5 * (gains.Q + gains.Q.transpose());
+  const models::ObserverMatrices om = models::derive_observer_matrices(model, gains.K, gains.L, gains.Q);
+  held.correction_gain = om.correction_gain;
+  held.attack_gain = om.attack_gain;
+  if (scalar == ScalarType::kFloat) {
+    const double float_max = static_cast<double>(std::numeric_limits<float>::max());
+    if (held.correction_gain.cwiseAbs().maxCoeff() > float_max || held.attack_gain.cwiseAbs().maxCoeff() > float_max) {
+      throw models::NumericalError("the correction or attack gain overflows float");
+    }
+    held.correction_gain = round_to_float(held.correction_gain);
+    held.attack_gain = round_to_float(held.attack_gain);
+  }
+  const bool record_as_is = scalar == ScalarType::kDouble && gains.K == held.K;
+  held.L = record_as_is ? gains.L : Eigen::MatrixXd((held.K * held.correction_gain).transpose());
   return held;
 }
 
@@ -45,21 +52,20 @@ VerificationReport verify_gains(const models::Model& model, const GainsRecord& g
 
   const models::AugmentedSystem system = models::augment(model);
 
-  // 1. Structure, on the gains rounded to the chosen scalar.
-  GainsRecord rounded = gains;
-  if (options.scalar == ScalarType::kFloat) {
-    rounded.K = round_to_float(gains.K);
-    rounded.L = round_to_float(gains.L);
-    rounded.Q = round_to_float(gains.Q);
-  }
-  report.structure = check_structure(model, rounded.K, rounded.L, rounded.Q);
-  const bool structure_ok = report.structure.verdict == Verdict::kPass;
-  GainsRecord held = rounded;
+  // 1. Structure of the record's gains; then the matrices the runtime holds (docs/verify.md).
+  report.structure = check_structure(model, gains.K, gains.L, gains.Q);
+  bool structure_ok = report.structure.verdict == Verdict::kPass;
+  HeldGains held;
   if (structure_ok) {
-    held = gains_as_held(model, gains, options.scalar);
-    held.K = 0.5 * (held.K + held.K.transpose());  // within kSymmetryTolerance of K; (27) needs K = K^T
-    held.Q = 0.5 * (held.Q + held.Q.transpose());
+    try {
+      held = gains_as_held(model, gains, options.scalar);
+    } catch (const models::NumericalError& e) {
+      report.structure.problems.push_back(std::string("the observer matrices cannot be formed: ") + e.what());
+      report.structure.verdict = Verdict::kFail;
+      structure_ok = false;
+    }
   }
+  GainsRecord held_record = gains;  // drives the scenarios' closed loops (check 6)
 
   // 3. Assumption 3 first: "auto" constants of (27) come from it.
   report.assumption3 = check_assumption3(model, options.assumption3);
@@ -142,14 +148,15 @@ VerificationReport verify_gains(const models::Model& model, const GainsRecord& g
     report.alpha_skipped = SkippedCheck{"not checked: the Lipschitz constant c of (30) is unknown for this f"};
   } else {
     const double nu = report.lmi ? report.lmi->constants.nu : constants.nu;
-    report.alpha = check_alpha(system, held.K, held.L, held.Q, nu, a3.lipschitz_c);
+    report.alpha = check_alpha(system, held.K, held.Q, held.correction_gain, held.attack_gain, nu, a3.lipschitz_c);
   }
 
   // 6. Error dynamics by simulation.
   if (!structure_ok) {
     report.simulation_skipped = SkippedCheck{"not checked: the structure check failed"};
   } else {
-    report.simulation = check_error_simulation(model, held, options.scenarios, options.error_simulation);
+    report.simulation = check_error_simulation(model, held_record, held.correction_gain, held.attack_gain,
+                                               options.scenarios, options.error_simulation);
   }
 
   bool pass = structure_ok && blocks_pass(a3.verdict) && report.detectability->verdict == Verdict::kPass;

@@ -27,9 +27,15 @@ struct AlphaCheck {
   double rho_theta = 0;        ///< spectral radius of I - Phi_a^T Xi Phi_a (26)
 };
 
-/// K, L, Q: candidate gains (K, Q symmetric positive definite: the structure check passed).
+/// K, L, Q: candidate gains (K, Q symmetric positive definite: the structure check passed);
+/// G = Aa - K^-1 L^T Ca (23) and Phi_a^T Xi (24) are derived from them in double.
 AlphaCheck check_alpha(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
                        const Eigen::MatrixXd& L, const Eigen::MatrixXd& Q, double nu,
                        double lipschitz_c);
+/// The same with the correction gain M = K^-1 L^T (p x m) and the attack gain Phi_a^T Xi (q x p)
+/// as the runtime holds them (e.g. rounded to float): G = Aa - M Ca, (26) with I - attack_gain Phi_a.
+AlphaCheck check_alpha(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
+                       const Eigen::MatrixXd& Q, const Eigen::MatrixXd& correction_gain,
+                       const Eigen::MatrixXd& attack_gain, double nu, double lipschitz_c);
 
 }  // namespace spoofguard::verify

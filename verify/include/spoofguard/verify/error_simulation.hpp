@@ -46,5 +46,12 @@ struct ErrorSimulationCheck {
 ErrorSimulationCheck check_error_simulation(const models::Model& model, const GainsRecord& gains,
                                             const std::vector<std::filesystem::path>& scenarios,
                                             const ErrorSimulationOptions& options = {});
+/// The same with the correction gain K^-1 L^T (p x m) and the attack gain Phi_a^T Xi (q x p) as the
+/// runtime holds them (e.g. rounded to float); `gains` then only drives the scenarios' closed loops.
+ErrorSimulationCheck check_error_simulation(const models::Model& model, const GainsRecord& gains,
+                                            const Eigen::MatrixXd& correction_gain,
+                                            const Eigen::MatrixXd& attack_gain,
+                                            const std::vector<std::filesystem::path>& scenarios,
+                                            const ErrorSimulationOptions& options = {});
 
 }  // namespace spoofguard::verify

@@ -29,11 +29,22 @@ struct VerifyOptions {
   CholeskyBackend backend = CholeskyBackend::kAutomatic;
 };
 
-/// The gains as a firmware of the chosen scalar holds them: for float, K, L, Q rounded to float and
-/// L replaced by L_eff = (K_f M_f)^T, where M_f = float(K_f^-1 L_f^T) is the correction gain the
-/// firmware multiplies with, so (27) is checked for the G = Aa - M_f Ca that actually runs.
-/// For double, the record unchanged. Throws models::NumericalError when K_f is singular.
-GainsRecord gains_as_held(const models::Model& model, const GainsRecord& gains, ScalarType scalar);
+/// The gains as a runtime of the chosen scalar holds them, and the matrices (27) is checked with.
+/// The runtime never holds K, L, Q: it holds the correction gain M = K^-1 L^T and the attack gain
+/// Phi_a^T Xi, derived in double from the record (as spoofguard-emit does) and, for float, rounded to
+/// float once. (27) is a statement about G = Aa - M Ca with Lyapunov matrix K, so it is checked with
+/// the symmetric part K_s of K and L_eff = (K_s M)^T (K_s^-1 L_eff^T = M up to rounding): for double
+/// and an exactly symmetric K this is L itself.
+struct HeldGains {
+  Eigen::MatrixXd K;                ///< symmetric part of the record's K (the Lyapunov matrix)
+  Eigen::MatrixXd L;                ///< L_eff
+  Eigen::MatrixXd Q;                ///< symmetric part of the record's Q
+  Eigen::MatrixXd correction_gain;  ///< M as held (p x m)
+  Eigen::MatrixXd attack_gain;      ///< Phi_a^T Xi as held (q x p)
+};
+/// Throws models::NumericalError when the observer matrices cannot be derived (singular or
+/// ill-conditioned K, Phi_a Phi_a^T + Q) or a held value overflows the scalar.
+HeldGains gains_as_held(const models::Model& model, const GainsRecord& gains, ScalarType scalar);
 
 /// A check that did not run (an earlier one failed, or it does not apply), with the reason.
 struct SkippedCheck {
