@@ -112,3 +112,48 @@ TEST(Detectability, StateNames) {
 
 }  // namespace
 }  // namespace spoofguard::verify
+
+namespace spoofguard::verify {
+namespace {
+
+TEST(Detectability, DefectiveEigenvalueOnTheUnitCircleIsFound) {
+  // Companion matrix of (s - 1)^3 (a triple, defective eigenvalue 1), C = [[1, -1, 0], [0, 1, -1]]:
+  // v = (1, 1, 1) has A v = v and C v = 0 exactly. Computed eigenvalues of A scatter by ~1e-5 around 1,
+  // where PBH at each of them is far from singular.
+  const models::Model model =
+      generic_model("[[0, 1, 0], [0, 0, 1], [1, -3, 3]]", "[[1, -1, 0], [0, 1, -1]]", "[[1], [0]]", "[[5, 0], [0, 5]]");
+  const models::AugmentedSystem sys = models::augment(model);
+  const DetectabilityCheck d = check_detectability(model, sys, 0.0);
+  EXPECT_EQ(d.verdict, Verdict::kFail);
+  ASSERT_EQ(d.modes.size(), 1u);
+  EXPECT_NEAR(d.modes[0].eigenvalue.real(), 1.0, 1e-9);
+  Eigen::VectorXcd expected = Eigen::VectorXcd::Zero(5);
+  expected.head(3).setConstant(1.0 / std::sqrt(3.0));
+  EXPECT_LT((d.modes[0].direction - expected).norm(), 1e-6);
+  expect_is_undetectable(sys, d.modes[0]);
+}
+
+TEST(Detectability, UnmeasuredDoubleIntegratorIsOneUndetectableJordanBlock) {
+  // x1' = x1 + x2, x2' = x2 (a Jordan block at 1), x3 measured and stable: the unobservable subspace
+  // is span(e1, e2), A on it has the eigenvalue 1 twice with the single eigenvector e1.
+  const models::Model model = generic_model("[[1, 1, 0], [0, 1, 0], [0, 0, 0.5]]", "[[0, 0, 1]]", "[[1]]", "[[5]]");
+  const models::AugmentedSystem sys = models::augment(model);
+  const DetectabilityCheck d = check_detectability(model, sys, 0.0);
+  EXPECT_EQ(d.verdict, Verdict::kFail);
+  ASSERT_EQ(d.modes.size(), 1u);
+  EXPECT_NEAR(std::abs(d.modes[0].eigenvalue), 1.0, 1e-9);
+  EXPECT_NEAR(std::abs(d.modes[0].direction(0)), 1.0, 1e-6);
+  EXPECT_THAT(d.modes[0].description, HasSubstr("algebraic multiplicity 2"));
+  expect_is_undetectable(sys, d.modes[0]);
+}
+
+TEST(Detectability, NothingMeasuredReportsEveryDirection) {
+  // A = I_2, C = [0 0]: every direction is unobservable; eigenvalue 1 with two eigenvectors.
+  const models::Model model = generic_model("[[1, 0], [0, 1]]", "[[0, 0]]", "[[1]]", "[[5]]");
+  const DetectabilityCheck d = check_detectability(model, models::augment(model), 0.0);
+  EXPECT_EQ(d.verdict, Verdict::kFail);
+  EXPECT_EQ(d.modes.size(), 2u);
+}
+
+}  // namespace
+}  // namespace spoofguard::verify

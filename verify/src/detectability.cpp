@@ -57,54 +57,115 @@ std::vector<std::string> augmented_state_names(const models::Model& model) {
   return names;
 }
 
-// PBH (docs/math.md 7.2): lambda with |lambda| >= 1 is undetectable iff [Aa - lambda I; Ca] loses
-// rank; the null vectors are the directions Ca cannot see.
+// Undetectable modes (docs/math.md 7.2). They are the modes of A restricted to the unobservable
+// subspace of (A, C), which is exactly the x-block of the unobservable subspace of (Aa, Ca) (A_ft is
+// invertible). Testing PBH at each computed eigenvalue of Aa instead would miss a defective
+// eigenvalue: a Jordan block of size k is computed as a cluster of radius ~u^(1/k), where
+// [Aa - lambda I; Ca] is far from singular. The subspace is found from the observability matrix, the
+// restricted eigenvalues are clustered and each cluster is represented by its mean (accurate to
+// O(u) even for a Jordan block), and PBH at that mean gives the directions.
 DetectabilityCheck check_detectability(const models::Model& model, const models::AugmentedSystem& system,
                                        double c1) {
   DetectabilityCheck r;
-  const Eigen::MatrixXd& Aa = system.Aa;
-  const Eigen::MatrixXd& Ca = system.Ca;
-  const Eigen::Index p = Aa.rows();
-  Eigen::MatrixXd stacked(p + Ca.rows(), p);
-  stacked << Aa, Ca;
+  const Eigen::MatrixXd& A = model.A;
+  const Eigen::MatrixXd& C = model.C;
+  const Eigen::Index n = A.rows(), m = C.rows(), p = system.Aa.rows();
+  Eigen::MatrixXd stacked(p + system.Ca.rows(), p);
+  stacked << system.Aa, system.Ca;
   const double scale = std::max(1.0, stacked.jacobiSvd().singularValues()(0));
   r.tolerance = 1e-9 * scale;
   r.unit_circle_tolerance = 1e-9;
   const auto names = augmented_state_names(model);
 
-  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> eig(Aa.cast<std::complex<double>>());
-  std::vector<std::complex<double>> tested;
-  for (Eigen::Index k = 0; k < p; ++k) {
-    const std::complex<double> lambda = eig.eigenvalues()(k);
-    if (std::abs(lambda) < 1.0 - r.unit_circle_tolerance) continue;
-    // A repeated eigenvalue is tested once; its whole null space is reported.
-    const bool seen = std::any_of(tested.begin(), tested.end(), [&](std::complex<double> t) {
-      return std::abs(t - lambda) <= 1e-7 * std::max(1.0, std::abs(lambda));
-    });
-    if (seen) continue;
-    tested.push_back(lambda);
-    Eigen::MatrixXcd pbh(p + Ca.rows(), p);
-    pbh << Aa.cast<std::complex<double>>() - lambda * Eigen::MatrixXcd::Identity(p, p),
-        Ca.cast<std::complex<double>>();
-    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(pbh, Eigen::ComputeFullV);
-    const auto& sigma = svd.singularValues();
-    for (Eigen::Index j = 0; j < p; ++j) {
-      if (sigma(j) > r.tolerance) continue;
-      UndetectableMode mode;
-      mode.eigenvalue = lambda;
-      mode.pbh_sigma_min = sigma(j);
-      Eigen::VectorXcd v = svd.matrixV().col(j);
-      Eigen::Index largest = 0;
-      v.cwiseAbs().maxCoeff(&largest);
-      v *= std::conj(v(largest)) / std::abs(v(largest));  // largest entry real and positive
-      for (Eigen::Index i = 0; i < v.size(); ++i) {
-        if (std::abs(v(i)) < 1e-14) v(i) = 0.0;
+  // Observability matrix [C; C A; ...; C A^(n-1)], each block scaled by 1 / max(1, ||A||)^k so that
+  // powers of an unstable A do not swamp the tolerance.
+  const double a_norm = std::max(1.0, A.jacobiSvd().singularValues()(0));
+  Eigen::MatrixXd O(n * m, n);
+  Eigen::MatrixXd block = C;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    O.middleRows(k * m, m) = block;
+    block = block * A / a_norm;
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> o_svd(O, Eigen::ComputeFullV);
+  const double o_tol = 1e-9 * std::max(1.0, o_svd.singularValues().size() ? o_svd.singularValues()(0) : 0.0);
+  std::vector<Eigen::Index> null_columns;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double sigma = j < o_svd.singularValues().size() ? o_svd.singularValues()(j) : 0.0;
+    if (sigma <= o_tol) null_columns.push_back(j);
+  }
+  if (!null_columns.empty()) {
+    Eigen::MatrixXd N(n, static_cast<Eigen::Index>(null_columns.size()));
+    for (std::size_t i = 0; i < null_columns.size(); ++i) {
+      N.col(static_cast<Eigen::Index>(i)) = o_svd.matrixV().col(null_columns[i]);
+    }
+    const Eigen::MatrixXd A_N = N.transpose() * A * N;  // A on its invariant unobservable subspace
+    Eigen::ComplexEigenSolver<Eigen::MatrixXcd> eig(A_N.cast<std::complex<double>>());
+    // Single-linkage clusters of radius 1e-4 max(1, |lambda|).
+    const Eigen::Index k = A_N.rows();
+    std::vector<int> cluster(static_cast<std::size_t>(k), -1);
+    int clusters = 0;
+    for (Eigen::Index i = 0; i < k; ++i) {
+      if (cluster[static_cast<std::size_t>(i)] >= 0) continue;
+      cluster[static_cast<std::size_t>(i)] = clusters;
+      for (bool grew = true; grew;) {
+        grew = false;
+        for (Eigen::Index j = 0; j < k; ++j) {
+          if (cluster[static_cast<std::size_t>(j)] >= 0) continue;
+          for (Eigen::Index l = 0; l < k; ++l) {
+            if (cluster[static_cast<std::size_t>(l)] != clusters) continue;
+            const std::complex<double> a = eig.eigenvalues()(j), b = eig.eigenvalues()(l);
+            if (std::abs(a - b) <= 1e-4 * std::max(1.0, std::abs(b))) {
+              cluster[static_cast<std::size_t>(j)] = clusters;
+              grew = true;
+              break;
+            }
+          }
+        }
       }
-      mode.direction = v;
-      mode.description = direction_text(v, names, model) + " (eigenvalue " + eigenvalue_text(lambda) +
-                         ", |lambda| = " + number(std::abs(lambda)) +
-                         "): Aa v = lambda v and Ca v = 0, the measurement never sees it";
-      r.modes.push_back(mode);
+      ++clusters;
+    }
+    for (int c = 0; c < clusters; ++c) {
+      std::complex<double> sum = 0.0;
+      int multiplicity = 0;
+      for (Eigen::Index i = 0; i < k; ++i) {
+        if (cluster[static_cast<std::size_t>(i)] == c) sum += eig.eigenvalues()(i), ++multiplicity;
+      }
+      std::complex<double> lambda = sum / static_cast<double>(multiplicity);
+      if (std::abs(lambda.imag()) <= 1e-12 * std::max(1.0, std::abs(lambda))) lambda = lambda.real();
+      if (std::abs(lambda) < 1.0 - r.unit_circle_tolerance) continue;
+      // Directions: null vectors of A_N - lambda I (loose tolerance: lambda carries the cluster's
+      // rounding), mapped back to z = [N w; 0].
+      Eigen::MatrixXcd shifted = A_N.cast<std::complex<double>>() - lambda * Eigen::MatrixXcd::Identity(k, k);
+      Eigen::JacobiSVD<Eigen::MatrixXcd> svd(shifted, Eigen::ComputeFullV);
+      const double null_tol = 1e-6 * std::max(1.0, std::abs(lambda));
+      std::vector<Eigen::Index> directions;
+      for (Eigen::Index j = 0; j < k; ++j) {
+        if (svd.singularValues()(j) <= null_tol) directions.push_back(j);
+      }
+      if (directions.empty()) directions.push_back(k - 1);  // the nearest to a null vector
+      for (const Eigen::Index j : directions) {
+        Eigen::VectorXcd v = Eigen::VectorXcd::Zero(p);
+        v.head(n) = N.cast<std::complex<double>>() * svd.matrixV().col(j);
+        v.normalize();
+        Eigen::Index largest = 0;
+        v.cwiseAbs().maxCoeff(&largest);
+        v *= std::conj(v(largest)) / std::abs(v(largest));  // largest entry real and positive
+        for (Eigen::Index i = 0; i < v.size(); ++i) {
+          if (std::abs(v(i)) < 1e-14) v(i) = 0.0;
+        }
+        Eigen::MatrixXcd pbh(p + system.Ca.rows(), p);
+        pbh << system.Aa.cast<std::complex<double>>() - lambda * Eigen::MatrixXcd::Identity(p, p),
+            system.Ca.cast<std::complex<double>>();
+        UndetectableMode mode;
+        mode.eigenvalue = lambda;
+        mode.direction = v;
+        mode.pbh_sigma_min = (pbh * v).norm();
+        mode.description = direction_text(v, names, model) + " (eigenvalue " + eigenvalue_text(lambda) +
+                           ", |lambda| = " + number(std::abs(lambda)) +
+                           (multiplicity > 1 ? ", algebraic multiplicity " + std::to_string(multiplicity) : "") +
+                           "): Aa v = lambda v and Ca v = 0, the measurement never sees it";
+        r.modes.push_back(mode);
+      }
     }
   }
   if (r.modes.empty()) {

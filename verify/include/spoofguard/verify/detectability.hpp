@@ -14,7 +14,7 @@ namespace spoofguard::verify {
 struct UndetectableMode {
   std::complex<double> eigenvalue;
   Eigen::VectorXcd direction;    ///< unit v (z coordinates), phase chosen so the largest entry is real > 0
-  double pbh_sigma_min = 0;      ///< smallest singular value of [Aa - lambda I; Ca]
+  double pbh_sigma_min = 0;      ///< |[Aa - lambda I; Ca] v|: the PBH residual of the direction
   std::string description;       ///< e.g. "heading error phi: Aa v = v, Ca v = 0"
 };
 
@@ -26,8 +26,10 @@ struct DetectabilityCheck {
   std::string consequence;           ///< what an undetectable mode means for (27) (notes.md)
 };
 
-/// PBH test on every eigenvalue of Aa with |lambda| >= 1 - unit_circle_tolerance: rank deficiency of
-/// [Aa - lambda I; Ca] when sigma_min <= tolerance = 1e-9 max(1, ||[Aa; Ca]||_2).
+/// The modes of A on the unobservable subspace of (A, C) (null space of the observability matrix,
+/// singular values <= 1e-9 of the largest), clustered (radius 1e-4 max(1, |lambda|), mean as the
+/// eigenvalue) so that a defective eigenvalue is found; those with |lambda| >= 1 - 1e-9 are reported,
+/// each direction a null vector of A - lambda I there, as z = [x; 0] (docs/math.md 7.2).
 /// `c1` is c1 = nu + epsilon1 rho + epsilon2 beta of (35) for the constants in use (named in the
 /// consequence when a mode exists).
 DetectabilityCheck check_detectability(const models::Model& model, const models::AugmentedSystem& system,
