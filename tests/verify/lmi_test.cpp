@@ -387,3 +387,40 @@ TEST(Lmi27, Strings) {
 
 }  // namespace
 }  // namespace spoofguard::verify
+
+namespace spoofguard::verify {
+namespace {
+
+TEST(Lmi27, UnderflowingDataIsRefusedNotCertified) {
+  // K = 2^-1074 I: K Aa rounds to 0, so the computed M is -2^-1074 I although the exact (27) is not
+  // negative definite (an independent rational computation shows a negative pivot of -(M)). Below
+  // 2^-900 the relative rounding model fails: the certificate must refuse, not certify.
+  const double t = std::ldexp(1.0, -1074);
+  models::AugmentedSystem sys;
+  sys.Aa = Eigen::MatrixXd::Constant(2, 2, 0.49);
+  sys.Ca = Eigen::MatrixXd(1, 2);
+  sys.Ca << 0, 1;
+  const Eigen::MatrixXd K = t * Eigen::MatrixXd::Identity(2, 2);
+  const Eigen::MatrixXd L = Eigen::MatrixXd::Zero(1, 2);
+  LmiConstants c;
+  c.epsilon2 = 2 * t;
+  const Eigen::MatrixXd M = assemble_lmi27(sys, K, L, c);
+  const double bound = lmi27_formation_error_bound(sys, K, L, c);
+  EXPECT_GT(bound, 0.0) << "the absolute underflow terms are in the bound";
+  try {
+    certify_negative_definite(M, bound);
+    FAIL() << "certified or decided an underflowing matrix";
+  } catch (const models::NumericalError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("below 2^-900"));
+  }
+  EXPECT_THROW(check_lmi(sys, K, L, c, {}), models::NumericalError);
+  // The same data scaled by 2^1000 (exact) is of normal size and is decided.
+  const double s = std::ldexp(1.0, 1000);
+  LmiConstants cs = c;
+  cs.epsilon2 *= s;
+  EXPECT_NO_THROW(certify_negative_definite(assemble_lmi27(sys, s * K, L, cs),
+                                            lmi27_formation_error_bound(sys, s * K, L, cs)));
+}
+
+}  // namespace
+}  // namespace spoofguard::verify

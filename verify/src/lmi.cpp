@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
+#include <vector>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -157,35 +158,45 @@ double lmi27_formation_error_bound(const models::AugmentedSystem& system, const 
   const LmiCoefficients c = lmi_coefficients(k);
   // |fl(c_i) - c_i| (Higham Lemma 3.5 on the short sums of products of (35)); c4 = -epsilon2 is exact.
   const double e1 = gamma(3) * (std::abs(k.nu) + std::abs(k.epsilon1 * k.rho) +
-                                std::abs(k.epsilon2 * k.beta));
-  const double e2 = 0.5 * gamma(2) * (std::abs(k.eta * k.epsilon2) + std::abs(k.epsilon1));
+                                std::abs(k.epsilon2 * k.beta)) +
+                    4 * std::numeric_limits<double>::denorm_min();
+  const double e2 = 0.5 * gamma(2) * (std::abs(k.eta * k.epsilon2) + std::abs(k.epsilon1)) +
+                    4 * std::numeric_limits<double>::denorm_min();
   // |fl(P) - P| <= gamma_{p+1} |K||Aa| + gamma_{m+1} |L^T||Ca| entrywise (inner products of length
   // p and m, then one subtraction).
   const Eigen::MatrixXd absKA = K.cwiseAbs() * system.Aa.cwiseAbs();
   const Eigen::MatrixXd absLC = L.transpose().cwiseAbs() * system.Ca.cwiseAbs();
+  // Below DBL_MIN a rounding is no longer relative: each operation may add an absolute error of
+  // up to 2^-1075 (Higham (2.8)); an inner product of length n has 2n operations. certify_negative_definite
+  // refuses matrices small enough for these terms to matter; they are added here all the same.
+  const double underflow = std::numeric_limits<double>::denorm_min();
   const Eigen::MatrixXd BP =
-      gamma(static_cast<double>(p) + 1) * absKA + gamma(m + 1) * absLC;
+      (gamma(static_cast<double>(p) + 1) * absKA + gamma(m + 1) * absLC).array() +
+      (static_cast<double>(p) + m + 1) * underflow;
   const Eigen::MatrixXd KA = K * system.Aa;  // formed as in assemble_lmi27, for |P_ii| below
   const Eigen::MatrixXd LC = L.transpose() * system.Ca;
   const Eigen::MatrixXd P = KA - LC;
-  // Entrywise bound B of |E| = |fl(M) - M|, block by block; ||E||_2 <= ||B||_2 <= ||B||_F.
-  double sum_sq = 0;
+  // Entrywise bound B of |E| = |fl(M) - M|, block by block; ||E||_2 <= ||B||_2 <= ||B||_F
+  // (stableNorm: entries near the underflow threshold must not square to 0).
+  std::vector<double> entries;
+  entries.reserve(static_cast<std::size_t>(4 * p * p + 2 * p));
   // Blocks (2,1) and (1,2): P + c3 I and its transpose; (3,1) and (1,3): P and its transpose.
   for (Eigen::Index j = 0; j < p; ++j) {
     for (Eigen::Index i = 0; i < p; ++i) {
       double b = BP(i, j);
       const double b_plain = b;
       if (i == j) b += e2 + u * (std::abs(P(i, i)) + BP(i, i) + std::abs(c.c2) + e2);
-      sum_sq += 2 * b * b + 2 * b_plain * b_plain;
+      entries.insert(entries.end(), {b, b, b_plain, b_plain});
     }
   }
   // Blocks (1,1) = -K + c1 I and (2,2) = K + c4 I: only the diagonal is rounded; (3,3) = -K exact.
   for (Eigen::Index i = 0; i < p; ++i) {
-    const double b11 = e1 + u * (std::abs(K(i, i)) + std::abs(c.c1) + e1);
-    const double b22 = u * (std::abs(K(i, i)) + std::abs(c.c4));
-    sum_sq += b11 * b11 + b22 * b22;
+    entries.push_back(e1 + u * (std::abs(K(i, i)) + std::abs(c.c1) + e1));
+    entries.push_back(u * (std::abs(K(i, i)) + std::abs(c.c4)));
   }
-  return kBoundSafety * std::sqrt(sum_sq);
+  const double frobenius =
+      Eigen::Map<const Eigen::VectorXd>(entries.data(), static_cast<Eigen::Index>(entries.size())).stableNorm();
+  return kBoundSafety * frobenius;
 }
 
 std::string to_string(ConstantSource source) {

@@ -85,6 +85,16 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
   if (!std::isfinite(frobenius)) {
     throw models::NumericalError("certify_negative_definite: ||M||_F overflows");
   }
+  // Every bound below assumes relative rounding (|delta| <= u), false below DBL_MIN: a product may
+  // round to 0. With max |M_ij| >= 2^-900 the absolute underflow errors (at most a few N^2 2^-1074)
+  // are below 1e-250 of the relative terms (>= g ||M||); smaller matrices are refused rather than
+  // certified. (27) is homogeneous: scaling K, L and the multipliers by a power of 2 fixes it.
+  const double largest = M.cwiseAbs().maxCoeff();  // ||M||_F itself may underflow to 0 here
+  if (largest > 0 && largest < 0x1.0p-900) {
+    throw models::NumericalError("certify_negative_definite: max |M_ij| = " + format(largest) +
+                                 " is below 2^-900, where rounding underflows; expected a matrix of "
+                                 "normal scale (scale K, L and the multipliers by a power of 2)");
+  }
   // Symmetry to rounding: |M(i,j) - M(j,i)| <= 64 N u ||M||_F.
   const double symmetry_tolerance = 64.0 * N * kUnitRoundoff * frobenius;
   double asymmetry = 0;
@@ -152,7 +162,9 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
     trace_bound += std::max(0.0, -S(i, i));
     max_abs_diagonal = std::max(max_abs_diagonal, std::abs(S(i, i)));
   }
-  const double cholesky_term = g / (1.0 - g) * trace_bound;
+  // The last term covers underflow inside the factorization (absolute errors of at most 2^-1075 per
+  // operation, N^2 operations per entry at most); negligible at the scales admitted above.
+  const double cholesky_term = g / (1.0 - g) * trace_bound + 2.0 * N * N * std::numeric_limits<double>::denorm_min();
   const double before_shift =
       formation_error_bound + out.eigenvalue_error_bound + cholesky_term + symmetrization_error;
   const double shift_rounding = 2.0 * kUnitRoundoff * (max_abs_diagonal + before_shift);
