@@ -126,6 +126,7 @@ TEST(VerifyTool, BadInputExitsTwoWithOneLineAndWritesNothing) {
   expect_bad_input("'" + source("models/car_like_paper.toml") + "'", "--gains", "no_gains");
   expect_bad_input(kPaper + " --scalar half", "--scalar", "scalar");
   expect_bad_input(kPaper + " --runs 0", "--runs", "runs");
+  expect_bad_input(kPaper + " --runs 99", "--runs", "runs99");  // the check needs at least 100
   expect_bad_input("'" + source("models/does_not_exist.toml") + "' --gains '" + source("models/gains/paper_gains.json") + "'",
                    "does_not_exist.toml: file: expected a readable file", "missing_model");
   expect_bad_input("'" + source("tests/models/bad_models/nan_in_matrix.toml") + "' --gains '" +
@@ -148,11 +149,49 @@ TEST(VerifyTool, BrokenGainsRecordNamesTheKey) {
                    "gains.json: K: expected a 5 x 5 array", "broken_record_run");
 }
 
-TEST(VerifyTool, UnwritableReportIsBadInputAfterTheChecks) {
+TEST(VerifyTool, ReportIntoAMissingDirectoryIsBadInputBeforeAnyCheck) {
   const fs::path work = scratch("unwritable");
   const ToolRun run = verify(kPaper + " --json '" + (work / "no_such_dir" / "r.json").string() + "'", work);
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_EQ(lines(run.stderr_text), 1);
-  EXPECT_THAT(run.stderr_text, HasSubstr("--json"));
+  EXPECT_THAT(run.stderr_text, HasSubstr("--json: expected a file in an existing directory"));
+  EXPECT_TRUE(run.stdout_text.empty()) << "no check ran";
   EXPECT_FALSE(fs::exists(work / "no_such_dir"));
+}
+
+TEST(VerifyTool, ReportNeverOverwritesAnInput) {
+  const fs::path work = scratch("overwrite");
+  const fs::path gains = work / "gains.json";
+  fs::copy_file(source("models/gains/paper_gains.json"), gains);
+  const std::string before = read(gains);
+  const ToolRun run = verify("'" + source("models/car_like_paper.toml") + "' --gains '" + gains.string() +
+                                 "' --json '" + gains.string() + "'",
+                             work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.stderr_text, HasSubstr("--json: expected an output file different from every input"));
+  EXPECT_EQ(read(gains), before);
+}
+
+TEST(VerifyTool, ScenarioOfAnotherFileWithTheSameModelNameIsBadInput) {
+  // A copy of the paper model with another dt, named the same: its trajectory is of another vehicle.
+  const fs::path work = scratch("same_name");
+  std::string model = read(source("models/car_like_paper.toml"));
+  model.replace(model.find("dt = 0.05"), 9, "dt = 0.10");
+  std::ofstream(work / "other.toml") << model;
+  std::string scenario = read(source("models/scenarios/paper_step_attack.toml"));
+  const std::size_t at = scenario.find("model = ");
+  ASSERT_NE(at, std::string::npos);
+  scenario.replace(at, scenario.find('\n', at) - at, "model = \"other.toml\"");
+  const std::size_t gains_at = scenario.find("gains = ");
+  if (gains_at != std::string::npos) {
+    scenario.replace(gains_at, scenario.find('\n', gains_at) - gains_at,
+                     "gains = \"" + source("models/gains/paper_gains.json") + "\"");
+  }
+  const std::size_t path_at = scenario.find("file = \"../paths/");
+  ASSERT_NE(path_at, std::string::npos);
+  scenario.replace(path_at, scenario.find('\n', path_at) - path_at,
+                   "file = \"" + source("models/paths/paper_path.toml") + "\"");
+  std::ofstream(work / "scenario.toml") << scenario;
+  expect_bad_input(kPaper + " --scenario '" + (work / "scenario.toml").string() + "'",
+                   "a different file of the same name", "same_name_run");
 }

@@ -63,6 +63,11 @@ Trajectory scenario_trajectory(const models::Model& model, const GainsRecord& ga
                              "expected a scenario of model \"" + model.name + "\", got \"" +
                                  scenario.model.name + "\"");
   }
+  if (!model.source_sha256.empty() && scenario.model.source_sha256 != model.source_sha256) {
+    throw models::InputError(file.string(), "scenario.model",
+                             "expected a scenario of the model file verified (SHA-256 " + model.source_sha256 +
+                                 "), got " + scenario.model_file.string() + " with other contents");
+  }
   const SimulationResult run = simulate(scenario, gains);
   Trajectory t;
   t.name = scenario.name;

@@ -2,6 +2,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <system_error>
+#include <unistd.h>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -25,6 +27,31 @@ using spoofguard::tools::one_line;
 namespace fs = std::filesystem;
 namespace sm = spoofguard::models;
 namespace sv = spoofguard::verify;
+
+/// The report goes to a writable folder and never over an input (a typo like --json GAINS.json
+/// would otherwise destroy the gains). Checked before any work, so a bad path costs nothing.
+void check_report_path(const fs::path& report, const std::vector<fs::path>& inputs) {
+  std::error_code error;
+  if (fs::is_directory(report, error)) {
+    throw sm::InputError(report.string(), "--json", "expected a file name, got a directory");
+  }
+  const fs::path folder = report.has_parent_path() ? report.parent_path() : fs::path(".");
+  if (!fs::is_directory(folder, error)) {
+    throw sm::InputError(report.string(), "--json", "expected a file in an existing directory, but " +
+                                                        folder.string() + " is not a directory");
+  }
+  if (::access(folder.c_str(), W_OK) != 0) {
+    throw sm::InputError(report.string(), "--json", "expected a writable directory, " + folder.string() +
+                                                        " is not writable");
+  }
+  for (const fs::path& input : inputs) {
+    std::error_code ignored;
+    if (fs::exists(report, ignored) && fs::equivalent(report, input, ignored)) {
+      throw sm::InputError(report.string(), "--json",
+                           "expected an output file different from every input, got the input " + input.string());
+    }
+  }
+}
 
 }  // namespace
 
@@ -53,8 +80,8 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario_files, "scenario(s) whose true trajectories the simulation check uses")
       ->take_all();
   app.add_option("--seed", seed, "seed of the random initial errors of the simulation check");
-  app.add_option("--runs", runs, "random initial errors per trajectory (at least 100 for the report)")
-      ->check(CLI::Range(1, 100000));
+  app.add_option("--runs", runs, "random initial errors per trajectory of the simulation check (100 to 100000)")
+      ->check(CLI::Range(100, 100000));
   app.add_flag("--quiet", quiet, "print only the verdict line");
   app.set_version_flag("--version", kVersion);
   if (const auto exit_code = spoofguard::tools::parse_command_line(app, argc, argv, "spoofguard-verify")) {
@@ -65,6 +92,7 @@ int main(int argc, char** argv) {
     // Validate every input before any work.
     const sm::Model model = sm::load_model(model_file);
     const sv::GainsRecord gains = sv::load_gains_record(gains_file, model);
+    std::vector<fs::path> inputs{model_file, gains_file};
     sv::VerifyOptions options;
     options.scalar = scalar == "float" ? sv::ScalarType::kFloat : sv::ScalarType::kDouble;
     options.error_simulation.seed = seed;
@@ -76,8 +104,16 @@ int main(int argc, char** argv) {
                              "expected a scenario of model \"" + model.name + "\" (the model verified), got \"" +
                                  scenario.model.name + "\"");
       }
+      if (scenario.model.source_sha256 != model.source_sha256) {
+        throw sm::InputError(file, "scenario.model",
+                             "expected a scenario of the model file verified (" + model_file +
+                                 "), got " + scenario.model_file.string() + ", a different file of the same name");
+      }
       options.scenarios.emplace_back(file);
+      inputs.push_back(file);
+      inputs.push_back(scenario.model_file);
     }
+    if (!json_file.empty()) check_report_path(json_file, inputs);
 
     const sv::VerificationReport report = sv::verify_gains(model, gains, options);
     if (!json_file.empty()) sv::StagedFile(json_file, sv::report_json(report), "--json").commit();
