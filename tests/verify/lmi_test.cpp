@@ -424,3 +424,32 @@ TEST(Lmi27, UnderflowingDataIsRefusedNotCertified) {
 
 }  // namespace
 }  // namespace spoofguard::verify
+
+namespace spoofguard::verify {
+namespace {
+
+TEST(MultiplierSearch, ScaleOfTheGainsDoesNotMatter) {
+  // (27) is homogeneous: K, L scaled by s with the multipliers scaled by s gives s M. The hand-built
+  // heading gains (models/gains/heading_hand_gains.json, per channel K_i = [100 -40; -40 52],
+  // L_i^T = [30; 6]) must be certified at every scale, not only where the search box fits.
+  const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml");
+  const models::AugmentedSystem sys = models::augment(model);
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(6, 6), L = Eigen::MatrixXd::Zero(3, 6);
+  for (int i = 0; i < 3; ++i) {
+    K(i, i) = 100, K(i, 3 + i) = K(3 + i, i) = -40, K(3 + i, 3 + i) = 52;
+    L(i, i) = 30, L(i, 3 + i) = 6;
+  }
+  LmiConstants start;
+  start.rho = 0.05, start.beta = 0.0101, start.eta = 0.01, start.epsilon1 = start.epsilon2 = start.nu = 1;
+  double reference = 0;
+  for (double scale : {1.0, 1e-9, 1e9, 1e-150, 1e150}) {
+    const LmiCheck check = check_lmi(sys, scale * K, scale * L, start, {}, FreeMultipliers{true, true, true});
+    EXPECT_EQ(check.verdict, Verdict::kPass) << scale;
+    if (scale == 1.0) reference = check.margin;
+    // The margin scales with the gains (to the search's accuracy).
+    EXPECT_NEAR(check.margin / scale, reference, 1e-3 * reference) << scale;
+  }
+}
+
+}  // namespace
+}  // namespace spoofguard::verify

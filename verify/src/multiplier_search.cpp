@@ -149,9 +149,7 @@ void compass(Objective& objective, int max_evaluations) {
   }
 }
 
-}  // namespace
-
-MultiplierSearch search_multipliers(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
+MultiplierSearch search_normalized(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
                                     const Eigen::MatrixXd& L, const LmiConstants& start,
                                     const FreeMultipliers& free) {
   Objective objective(system, K, L, start, free);  // validates sizes and finiteness
@@ -207,6 +205,31 @@ MultiplierSearch search_multipliers(const models::AugmentedSystem& system, const
     }
   }
   out.evaluations = objective.evaluations();
+  return out;
+}
+
+}  // namespace
+
+// (27) is homogeneous in (K, L, epsilon1, epsilon2, nu), but the search box [1e-8, 1e8] is absolute:
+// gains scaled by 1e9 would need epsilon2 > lambda_max(K) > 1e8 and be reported violated. So K and L
+// are scaled by a power of 2 (exact) to max|K| in [0.5, 1), the search runs there, and the
+// multipliers and lambda_max are scaled back (again exactly, barring underflow).
+MultiplierSearch search_multipliers(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
+                                    const Eigen::MatrixXd& L, const LmiConstants& start,
+                                    const FreeMultipliers& free) {
+  const double largest = K.size() ? K.cwiseAbs().maxCoeff() : 0.0;
+  int exponent = 0;
+  if (std::isfinite(largest) && largest > 0) std::frexp(largest, &exponent);
+  const double down = std::ldexp(1.0, -exponent), up = std::ldexp(1.0, exponent);
+  LmiConstants scaled = start;
+  if (!free.epsilon1) scaled.epsilon1 *= down;
+  if (!free.epsilon2) scaled.epsilon2 *= down;
+  if (!free.nu) scaled.nu *= down;
+  MultiplierSearch out = search_normalized(system, down * K, down * L, scaled, free);
+  out.constants.epsilon1 *= up;
+  out.constants.epsilon2 *= up;
+  out.constants.nu *= up;
+  out.lambda_max *= up;
   return out;
 }
 
