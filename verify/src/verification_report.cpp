@@ -291,7 +291,7 @@ std::string report_table(const VerificationReport& r) {
       numbers += e.trajectory + " " + (e.system == "printed (25)-(26)" ? "printed" : "realizable") +
                  ": worst final/initial " + fmt(e.worst_final_ratio, 3);
     }
-    row("simulation", sim.verdict, numbers);
+    row("simulation", sim.verdict, numbers.empty() ? sim.reason : numbers);
   } else {
     row("simulation", Verdict::kNotChecked, r.simulation_skipped->reason);
   }
