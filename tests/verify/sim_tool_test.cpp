@@ -12,6 +12,7 @@
 #include <algorithm>
 
 #include "spoofguard/models/scenario.hpp"
+#include "tool_run.hpp"
 #include "spoofguard/verify/gains_record.hpp"
 #include "spoofguard/verify/simulation.hpp"
 
@@ -20,34 +21,15 @@ using ::testing::HasSubstr;
 
 namespace {
 
-struct ToolRun {
-  int exit_code;
-  std::string stderr_text;
-};
+using spoofguard::tool_test::lines;
+using spoofguard::tool_test::read;
+using spoofguard::tool_test::ToolRun;
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("spoofguard_sim_tool_test_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string read(const fs::path& file) {
-  std::ifstream stream(file);
-  std::stringstream buffer;
-  buffer << stream.rdbuf();
-  return buffer.str();
-}
+fs::path scratch(const std::string& name) { return spoofguard::tool_test::scratch("spoofguard_sim_tool_test", name); }
 
 ToolRun sim(const std::string& arguments, const fs::path& work, const std::string& environment = "") {
-  const fs::path err = work / "stderr.txt";
-  const std::string command = environment + " '" SPOOFGUARD_SIM "' " + arguments + " >'" +
-                              (work / "stdout.txt").string() + "' 2>'" + err.string() + "'";
-  const int status = std::system(command.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(err)};
+  return spoofguard::tool_test::run_tool(SPOOFGUARD_SIM, arguments, work, environment);
 }
-
-int lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
 
 std::string scenario(const std::string& name) {
   return std::string(SPOOFGUARD_SOURCE_DIR) + "/models/scenarios/" + name + ".toml";

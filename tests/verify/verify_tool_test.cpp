@@ -2,51 +2,29 @@
 // errors naming file and key, and nothing written on bad input.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <algorithm>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
+
+#include "tool_run.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 namespace {
 
-struct ToolRun {
-  int exit_code;
-  std::string stdout_text;
-  std::string stderr_text;
-};
+using spoofguard::tool_test::lines;
+using spoofguard::tool_test::read;
+using spoofguard::tool_test::ToolRun;
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("spoofguard_verify_tool_test_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string read(const fs::path& file) {
-  std::ifstream stream(file);
-  std::stringstream buffer;
-  buffer << stream.rdbuf();
-  return buffer.str();
-}
+fs::path scratch(const std::string& name) { return spoofguard::tool_test::scratch("spoofguard_verify_tool_test", name); }
 
 std::string source(const std::string& relative) { return std::string(SPOOFGUARD_SOURCE_DIR) + "/" + relative; }
 
 ToolRun verify(const std::string& arguments, const fs::path& work) {
-  const fs::path out = work / "stdout.txt", err = work / "stderr.txt";
-  const std::string command =
-      "'" SPOOFGUARD_VERIFY "' " + arguments + " >'" + out.string() + "' 2>'" + err.string() + "'";
-  const int status = std::system(command.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(out), read(err)};
+  return spoofguard::tool_test::run_tool(SPOOFGUARD_VERIFY, arguments, work);
 }
-
-int lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
 
 const std::string kPaper = "'" + source("models/car_like_paper.toml") + "' --gains '" +
                            source("models/gains/paper_gains.json") + "'";

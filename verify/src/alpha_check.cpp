@@ -1,5 +1,7 @@
 #include "spoofguard/verify/alpha_check.hpp"
 
+#include "text.hpp"
+
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -15,12 +17,7 @@ double spectral_radius(const Eigen::MatrixXd& m) {
   return Eigen::EigenSolver<Eigen::MatrixXd>(m, false).eigenvalues().cwiseAbs().maxCoeff();
 }
 
-std::string number(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
+using text::number;
 
 }  // namespace
 

@@ -1,5 +1,7 @@
 #include "spoofguard/verify/detectability.hpp"
 
+#include "text.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -7,12 +9,7 @@
 namespace spoofguard::verify {
 namespace {
 
-std::string number(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
+using text::number;
 
 std::string eigenvalue_text(std::complex<double> lambda) {
   if (std::abs(lambda.imag()) <= 1e-12 * std::max(1.0, std::abs(lambda))) return number(lambda.real());

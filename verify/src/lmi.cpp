@@ -2,6 +2,7 @@
 // form (36) as a second route, and check 2 of spoofguard-verify (docs/verify.md, "LMI (27)";
 // docs/math.md 6).
 #include "spoofguard/verify/lmi.hpp"
+#include "text.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -25,16 +26,9 @@ double gamma(double k) {
   return ku / (1.0 - ku);
 }
 
-std::string shape(const Eigen::MatrixXd& X) {
-  return std::to_string(X.rows()) + " x " + std::to_string(X.cols());
-}
+using text::shape;
 
-std::string format(double x) {
-  std::ostringstream out;
-  out.precision(17);
-  out << x;
-  return out.str();
-}
+std::string format(double x) { return text::number(x, 17); }
 
 void require_finite(const char* function, const char* name, const Eigen::MatrixXd& X) {
   for (Eigen::Index j = 0; j < X.cols(); ++j) {

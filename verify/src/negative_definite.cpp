@@ -16,6 +16,7 @@
 #include "cholmod_cholesky.hpp"
 #include "spoofguard/models/input_error.hpp"
 #include "spoofguard/verify/lmi.hpp"
+#include "text.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -31,12 +32,7 @@ double gamma(double k) {
   return ku / (1.0 - ku);
 }
 
-std::string format(double x) {
-  std::ostringstream out;
-  out.precision(17);
-  out << x;
-  return out.str();
-}
+std::string format(double x) { return text::number(x, 17); }
 
 bool dense_llt_completes(const Eigen::MatrixXd& A) {
   const Eigen::LLT<Eigen::MatrixXd> llt(A);

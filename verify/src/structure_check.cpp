@@ -1,5 +1,7 @@
 #include "spoofguard/verify/structure_check.hpp"
 
+#include "text.hpp"
+
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -7,16 +9,8 @@
 namespace spoofguard::verify {
 namespace {
 
-std::string size_text(const Eigen::MatrixXd& m) {
-  return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
-}
-
-std::string number(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
+using text::number;
+std::string size_text(const Eigen::MatrixXd& m) { return text::shape(m); }
 
 // Extreme eigenvalues of the symmetric part (what every quadratic form x^T K x sees).
 void extreme_eigenvalues(const Eigen::MatrixXd& m, double& lo, double& hi) {

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "spoofguard/verify/verification.hpp"
+#include "text.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -192,12 +193,7 @@ json simulation_json(const ErrorSimulationCheck& s, const ErrorSimulationOptions
               {"results", results}};
 }
 
-std::string fmt(double x, int precision = 6) {
-  if (!std::isfinite(x)) return std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf");
-  std::ostringstream s;
-  s << std::setprecision(precision) << x;
-  return s.str();
-}
+std::string fmt(double x, int precision = 6) { return text::number(x, precision); }
 
 }  // namespace
 
