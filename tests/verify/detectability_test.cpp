@@ -155,5 +155,26 @@ TEST(Detectability, NothingMeasuredReportsEveryDirection) {
   EXPECT_EQ(d.modes.size(), 2u);
 }
 
+TEST(Detectability, CloseEigenvaluesThatAreAllSeenAreDetectable) {
+  // A = diag(1, 1.001, 1.002, 1.003), C = [1 1 1 1]: every mode is seen (PBH residual ~ the gap,
+  // 1e-3), although the observability matrix is Vandermonde-like with sigma_min ~ 1e-12.
+  const models::Model model =
+      generic_model("[[1, 0, 0, 0], [0, 1.001, 0, 0], [0, 0, 1.002, 0], [0, 0, 0, 1.003]]", "[[1, 1, 1, 1]]",
+                    "[[1]]", "[[1]]");
+  const DetectabilityCheck d = check_detectability(model, models::augment(model), 0.0);
+  EXPECT_EQ(d.verdict, Verdict::kPass) << (d.modes.empty() ? "" : d.modes[0].description);
+}
+
+TEST(Detectability, CloseUnseenEigenvaluesStraddlingTheCircleAreNotAveragedAway) {
+  // x1 (0.99996) and x2 (1.00003) both unseen: the cluster's mean is inside the disc, its largest
+  // member outside; the mode at 1.00003 is undetectable.
+  const models::Model model = generic_model("[[0.99996, 0, 0], [0, 1.00003, 0], [0, 0, 0.5]]", "[[0, 0, 1]]",
+                                            "[[1]]", "[[5]]");
+  const DetectabilityCheck d = check_detectability(model, models::augment(model), 0.0);
+  EXPECT_EQ(d.verdict, Verdict::kFail);
+  ASSERT_FALSE(d.modes.empty());
+  EXPECT_THAT(d.modes[0].description, HasSubstr("largest |lambda| 1.00003"));
+}
+
 }  // namespace
 }  // namespace spoofguard::verify

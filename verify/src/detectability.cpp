@@ -66,7 +66,7 @@ DetectabilityCheck check_detectability(const models::Model& model, const models:
   DetectabilityCheck r;
   const Eigen::MatrixXd& A = model.A;
   const Eigen::MatrixXd& C = model.C;
-  const Eigen::Index n = A.rows(), m = C.rows(), p = system.Aa.rows();
+  const Eigen::Index n = A.rows(), p = system.Aa.rows();
   Eigen::MatrixXd stacked(p + system.Ca.rows(), p);
   stacked << system.Aa, system.Ca;
   const double scale = std::max(1.0, stacked.jacobiSvd().singularValues()(0));
@@ -74,27 +74,32 @@ DetectabilityCheck check_detectability(const models::Model& model, const models:
   r.unit_circle_tolerance = 1e-9;
   const auto names = augmented_state_names(model);
 
-  // Observability matrix [C; C A; ...; C A^(n-1)], each block scaled by 1 / max(1, ||A||)^k so that
-  // powers of an unstable A do not swamp the tolerance.
-  const double a_norm = std::max(1.0, A.jacobiSvd().singularValues()(0));
-  Eigen::MatrixXd O(n * m, n);
-  Eigen::MatrixXd block = C;
-  for (Eigen::Index k = 0; k < n; ++k) {
-    O.middleRows(k * m, m) = block;
-    block = block * A / a_norm;
-  }
-  Eigen::JacobiSVD<Eigen::MatrixXd> o_svd(O, Eigen::ComputeFullV);
-  const double o_tol = 1e-9 * std::max(1.0, o_svd.singularValues().size() ? o_svd.singularValues()(0) : 0.0);
-  std::vector<Eigen::Index> null_columns;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double sigma = j < o_svd.singularValues().size() ? o_svd.singularValues()(j) : 0.0;
-    if (sigma <= o_tol) null_columns.push_back(j);
-  }
-  if (!null_columns.empty()) {
-    Eigen::MatrixXd N(n, static_cast<Eigen::Index>(null_columns.size()));
-    for (std::size_t i = 0; i < null_columns.size(); ++i) {
-      N.col(static_cast<Eigen::Index>(i)) = o_svd.matrixV().col(null_columns[i]);
+  // The unobservable subspace by an orthogonal staircase, never by powers of A (the observability
+  // matrix of a system with close eigenvalues is Vandermonde-like: its singular values fall like
+  // gap^(n-1), and an observable system would look unobservable). N_0 = ker C; then keep the part
+  // of N_k that A maps into N_k: N_{k+1} = N_k ker((I - N_k N_k^T) A N_k), until it stops shrinking.
+  const double a_scale = std::max(1.0, A.jacobiSvd().singularValues()(0));
+  const double c_scale = std::max(1.0, C.size() ? C.jacobiSvd().singularValues()(0) : 0.0);
+  const auto null_basis = [](const Eigen::MatrixXd& X, double tolerance, Eigen::Index columns) {
+    // Right singular vectors of X (rows may be fewer than columns) for singular values <= tolerance.
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(X, Eigen::ComputeFullV);
+    std::vector<Eigen::Index> keep;
+    for (Eigen::Index j = 0; j < columns; ++j) {
+      const double sigma = j < svd.singularValues().size() ? svd.singularValues()(j) : 0.0;
+      if (sigma <= tolerance) keep.push_back(j);
     }
+    Eigen::MatrixXd basis(columns, static_cast<Eigen::Index>(keep.size()));
+    for (std::size_t i = 0; i < keep.size(); ++i) basis.col(static_cast<Eigen::Index>(i)) = svd.matrixV().col(keep[i]);
+    return basis;
+  };
+  Eigen::MatrixXd N = null_basis(C, 1e-9 * c_scale, n);
+  while (N.cols() > 0) {
+    const Eigen::MatrixXd leaving = A * N - N * (N.transpose() * A * N);  // (I - N N^T) A N
+    const Eigen::MatrixXd keep = null_basis(leaving, 1e-9 * a_scale, N.cols());
+    if (keep.cols() == N.cols()) break;  // A N_k is inside N_k: invariant
+    N = N * keep;
+  }
+  if (N.cols() > 0) {
     const Eigen::MatrixXd A_N = N.transpose() * A * N;  // A on its invariant unobservable subspace
     Eigen::ComplexEigenSolver<Eigen::MatrixXcd> eig(A_N.cast<std::complex<double>>());
     // Single-linkage clusters of radius 1e-4 max(1, |lambda|).
@@ -129,7 +134,14 @@ DetectabilityCheck check_detectability(const models::Model& model, const models:
       }
       std::complex<double> lambda = sum / static_cast<double>(multiplicity);
       if (std::abs(lambda.imag()) <= 1e-12 * std::max(1.0, std::abs(lambda))) lambda = lambda.real();
-      if (std::abs(lambda) < 1.0 - r.unit_circle_tolerance) continue;
+      // Decide on the largest modulus in the cluster: close but distinct eigenvalues (0.99996 and
+      // 1.00003) must not average into the unit disc, and the computed eigenvalues of a Jordan block
+      // always include one at least as far out as the true one.
+      double largest_modulus = 0;
+      for (Eigen::Index i = 0; i < k; ++i) {
+        if (cluster[static_cast<std::size_t>(i)] == c) largest_modulus = std::max(largest_modulus, std::abs(eig.eigenvalues()(i)));
+      }
+      if (largest_modulus < 1.0 - r.unit_circle_tolerance) continue;
       // Directions: null vectors of A_N - lambda I (loose tolerance: lambda carries the cluster's
       // rounding), mapped back to z = [N w; 0].
       Eigen::MatrixXcd shifted = A_N.cast<std::complex<double>>() - lambda * Eigen::MatrixXcd::Identity(k, k);
@@ -159,7 +171,10 @@ DetectabilityCheck check_detectability(const models::Model& model, const models:
         mode.pbh_sigma_min = (pbh * v).norm();
         mode.description = direction_text(v, names, model) + " (eigenvalue " + eigenvalue_text(lambda) +
                            ", |lambda| = " + number(std::abs(lambda)) +
-                           (multiplicity > 1 ? ", algebraic multiplicity " + std::to_string(multiplicity) : "") +
+                           (multiplicity > 1 ? ", a cluster of " + std::to_string(multiplicity) +
+                                                   " eigenvalues (algebraic multiplicity " + std::to_string(multiplicity) +
+                                                   "), largest |lambda| " + number(largest_modulus)
+                                             : std::string()) +
                            "): Aa v = lambda v and Ca v = 0, the measurement never sees it";
         r.modes.push_back(mode);
       }
