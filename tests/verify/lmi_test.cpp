@@ -453,3 +453,36 @@ TEST(MultiplierSearch, ScaleOfTheGainsDoesNotMatter) {
 
 }  // namespace
 }  // namespace spoofguard::verify
+
+namespace spoofguard::verify {
+namespace {
+
+TEST(MultiplierSearch, IllConditionedKIsCertifiedWhenDeclaredMultipliersCertifyIt) {
+  // x_{k+1} = 0.5 x_k, one measured state, C = Phi = A_f = 1, dt = 0.1, rho = beta = eta = 0
+  // (an independent review's case): K = diag(1, d), L = 0. With declared multipliers (27) is certified;
+  // a search that chases lambda_max alone drifts to epsilon2 ~ 1e7 where lambda_max is rounding
+  // noise (inconclusive), and a box floor nu >= 1e-8 cannot go below lambda_min(K) = d.
+  models::AugmentedSystem sys;
+  sys.A_ft = Eigen::MatrixXd::Constant(1, 1, 0.1);
+  sys.Aa = Eigen::MatrixXd(2, 2);
+  sys.Aa << 0.5, 0, 0.1, 0.9;
+  sys.Ca = Eigen::MatrixXd(1, 2);
+  sys.Ca << 0, 1;
+  sys.Phi_a = Eigen::MatrixXd(2, 1);
+  sys.Phi_a << 0, 0.1;
+  for (double d : {1e-6, 1e-9, 1e-10}) {
+    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(2, 2);
+    K(0, 0) = 1, K(1, 1) = d;
+    const Eigen::MatrixXd L = Eigen::MatrixXd::Zero(1, 2);
+    LmiConstants declared;
+    declared.epsilon1 = 1.8 * d, declared.epsilon2 = 10, declared.nu = 0.1 * d;
+    ASSERT_EQ(check_lmi(sys, K, L, declared, {}).verdict, Verdict::kPass) << "declared, d = " << d;
+    const LmiCheck searched = check_lmi(sys, K, L, LmiConstants{}, {}, FreeMultipliers{true, true, true});
+    EXPECT_EQ(searched.verdict, Verdict::kPass) << "searched, d = " << d << ": lambda_max "
+                                                << searched.certificate.lambda_max << ", tau "
+                                                << searched.certificate.tau;
+  }
+}
+
+}  // namespace
+}  // namespace spoofguard::verify

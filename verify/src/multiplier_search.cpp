@@ -15,19 +15,23 @@
 namespace spoofguard::verify {
 namespace {
 
-constexpr double kLogLower = -8.0;  // free multipliers stay in [1e-8, 1e8]
-constexpr double kLogUpper = 8.0;
+constexpr double kLogLower = -8.0;  // free multipliers stay in [1e-8 min(1, lambda_min(K)), 1e8]
+constexpr double kLogUpper = 8.0;   // (K normalized to max|K| in [0.5, 1) by search_multipliers)
+constexpr double kUnitRoundoff = 0x1.0p-53;
 
 enum Slot { kEpsilon1 = 0, kEpsilon2 = 1, kNu = 2 };
 
-// The objective: lambda_max of (27) as a function of the free multipliers in log10 space.
-// M is affine in (c1, c2, c3, c4), so the constant part is assembled once and the c_i are added
-// on the diagonals of the blocks (same arithmetic as assemble_lmi27: one addition per entry).
+// The objective: lambda_max of (27) plus an estimate of the certificate's rounding bound tau, as a
+// function of the free multipliers in log10 space. Minimizing lambda_max alone drifts to huge
+// epsilon2 where the margin is below rounding and nothing can be certified; lambda_max + tau < 0 is
+// what the certificate needs. M is affine in (c1, c2, c3, c4), so the constant part is assembled once
+// and the c_i are added on the diagonals of the blocks (same arithmetic as assemble_lmi27).
 class Objective {
  public:
   Objective(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
-            const Eigen::MatrixXd& L, const LmiConstants& start, const FreeMultipliers& free)
-      : start_(start), p_(K.rows()) {
+            const Eigen::MatrixXd& L, const LmiConstants& start, const FreeMultipliers& free,
+            double log_lower)
+      : system_(system), K_(K), L_(L), start_(start), p_(K.rows()), log_lower_(log_lower) {
     LmiConstants zero = start;
     zero.epsilon1 = zero.epsilon2 = zero.nu = 0;
     zero.rho = zero.beta = zero.eta = 0;
@@ -38,11 +42,12 @@ class Objective {
   }
 
   int dimension() const { return static_cast<int>(slots_.size()); }
+  double log_lower() const { return log_lower_; }
 
   LmiConstants constants_at(const std::vector<double>& x) const {
     LmiConstants k = start_;
     for (std::size_t i = 0; i < slots_.size(); ++i) {
-      const double value = std::pow(10.0, std::clamp(x[i], kLogLower, kLogUpper));
+      const double value = std::pow(10.0, std::clamp(x[i], log_lower_, kLogUpper));
       if (slots_[i] == kEpsilon1) k.epsilon1 = value;
       if (slots_[i] == kEpsilon2) k.epsilon2 = value;
       if (slots_[i] == kNu) k.nu = value;
@@ -65,9 +70,25 @@ class Objective {
     return std::isfinite(value) ? value : std::numeric_limits<double>::max();
   }
 
+  /// The formation bound and the factorization bound of the certificate at these constants (the
+  /// eigenvalue bound, an a-posteriori residual, is far smaller and left out); work_ holds M(k).
+  double tau_estimate(const LmiConstants& k) const {
+    const double N = static_cast<double>(work_.rows());
+    const double g = (N + 1) * kUnitRoundoff / (1.0 - (N + 1) * kUnitRoundoff);
+    const double trace = (-work_.diagonal().array()).max(0.0).sum();
+    return lmi27_formation_error_bound(system_, K_, L_, k) + g / (1.0 - g) * trace;
+  }
+
+  /// lambda_max + tau_estimate: negative where a certificate is possible.
+  double score(const LmiConstants& k) {
+    const double lambda = lambda_max(k);
+    if (lambda == std::numeric_limits<double>::max()) return lambda;
+    return lambda + tau_estimate(k);
+  }
+
   double operator()(const std::vector<double>& x) {
     const LmiConstants k = constants_at(x);
-    const double value = lambda_max(k);
+    const double value = score(k);
     if (value < best_value_) {
       best_value_ = value;
       best_x_ = x;
@@ -85,8 +106,12 @@ class Objective {
   int evaluations() const { return evaluations_; }
 
  private:
+  const models::AugmentedSystem& system_;
+  const Eigen::MatrixXd& K_;
+  const Eigen::MatrixXd& L_;
   LmiConstants start_;
   Eigen::Index p_;
+  double log_lower_;
   std::vector<Slot> slots_;
   Eigen::MatrixXd base_;
   Eigen::MatrixXd work_;
@@ -105,7 +130,7 @@ void run(nlopt::algorithm algorithm, Objective& objective, std::vector<double> x
   try {
     const auto n = static_cast<unsigned>(objective.dimension());
     nlopt::opt opt(algorithm, n);
-    opt.set_lower_bounds(std::vector<double>(n, kLogLower));
+    opt.set_lower_bounds(std::vector<double>(n, objective.log_lower()));
     opt.set_upper_bounds(std::vector<double>(n, kLogUpper));
     opt.set_min_objective(&Objective::callback, &objective);
     opt.set_maxeval(max_evaluations);
@@ -134,7 +159,7 @@ void compass(Objective& objective, int max_evaluations) {
     for (std::size_t i = 0; i < x.size() && objective.evaluations() < stop; ++i) {
       for (const double sign : {-1.0, 1.0}) {
         std::vector<double> y = x;
-        y[i] = std::clamp(y[i] + sign * step, kLogLower, kLogUpper);
+        y[i] = std::clamp(y[i] + sign * step, objective.log_lower(), kLogUpper);
         if (y[i] == x[i]) continue;
         const double v = objective(y);
         if (v < value) {
@@ -152,7 +177,16 @@ void compass(Objective& objective, int max_evaluations) {
 MultiplierSearch search_normalized(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
                                     const Eigen::MatrixXd& L, const LmiConstants& start,
                                     const FreeMultipliers& free) {
-  Objective objective(system, K, L, start, free);  // validates sizes and finiteness
+  // The multipliers must be able to go below lambda_min(K): the block -K + c1 I needs c1 < lambda_min(K).
+  double log_lower = kLogLower;
+  if (K.rows() > 0 && K.allFinite()) {
+    const double k_min = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (K + K.transpose()),
+                                                                         Eigen::EigenvaluesOnly)
+                             .eigenvalues()
+                             .minCoeff();
+    if (k_min > 0 && k_min < 1) log_lower = std::max(-300.0, kLogLower + std::log10(k_min));
+  }
+  Objective objective(system, K, L, start, free, log_lower);  // validates sizes and finiteness
   MultiplierSearch out;
   if (!free.any()) {
     out.constants = start;
@@ -162,8 +196,8 @@ MultiplierSearch search_normalized(const models::AugmentedSystem& system, const 
   }
   // Start point: the given values (clamped into the box; non-positive values start at 1).
   std::vector<double> x0;
-  const auto start_log = [](double value) {
-    return value > 0 ? std::clamp(std::log10(value), kLogLower, kLogUpper) : 0.0;
+  const auto start_log = [log_lower](double value) {
+    return value > 0 ? std::clamp(std::log10(value), log_lower, kLogUpper) : 0.0;
   };
   if (free.epsilon1) x0.push_back(start_log(start.epsilon1));
   if (free.epsilon2) x0.push_back(start_log(start.epsilon2));
@@ -190,16 +224,17 @@ MultiplierSearch search_normalized(const models::AugmentedSystem& system, const 
   }
 
   out.constants = objective.constants_at(objective.best_x());
-  out.lambda_max = objective.best_value();
+  out.lambda_max = objective.lambda_max(out.constants);
+  const double tau = objective.tau_estimate(out.constants);
   // nu only costs margin (it adds nu I to the first diagonal block), so the search drives it to its
-  // lower bound, and alpha_min of (32), which divides by nu, explodes. Spend half the margin on nu:
-  // M(nu + s) <= M(nu) + s I, so lambda_max rises by at most s = margin / 2 and (27) keeps at least
-  // half its margin; the value is recomputed, not assumed.
-  if (free.nu && out.lambda_max < 0) {
+  // lower bound, and alpha_min of (32), which divides by nu, explodes. Spend half the margin beyond
+  // rounding on nu: M(nu + s) <= M(nu) + s I, so lambda_max rises by at most s; the value is
+  // recomputed, not assumed.
+  if (free.nu && out.lambda_max + tau < 0) {
     LmiConstants balanced = out.constants;
-    balanced.nu += -out.lambda_max / 2.0;
+    balanced.nu += -(out.lambda_max + tau) / 2.0;
     const double lambda = objective.lambda_max(balanced);
-    if (lambda < 0) {
+    if (lambda + objective.tau_estimate(balanced) < 0) {
       out.constants = balanced;
       out.lambda_max = lambda;
     }
