@@ -299,10 +299,21 @@ TEST(VerificationReport, FloatGainsAreCheckedAsTheFirmwareHoldsThem) {
   // (27) is checked for G = Aa - M_f Ca: K^-1 L_eff^T reproduces M_f to rounding.
   const Eigen::MatrixXd M_eff = held.K.llt().solve(held.L.transpose());
   EXPECT_LT((M_eff - M_f).cwiseAbs().maxCoeff(), 1e-12 * M_f.cwiseAbs().maxCoeff());
-  // The double check keeps the record's L (K symmetric).
+  // L_eff's rounding is bounded entrywise (Higham Lemma 3.5), checked here in long double.
+  const Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> exact =
+      (held.K.cast<long double>() * M_f.cast<long double>()).transpose();
+  EXPECT_TRUE(((held.L.cast<long double>() - exact).cwiseAbs().array() <= held.L_error.cast<long double>().array()).all());
+  // ... and the certificate's bound carries it.
+  const models::AugmentedSystem sys = models::augment(f.model);
+  ASSERT_TRUE(r.lmi.has_value());
+  EXPECT_GT(lmi27_formation_error_bound(sys, held.K, held.L, r.lmi->constants, held.L_error),
+            lmi27_formation_error_bound(sys, held.K, held.L, r.lmi->constants));
+  EXPECT_DOUBLE_EQ(r.lmi->certificate.formation_error_bound,
+                   lmi27_formation_error_bound(sys, held.K, held.L, r.lmi->constants, held.L_error));
+  // The double check certifies the double-derived correction gain the same way.
   const HeldGains as_double = gains_as_held(f.model, f.gains, ScalarType::kDouble);
-  EXPECT_EQ(as_double.L, f.gains.L);
   EXPECT_EQ(as_double.correction_gain, om.correction_gain);
+  EXPECT_LT((as_double.L - f.gains.L).cwiseAbs().maxCoeff(), 1e-12 * f.gains.L.cwiseAbs().maxCoeff());
 }
 
 TEST(VerificationReport, RecordedMultipliersAreUsed) {

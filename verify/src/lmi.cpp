@@ -144,8 +144,12 @@ Eigen::MatrixXd assemble_lmi27(const models::AugmentedSystem& system, const Eige
 }
 
 double lmi27_formation_error_bound(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
-                                   const Eigen::MatrixXd& L, const LmiConstants& k) {
+                                   const Eigen::MatrixXd& L, const LmiConstants& k,
+                                   const Eigen::MatrixXd& L_error) {
   validate("lmi27_formation_error_bound", system, K, L, k);
+  if (L_error.size() != 0 && (L_error.rows() != L.rows() || L_error.cols() != L.cols() || !L_error.allFinite())) {
+    throw std::invalid_argument("lmi27_formation_error_bound: L_error must be a finite " + shape(L) + " matrix");
+  }
   const Eigen::Index p = K.rows();
   const double m = static_cast<double>(system.Ca.rows());
   const double u = kUnitRoundoff;
@@ -164,9 +168,11 @@ double lmi27_formation_error_bound(const models::AugmentedSystem& system, const 
   // up to 2^-1075 (Higham (2.8)); an inner product of length n has 2n operations. certify_negative_definite
   // refuses matrices small enough for these terms to matter; they are added here all the same.
   const double underflow = std::numeric_limits<double>::denorm_min();
-  const Eigen::MatrixXd BP =
+  Eigen::MatrixXd BP =
       (gamma(static_cast<double>(p) + 1) * absKA + gamma(m + 1) * absLC).array() +
       (static_cast<double>(p) + m + 1) * underflow;
+  // A computed L: |L^T Ca - L_true^T Ca| <= |L - L_true|^T |Ca| (times 1 + u for evaluating it).
+  if (L_error.size() != 0) BP += (1.0 + 4.0 * u) * (L_error.transpose().cwiseAbs() * system.Ca.cwiseAbs());
   const Eigen::MatrixXd KA = K * system.Aa;  // formed as in assemble_lmi27, for |P_ii| below
   const Eigen::MatrixXd LC = L.transpose() * system.Ca;
   const Eigen::MatrixXd P = KA - LC;
@@ -206,7 +212,7 @@ std::string to_string(ConstantSource source) {
 LmiCheck check_lmi(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
                    const Eigen::MatrixXd& L, const LmiConstants& constants,
                    const LmiConstantSources& sources, const FreeMultipliers& free,
-                   CholeskyBackend backend) {
+                   CholeskyBackend backend, const Eigen::MatrixXd& L_error) {
   validate("check_lmi", system, K, L, constants);
   LmiCheck out;
   out.constants = constants;
@@ -221,7 +227,7 @@ LmiCheck check_lmi(const models::AugmentedSystem& system, const Eigen::MatrixXd&
   }
   out.coefficients = lmi_coefficients(out.constants);
   const Eigen::MatrixXd M = assemble_lmi27(system, K, L, out.constants);
-  const double bound = lmi27_formation_error_bound(system, K, L, out.constants);
+  const double bound = lmi27_formation_error_bound(system, K, L, out.constants, L_error);
   out.certificate = certify_negative_definite(M, bound, backend);
   switch (out.certificate.definiteness) {
     case Definiteness::kCertified: out.verdict = Verdict::kPass; break;

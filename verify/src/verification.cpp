@@ -31,8 +31,11 @@ HeldGains gains_as_held(const models::Model& model, const GainsRecord& gains, Sc
     held.correction_gain = round_to_float(held.correction_gain);
     held.attack_gain = round_to_float(held.attack_gain);
   }
-  const bool record_as_is = scalar == ScalarType::kDouble && gains.K == held.K;
-  held.L = record_as_is ? gains.L : Eigen::MatrixXd((held.K * held.correction_gain).transpose());
+  held.L = (held.K * held.correction_gain).transpose();
+  const double p = static_cast<double>(held.K.rows());
+  const double gamma_p = p * 0x1.0p-53 / (1.0 - p * 0x1.0p-53);
+  held.L_error = gamma_p * (held.K.cwiseAbs() * held.correction_gain.cwiseAbs()).transpose();
+  held.L_error.array() += p * std::numeric_limits<double>::denorm_min();  // underflow, see lmi.cpp
   return held;
 }
 
@@ -124,7 +127,7 @@ VerificationReport verify_gains(const models::Model& model, const GainsRecord& g
                                       " \"auto\" but f is unknown for this model kind and the gains "
                                       "record does not carry them"};
   } else {
-    report.lmi = check_lmi(system, held.K, held.L, constants, sources, free, options.backend);
+    report.lmi = check_lmi(system, held.K, held.L, constants, sources, free, options.backend, held.L_error);
   }
   if (structure_ok && f_known && a3.verdict == Verdict::kFail) {
     LmiConstants tight = constants;
@@ -134,7 +137,8 @@ VerificationReport verify_gains(const models::Model& model, const GainsRecord& g
     tight.eta = a3.eta_used;
     tight_sources.rho = tight_sources.beta = tight_sources.eta = ConstantSource::kAuto;
     report.lmi_with_tight_constants =
-        check_lmi(system, held.K, held.L, tight, tight_sources, FreeMultipliers{true, true, true}, options.backend);
+        check_lmi(system, held.K, held.L, tight, tight_sources, FreeMultipliers{true, true, true}, options.backend,
+                  held.L_error);
   }
   const double c1 = report.lmi ? report.lmi->coefficients.c1 : lmi_coefficients(constants).c1;
 

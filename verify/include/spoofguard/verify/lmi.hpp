@@ -38,8 +38,11 @@ Eigen::MatrixXd assemble_lmi27(const models::AugmentedSystem& system, const Eige
 /// An upper bound on ||M_computed - M_exact||_2 for the matrix assemble_lmi27 returns: the
 /// floating-point error of forming K Aa, L^T Ca and the c_i from the given data (docs/verify.md
 /// states the bound and its source). The data themselves (K, L, the constants) are taken as exact.
+/// `L_error` (m x p, optional): an entrywise bound on |L - L_true| when L was itself computed (e.g.
+/// L_eff = (K M)^T in verify_gains); then the bound is on ||M_computed - M(L_true)||_2.
 double lmi27_formation_error_bound(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
-                                   const Eigen::MatrixXd& L, const LmiConstants& constants);
+                                   const Eigen::MatrixXd& L, const LmiConstants& constants,
+                                   const Eigen::MatrixXd& L_error = Eigen::MatrixXd());
 
 enum class CholeskyBackend {
   kAutomatic,  ///< dense up to 300 rows, CHOLMOD above
@@ -134,6 +137,7 @@ struct LmiCheck {
 LmiCheck check_lmi(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
                    const Eigen::MatrixXd& L, const LmiConstants& constants,
                    const LmiConstantSources& sources, const FreeMultipliers& free = {},
-                   CholeskyBackend backend = CholeskyBackend::kAutomatic);
+                   CholeskyBackend backend = CholeskyBackend::kAutomatic,
+                   const Eigen::MatrixXd& L_error = Eigen::MatrixXd());
 
 }  // namespace spoofguard::verify

@@ -33,11 +33,13 @@ struct VerifyOptions {
 /// The runtime never holds K, L, Q: it holds the correction gain M = K^-1 L^T and the attack gain
 /// Phi_a^T Xi, derived in double from the record (as spoofguard-emit does) and, for float, rounded to
 /// float once. (27) is a statement about G = Aa - M Ca with Lyapunov matrix K, so it is checked with
-/// the symmetric part K_s of K and L_eff = (K_s M)^T (K_s^-1 L_eff^T = M up to rounding): for double
-/// and an exactly symmetric K this is L itself.
+/// the symmetric part K_s of K and L_eff = fl(K_s M_held)^T, whose rounding (at most
+/// gamma_p |K_s||M_held| entrywise, Higham Lemma 3.5) enters the certificate's bound as L_error, so
+/// the certificate is about exactly the G = Aa - M_held Ca that runs.
 struct HeldGains {
   Eigen::MatrixXd K;                ///< symmetric part of the record's K (the Lyapunov matrix)
   Eigen::MatrixXd L;                ///< L_eff
+  Eigen::MatrixXd L_error;          ///< entrywise bound on |L_eff - (K_s M_held)^T| (m x p)
   Eigen::MatrixXd Q;                ///< symmetric part of the record's Q
   Eigen::MatrixXd correction_gain;  ///< M as held (p x m)
   Eigen::MatrixXd attack_gain;      ///< Phi_a^T Xi as held (q x p)
