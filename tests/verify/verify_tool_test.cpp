@@ -105,6 +105,12 @@ TEST(VerifyTool, BadInputExitsTwoWithOneLineAndWritesNothing) {
   expect_bad_input(kPaper + " --scalar half", "--scalar", "scalar");
   expect_bad_input(kPaper + " --runs 0", "--runs", "runs");
   expect_bad_input(kPaper + " --runs 99", "--runs", "runs99");  // the check needs at least 100
+  for (const char* name : {"''", "-"}) {
+    const fs::path work = scratch("json_name");
+    const ToolRun run = verify(kPaper + " --json " + name, work);
+    EXPECT_EQ(run.exit_code, 2) << name;
+    EXPECT_THAT(run.stderr_text, HasSubstr("--json: expected a file name")) << name;
+  }
   expect_bad_input("'" + source("models/does_not_exist.toml") + "' --gains '" + source("models/gains/paper_gains.json") + "'",
                    "does_not_exist.toml: file: expected a readable file", "missing_model");
   expect_bad_input("'" + source("tests/models/bad_models/nan_in_matrix.toml") + "' --gains '" +

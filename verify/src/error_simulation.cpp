@@ -223,6 +223,9 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const Ga
                                             const std::vector<std::filesystem::path>& scenarios,
                                             const ErrorSimulationOptions& options) {
   ErrorSimulationCheck check;
+  if (options.runs < 1 || !(options.initial_error > 0) || options.envelope_steps < 1) {
+    throw std::invalid_argument("check_error_simulation: expected runs >= 1, initial_error > 0, envelope_steps >= 1");
+  }
   if (model.kind != models::ModelKind::kCarLike) {
     check.verdict = Verdict::kNotChecked;
     check.reason = "not checked: f of a generic model is unknown to spoofguard";

@@ -31,6 +31,9 @@ namespace sv = spoofguard::verify;
 /// The report goes to a writable folder and never over an input (a typo like --json GAINS.json
 /// would otherwise destroy the gains). Checked before any work, so a bad path costs nothing.
 void check_report_path(const fs::path& report, const std::vector<fs::path>& inputs) {
+  if (report.empty() || report == "-") {
+    throw sm::InputError(report.string(), "--json", "expected a file name (standard output is not supported)");
+  }
   std::error_code error;
   if (fs::is_directory(report, error)) {
     throw sm::InputError(report.string(), "--json", "expected a file name, got a directory");
@@ -113,10 +116,10 @@ int main(int argc, char** argv) {
       inputs.push_back(file);
       inputs.push_back(scenario.model_file);
     }
-    if (!json_file.empty()) check_report_path(json_file, inputs);
+    if (app.count("--json") > 0) check_report_path(json_file, inputs);
 
     const sv::VerificationReport report = sv::verify_gains(model, gains, options);
-    if (!json_file.empty()) sv::StagedFile(json_file, sv::report_json(report), "--json").commit();
+    if (app.count("--json") > 0) sv::StagedFile(json_file, sv::report_json(report), "--json").commit();
     if (quiet) {
       std::printf("verdict: %s\n", std::string(sv::to_string(report.verdict)).c_str());
     } else {
