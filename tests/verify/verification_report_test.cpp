@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "spoofguard/verify/verification.hpp"
 
@@ -259,6 +262,30 @@ TEST_F(PaperReport, TableSaysWhatFailedAndWhy) {
   EXPECT_THAT(table, HasSubstr("heading error phi"));
   EXPECT_THAT(table, HasSubstr("alpha_min"));
   EXPECT_THAT(table, HasSubstr("rho -10 vs rho* 0.05"));
+}
+
+// Every key of every object in the report, recursively.
+void collect_keys(const json& j, std::set<std::string>& keys) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      keys.insert(it.key());
+      collect_keys(it.value(), keys);
+    }
+  } else if (j.is_array()) {
+    for (const json& e : j) collect_keys(e, keys);
+  }
+}
+
+TEST_F(PaperReport, EveryFieldIsDocumented) {
+  std::ifstream docs(SPOOFGUARD_SOURCE_DIR "/docs/verify.md");
+  const std::string text((std::istreambuf_iterator<char>(docs)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(text.empty());
+  std::set<std::string> keys;
+  collect_keys(*doc_, keys);
+  EXPECT_GT(keys.size(), 80u);
+  for (const std::string& key : keys) {
+    EXPECT_NE(text.find("`" + key + "`"), std::string::npos) << "docs/verify.md does not document the JSON field " << key;
+  }
 }
 
 TEST(VerificationReport, HandBuiltHeadingGainsPassEveryCheck) {
