@@ -68,7 +68,6 @@ VerificationReport verify_gains(const models::Model& model, const GainsRecord& g
       structure_ok = false;
     }
   }
-  GainsRecord held_record = gains;  // drives the scenarios' closed loops (check 6)
 
   // 3. Assumption 3 first: "auto" constants of (27) come from it.
   report.assumption3 = check_assumption3(model, options.assumption3);
@@ -159,7 +158,8 @@ VerificationReport verify_gains(const models::Model& model, const GainsRecord& g
   if (!structure_ok) {
     report.simulation_skipped = SkippedCheck{"not checked: the structure check failed"};
   } else {
-    report.simulation = check_error_simulation(model, held_record, held.correction_gain, held.attack_gain,
+    // The record drives the scenarios' closed loops; the held matrices are the observer under test.
+    report.simulation = check_error_simulation(model, gains, held.correction_gain, held.attack_gain,
                                                options.scenarios, options.error_simulation);
   }
 
