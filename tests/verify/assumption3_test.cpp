@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "generic_model.hpp"
 #include "spoofguard/models/model.hpp"
 
 namespace {
@@ -82,26 +83,10 @@ void expect_in_envelope(const sm::Model& model, const sv::Assumption3Point& poin
   EXPECT_GT((point.z - point.z_hat).norm(), 0.0);
 }
 
-constexpr const char* kGenericModel = R"(
-[model]
-name = "double_integrator"
-kind = "generic"
-dt = 0.1
-[linear]
-A = [[1, 0.1], [0, 1]]
-[sensors]
-C = [[1, 0]]
-Phi = [[1]]
-A_f = [[5]]
-[assumption3]
-rho = 0
-beta = 0
-eta = 0
-[lmi]
-epsilon1 = "search"
-epsilon2 = "search"
-nu = "search"
-)";
+// A generic model: f unknown to spoofguard (a double integrator).
+sm::Model generic_model() {
+  return spoofguard::model_test::generic_model("[[1, 0.1], [0, 1]]", "[[1, 0]]", "[[1]]", "[[5]]");
+}
 
 // ---------------------------------------------------------------------------------------------
 // The analytic constants against the numbers derived by hand in docs/math.md 5 (D19-D21).
@@ -123,7 +108,7 @@ TEST(Assumption3Analytic, MatchesHandDerivedNumbers) {
 }
 
 TEST(Assumption3Analytic, UnknownForGenericModels) {
-  const sm::Model generic = sm::parse_model(kGenericModel, "generic.toml");
+  const sm::Model generic = generic_model();
   EXPECT_FALSE(sv::analytic_constants(generic, 0.0).has_value());
 }
 
@@ -154,7 +139,7 @@ TEST(Assumption3Ratios, RejectsEqualPointsAndGenericModels) {
   EXPECT_THROW(sv::assumption3_ratios(paper, point, 0.0), std::invalid_argument);
   point.z_hat = Eigen::VectorXd::Zero(4);
   EXPECT_THROW(sv::assumption3_ratios(paper, point, 0.0), std::invalid_argument);
-  const sm::Model generic = sm::parse_model(kGenericModel, "generic.toml");
+  const sm::Model generic = generic_model();
   sv::Assumption3Point g;
   g.z = Eigen::VectorXd::Ones(3);
   g.z_hat = Eigen::VectorXd::Zero(3);
@@ -365,7 +350,7 @@ TEST(Assumption3Check, AutoConstantsAreValidAndEtaAutoIsEpsilonRatio) {
 }
 
 TEST(Assumption3Check, GenericModelIsNotChecked) {
-  const sm::Model generic = sm::parse_model(kGenericModel, "generic.toml");
+  const sm::Model generic = generic_model();
   const sv::Assumption3Check check = sv::check_assumption3(generic);
   EXPECT_EQ(check.verdict, sv::Verdict::kNotChecked);
   EXPECT_THAT(check.reason, HasSubstr("declared, not checked: f of a generic model is unknown to spoofguard"));

@@ -8,19 +8,14 @@
 #include <sstream>
 #include <string>
 
+#include "generic_model.hpp"
+
 namespace spoofguard::verify {
 namespace {
 
 using ::testing::HasSubstr;
 
-models::Model generic_model(const std::string& A, const std::string& C, const std::string& Phi,
-                            const std::string& A_f) {
-  return models::parse_model("[model]\nname = \"g\"\nkind = \"generic\"\ndt = 0.1\n[linear]\nA = " + A +
-                                 "\n[sensors]\nC = " + C + "\nPhi = " + Phi + "\nA_f = " + A_f +
-                                 "\n[assumption3]\nrho = 0\nbeta = 0\neta = 0\n[lmi]\nepsilon1 = 1\n"
-                                 "epsilon2 = 1\nnu = 1\n",
-                             "inline.toml");
-}
+using model_test::generic_model;
 
 std::string exact(double x) {
   std::ostringstream s;

@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "generic_model.hpp"
 #include "spoofguard/models/input_error.hpp"
 
 namespace spoofguard::verify {
@@ -99,7 +100,8 @@ TEST(ErrorSimulation, RunsOnTheGivenScenarios) {
   ErrorSimulationOptions options;
   options.runs = 10;
   const auto c = check_error_simulation(
-      model, g, {SPOOFGUARD_SOURCE_DIR "/models/scenarios/paper_observer_feedback.toml"}, options);
+      model, g, {models::load_scenario(SPOOFGUARD_SOURCE_DIR "/models/scenarios/paper_observer_feedback.toml")},
+      options);
   ASSERT_EQ(c.results.size(), 2u);
   EXPECT_EQ(c.results[0].trajectory, "paper_observer_feedback");
   EXPECT_EQ(c.results[0].runs, 10);
@@ -110,7 +112,7 @@ TEST(ErrorSimulation, ScenarioOfAnotherModelIsBadInput) {
   const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml");
   const GainsRecord g = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", model);
   try {
-    check_error_simulation(model, g, {SPOOFGUARD_SOURCE_DIR "/models/scenarios/paper_step_attack.toml"});
+    check_error_simulation(model, g, {models::load_scenario(SPOOFGUARD_SOURCE_DIR "/models/scenarios/paper_step_attack.toml")});
     FAIL() << "no InputError";
   } catch (const models::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("paper_step_attack.toml: scenario.model: expected a scenario of model \"car_like_heading\""));
@@ -118,11 +120,7 @@ TEST(ErrorSimulation, ScenarioOfAnotherModelIsBadInput) {
 }
 
 TEST(ErrorSimulation, GenericModelIsNotChecked) {
-  const models::Model model = models::parse_model(
-      "[model]\nname = \"g\"\nkind = \"generic\"\ndt = 0.1\n[linear]\nA = [[0.5]]\n[sensors]\nC = [[1]]\n"
-      "Phi = [[1]]\nA_f = [[5]]\n[assumption3]\nrho = 0\nbeta = 0\neta = 0\n[lmi]\nepsilon1 = 1\n"
-      "epsilon2 = 1\nnu = 1\n",
-      "inline.toml");
+  const models::Model model = model_test::generic_model("[[0.5]]", "[[1]]", "[[1]]", "[[5]]");
   GainsRecord g;
   g.K = Eigen::MatrixXd::Identity(2, 2);
   g.L = Eigen::MatrixXd::Zero(1, 2);

@@ -7,7 +7,6 @@
 #include <stdexcept>
 
 #include "spoofguard/models/input_error.hpp"
-#include "spoofguard/models/scenario.hpp"
 #include "spoofguard/verify/simulation.hpp"
 
 namespace spoofguard::verify {
@@ -56,18 +55,8 @@ Trajectory envelope_trajectory(const models::Model& model, int steps) {
 
 // The true closed-loop trajectory of a scenario run with these gains.
 Trajectory scenario_trajectory(const models::Model& model, const GainsRecord& gains,
-                               const std::filesystem::path& file) {
-  const models::Scenario scenario = models::load_scenario(file);
-  if (scenario.model.name != model.name) {
-    throw models::InputError(file.string(), "scenario.model",
-                             "expected a scenario of model \"" + model.name + "\", got \"" +
-                                 scenario.model.name + "\"");
-  }
-  if (!model.source_sha256.empty() && scenario.model.source_sha256 != model.source_sha256) {
-    throw models::InputError(file.string(), "scenario.model",
-                             "expected a scenario of the model file verified (SHA-256 " + model.source_sha256 +
-                                 "), got " + scenario.model_file.string() + " with other contents");
-  }
+                               const models::Scenario& scenario) {
+  require_scenario_of(model, scenario);
   const SimulationResult run = simulate(scenario, gains);
   Trajectory t;
   t.name = scenario.name;
@@ -77,15 +66,22 @@ Trajectory scenario_trajectory(const models::Model& model, const GainsRecord& ga
   const auto& pphi = run.column("phi");
   const auto& v = run.column("v");
   const auto& delta = run.column("delta");
+  // Columns looked up by name once, not per row.
+  std::vector<const std::vector<double>*> w_col, y_col, theta_col;
+  for (int i = 1; i <= model.m(); ++i) {
+    w_col.push_back(&run.column("w" + std::to_string(i)));
+    y_col.push_back(&run.column("y" + std::to_string(i)));
+  }
+  for (int i = 1; i <= model.q(); ++i) theta_col.push_back(&run.column("theta" + std::to_string(i)));
   for (std::size_t r = 0; r < rows; ++r) {
     VectorXd x(3);
     x << px[r], py[r], pphi[r];
     VectorXd w(model.m()), y(model.m()), theta(model.q());
     for (int i = 0; i < model.m(); ++i) {
-      w(i) = run.column("w" + std::to_string(i + 1))[r];
-      y(i) = run.column("y" + std::to_string(i + 1))[r];
+      w(i) = (*w_col[static_cast<std::size_t>(i)])[r];
+      y(i) = (*y_col[static_cast<std::size_t>(i)])[r];
     }
-    for (int i = 0; i < model.q(); ++i) theta(i) = run.column("theta" + std::to_string(i + 1))[r];
+    for (int i = 0; i < model.q(); ++i) theta(i) = (*theta_col[static_cast<std::size_t>(i)])[r];
     t.x.push_back(x);
     t.w.push_back(w);
     t.theta.push_back(theta);
@@ -207,8 +203,22 @@ ErrorDecay summarize(const std::string& trajectory, const std::string& system, i
 
 }  // namespace
 
+void require_scenario_of(const models::Model& model, const models::Scenario& scenario) {
+  const std::string file = scenario.source.string();
+  if (scenario.model.name != model.name) {
+    throw models::InputError(file, "scenario.model",
+                             "expected a scenario of model \"" + model.name + "\" (the model verified), got \"" +
+                                 scenario.model.name + "\"");
+  }
+  if (scenario.model.source_sha256 != model.source_sha256) {
+    throw models::InputError(file, "scenario.model",
+                             "expected a scenario of the model file verified (" + model.source.string() + "), got " +
+                                 scenario.model_file.string() + ", a different file of the same name");
+  }
+}
+
 ErrorSimulationCheck check_error_simulation(const models::Model& model, const GainsRecord& gains,
-                                            const std::vector<std::filesystem::path>& scenarios,
+                                            const std::vector<models::Scenario>& scenarios,
                                             const ErrorSimulationOptions& options) {
   if (model.kind != models::ModelKind::kCarLike) {
     return check_error_simulation(model, gains, MatrixXd(), MatrixXd(), scenarios, options);
@@ -220,7 +230,7 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const Ga
 ErrorSimulationCheck check_error_simulation(const models::Model& model, const GainsRecord& gains,
                                             const Eigen::MatrixXd& correction_gain,
                                             const Eigen::MatrixXd& attack_gain,
-                                            const std::vector<std::filesystem::path>& scenarios,
+                                            const std::vector<models::Scenario>& scenarios,
                                             const ErrorSimulationOptions& options) {
   ErrorSimulationCheck check;
   if (options.runs < 1 || !(options.initial_error > 0) || options.envelope_steps < 1) {
@@ -244,7 +254,7 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const Ga
   if (scenarios.empty()) {
     trajectories.push_back(envelope_trajectory(model, options.envelope_steps));
   } else {
-    for (const auto& file : scenarios) trajectories.push_back(scenario_trajectory(model, gains, file));
+    for (const models::Scenario& scenario : scenarios) trajectories.push_back(scenario_trajectory(model, gains, scenario));
   }
 
   // Uniform in [-e, e] from the top 53 bits of mt19937_64 (bit-identical on every standard library,

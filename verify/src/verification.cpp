@@ -49,7 +49,10 @@ VerificationReport verify_gains(const models::Model& model, const GainsRecord& g
   report.gains_file = gains.source;
   report.gains_sha256 = gains.source_sha256;
   report.scalar = options.scalar;
-  report.scenarios = options.scenarios;
+  for (const models::Scenario& scenario : options.scenarios) {
+    require_scenario_of(model, scenario);
+    report.scenarios.push_back(scenario.source);
+  }
   report.state_names = augmented_state_names(model);
   report.error_simulation_options = options.error_simulation;
 

@@ -6,6 +6,7 @@
 #include <unistd.h>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "spoofguard/models/input_error.hpp"
@@ -101,20 +102,11 @@ int main(int argc, char** argv) {
     options.error_simulation.seed = seed;
     options.error_simulation.runs = runs;
     for (const std::string& file : scenario_files) {
-      const sm::Scenario scenario = sm::load_scenario(file);
-      if (scenario.model.name != model.name) {
-        throw sm::InputError(file, "scenario.model",
-                             "expected a scenario of model \"" + model.name + "\" (the model verified), got \"" +
-                                 scenario.model.name + "\"");
-      }
-      if (scenario.model.source_sha256 != model.source_sha256) {
-        throw sm::InputError(file, "scenario.model",
-                             "expected a scenario of the model file verified (" + model_file +
-                                 "), got " + scenario.model_file.string() + ", a different file of the same name");
-      }
-      options.scenarios.emplace_back(file);
-      inputs.push_back(file);
+      sm::Scenario scenario = sm::load_scenario(file);
+      sv::require_scenario_of(model, scenario);
       inputs.push_back(scenario.model_file);
+      options.scenarios.push_back(std::move(scenario));
+      inputs.push_back(file);
     }
     if (app.count("--json") > 0) check_report_path(json_file, inputs);
 

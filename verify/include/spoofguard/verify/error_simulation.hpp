@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "spoofguard/models/model.hpp"
+#include "spoofguard/models/scenario.hpp"
 #include "spoofguard/verify/gains_record.hpp"
 #include "spoofguard/verify/verdict.hpp"
 
@@ -39,19 +40,22 @@ struct ErrorSimulationCheck {
   std::vector<ErrorDecay> results;
 };
 
+/// Throws models::InputError (naming the scenario file) unless the scenario runs `model`: the same
+/// name and the same model file contents (SHA-256), so its trajectory is of this very vehicle.
+void require_scenario_of(const models::Model& model, const models::Scenario& scenario);
+
 /// Runs `options.runs` seeded random initial errors on each trajectory: the built-in envelope drive
-/// when `scenarios` is empty, otherwise the true trajectory of each scenario (its model must be
-/// `model`). Throws models::InputError for a scenario of another model. kNotChecked for a model whose
-/// f is unknown (generic).
+/// when `scenarios` is empty, otherwise the true trajectory of each scenario (require_scenario_of
+/// holds for each, else models::InputError). kNotChecked for a model whose f is unknown (generic).
 ErrorSimulationCheck check_error_simulation(const models::Model& model, const GainsRecord& gains,
-                                            const std::vector<std::filesystem::path>& scenarios,
+                                            const std::vector<models::Scenario>& scenarios,
                                             const ErrorSimulationOptions& options = {});
 /// The same with the correction gain K^-1 L^T (p x m) and the attack gain Phi_a^T Xi (q x p) as the
 /// runtime holds them (e.g. rounded to float); `gains` then only drives the scenarios' closed loops.
 ErrorSimulationCheck check_error_simulation(const models::Model& model, const GainsRecord& gains,
                                             const Eigen::MatrixXd& correction_gain,
                                             const Eigen::MatrixXd& attack_gain,
-                                            const std::vector<std::filesystem::path>& scenarios,
+                                            const std::vector<models::Scenario>& scenarios,
                                             const ErrorSimulationOptions& options = {});
 
 }  // namespace spoofguard::verify

@@ -23,7 +23,7 @@ std::string to_string(ScalarType scalar);
 
 struct VerifyOptions {
   ScalarType scalar = ScalarType::kDouble;
-  std::vector<std::filesystem::path> scenarios;
+  std::vector<models::Scenario> scenarios;  ///< loaded; each must run the model verified
   Assumption3SearchOptions assumption3;
   ErrorSimulationOptions error_simulation;
   CholeskyBackend backend = CholeskyBackend::kAutomatic;
@@ -60,7 +60,7 @@ struct VerificationReport {
   std::filesystem::path gains_file;
   std::string gains_sha256;
   ScalarType scalar = ScalarType::kDouble;
-  std::vector<std::filesystem::path> scenarios;
+  std::vector<std::filesystem::path> scenarios;    ///< the scenario files used by check 6
   std::vector<std::string> state_names;            ///< of z = [x; w], for the directions
   ErrorSimulationOptions error_simulation_options; ///< seed and sizes the simulation check used
 
@@ -84,7 +84,8 @@ struct VerificationReport {
 
 /// Runs checks 1-6. The constants of (27): rho, beta, eta as declared, or the tight values of the
 /// Assumption-3 search for "auto"; epsilon1, epsilon2, nu as declared, else from the gains record,
-/// else searched for these gains. Throws models::InputError for scenarios of another model.
+/// else searched for these gains. Throws models::InputError for scenarios of another model
+/// (require_scenario_of), before any check runs.
 VerificationReport verify_gains(const models::Model& model, const GainsRecord& gains,
                                 const VerifyOptions& options = {});
 
