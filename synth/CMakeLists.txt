@@ -1,6 +1,11 @@
-# synth: the gains header and record emitter (spoofguard-emit); the LMI search comes later.
+# synth: the LMI search (Ipopt; NLopt alternative), the Q search, the header and record emitter;
+# the spoofguard-synth and spoofguard-emit tools.
 add_library(spoofguard_synth
   src/emitter.cpp
+  src/margin_problem.cpp
+  src/margin_solver.cpp
+  src/ipopt_solver.cpp
+  src/nlopt_solver.cpp
 )
 add_library(spoofguard::synth ALIAS spoofguard_synth)
 target_compile_features(spoofguard_synth PUBLIC cxx_std_17)
@@ -9,7 +14,7 @@ target_include_directories(spoofguard_synth PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(spoofguard_synth
   PUBLIC spoofguard::verify spoofguard::models Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::IPOPT NLopt::nlopt)
 target_compile_definitions(spoofguard_synth PRIVATE SPOOFGUARD_VERSION="${PROJECT_VERSION}")
 spoofguard_warnings(spoofguard_synth)
 
