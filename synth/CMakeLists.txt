@@ -6,6 +6,7 @@ add_library(spoofguard_synth
   src/margin_solver.cpp
   src/ipopt_solver.cpp
   src/nlopt_solver.cpp
+  src/q_search.cpp
 )
 add_library(spoofguard::synth ALIAS spoofguard_synth)
 target_compile_features(spoofguard_synth PUBLIC cxx_std_17)

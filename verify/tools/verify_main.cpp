@@ -2,8 +2,6 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
-#include <system_error>
-#include <unistd.h>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -28,34 +26,6 @@ using spoofguard::tools::one_line;
 namespace fs = std::filesystem;
 namespace sm = spoofguard::models;
 namespace sv = spoofguard::verify;
-
-/// The report goes to a writable folder and never over an input (a typo like --json GAINS.json
-/// would otherwise destroy the gains). Checked before any work, so a bad path costs nothing.
-void check_report_path(const fs::path& report, const std::vector<fs::path>& inputs) {
-  if (report.empty() || report == "-") {
-    throw sm::InputError(report.string(), "--json", "expected a file name (standard output is not supported)");
-  }
-  std::error_code error;
-  if (fs::is_directory(report, error)) {
-    throw sm::InputError(report.string(), "--json", "expected a file name, got a directory");
-  }
-  const fs::path folder = report.has_parent_path() ? report.parent_path() : fs::path(".");
-  if (!fs::is_directory(folder, error)) {
-    throw sm::InputError(report.string(), "--json", "expected a file in an existing directory, but " +
-                                                        folder.string() + " is not a directory");
-  }
-  if (::access(folder.c_str(), W_OK) != 0) {
-    throw sm::InputError(report.string(), "--json", "expected a writable directory, " + folder.string() +
-                                                        " is not writable");
-  }
-  for (const fs::path& input : inputs) {
-    std::error_code ignored;
-    if (fs::exists(report, ignored) && fs::equivalent(report, input, ignored)) {
-      throw sm::InputError(report.string(), "--json",
-                           "expected an output file different from every input, got the input " + input.string());
-    }
-  }
-}
 
 }  // namespace
 
@@ -108,7 +78,7 @@ int main(int argc, char** argv) {
       options.scenarios.push_back(std::move(scenario));
       inputs.push_back(file);
     }
-    if (app.count("--json") > 0) check_report_path(json_file, inputs);
+    if (app.count("--json") > 0) spoofguard::tools::check_output_file(json_file, "--json", inputs);
 
     const sv::VerificationReport report = sv::verify_gains(model, gains, options);
     if (app.count("--json") > 0) sv::StagedFile(json_file, sv::report_json(report), "--json").commit();

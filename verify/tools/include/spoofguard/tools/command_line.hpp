@@ -2,9 +2,16 @@
 // What every spoofguard tool does with its command line (DESIGN.md, command-line conventions):
 // --help and --version exit 0; any other parse error is one line on stderr and exit 2.
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <string>
+#include <system_error>
+#include <vector>
+
+#include "spoofguard/models/input_error.hpp"
 
 namespace spoofguard::tools {
 
@@ -36,6 +43,37 @@ inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** arg
     return kExitBadInput;
   }
   return std::nullopt;
+}
+
+/// An output file named by `option` (--json, --export-sdpa, ...) goes to a writable folder and never
+/// over an input (a typo like --json GAINS.json would otherwise destroy the gains). Checked before
+/// any work, so a bad path costs nothing. Throws models::InputError.
+inline void check_output_file(const std::filesystem::path& file, const std::string& option,
+                              const std::vector<std::filesystem::path>& inputs) {
+  namespace fs = std::filesystem;
+  if (file.empty() || file == "-") {
+    throw models::InputError(file.string(), option, "expected a file name (standard output is not supported)");
+  }
+  std::error_code error;
+  if (fs::is_directory(file, error)) {
+    throw models::InputError(file.string(), option, "expected a file name, got a directory");
+  }
+  const fs::path folder = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  if (!fs::is_directory(folder, error)) {
+    throw models::InputError(file.string(), option,
+                             "expected a file in an existing directory, but " + folder.string() + " is not a directory");
+  }
+  if (::access(folder.c_str(), W_OK) != 0) {
+    throw models::InputError(file.string(), option,
+                             "expected a writable directory, " + folder.string() + " is not writable");
+  }
+  for (const fs::path& input : inputs) {
+    std::error_code ignored;
+    if (fs::exists(file, ignored) && fs::equivalent(file, input, ignored)) {
+      throw models::InputError(file.string(), option,
+                               "expected an output file different from every input, got the input " + input.string());
+    }
+  }
 }
 
 }  // namespace spoofguard::tools
