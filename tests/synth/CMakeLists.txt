@@ -18,3 +18,7 @@ spoofguard_add_test(synth_emit_tool_test
 target_compile_definitions(synth_emit_tool_test PRIVATE
   SPOOFGUARD_EMIT="$<TARGET_FILE:spoofguard-emit>")
 add_dependencies(synth_emit_tool_test spoofguard-emit)
+
+spoofguard_add_test(synth_q_search_test
+  SOURCES q_search_test.cpp
+  LIBS spoofguard::synth)
