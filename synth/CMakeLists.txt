@@ -25,7 +25,9 @@ spoofguard_warnings(spoofguard-emit)
 
 # The paper's gains header, generated at build time (never typed, never committed):
 # #include "car_like_paper_gains.hpp" after linking spoofguard::paper_gains.
-spoofguard_generate_gains(spoofguard_paper_gains
+# The paper's gains cannot be certified (rho = -10 is invalid, the heading is undetectable), so
+# they are emitted as given, not synthesized.
+spoofguard_generate_gains(TARGET spoofguard_paper_gains
   MODEL ${PROJECT_SOURCE_DIR}/models/car_like_paper.toml
   GAINS ${PROJECT_SOURCE_DIR}/models/gains/paper_gains.json)
 add_library(spoofguard::paper_gains ALIAS spoofguard_paper_gains)
