@@ -4,6 +4,8 @@
 
 #include <cctype>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 
 namespace spoofguard::synth::test_support {
 namespace {
@@ -87,6 +89,26 @@ std::vector<double> record_numbers(const nlohmann::json& record) {
     out.push_back(a.at(key).get<double>());
   }
   return out;
+}
+
+std::string read_text_file(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  EXPECT_TRUE(in) << file;
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void expect_bit_identical(const std::string& header_text, const nlohmann::json& record,
+                          const std::vector<double>& object_numbers) {
+  const auto literals = header_literals(header_text);
+  const std::vector<double> from_record = record_numbers(record);
+  ASSERT_EQ(literals.size(), object_numbers.size());
+  ASSERT_EQ(from_record.size(), object_numbers.size());
+  for (std::size_t i = 0; i < literals.size(); ++i) {
+    EXPECT_TRUE(same_bits(literals[i].value, object_numbers[i])) << i << ": " << literals[i].text;
+    EXPECT_TRUE(same_bits(from_record[i], object_numbers[i])) << i << ": " << from_record[i];
+  }
 }
 
 }  // namespace spoofguard::synth::test_support

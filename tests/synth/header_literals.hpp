@@ -29,6 +29,14 @@ std::vector<double> record_numbers(const nlohmann::json& record);
 
 inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
 
+/// The bytes of a file; fails the calling test (EXPECT) when it cannot be opened.
+std::string read_text_file(const std::string& file);
+
+/// Expects the header's kGains literals, the record's numbers and `object_numbers` (the compiled
+/// object, gains_numbers(kGains<double>)) to be the same doubles bit for bit, field by field.
+void expect_bit_identical(const std::string& header_text, const nlohmann::json& record,
+                          const std::vector<double>& object_numbers);
+
 template <int N, int M, int Q>
 std::vector<double> gains_numbers(const runtime::Gains<double, N, M, Q>& g) {
   std::vector<double> out;

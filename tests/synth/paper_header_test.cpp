@@ -6,9 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <type_traits>
 
 #include "car_like_paper_gains.hpp"
@@ -29,18 +27,10 @@ static_assert(paper::kGains<double>.dt > 0.0 && paper::kGains<double>.alarm.on_s
 namespace {
 
 using ::testing::HasSubstr;
+using spoofguard::synth::test_support::expect_bit_identical;
 using spoofguard::synth::test_support::gains_numbers;
-using spoofguard::synth::test_support::header_literals;
-using spoofguard::synth::test_support::record_numbers;
+using spoofguard::synth::test_support::read_text_file;
 using spoofguard::synth::test_support::same_bits;
-
-std::string read_text(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  EXPECT_TRUE(in) << file;
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 constexpr double kTol = 1e-15;
 const auto& g = paper::kGains<double>;
@@ -100,20 +90,12 @@ TEST(PaperHeader, InitialStateMapIsPseudoInverseOfC) {
 }
 
 TEST(PaperHeader, HeaderTextRecordAndObjectAreBitIdentical) {
-  const std::string header = read_text(SPOOFGUARD_PAPER_GAINS_HEADER);
-  const nlohmann::json record = nlohmann::json::parse(read_text(SPOOFGUARD_PAPER_GAINS_RECORD));
-  const auto literals = header_literals(header);
-  const std::vector<double> from_record = record_numbers(record);
-  const std::vector<double> from_object = gains_numbers(g);
-  ASSERT_EQ(literals.size(), from_object.size());
-  ASSERT_EQ(from_record.size(), from_object.size());
-  for (std::size_t i = 0; i < literals.size(); ++i) {
-    EXPECT_TRUE(same_bits(literals[i].value, from_object[i])) << i << ": " << literals[i].text;
-    EXPECT_TRUE(same_bits(from_record[i], from_object[i])) << i << ": " << from_record[i];
-  }
+  const std::string header = read_text_file(SPOOFGUARD_PAPER_GAINS_HEADER);
+  const nlohmann::json record = nlohmann::json::parse(read_text_file(SPOOFGUARD_PAPER_GAINS_RECORD));
+  expect_bit_identical(header, record, gains_numbers(g));
   // The record carries the gains it was made from, bitwise as in the source record.
   const nlohmann::json source =
-      nlohmann::json::parse(read_text(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json"));
+      nlohmann::json::parse(read_text_file(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json"));
   for (const char* key : {"K", "L", "Q"}) {
     ASSERT_EQ(record.at(key).size(), source.at(key).size()) << key;
     for (std::size_t i = 0; i < source.at(key).size(); ++i) {
@@ -127,8 +109,8 @@ TEST(PaperHeader, HeaderTextRecordAndObjectAreBitIdentical) {
 }
 
 TEST(PaperHeader, ProvenanceNamesTheSourcesAndTheirHashes) {
-  const std::string header = read_text(SPOOFGUARD_PAPER_GAINS_HEADER);
-  const nlohmann::json record = nlohmann::json::parse(read_text(SPOOFGUARD_PAPER_GAINS_RECORD));
+  const std::string header = read_text_file(SPOOFGUARD_PAPER_GAINS_HEADER);
+  const nlohmann::json record = nlohmann::json::parse(read_text_file(SPOOFGUARD_PAPER_GAINS_RECORD));
   const std::string model_sha =
       spoofguard::models::sha256_file_hex(SPOOFGUARD_SOURCE_DIR "/models/car_like_paper.toml");
   const std::string gains_sha =

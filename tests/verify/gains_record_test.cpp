@@ -1,5 +1,6 @@
-// Tests for verify/src/gains_record.cpp: load_gains_record reads K, L, Q and rejects every kind of
-// bad record with a message naming the file, the key and what was expected.
+// Tests for verify/src/gains_record.cpp: load_gains_record and parse_gains_record read K, L, Q (and
+// the constants synth records) and reject every kind of bad record with a message naming the file,
+// the key and what was expected.
 #include "spoofguard/verify/gains_record.hpp"
 
 #include <gmock/gmock.h>
@@ -144,6 +145,83 @@ TEST_F(GainsRecordTest, OptionalConstantsMustBeNumbersAndMultipliersPositive) {
   text = record();
   text.insert(1, "\"rho\": [1],");
   EXPECT_THAT(error(text, "rho"), HasSubstr("expected a finite number"));
+}
+
+// The top-level fields spoofguard-synth adds beside the constants, and its provenance object.
+const char* const kSynthFields =
+    "\"certified\": false, \"solver\": \"nlopt\", \"scalar\": \"float\", \"t\": 0.0012345678901234567, "
+    "\"alpha_min\": 123.45678901234568, \"epsilon1\": 0.30000000000000004, \"epsilon2\": 1e-7, "
+    "\"nu\": 0.00061728394506172835, \"rho\": -10, \"beta\": -0.33333333333333331, \"eta\": 0,"
+    "\"provenance\": {\"generator\": \"spoofguard-synth 0.1.0\", \"certified\": false, "
+    "\"not_certified_reason\": \"trusted\"},";
+
+TEST_F(GainsRecordTest, ParseEqualsLoadOfTheSameBytes) {
+  std::string text = record();
+  text.insert(1, kSynthFields);
+  const fs::path file = write(text);
+  const GainsRecord loaded = load_gains_record(file, model_);
+  const GainsRecord parsed = parse_gains_record(text, "in/memory.json", model_);
+  EXPECT_EQ(parsed.source, fs::path("in/memory.json"));
+  EXPECT_EQ(loaded.source, file);
+  EXPECT_EQ(parsed.source_sha256, loaded.source_sha256);
+  EXPECT_EQ(parsed.source_sha256, models::sha256_hex(text));
+  EXPECT_EQ(parsed.model_name, loaded.model_name);
+  EXPECT_EQ(parsed.K, loaded.K);
+  EXPECT_EQ(parsed.L, loaded.L);
+  EXPECT_EQ(parsed.Q, loaded.Q);
+  EXPECT_EQ(parsed.epsilon1, loaded.epsilon1);
+  EXPECT_EQ(parsed.nu, loaded.nu);
+  EXPECT_EQ(parsed.beta, loaded.beta);
+}
+
+TEST_F(GainsRecordTest, SynthRecordFieldsAreReadOrIgnored) {
+  std::string text = record();
+  text.insert(1, kSynthFields);
+  const GainsRecord r = parse_gains_record(text, "synth.json", model_);
+  const double epsilon1 = 0.1 + 0.2, beta = -1.0 / 3.0;
+  EXPECT_EQ(std::memcmp(&*r.epsilon1, &epsilon1, sizeof(double)), 0);
+  EXPECT_EQ(r.epsilon2, 1e-7);
+  EXPECT_EQ(r.nu, 0.00061728394506172835);
+  EXPECT_EQ(r.rho, -10.0);
+  EXPECT_EQ(std::memcmp(&*r.beta, &beta, sizeof(double)), 0);
+  EXPECT_EQ(r.eta, 0.0);
+  EXPECT_EQ(r.K, 10.0 * Eigen::MatrixXd::Identity(5, 5));
+}
+
+TEST_F(GainsRecordTest, MultipliersMustBePositiveInASynthRecordToo) {
+  for (const char* multiplier : {"epsilon1", "epsilon2", "nu"}) {
+    std::string fields = kSynthFields;
+    const std::string key = std::string("\"") + multiplier + "\": ";
+    const std::size_t at = fields.find(key);
+    ASSERT_NE(at, std::string::npos) << multiplier;
+    const std::size_t end = fields.find(',', at);
+    fields.replace(at, end - at, key + "-0.5");
+    std::string text = record();
+    text.insert(1, fields);
+    EXPECT_THAT(error(text, multiplier), HasSubstr("expected a finite number > 0, got -0.5"));
+  }
+}
+
+TEST_F(GainsRecordTest, ParseErrorsNameTheLabel) {
+  try {
+    parse_gains_record(record("\"other\""), "about/to/write.json", model_);
+    ADD_FAILURE() << "no InputError";
+  } catch (const models::InputError& e) {
+    EXPECT_EQ(e.file(), "about/to/write.json");
+    EXPECT_EQ(e.key(), "model");
+    EXPECT_THAT(e.what(), HasSubstr("got \"other\""));
+  }
+  try {
+    parse_gains_record("{\"model\": \"car_like_paper\", \"K\": [[1,]]}", "label", model_);
+    ADD_FAILURE() << "no InputError";
+  } catch (const models::InputError& e) {
+    EXPECT_EQ(e.file(), "label");
+    EXPECT_THAT(e.what(), HasSubstr("expected valid JSON"));
+  }
+  // A null margin (not measured) is ignored like every other field verify does not read.
+  std::string text = record();
+  text.insert(1, "\"t\": null, \"alpha_min\": null,");
+  EXPECT_NO_THROW(parse_gains_record(text, "label", model_));
 }
 
 TEST_F(GainsRecordTest, UnreadableFile) {

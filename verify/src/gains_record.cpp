@@ -195,8 +195,16 @@ std::optional<double> read_optional_number(const std::string& file, const json& 
 }  // namespace
 
 GainsRecord load_gains_record(const std::filesystem::path& file, const models::Model& model) {
-  const std::string label = file.string();
-  const std::string bytes = models::read_input_file(file, "gains record (JSON)");
+  GainsRecord record =
+      parse_gains_record(models::read_input_file(file, "gains record (JSON)"), file.string(), model);
+  record.source = file;
+  return record;
+}
+
+GainsRecord parse_gains_record(std::string_view json_text, const std::string& file_label,
+                               const models::Model& model) {
+  const std::string& label = file_label;
+  const std::string bytes(json_text);
 
   ValidatingSax sax(label, bytes);
   json::sax_parse(bytes, &sax);  // throws InputError on the first problem
@@ -234,7 +242,7 @@ GainsRecord load_gains_record(const std::filesystem::path& file, const models::M
   record.rho = read_optional_number(label, root, "rho", false);
   record.beta = read_optional_number(label, root, "beta", false);
   record.eta = read_optional_number(label, root, "eta", false);
-  record.source = file;
+  record.source = file_label;
   record.source_sha256 = models::sha256_hex(bytes);
   return record;
 }

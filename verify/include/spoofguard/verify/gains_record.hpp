@@ -3,11 +3,14 @@
 //   {"model": "car_like_paper", "K": [[...]], "L": [[...]], "Q": [[...]]}  (row-major nested arrays)
 // Optional numbers "epsilon1", "epsilon2", "nu", "rho", "beta", "eta" (written by synth) are the
 // constants the gains were designed with; verify uses the multipliers when the model says "search".
-// Other fields (derived matrices, provenance written by spoofguard-emit) are allowed and ignored here.
+// Other fields (derived matrices, provenance written by spoofguard-emit or spoofguard-synth, synth's
+// "t", "alpha_min", "certified", "solver", "scalar") are allowed and ignored here: verify
+// recomputes what they claim.
 #include <Eigen/Dense>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "spoofguard/models/model.hpp"
 
@@ -25,7 +28,15 @@ struct GainsRecord {
 };
 
 /// Reads a gains record and checks it against `model`: "model" equals model.name, K and Q are
-/// p x p, L is m x p, every entry finite, each optional constant a finite number (multipliers > 0). Throws models::InputError naming file, key, expectation.
+/// p x p, L is m x p, every entry finite, each optional constant a finite number (multipliers > 0),
+/// no key twice in an object. Throws models::InputError naming file, key, expectation.
+/// Equivalent to parse_gains_record(<the file's bytes>, file.string(), model) with source = file.
 GainsRecord load_gains_record(const std::filesystem::path& file, const models::Model& model);
+
+/// The same checks on a record held in memory (e.g. the text spoofguard-synth is about to write):
+/// `file_label` names it in error messages and becomes `source`; source_sha256 is the SHA-256 of
+/// `json_text`, so it equals the hash of the file once the text is written unchanged.
+GainsRecord parse_gains_record(std::string_view json_text, const std::string& file_label,
+                               const models::Model& model);
 
 }  // namespace spoofguard::verify
