@@ -109,13 +109,66 @@ void read_alarm_table(const TableReader& t, AlarmSection& alarm) {
   if (t.has("off_steps")) alarm.off_steps = positive_int(t, "off_steps");
 }
 
+// [synthesis]: the normalization and targets of spoofguard-synth; p = n + m for the shape of Q.
+void read_synthesis_table(const TableReader& t, Eigen::Index p, SynthesisSection& synthesis) {
+  t.allow_only({"k_min", "k_max", "multiplier_min", "multiplier_max", "attack_contraction", "Q"});
+  // A box lo < hi with lo > 0, each bound optional (the other keeps its default).
+  const auto read_box = [&](std::string_view lo_key, std::string_view hi_key, double& lo, double& hi,
+                            const std::string& meaning) {
+    if (t.has(lo_key)) lo = positive(t, lo_key);
+    if (t.has(hi_key)) hi = positive(t, hi_key);
+    if (lo < hi) return;
+    if (t.has(hi_key)) {  // blame the upper bound, unless only the lower one was written
+      t.fail(hi_key, "expected a number > " + t.key_name(lo_key) + " = " + format_number(lo) + " (" + meaning +
+                         "), got " + format_number(hi));
+    }
+    t.fail(lo_key, "expected a number < " + t.key_name(hi_key) + " = " + format_number(hi) + " (default; " +
+                       meaning + "), got " + format_number(lo));
+  };
+  read_box("k_min", "k_max", synthesis.k_min, synthesis.k_max, "the normalization k_min I <= K <= k_max I");
+  read_box("multiplier_min", "multiplier_max", synthesis.multiplier_min, synthesis.multiplier_max,
+           "the box of the searched multipliers");
+  if (t.has("attack_contraction")) {
+    synthesis.attack_contraction = t.number("attack_contraction");
+    if (!(synthesis.attack_contraction >= 0 && synthesis.attack_contraction < 1)) {
+      t.fail("attack_contraction", "expected a number >= 0 and < 1 (spectral radius of I - Phi_a^T Xi Phi_a, (26)), got " +
+                                       format_number(synthesis.attack_contraction));
+    }
+  }
+  if (t.has("Q")) {
+    const Eigen::MatrixXd Q = t.matrix("Q");
+    const std::string p_text = std::to_string(p);
+    if (Q.rows() != p || Q.cols() != p) {
+      t.fail("Q", "expected " + p_text + " x " + p_text + " (p = n + m = " + p_text + "), got " + shape(Q));
+    }
+    for (Eigen::Index i = 0; i < p; ++i) {
+      for (Eigen::Index j = i + 1; j < p; ++j) {
+        if (Q(i, j) != Q(j, i)) {
+          t.fail("Q", "expected a symmetric matrix (Q[i][j] = Q[j][i] exactly), got Q[" + std::to_string(i) + "][" +
+                          std::to_string(j) + "] = " + format_number(Q(i, j)) + " and Q[" + std::to_string(j) + "][" +
+                          std::to_string(i) + "] = " + format_number(Q(j, i)));
+        }
+      }
+    }
+    if (Q.llt().info() != Eigen::Success) {
+      const double lambda_min = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Q, Eigen::EigenvaluesOnly)
+                                    .eigenvalues()
+                                    .minCoeff();
+      t.fail("Q", "expected a positive definite matrix (Cholesky factorization), got a failed factorization "
+                  "(smallest eigenvalue " + format_number(lambda_min) + ")");
+    }
+    synthesis.Q = Q;
+  }
+}
+
 }  // namespace
 
 Model parse_model(std::string_view toml_text, const std::string& file_label) {
   const std::string& file = file_label;
   const toml::table root = detail::parse_toml(toml_text, file);
   detail::allow_tables(root, file,
-                       {"model", "vehicle", "linear", "sensors", "assumption3", "lmi", "alarm", "envelope"});
+                       {"model", "vehicle", "linear", "sensors", "assumption3", "lmi", "alarm", "envelope",
+                        "synthesis"});
 
   Model model;
   model.source_sha256 = sha256_hex(toml_text);
@@ -241,6 +294,10 @@ Model parse_model(std::string_view toml_text, const std::string& file_label) {
     if (envelope.has("max_state_error")) {
       model.envelope.max_state_error = positive(envelope, "max_state_error", " [m or rad]");
     }
+  }
+  if (root.contains("synthesis")) {
+    read_synthesis_table(TableReader(*root.get("synthesis")->as_table(), file, "synthesis"), model.p(),
+                         model.synthesis);
   }
   return model;
 }

@@ -2,6 +2,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -163,6 +164,36 @@ nu = "search"
   EXPECT_EQ(m.p(), 3);
 }
 
+TEST(ModelFile, GenericExampleLoads) {
+  // models/generic_example.toml, written out in docs/model-format.md.
+  const sm::Model m = sm::load_model(kSource / "models/generic_example.toml");
+  EXPECT_EQ(m.name, "generic_example");
+  EXPECT_EQ(m.kind, sm::ModelKind::kGeneric);
+  EXPECT_FALSE(m.has_vehicle);
+  EXPECT_DOUBLE_EQ(m.dt, 0.05);
+  ASSERT_EQ(m.n(), 4);
+  ASSERT_EQ(m.m(), 2);
+  ASSERT_EQ(m.q(), 1);
+  EXPECT_EQ(m.A_f, 10.0 * Eigen::Matrix2d::Identity());
+  // Spectral radius of A: the rotation block [0.9 0.3; -0.3 0.9] has |lambda| = sqrt(0.9^2 + 0.3^2);
+  // the rest of the (block lower triangular) A contributes 0.8 and 0.5.
+  const Eigen::VectorXcd eig = Eigen::EigenSolver<Eigen::MatrixXd>(m.A, false).eigenvalues();
+  EXPECT_NEAR(eig.cwiseAbs().maxCoeff(), std::sqrt(0.9), 1e-12);
+  // (A, C) observable, hence detectable: the observability matrix [C; CA; CA^2; CA^3] has rank 4.
+  Eigen::MatrixXd O(4 * m.m(), m.n());
+  Eigen::MatrixXd CAk = m.C;
+  for (int k = 0; k < 4; ++k, CAk = CAk * m.A) O.middleRows(k * m.m(), m.m()) = CAk;
+  EXPECT_EQ(Eigen::FullPivLU<Eigen::MatrixXd>(O).rank(), 4);
+  ASSERT_TRUE(m.assumption3.rho && m.assumption3.beta && m.assumption3.eta);  // declared: f unknown
+  EXPECT_DOUBLE_EQ(*m.assumption3.rho, 0.02);
+  EXPECT_DOUBLE_EQ(*m.assumption3.beta, 0.001);
+  EXPECT_DOUBLE_EQ(*m.assumption3.eta, 0.0);
+  EXPECT_FALSE(m.lmi.epsilon1.has_value());
+  EXPECT_FALSE(m.lmi.epsilon2.has_value());
+  EXPECT_FALSE(m.lmi.nu.has_value());
+  EXPECT_FALSE(m.synthesis.Q.has_value());
+}
+
 TEST(ModelFile, ComplexEigenvaluesWithNegativeRealPartAreRejected) {
   // A_f = [[-1, 5], [-5, -1]]: eigenvalues -1 +- 5i.
   const std::string msg = parse_error(R"(
@@ -269,7 +300,22 @@ INSTANTIATE_TEST_SUITE_P(
         BadModelCase{"negative_epsilon.toml", "lmi.epsilon1", "expected a number >= 0 or \"search\", got -1"},
         BadModelCase{"bad_keyword.toml", "lmi.epsilon2", "or \"search\", got a string \"auto\""},
         BadModelCase{"alarm_clear_above.toml", "alarm.clear_threshold", "expected clear_threshold <= alarm.threshold"},
-        BadModelCase{"syntax_error.toml", "line 11", "expected valid TOML"}),
+        BadModelCase{"syntax_error.toml", "line 11", "expected valid TOML"},
+        BadModelCase{"synthesis_k_min_zero.toml", "synthesis.k_min", "expected a number > 0, got 0"},
+        BadModelCase{"synthesis_k_max_below_k_min.toml", "synthesis.k_max",
+                     "expected a number > synthesis.k_min = 0.5 (the normalization k_min I <= K <= k_max I), got 0.1"},
+        BadModelCase{"synthesis_multiplier_min_negative.toml", "synthesis.multiplier_min",
+                     "expected a number > 0, got -1"},
+        BadModelCase{"synthesis_multiplier_max_below_min.toml", "synthesis.multiplier_max",
+                     "expected a number > synthesis.multiplier_min = 0.5 (the box of the searched multipliers), got 0.25"},
+        BadModelCase{"synthesis_attack_contraction_one.toml", "synthesis.attack_contraction",
+                     "expected a number >= 0 and < 1"},
+        BadModelCase{"synthesis_Q_shape.toml", "synthesis.Q", "expected 5 x 5 (p = n + m = 5), got 3 x 3"},
+        BadModelCase{"synthesis_Q_not_symmetric.toml", "synthesis.Q",
+                     "expected a symmetric matrix (Q[i][j] = Q[j][i] exactly), got Q[0][1] = 0.1 and Q[1][0] = 0"},
+        BadModelCase{"synthesis_Q_not_positive_definite.toml", "synthesis.Q",
+                     "expected a positive definite matrix"},
+        BadModelCase{"synthesis_unknown_key.toml", "synthesis.margin", "unknown key"}),
     [](const ::testing::TestParamInfo<BadModelCase>& info) {
       std::string name = info.param.file;
       name = name.substr(0, name.find('.'));
@@ -285,7 +331,122 @@ TEST(ModelFile, EveryBadModelFileIsCovered) {
     EXPECT_THAT(load_error(entry.path()), ::testing::Not(HasSubstr("NO ERROR"))) << entry.path();
     EXPECT_THAT(load_error(entry.path()), ::testing::Not(HasSubstr("WRONG EXCEPTION"))) << entry.path();
   }
-  EXPECT_GE(count, 28);
+  EXPECT_GE(count, 37);
+}
+
+// ---- [synthesis] ---------------------------------------------------------------------------
+
+namespace {
+
+// A valid car_like model (n = 3, m = 2, p = 5) followed by `synthesis` (a [synthesis] table or "").
+std::string with_synthesis(const std::string& synthesis) {
+  return R"(
+[model]
+name = "m"
+kind = "car_like"
+dt = 0.05
+[vehicle]
+wheelbase = 3
+v_max = 2
+delta_max = 0.6
+k_d = 2
+k_psi = 2
+[sensors]
+C = [[1, 0, 0], [0, 1, 0]]
+Phi = [[1, 0], [0, 1]]
+A_f = [[10, 0], [0, 10]]
+[assumption3]
+rho = "auto"
+beta = "auto"
+eta = "auto"
+[lmi]
+epsilon1 = "search"
+epsilon2 = "search"
+nu = "search"
+)" + synthesis;
+}
+
+}  // namespace
+
+TEST(ModelFile, SynthesisDefaultsWhenTableIsAbsent) {
+  const sm::Model m = sm::parse_model(with_synthesis(""), "inline.toml");
+  EXPECT_EQ(m.synthesis.k_min, 1e-3);  // docs/model-format.md [synthesis]
+  EXPECT_EQ(m.synthesis.k_max, 1.0);
+  EXPECT_EQ(m.synthesis.multiplier_min, 1e-8);
+  EXPECT_EQ(m.synthesis.multiplier_max, 1e3);
+  EXPECT_EQ(m.synthesis.attack_contraction, 0.5);
+  EXPECT_FALSE(m.synthesis.Q.has_value());
+  // An empty table keeps every default too.
+  const sm::Model empty = sm::parse_model(with_synthesis("[synthesis]\n"), "inline.toml");
+  EXPECT_EQ(empty.synthesis.k_min, 1e-3);
+  EXPECT_EQ(empty.synthesis.k_max, 1.0);
+  EXPECT_FALSE(empty.synthesis.Q.has_value());
+}
+
+TEST(ModelFile, SynthesisValuesAreRead) {
+  const sm::Model m = sm::parse_model(with_synthesis(R"([synthesis]
+k_min = 0.01
+k_max = 100
+multiplier_min = 1e-6
+multiplier_max = 50
+attack_contraction = 0
+)"),
+                                      "inline.toml");
+  EXPECT_EQ(m.synthesis.k_min, 0.01);
+  EXPECT_EQ(m.synthesis.k_max, 100.0);  // TOML integer accepted as a number
+  EXPECT_EQ(m.synthesis.multiplier_min, 1e-6);
+  EXPECT_EQ(m.synthesis.multiplier_max, 50.0);
+  EXPECT_EQ(m.synthesis.attack_contraction, 0.0);  // boundary: 0 is allowed
+  EXPECT_FALSE(m.synthesis.Q.has_value());
+  // One bound alone: the other keeps its default.
+  const sm::Model lower = sm::parse_model(with_synthesis("[synthesis]\nk_min = 0.5\n"), "inline.toml");
+  EXPECT_EQ(lower.synthesis.k_min, 0.5);
+  EXPECT_EQ(lower.synthesis.k_max, 1.0);
+}
+
+TEST(ModelFile, SynthesisQIsRead) {
+  const sm::Model m = sm::parse_model(with_synthesis(R"([synthesis]
+Q = [[2, 0.5, 0, 0, 0], [0.5, 2, 0, 0, 0], [0, 0, 1, 0, 0], [0, 0, 0, 0.1, 0], [0, 0, 0, 0, 0.1]]
+)"),
+                                      "inline.toml");
+  ASSERT_TRUE(m.synthesis.Q.has_value());
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(5, 5);
+  Q(0, 0) = Q(1, 1) = 2;
+  Q(0, 1) = Q(1, 0) = 0.5;
+  Q(2, 2) = 1;
+  Q(3, 3) = Q(4, 4) = 0.1;
+  EXPECT_EQ(*m.synthesis.Q, Q);
+  EXPECT_EQ(m.synthesis.k_min, 1e-3);  // the other keys keep their defaults
+}
+
+TEST(ModelFile, SynthesisBoundaryAndNonFiniteValuesAreRejected) {
+  const std::string rows4 = "[1, 0, 0, 0, 0], [0, 1, 0, 0, 0], [0, 0, 1, 0, 0], [0, 0, 0, 1, 0], ";
+  struct Case {
+    std::string table;     // the body of [synthesis]
+    std::string expected;  // a piece of the message
+  };
+  const Case cases[] = {
+      // A lower bound alone above the default upper bound names the key that was written.
+      {"k_min = 2", "inline.toml: synthesis.k_min: expected a number < synthesis.k_max = 1 (default; "},
+      {"multiplier_max = 1e-9",
+       "inline.toml: synthesis.multiplier_max: expected a number > synthesis.multiplier_min = 1e-08"},
+      {"k_min = 1\nk_max = 1", "synthesis.k_max: expected a number > synthesis.k_min = 1"},  // empty interior
+      {"k_max = -1", "synthesis.k_max: expected a number > 0, got -1"},
+      {"attack_contraction = -0.1", "synthesis.attack_contraction: expected a number >= 0 and < 1"},
+      {"k_max = inf", "synthesis.k_max: expected a finite number, got inf"},
+      {"attack_contraction = nan", "synthesis.attack_contraction: expected a finite number, got nan"},
+      {"multiplier_min = \"search\"", "synthesis.multiplier_min: expected a number, got a string \"search\""},
+      // Q: a non-finite entry, singular (semidefinite), one asymmetric bit, a wrong shape.
+      {"Q = [" + rows4 + "[0, 0, 0, 0, nan]]", "synthesis.Q[4][4]: expected a finite number, got nan"},
+      {"Q = [" + rows4 + "[0, 0, 0, 0, 0]]", "synthesis.Q: expected a positive definite matrix"},
+      {"Q = [[1, 0, 0, 0, 0], [0, 1, 0, 0, 0], [0, 0, 1, 0, 0], [0, 0, 0, 1, 0.30000000000000004], [0, 0, 0, 0.3, 1]]",
+       "synthesis.Q: expected a symmetric matrix (Q[i][j] = Q[j][i] exactly), got Q[3][4] = 0.30000000000000004 and "
+       "Q[4][3] = 0.3"},
+      {"Q = [[1, 0, 0, 0, 0]]", "synthesis.Q: expected 5 x 5 (p = n + m = 5), got 1 x 5"},
+  };
+  for (const Case& c : cases) {
+    EXPECT_THAT(parse_error(with_synthesis("[synthesis]\n" + c.table + "\n")), HasSubstr(c.expected)) << c.table;
+  }
 }
 
 TEST(ModelFile, TopLevelKeyOutsideATableIsRejected) {

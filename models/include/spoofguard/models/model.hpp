@@ -42,6 +42,18 @@ struct EnvelopeSection {
   double max_state_error = 10.0;  // [m or rad], bound on |z~| components
 };
 
+/// Normalization and targets of spoofguard-synth's search (optional [synthesis] table,
+/// docs/model-format.md). LMI (27) is homogeneous (docs/math.md 6.3): the box on K fixes the scale,
+/// so the margin t of M + t I <= 0 is measured relative to k_max.
+struct SynthesisSection {  // [synthesis], optional, documented defaults
+  double k_min = 1e-3;              // K >= k_min I (normalization of the homogeneous LMI (27))
+  double k_max = 1.0;               // K <= k_max I
+  double multiplier_min = 1e-8;     // box of the searched multipliers epsilon1, epsilon2
+  double multiplier_max = 1e3;
+  double attack_contraction = 0.5;  // target: spectral radius of I - Phi_a^T Xi Phi_a (26) must be <= this
+  std::optional<Eigen::MatrixXd> Q; // fixed Q (p x p, p = n + m), else synth searches a diagonal Q
+};
+
 struct Model {
   std::string name;             // [model] name, a C++ identifier
   ModelKind kind = ModelKind::kCarLike;
@@ -59,6 +71,7 @@ struct Model {
   LmiSection lmi;
   AlarmSection alarm;
   EnvelopeSection envelope;
+  SynthesisSection synthesis;
 
   int n() const { return static_cast<int>(A.rows()); }
   int m() const { return static_cast<int>(C.rows()); }
