@@ -79,7 +79,7 @@ TEST(ModelFile, PaperModelMatchesPaperValues) {
   EXPECT_EQ(m.source_sha256.size(), 64u);
 }
 
-TEST(ModelFile, HeadingModelHasSearchConstants) {
+TEST(ModelFile, HeadingModelHasAutoConstantsAndSearchedMultipliers) {
   const sm::Model m = sm::load_model(kSource / "models/car_like_heading.toml");
   EXPECT_EQ(m.name, "car_like_heading");
   EXPECT_EQ(m.n(), 3);
@@ -90,8 +90,10 @@ TEST(ModelFile, HeadingModelHasSearchConstants) {
   Phi << 1, 0, 0, 1, 0, 0;
   EXPECT_EQ(m.Phi, Phi);
   EXPECT_EQ(m.A, Eigen::Matrix3d::Identity());  // default for car_like without [linear]
-  EXPECT_DOUBLE_EQ(*m.assumption3.rho, 0.05);
-  EXPECT_DOUBLE_EQ(*m.assumption3.beta, 0.0101);
+  // "heading measured and trusted; constants auto; multipliers searched" (issue 4).
+  EXPECT_FALSE(m.assumption3.rho.has_value());
+  EXPECT_FALSE(m.assumption3.beta.has_value());
+  EXPECT_FALSE(m.assumption3.eta.has_value());
   EXPECT_FALSE(m.lmi.epsilon1.has_value());
   EXPECT_FALSE(m.lmi.epsilon2.has_value());
   EXPECT_FALSE(m.lmi.nu.has_value());

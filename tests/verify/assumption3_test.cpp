@@ -251,19 +251,28 @@ TEST(Assumption3Check, PaperBetaIsSlightlyInvalidForEta001) {
 }
 
 TEST(Assumption3Check, HeadingModelIsValid) {
+  // The heading model's constants are all "auto" and its multipliers searched: eta = 0, and the tight
+  // values are those of D19-D21 at eta = 0 with a = dt v_max = 0.1.
   const sm::Model heading = sm::load_model(kHeadingFile);
   const sv::Assumption3Check check = sv::check_assumption3(heading);
   EXPECT_EQ(check.verdict, sv::Verdict::kPass) << check.reason;
+  EXPECT_FALSE(check.rho_declared.has_value());
+  EXPECT_FALSE(check.beta_declared.has_value());
+  EXPECT_FALSE(check.eta_declared.has_value());
+  EXPECT_DOUBLE_EQ(check.eta_used, 0.0);
   EXPECT_TRUE(check.rho_valid);
   EXPECT_TRUE(check.beta_valid);
   EXPECT_FALSE(check.rho_witness.has_value());
   EXPECT_FALSE(check.beta_witness.has_value());
   EXPECT_DOUBLE_EQ(check.rho_violation, 0.0);
   EXPECT_DOUBLE_EQ(check.beta_violation, 0.0);
-  EXPECT_NEAR(check.rho_tight, 0.05, 1e-15);
-  EXPECT_NEAR(check.beta_tight, 0.0100249, 5e-8);
-  EXPECT_NEAR(check.lipschitz_c, 0.1, 1e-9);
+  const double a = heading.dt * heading.vehicle.v_max;
+  EXPECT_NEAR(check.rho_tight, a / 2, 1e-15);    // (D19) 0.05
+  EXPECT_NEAR(check.beta_tight, a * a, 1e-15);   // (D20) at eta = 0: 0.01
+  EXPECT_NEAR(check.lipschitz_c, a, 1e-9);       // (D21) 0.1
   EXPECT_THAT(check.reason, HasSubstr("holds"));
+  EXPECT_THAT(check.reason, HasSubstr("rho auto"));
+  EXPECT_THAT(check.reason, HasSubstr("eta = 0 (auto)"));
 }
 
 TEST(Assumption3Check, BrokenConstantsReportedWithWitness) {
@@ -341,9 +350,11 @@ TEST(Assumption3Check, AutoConstantsAreValidAndEtaAutoIsEpsilonRatio) {
   EXPECT_DOUBLE_EQ(check.eta_used, 1.0 / 100.0);  // epsilon1 / epsilon2 of the paper
   EXPECT_NEAR(check.beta_tight, 0.0100249, 5e-8);
   EXPECT_THAT(check.reason, HasSubstr("rho auto"));
-  // Without declared epsilon1, epsilon2 (the heading model searches them), eta auto is 0.
-  const std::string heading = replace_once(read_text(kHeadingFile), "\neta = 0.01", "\neta = \"auto\"");
-  const sv::Assumption3Check zero = sv::check_assumption3(sm::parse_model(heading, "heading_auto.toml"));
+  // Without declared epsilon1, epsilon2 (the heading model, all "auto", searches them), eta auto is 0.
+  const sm::Model heading = sm::load_model(kHeadingFile);
+  ASSERT_FALSE(heading.assumption3.eta.has_value());
+  ASSERT_FALSE(heading.lmi.epsilon1.has_value());
+  const sv::Assumption3Check zero = sv::check_assumption3(heading);
   EXPECT_DOUBLE_EQ(zero.eta_used, 0.0);
   EXPECT_EQ(zero.verdict, sv::Verdict::kPass) << zero.reason;
   EXPECT_NEAR(zero.beta_tight, 0.01, 1e-15);

@@ -235,6 +235,20 @@ HeadingGains heading_gains() {
   return out;
 }
 
+// The constants (27) uses for the heading model: its [assumption3] is "auto" and its multipliers are
+// searched, so eta = 0 (docs/verify.md) and rho, beta are the suprema of docs/math.md D19-D20 at eta = 0,
+// written out here: rho* = dt v_max / 2, beta* = (dt v_max)^2. Multipliers start at 1.
+LmiConstants heading_auto_constants(const models::Model& model) {
+  EXPECT_FALSE(model.assumption3.rho || model.assumption3.beta || model.assumption3.eta) << "heading constants auto";
+  const double a = model.dt * model.vehicle.v_max;
+  LmiConstants c;
+  c.rho = a / 2;
+  c.beta = a * a;
+  c.eta = 0;
+  c.epsilon1 = c.epsilon2 = c.nu = 1;
+  return c;
+}
+
 TEST(MultiplierSearch, FindsFeasibleMultipliersForTheHeadingModelAtLeastAsGoodAsAGrid) {
   const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml");
   const models::AugmentedSystem s = models::augment(model);
@@ -244,13 +258,7 @@ TEST(MultiplierSearch, FindsFeasibleMultipliersForTheHeadingModelAtLeastAsGoodAs
   const Eigen::MatrixXd G = s.Aa - gains.K.llt().solve(gains.L.transpose()) * s.Ca;
   ASSERT_LT((G * G).norm(), 1e-12);
 
-  LmiConstants start;
-  start.rho = *model.assumption3.rho;
-  start.beta = *model.assumption3.beta;
-  start.eta = *model.assumption3.eta;
-  start.epsilon1 = 1;
-  start.epsilon2 = 1;
-  start.nu = 1;
+  const LmiConstants start = heading_auto_constants(model);
   const FreeMultipliers free{true, true, true};
 
   // Independent coarse grid: 10^-6 ... 10^4 in steps of a factor sqrt(10) (eps2 finer near its
@@ -439,8 +447,7 @@ TEST(MultiplierSearch, ScaleOfTheGainsDoesNotMatter) {
     K(i, i) = 100, K(i, 3 + i) = K(3 + i, i) = -40, K(3 + i, 3 + i) = 52;
     L(i, i) = 30, L(i, 3 + i) = 6;
   }
-  LmiConstants start;
-  start.rho = 0.05, start.beta = 0.0101, start.eta = 0.01, start.epsilon1 = start.epsilon2 = start.nu = 1;
+  const LmiConstants start = heading_auto_constants(model);
   double reference = 0;
   for (double scale : {1.0, 1e-9, 1e9, 1e-150, 1e150}) {
     const LmiCheck check = check_lmi(sys, scale * K, scale * L, start, {}, FreeMultipliers{true, true, true});

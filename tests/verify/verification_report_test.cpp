@@ -297,6 +297,14 @@ TEST(VerificationReport, HandBuiltHeadingGainsPassEveryCheck) {
   const json& lmi = check(d, "lmi");
   EXPECT_GT(lmi.at("margin").get<double>(), lmi.at("tau").get<double>());
   EXPECT_EQ(lmi.at("constants").at("epsilon1").at("source"), "searched");
+  // The model's constants are "auto": (27) uses the tight values, docs/math.md D19-D20 at eta = 0
+  // (eta auto is 0 when the multipliers are searched): rho* = dt v_max / 2, beta* = (dt v_max)^2.
+  const double a = f.model.dt * f.model.vehicle.v_max;
+  const json& constants = lmi.at("constants");
+  for (const char* name : {"rho", "beta", "eta"}) EXPECT_EQ(constants.at(name).at("source"), "auto") << name;
+  EXPECT_NEAR(constants.at("rho").at("value").get<double>(), a / 2, 1e-15);
+  EXPECT_NEAR(constants.at("beta").at("value").get<double>(), a * a, 1e-15);
+  EXPECT_EQ(constants.at("eta").at("value").get<double>(), 0.0);
   EXPECT_FALSE(lmi.at("multiplier_search").is_null());
   EXPECT_FALSE(check(d, "assumption3").contains("witness"));
   EXPECT_TRUE(check(d, "detectability").at("undetectable_modes").empty());
