@@ -47,3 +47,11 @@ add_dependencies(synth_emit_tool_test spoofguard-emit)
 spoofguard_add_test(synth_q_search_test
   SOURCES q_search_test.cpp
   LIBS spoofguard::synth)
+
+spoofguard_add_test(synth_tool_test
+  SOURCES synth_tool_test.cpp
+  LIBS spoofguard::models nlohmann_json::nlohmann_json)
+target_compile_definitions(synth_tool_test PRIVATE
+  SPOOFGUARD_SYNTH="$<TARGET_FILE:spoofguard-synth>"
+  SPOOFGUARD_VERIFY="$<TARGET_FILE:spoofguard-verify>")
+add_dependencies(synth_tool_test spoofguard-synth spoofguard-verify)

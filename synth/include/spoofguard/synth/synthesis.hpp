@@ -1,0 +1,95 @@
+#pragma once
+// spoofguard-synth's library entry (docs/synth.md): from a model, the constants of Assumption 3,
+// the margin problem of LMI (27) solved for K, L and the free multipliers, Q searched, the header
+// and the record rendered, and verify's checks run on exactly the record that would be written.
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+
+#include "spoofguard/models/model.hpp"
+#include "spoofguard/synth/emitter.hpp"
+#include "spoofguard/synth/margin_problem.hpp"
+#include "spoofguard/synth/margin_solver.hpp"
+#include "spoofguard/synth/q_search.hpp"
+#include "spoofguard/verify/verification.hpp"
+
+namespace spoofguard::synth {
+
+struct SynthesisOptions {
+  Solver solver = Solver::kIpopt;
+  verify::ScalarType scalar = verify::ScalarType::kDouble;
+  /// Declared Assumption-3 constants that verify finds invalid are used anyway, and the output is
+  /// marked NOT CERTIFIED (instead of exit 1 with the witness).
+  bool trust_declared_constants = false;
+  SolverOptions solver_options;
+  verify::VerifyOptions verify;  ///< scalar is overwritten by `scalar`
+  /// Fill SynthesisReport::sdpa with the margin problem in SDPA format (--export-sdpa).
+  bool export_sdpa = false;
+};
+
+enum class SynthesisOutcome {
+  kCertified,          ///< every verify check passed on the record: written, exit 0
+  kNotCertified,       ///< --trust-declared-constants: written, marked NOT CERTIFIED, exit 0
+  kInvalidConstants,   ///< a declared constant of Assumption 3 is invalid (witness): exit 1
+  kInfeasible,         ///< no certified margin within the normalization: exit 1
+  kQTargetMissed,      ///< no diagonal Q reaches the attack contraction target: exit 1
+  kCheckFailed,        ///< a verify check failed on the record: exit 1
+};
+std::string to_string(SynthesisOutcome outcome);
+/// True for the outcomes that write the header and the record.
+bool writes_output(SynthesisOutcome outcome);
+
+struct SynthesisReport {
+  std::string model_name;
+  std::filesystem::path model_file;
+  std::string model_sha256;
+  Solver solver = Solver::kIpopt;
+  verify::ScalarType scalar = verify::ScalarType::kDouble;
+  bool trust_declared_constants = false;
+
+  verify::Assumption3Check assumption3;
+  verify::LmiConstants constants;          ///< rho, beta, eta in use; multipliers as found
+  verify::LmiConstantSources sources;      ///< declared / auto / searched
+  verify::FreeMultipliers free;
+  Normalization normalization;
+  Eigen::Index variables = 0;              ///< decision variables of the margin problem (t excluded)
+
+  std::optional<MarginSolution> solution;  ///< absent when the constants stopped the run
+  /// The margin problem's t at the solution (nu at 0 when free), then the margin (27) keeps after a
+  /// free nu takes half of it.
+  double solver_margin = 0;
+  /// (27) at the found K, L with `constants` (nu included), certified by verify (double).
+  std::optional<verify::LmiCheck> certificate;
+  std::optional<verify::DetectabilityCheck> detectability;
+  std::optional<QSearch> q_search;         ///< absent when the model fixes Q
+  bool q_fixed = false;
+  Eigen::MatrixXd K, L, Q;                 ///< the gains (filled once the LMI is solved)
+
+  /// verify_gains on the record text exactly as written (absent when the run stopped earlier).
+  std::optional<verify::VerificationReport> verification;
+  std::optional<EmittedGains> emitted;     ///< rendered, written by the tool iff writes_output()
+  /// The margin problem in SDPA sparse format (SynthesisOptions::export_sdpa), with the declared
+  /// constants even when they are invalid, so an SDP solver can cross-check any run.
+  std::optional<std::string> sdpa;
+
+  SynthesisOutcome outcome = SynthesisOutcome::kInfeasible;
+  std::string summary;                     ///< one line: what happened
+  std::string explanation;                 ///< why, and what it means (may span lines)
+  double wall_time_s = 0;
+};
+
+/// Runs the whole synthesis. Throws models::InputError for a model synth cannot work on (no
+/// outputs, no attack channel, a generic model with "auto" constants) and models::NumericalError
+/// for numerical trouble outside the solvers (e.g. a singular matrix while deriving the gains).
+SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& options = {});
+
+/// The margin problem synthesize() solves (for --export-sdpa): same constants, freedom, normalization.
+/// `assumption3` is the check synthesize() ran (its tight values fill the "auto" constants).
+MarginProblem margin_problem_for(const models::Model& model, const verify::Assumption3Check& assumption3);
+
+/// The report as JSON (docs/synth.md lists every field) and as the table the tool prints.
+std::string synthesis_report_json(const SynthesisReport& report);
+std::string synthesis_report_table(const SynthesisReport& report);
+
+}  // namespace spoofguard::synth

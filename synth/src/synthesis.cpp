@@ -1,0 +1,313 @@
+// synthesize(): the pipeline of spoofguard-synth (docs/synth.md, "What synth does").
+#include "spoofguard/synth/synthesis.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/synth/sdpa_export.hpp"
+#include "spoofguard/verify/gains_record.hpp"
+
+namespace spoofguard::synth {
+namespace {
+
+using verify::ConstantSource;
+
+std::string number(double x) {
+  std::ostringstream s;
+  s.precision(6);
+  s << x;
+  return s.str();
+}
+
+struct ConstantChoice {
+  verify::LmiConstants values;
+  verify::LmiConstantSources sources;
+  verify::FreeMultipliers free;
+};
+
+// rho, beta, eta: declared, or the tight values of verify's Assumption-3 search ("auto");
+// epsilon1, epsilon2, nu: declared, or free ("search").
+ConstantChoice choose_constants(const models::Model& model, const verify::Assumption3Check& a3) {
+  ConstantChoice c;
+  const models::Assumption3Section& d = model.assumption3;
+  c.values.rho = d.rho.value_or(a3.rho_tight);
+  c.values.beta = d.beta.value_or(a3.beta_tight);
+  c.values.eta = d.eta.value_or(a3.eta_used);
+  c.sources.rho = d.rho ? ConstantSource::kDeclared : ConstantSource::kAuto;
+  c.sources.beta = d.beta ? ConstantSource::kDeclared : ConstantSource::kAuto;
+  c.sources.eta = d.eta ? ConstantSource::kDeclared : ConstantSource::kAuto;
+  const models::LmiSection& l = model.lmi;
+  c.free.epsilon1 = !l.epsilon1.has_value();
+  c.free.epsilon2 = !l.epsilon2.has_value();
+  c.free.nu = !l.nu.has_value();
+  c.values.epsilon1 = l.epsilon1.value_or(0.0);
+  c.values.epsilon2 = l.epsilon2.value_or(0.0);
+  c.values.nu = l.nu.value_or(0.0);
+  c.sources.epsilon1 = c.free.epsilon1 ? ConstantSource::kSearched : ConstantSource::kDeclared;
+  c.sources.epsilon2 = c.free.epsilon2 ? ConstantSource::kSearched : ConstantSource::kDeclared;
+  c.sources.nu = c.free.nu ? ConstantSource::kSearched : ConstantSource::kDeclared;
+  return c;
+}
+
+Normalization normalization_of(const models::Model& model) {
+  Normalization n;
+  n.k_min = model.synthesis.k_min;
+  n.k_max = model.synthesis.k_max;
+  n.multiplier_min = model.synthesis.multiplier_min;
+  n.multiplier_max = model.synthesis.multiplier_max;
+  return n;
+}
+
+std::string searched_list(const verify::FreeMultipliers& free) {
+  std::vector<std::string> names;
+  if (free.epsilon1) names.emplace_back("epsilon1");
+  if (free.epsilon2) names.emplace_back("epsilon2");
+  if (free.nu) names.emplace_back("nu");
+  if (names.empty()) return "none (all declared)";
+  std::string s;
+  for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
+  return s;
+}
+
+std::string sources_text(const verify::LmiConstants& c, const verify::LmiConstantSources& s) {
+  return "rho " + number(c.rho) + " (" + verify::to_string(s.rho) + "), beta " + number(c.beta) + " (" +
+         verify::to_string(s.beta) + "), eta " + number(c.eta) + " (" + verify::to_string(s.eta) +
+         "), epsilon1 " + number(c.epsilon1) + " (" + verify::to_string(s.epsilon1) + "), epsilon2 " +
+         number(c.epsilon2) + " (" + verify::to_string(s.epsilon2) + "), nu " + number(c.nu) + " (" +
+         verify::to_string(s.nu) + ")";
+}
+
+void explain_infeasible(SynthesisReport& r) {
+  const MarginSolution& sol = *r.solution;
+  std::ostringstream e;
+  if (r.detectability && !r.detectability->modes.empty()) {
+    r.summary = "LMI (27) is infeasible: (Aa, Ca) has an undetectable mode";
+    for (const verify::UndetectableMode& mode : r.detectability->modes) {
+      e << "Undetectable mode: " << mode.description << ".\n";
+    }
+    e << r.detectability->consequence << "\n";
+  } else if (sol.margin > 0 && r.certificate) {
+    r.summary = "LMI (27): the best margin is not above the rounding bound of its certificate";
+    e << "The best margin found, t = " << number(sol.margin) << ", is not above the bound tau = "
+      << number(r.certificate->certificate.tau)
+      << " on the rounding of the check, so (27) cannot be certified for these gains.\n";
+  } else {
+    r.summary = "LMI (27) is infeasible within the normalization";
+    e << "No K, L with " << number(r.normalization.k_min) << " I <= K <= " << number(r.normalization.k_max)
+      << " I make M(K, L) + t I <= 0 with t > 0: the best margin found is t = " << number(sol.margin) << " ("
+      << to_string(sol.solver) << ", " << to_string(sol.status) << ": " << sol.solver_status << ")";
+    if (std::isfinite(sol.margin_upper_estimate)) {
+      e << "; the barrier's central-path estimate bounds the optimum by " << number(sol.margin_upper_estimate);
+    }
+    e << ".\n";
+  }
+  e << "Constants: " << sources_text(r.constants, r.sources) << ". Searched multipliers: " << searched_list(r.free);
+  if (r.free.epsilon1 || r.free.epsilon2) {
+    e << " (epsilons within [" << number(r.normalization.multiplier_min) << ", "
+      << number(r.normalization.multiplier_max) << "])";
+  }
+  if (r.free.nu) e << " (nu is held at 0 in the search: it only costs margin)";
+  e << ".";
+  r.explanation = e.str();
+}
+
+std::string failed_checks(const verify::VerificationReport& v) {
+  std::vector<std::string> failed;
+  auto add = [&](const char* name, verify::Verdict verdict) {
+    if (verdict == verify::Verdict::kFail || verdict == verify::Verdict::kInconclusive) {
+      failed.push_back(std::string(name) + " " + std::string(verify::to_string(verdict)));
+    }
+  };
+  add("structure", v.structure.verdict);
+  if (v.lmi) add("lmi", v.lmi->verdict);
+  add("assumption3", v.assumption3.verdict);
+  if (v.detectability) add("detectability", v.detectability->verdict);
+  if (v.alpha) add("alpha", v.alpha->verdict);
+  if (v.simulation) add("simulation", v.simulation->verdict);
+  std::string s;
+  for (std::size_t i = 0; i < failed.size(); ++i) s += (i ? ", " : "") + failed[i];
+  return s.empty() ? "none" : s;
+}
+
+// The numbers a record carries for verify: must read back identical from both renderings.
+bool same_numbers(const verify::GainsRecord& a, const verify::GainsRecord& b) {
+  return a.K == b.K && a.L == b.L && a.Q == b.Q && a.epsilon1 == b.epsilon1 && a.epsilon2 == b.epsilon2 &&
+         a.nu == b.nu && a.rho == b.rho && a.beta == b.beta && a.eta == b.eta;
+}
+
+}  // namespace
+
+std::string to_string(SynthesisOutcome outcome) {
+  switch (outcome) {
+    case SynthesisOutcome::kCertified: return "certified";
+    case SynthesisOutcome::kNotCertified: return "not_certified";
+    case SynthesisOutcome::kInvalidConstants: return "invalid_constants";
+    case SynthesisOutcome::kInfeasible: return "infeasible";
+    case SynthesisOutcome::kQTargetMissed: return "q_target_missed";
+    case SynthesisOutcome::kCheckFailed: break;
+  }
+  return "check_failed";
+}
+
+bool writes_output(SynthesisOutcome outcome) {
+  return outcome == SynthesisOutcome::kCertified || outcome == SynthesisOutcome::kNotCertified;
+}
+
+MarginProblem margin_problem_for(const models::Model& model, const verify::Assumption3Check& assumption3) {
+  const ConstantChoice c = choose_constants(model, assumption3);
+  return MarginProblem(models::augment(model), c.values, c.free, normalization_of(model));
+}
+
+SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& options) {
+  const auto started = std::chrono::steady_clock::now();
+  auto finish = [&](SynthesisReport& r) {
+    r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return r;
+  };
+  SynthesisReport r;
+  r.model_name = model.name;
+  r.model_file = model.source;
+  r.model_sha256 = model.source_sha256;
+  r.solver = options.solver;
+  r.scalar = options.scalar;
+  r.trust_declared_constants = options.trust_declared_constants;
+  const std::string label = model.source.empty() ? model.name : model.source.string();
+  if (model.m() == 0 || model.q() == 0) {
+    throw models::InputError(label, "sensors", "expected at least one output and one attack channel");
+  }
+  const models::AugmentedSystem system = models::augment(model);
+
+  // 1. The constants of Assumption 3: declared ones checked, "auto" ones derived.
+  r.assumption3 = verify::check_assumption3(model, options.verify.assumption3);
+  const ConstantChoice choice = choose_constants(model, r.assumption3);
+  r.constants = choice.values;
+  r.sources = choice.sources;
+  r.free = choice.free;
+  r.normalization = normalization_of(model);
+  const bool trusted = r.assumption3.verdict == verify::Verdict::kFail;
+  const MarginProblem problem(system, choice.values, choice.free, r.normalization);
+  r.variables = problem.size();
+  if (options.export_sdpa) {
+    r.sdpa = sdpa_text(problem, "spoofguard-synth margin problem of LMI (27) for model " + model.name + " (" +
+                                    label + ", sha256 " + model.source_sha256 + "); " +
+                                    sources_text(choice.values, choice.sources));
+  }
+  if (trusted && !options.trust_declared_constants) {
+    r.outcome = SynthesisOutcome::kInvalidConstants;
+    r.summary = "a declared constant of Assumption 3 is invalid for this model";
+    r.explanation = r.assumption3.reason +
+                    "\n(27) built on it would certify nothing. Declare valid constants, write \"auto\", or "
+                    "pass --trust-declared-constants to write gains marked NOT CERTIFIED.";
+    return finish(r);
+  }
+
+  // 2. The margin problem of (27).
+  r.solution = solve_margin(problem, options.solver, options.solver_options);
+  const MarginSolution& sol = *r.solution;
+  r.solver_margin = sol.margin;
+  r.K = problem.K(sol.x);
+  r.L = problem.L(sol.x);
+  r.constants = problem.constants(sol.x);
+  if (choice.free.nu) r.constants.nu = sol.margin > 0 ? sol.margin / 2 : 0.0;
+  r.detectability = verify::check_detectability(model, system, verify::lmi_coefficients(r.constants).c1);
+  if (sol.margin > 0 && std::isfinite(sol.margin)) {
+    r.certificate = verify::check_lmi(system, r.K, r.L, r.constants, r.sources, {}, options.verify.backend);
+  }
+  if (!r.certificate || r.certificate->verdict != verify::Verdict::kPass) {
+    r.outcome = SynthesisOutcome::kInfeasible;
+    explain_infeasible(r);
+    return finish(r);
+  }
+
+  // 3. Q.
+  if (model.synthesis.Q) {
+    r.Q = *model.synthesis.Q;
+    r.q_fixed = true;
+  } else {
+    r.q_search = search_q(system, model.synthesis.attack_contraction);
+    r.Q = r.q_search->Q;
+    if (!r.q_search->target_met) {
+      r.outcome = SynthesisOutcome::kQTargetMissed;
+      r.summary = "no diagonal Q reaches the attack contraction target";
+      r.explanation = "The best diagonal Q found gives rho(I - Phi_a^T Xi Phi_a) = " +
+                      number(r.q_search->contraction) + " > target " + number(r.q_search->target) +
+                      " ([synthesis] attack_contraction). Raise the target, or fix Q in the model file.";
+      return finish(r);
+    }
+  }
+
+  // 4. Render, read the record back exactly as it would be written, and verify it.
+  SynthesisProvenance provenance;
+  provenance.solver = to_string(options.solver);
+  provenance.scalar = verify::to_string(options.scalar);
+  provenance.certified = !trusted;
+  provenance.margin = r.certificate->margin;
+  provenance.alpha_min = std::numeric_limits<double>::quiet_NaN();
+  provenance.epsilon1 = r.constants.epsilon1;
+  provenance.epsilon2 = r.constants.epsilon2;
+  provenance.nu = r.constants.nu;
+  provenance.rho = r.constants.rho;
+  provenance.beta = r.constants.beta;
+  provenance.eta = r.constants.eta;
+  provenance.constant_sources = sources_text(r.constants, r.sources);
+  provenance.normalization = number(r.normalization.k_min) + " I <= K <= " + number(r.normalization.k_max) + " I";
+  GainsProvenance gains_provenance;
+  gains_provenance.synthesis = provenance;
+  const EmittedGains draft = render_gains(model, r.K, r.L, r.Q, gains_provenance);
+  const verify::GainsRecord record = verify::parse_gains_record(draft.record_text, draft.record_filename, model);
+  verify::VerifyOptions verify_options = options.verify;
+  verify_options.scalar = options.scalar;
+  r.verification = verify::verify_gains(model, record, verify_options);
+  const verify::VerificationReport& v = *r.verification;
+  const bool passed = v.verdict == verify::Verdict::kPass;
+  const bool lmi_certified = v.lmi && v.lmi->verdict == verify::Verdict::kPass;
+
+  if (passed && !trusted) {
+    r.outcome = SynthesisOutcome::kCertified;
+  } else if (trusted && lmi_certified) {
+    r.outcome = SynthesisOutcome::kNotCertified;
+  } else {
+    r.outcome = SynthesisOutcome::kCheckFailed;
+  }
+  // The final rendering carries the numbers verify found; the gains must read back identical.
+  provenance.certified = r.outcome == SynthesisOutcome::kCertified;
+  if (v.lmi) provenance.margin = v.lmi->margin;
+  if (v.alpha) provenance.alpha_min = v.alpha->alpha_min;
+  if (!provenance.certified) {
+    provenance.not_certified_reason =
+        trusted ? "declared Assumption-3 constants that verify finds invalid were trusted (" +
+                      r.assumption3.reason + ")"
+                : "verify failed: " + failed_checks(v);
+  }
+  gains_provenance.synthesis = provenance;
+  EmittedGains final_output = render_gains(model, r.K, r.L, r.Q, gains_provenance);
+  if (!same_numbers(record, verify::parse_gains_record(final_output.record_text, final_output.record_filename, model))) {
+    throw std::logic_error("synthesize: the final record does not carry the verified numbers");
+  }
+  r.emitted = std::move(final_output);
+
+  switch (r.outcome) {
+    case SynthesisOutcome::kCertified:
+      r.summary = "every verify check passed on the record";
+      break;
+    case SynthesisOutcome::kNotCertified:
+      r.summary = "written NOT CERTIFIED: declared constants trusted (--trust-declared-constants)";
+      r.explanation = "(27) holds with the declared constants, but verify finds them invalid for this model: " +
+                      r.assumption3.reason + "\nFailed checks: " + failed_checks(v) + ".";
+      break;
+    default:
+      r.summary = "a verify check failed on the synthesized gains: " + failed_checks(v);
+      r.explanation = "The gains satisfy (27) with a certified margin, but verify rejects them (" + failed_checks(v) +
+                      "); nothing is written. The verify section of the report says why.";
+      break;
+  }
+  return finish(r);
+}
+
+}  // namespace spoofguard::synth

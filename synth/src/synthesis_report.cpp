@@ -1,0 +1,194 @@
+// The synthesis report as JSON and as the table spoofguard-synth prints (docs/synth.md, "Reading
+// the report"). Formatting only: every number comes from synthesize().
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "spoofguard/synth/synthesis.hpp"
+
+namespace spoofguard::synth {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+json matrix_json(const Eigen::MatrixXd& X) {
+  json rows = json::array();
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    json row = json::array();
+    for (Eigen::Index j = 0; j < X.cols(); ++j) row.push_back(X(i, j));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::string g(double x, int digits = 6) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, x);
+  return buffer;
+}
+
+json constant(double value, verify::ConstantSource source) {
+  return {{"value", value}, {"source", verify::to_string(source)}};
+}
+
+}  // namespace
+
+std::string synthesis_report_json(const SynthesisReport& r) {
+  json d;
+  d["tool"] = synth_generator_string();
+  d["model"] = {{"name", r.model_name}, {"file", r.model_file.string()}, {"sha256", r.model_sha256}};
+  d["solver"] = to_string(r.solver);
+  d["scalar"] = verify::to_string(r.scalar);
+  d["trust_declared_constants"] = r.trust_declared_constants;
+  d["outcome"] = to_string(r.outcome);
+  d["summary"] = r.summary;
+  d["explanation"] = r.explanation;
+  d["constants"] = {{"rho", constant(r.constants.rho, r.sources.rho)},
+                    {"beta", constant(r.constants.beta, r.sources.beta)},
+                    {"eta", constant(r.constants.eta, r.sources.eta)},
+                    {"epsilon1", constant(r.constants.epsilon1, r.sources.epsilon1)},
+                    {"epsilon2", constant(r.constants.epsilon2, r.sources.epsilon2)},
+                    {"nu", constant(r.constants.nu, r.sources.nu)}};
+  d["normalization"] = {{"k_min", r.normalization.k_min},
+                        {"k_max", r.normalization.k_max},
+                        {"multiplier_min", r.normalization.multiplier_min},
+                        {"multiplier_max", r.normalization.multiplier_max}};
+  const verify::Assumption3Check& a3 = r.assumption3;
+  d["assumption3"] = {{"verdict", verify::to_string(a3.verdict)},
+                      {"reason", a3.reason},
+                      {"rho_tight", a3.rho_tight},
+                      {"beta_tight", a3.beta_tight},
+                      {"eta_used", a3.eta_used},
+                      {"lipschitz_c", a3.lipschitz_c}};
+  d["margin_problem"] = {{"variables", r.variables}};
+  if (r.solution) {
+    const MarginSolution& s = *r.solution;
+    d["solve"] = {{"solver", to_string(s.solver)},
+                  {"status", to_string(s.status)},
+                  {"solver_status", s.solver_status},
+                  {"margin", number_or_null(s.margin)},
+                  {"margin_upper_estimate", number_or_null(s.margin_upper_estimate)},
+                  {"iterations", s.iterations},
+                  {"stages", s.stages},
+                  {"seconds", s.seconds}};
+  } else {
+    d["solve"] = nullptr;
+  }
+  if (r.certificate) {
+    const verify::LmiCheck& c = *r.certificate;
+    d["certificate"] = {{"verdict", verify::to_string(c.verdict)},
+                        {"definiteness", verify::to_string(c.certificate.definiteness)},
+                        {"margin", c.margin},
+                        {"lambda_max", c.certificate.lambda_max},
+                        {"tau", c.certificate.tau}};
+  } else {
+    d["certificate"] = nullptr;
+  }
+  if (r.detectability) {
+    json modes = json::array();
+    for (const verify::UndetectableMode& m : r.detectability->modes) {
+      modes.push_back({{"eigenvalue_real", m.eigenvalue.real()},
+                       {"eigenvalue_imag", m.eigenvalue.imag()},
+                       {"description", m.description}});
+    }
+    d["detectability"] = {{"verdict", verify::to_string(r.detectability->verdict)},
+                          {"modes", std::move(modes)},
+                          {"consequence", r.detectability->consequence}};
+  } else {
+    d["detectability"] = nullptr;
+  }
+  if (r.q_fixed || r.q_search) {
+    json q = {{"fixed", r.q_fixed}};
+    if (r.q_search) {
+      const QSearch& s = *r.q_search;
+      q["method"] = s.method;
+      q["target"] = s.target;
+      q["target_met"] = s.target_met;
+      q["contraction"] = s.contraction;
+      q["alpha_factor"] = s.alpha_factor;
+      q["evaluations"] = s.evaluations;
+    }
+    d["q"] = std::move(q);
+  } else {
+    d["q"] = nullptr;
+  }
+  if (r.K.size() > 0) {
+    d["gains"] = {{"K", matrix_json(r.K)}, {"L", matrix_json(r.L)}};
+    d["gains"]["Q"] = r.Q.size() > 0 ? matrix_json(r.Q) : json(nullptr);
+  } else {
+    d["gains"] = nullptr;
+  }
+  d["verification"] = r.verification ? json::parse(verify::report_json(*r.verification)) : json(nullptr);
+  if (r.emitted && writes_output(r.outcome)) {
+    d["outputs"] = {{"header", r.emitted->header_filename}, {"record", r.emitted->record_filename}};
+  } else {
+    d["outputs"] = nullptr;
+  }
+  d["wall_time_s"] = r.wall_time_s;
+  return d.dump(2) + "\n";
+}
+
+std::string synthesis_report_table(const SynthesisReport& r) {
+  std::ostringstream t;
+  const verify::LmiConstants& c = r.constants;
+  const verify::LmiConstantSources& s = r.sources;
+  auto src = [](verify::ConstantSource x) { return verify::to_string(x); };
+  t << "spoofguard-synth: model " << r.model_name << " (" << r.model_file.string() << "), solver "
+    << to_string(r.solver) << ", scalar " << verify::to_string(r.scalar) << "\n";
+  t << "  constants      rho " << g(c.rho) << " (" << src(s.rho) << "), beta " << g(c.beta) << " (" << src(s.beta)
+    << "), eta " << g(c.eta) << " (" << src(s.eta) << "); assumption3 " << verify::to_string(r.assumption3.verdict)
+    << "\n";
+  if (r.solution) {
+    const MarginSolution& sol = *r.solution;
+    t << "  multipliers    epsilon1 " << g(c.epsilon1) << " (" << src(s.epsilon1) << "), epsilon2 " << g(c.epsilon2)
+      << " (" << src(s.epsilon2) << "), nu " << g(c.nu) << " (" << src(s.nu)
+      << (r.free.nu ? ": half the margin" : "") << ")\n";
+    t << "  normalization  " << g(r.normalization.k_min) << " I <= K <= " << g(r.normalization.k_max)
+      << " I, free multipliers in [" << g(r.normalization.multiplier_min) << ", "
+      << g(r.normalization.multiplier_max) << "]; " << r.variables << " variables\n";
+    t << "  solve          " << to_string(sol.solver) << " " << to_string(sol.status) << " (" << sol.solver_status
+      << "): margin t = " << g(sol.margin);
+    if (std::isfinite(sol.margin_upper_estimate)) t << " (optimum <= ~" << g(sol.margin_upper_estimate) << ")";
+    t << ", " << sol.iterations << (sol.solver == Solver::kIpopt ? " iterations" : " evaluations") << ", "
+      << sol.stages << " stages, " << g(sol.seconds, 3) << " s\n";
+  }
+  if (r.certificate) {
+    const verify::LmiCheck& k = *r.certificate;
+    t << "  (27)           " << verify::to_string(k.certificate.definiteness) << ": lambda_max = "
+      << g(k.certificate.lambda_max) << ", rounding bound tau = " << g(k.certificate.tau, 3) << "\n";
+  }
+  if (r.detectability && !r.detectability->modes.empty()) {
+    t << "  detectability  fail: " << r.detectability->modes.size() << " undetectable mode(s)\n";
+  }
+  if (r.q_fixed) {
+    t << "  Q              fixed by the model file\n";
+  } else if (r.q_search) {
+    const QSearch& q = *r.q_search;
+    t << "  Q              diagonal, " << q.method << ": rho(I - Phi_a^T Xi Phi_a) = " << g(q.contraction)
+      << " (target " << g(q.target) << "), alpha factor " << g(q.alpha_factor) << "\n";
+  }
+  if (r.verification) {
+    const verify::VerificationReport& v = *r.verification;
+    t << "  verify         " << verify::to_string(v.verdict) << " on the record as written (" << verify::to_string(v.scalar)
+      << "): structure " << verify::to_string(v.structure.verdict);
+    if (v.lmi) t << ", lmi " << verify::to_string(v.lmi->verdict) << " (margin " << g(v.lmi->margin) << ")";
+    t << ", assumption3 " << verify::to_string(v.assumption3.verdict);
+    if (v.detectability) t << ", detectability " << verify::to_string(v.detectability->verdict);
+    if (v.alpha) t << ", alpha " << verify::to_string(v.alpha->verdict) << " (alpha_min " << g(v.alpha->alpha_min) << ")";
+    if (v.simulation) t << ", simulation " << verify::to_string(v.simulation->verdict);
+    t << "\n";
+  }
+  t << "  outcome        " << to_string(r.outcome) << ": " << r.summary << " (" << g(r.wall_time_s, 3) << " s)\n";
+  if (!r.explanation.empty()) {
+    std::istringstream lines(r.explanation);
+    std::string line;
+    while (std::getline(lines, line)) t << "  | " << line << "\n";
+  }
+  return t.str();
+}
+
+}  // namespace spoofguard::synth

@@ -1,0 +1,123 @@
+// spoofguard-synth: observer gains K, L, Q for a model, from LMI (27) solved with Ipopt (or NLopt),
+// verified by spoofguard-verify's checks on exactly what is written (docs/synth.md).
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/model.hpp"
+#include "spoofguard/synth/emitter.hpp"
+#include "spoofguard/synth/synthesis.hpp"
+#include "spoofguard/tools/command_line.hpp"
+#include "spoofguard/verify/atomic_write.hpp"
+
+namespace {
+
+using spoofguard::tools::kExitBadInput;
+using spoofguard::tools::kExitCheckFailed;
+using spoofguard::tools::kExitOk;
+using spoofguard::tools::one_line;
+namespace fs = std::filesystem;
+namespace sm = spoofguard::models;
+namespace ss = spoofguard::synth;
+namespace sv = spoofguard::verify;
+
+// --out: an existing writable directory, or a path whose nearest existing ancestor is one.
+void check_out_dir(const fs::path& out) {
+  if (out.empty()) throw sm::InputError(out.string(), "--out", "expected a directory name");
+  std::error_code error;
+  fs::path probe = out;
+  while (!probe.empty() && !fs::exists(probe, error)) probe = probe.parent_path();
+  if (probe.empty()) probe = ".";
+  if (!fs::is_directory(probe, error)) {
+    throw sm::InputError(out.string(), "--out", "expected a directory, but " + probe.string() + " is not one");
+  }
+  if (::access(probe.c_str(), W_OK) != 0) {
+    throw sm::InputError(out.string(), "--out", "expected a writable directory, " + probe.string() + " is not writable");
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "spoofguard-synth: observer gains K, L (LMI (27) of Theorem 2, margin maximized with Ipopt or\n"
+      "NLopt) and Q (attack-error contraction target, smallest alpha_min of (32)) for a model file;\n"
+      "writes <name>_gains.hpp and <name>_gains.json only when spoofguard-verify's checks pass on\n"
+      "exactly the record written (docs/synth.md).",
+      "spoofguard-synth"};
+  app.footer(
+      "Exit status: 0 written (certified, or NOT CERTIFIED with --trust-declared-constants); 1 the LMI\n"
+      "is infeasible or a check failed (the table says which and why; no header or record is written);\n"
+      "2 bad input, usage or numerical trouble (one line on stderr; nothing is written).");
+  app.set_version_flag("--version", ss::synth_generator_string());
+  std::string model_file, out_dir, solver = "ipopt", scalar = "double", json_file, sdpa_file;
+  bool trust = false, verbose = false;
+  app.add_option("MODEL", model_file, "model file (TOML, docs/model-format.md)")->required();
+  app.add_option("--out", out_dir, "output directory for <name>_gains.hpp and <name>_gains.json (created if missing)")
+      ->required();
+  app.add_option("--solver", solver, "ipopt (barrier method, exact Hessian) or nlopt (soft-min of eigenvalues)")
+      ->check(CLI::IsMember({"ipopt", "nlopt"}));
+  app.add_option("--scalar", scalar, "the scalar the firmware holds the gains in; verify checks them rounded to it")
+      ->check(CLI::IsMember({"double", "float"}));
+  app.add_option("--json", json_file, "also write the report as JSON to this file (written on exit 0 and 1)");
+  app.add_option("--export-sdpa", sdpa_file,
+                 "also write the margin problem in SDPA sparse format (CSDP, SDPA, DSDP, MOSEK) to this file");
+  app.add_flag("--trust-declared-constants", trust,
+               "use declared Assumption-3 constants verify finds invalid; the output is marked NOT CERTIFIED");
+  app.add_flag("--verbose", verbose, "solver progress (Ipopt's iteration log, the stages) on stderr");
+  if (const auto exit_code = spoofguard::tools::parse_command_line(app, argc, argv, "spoofguard-synth")) {
+    return *exit_code;
+  }
+
+  try {
+    const sm::Model model = sm::load_model(model_file);
+    const std::vector<fs::path> inputs{model_file};
+    if (app.count("--json") > 0) spoofguard::tools::check_output_file(json_file, "--json", inputs);
+    if (app.count("--export-sdpa") > 0) spoofguard::tools::check_output_file(sdpa_file, "--export-sdpa", inputs);
+    check_out_dir(out_dir);
+
+    ss::SynthesisOptions options;
+    options.solver = solver == "nlopt" ? ss::Solver::kNlopt : ss::Solver::kIpopt;
+    options.scalar = scalar == "float" ? sv::ScalarType::kFloat : sv::ScalarType::kDouble;
+    options.trust_declared_constants = trust;
+    options.export_sdpa = app.count("--export-sdpa") > 0;
+    if (verbose) options.solver_options.log = &std::cerr;
+    const ss::SynthesisReport report = ss::synthesize(model, options);
+
+    // Stage every output before any is committed: a failure leaves no file behind.
+    std::vector<sv::StagedFile> staged;
+    if (report.sdpa) staged.emplace_back(sdpa_file, *report.sdpa, "--export-sdpa");
+    if (app.count("--json") > 0) staged.emplace_back(json_file, ss::synthesis_report_json(report), "--json");
+    for (sv::StagedFile& file : staged) file.commit();
+    std::fputs(ss::synthesis_report_table(report).c_str(), stdout);
+    if (ss::writes_output(report.outcome)) {
+      const ss::WrittenFiles written = ss::write_emitted(*report.emitted, out_dir);
+      std::printf("spoofguard-synth: wrote %s\nspoofguard-synth: wrote %s\n", written.header.c_str(),
+                  written.record.c_str());
+      if (report.outcome == ss::SynthesisOutcome::kNotCertified) {
+        std::printf("spoofguard-synth: the gains are NOT CERTIFIED (declared constants trusted)\n");
+      }
+      return kExitOk;
+    }
+    std::printf("spoofguard-synth: nothing written\n");
+    return kExitCheckFailed;
+  } catch (const sm::InputError& error) {
+    std::fprintf(stderr, "spoofguard-synth: %s\n", one_line(error.what()).c_str());
+  } catch (const sm::NumericalError& error) {
+    std::fprintf(stderr, "spoofguard-synth: %s: numerical error: %s\n", model_file.c_str(),
+                 one_line(error.what()).c_str());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "spoofguard-synth: %s: out of memory\n", model_file.c_str());
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "spoofguard-synth: %s: %s\n", model_file.c_str(), one_line(error.what()).c_str());
+  }
+  return kExitBadInput;
+}
