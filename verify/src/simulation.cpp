@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <random>
@@ -81,11 +82,81 @@ double root_mean_square(double sum_of_squares, int count) {
   return count > 0 ? std::sqrt(sum_of_squares / count) : 0.0;
 }
 
+template <int Rows, int Cols>
+Eigen::MatrixXd to_eigen(const double (&from)[Rows][Cols]) {
+  Eigen::MatrixXd result(Rows, Cols);
+  for (int r = 0; r < Rows; ++r) {
+    for (int c = 0; c < Cols; ++c) result(r, c) = from[r][c];
+  }
+  return result;
+}
+
+std::string number(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+/// The model data runtime gains carry must be the scenario's model, bit for bit (the emitter writes
+/// 17 significant digits, so a header generated from this very model round-trips exactly).
+class ModelComparison {
+ public:
+  explicit ModelComparison(const models::Scenario& scenario) : file_(scenario.model_file.string()) {}
+  void value(const std::string& key, double in_gains, double in_model) const {
+    if (!(in_gains == in_model)) {
+      throw models::InputError(file_, key,
+                               "expected the model the gains were generated from (" + number(in_gains) +
+                                   " in the gains), got " + number(in_model));
+    }
+  }
+  template <int Rows, int Cols>
+  void matrix(const std::string& key, const double (&in_gains)[Rows][Cols], const Eigen::MatrixXd& in_model) const {
+    for (int r = 0; r < Rows; ++r) {
+      for (int c = 0; c < Cols; ++c) {
+        value(key + "[" + std::to_string(r) + "][" + std::to_string(c) + "]", in_gains[r][c], in_model(r, c));
+      }
+    }
+  }
+
+ private:
+  std::string file_;
+};
+
 template <int M, int Q>
-SimulationResult run(const models::Scenario& scenario, const models::ObserverMatrices& matrices) {
-  using Gains = runtime::Gains<double, kStates, M, Q>;
+void check_gains_match_model(const models::Scenario& scenario, const runtime::Gains<double, kStates, M, Q>& gains) {
   const models::Model& model = scenario.model;
-  const Gains gains = detail::make_runtime_gains<double, kStates, M, Q>(model, matrices);
+  const ModelComparison compare(scenario);
+  compare.value("model.dt", gains.dt, model.dt);
+  compare.matrix("linear.A", gains.A, model.A);
+  compare.matrix("sensors.C", gains.C, model.C);
+  compare.matrix("sensors.Phi", gains.Phi, model.Phi);
+  compare.matrix("sensors.A_f (as dt A_f)", gains.A_ft, models::augment(model).A_ft);
+  compare.value("vehicle.wheelbase", gains.vehicle.wheelbase, model.vehicle.wheelbase);
+  compare.value("vehicle.v_max", gains.vehicle.v_max, model.vehicle.v_max);
+  compare.value("vehicle.delta_max", gains.vehicle.delta_max, model.vehicle.delta_max);
+  compare.value("vehicle.k_d", gains.controller.k_d, model.vehicle.k_d);
+  compare.value("vehicle.k_psi", gains.controller.k_psi, model.vehicle.k_psi);
+  compare.value("alarm.threshold", gains.alarm.threshold, model.alarm.threshold);
+  compare.value("alarm.clear_threshold", gains.alarm.clear_threshold, model.alarm.clear_threshold);
+  compare.value("alarm.on_steps", gains.alarm.on_steps, model.alarm.on_steps);
+  compare.value("alarm.off_steps", gains.alarm.off_steps, model.alarm.off_steps);
+}
+
+/// The matrices the simulator needs beside the runtime (C^+ for measurement feedback, the gains of
+/// the printed (22)), read back from the runtime gains, so both entries run the very same numbers.
+template <int M, int Q>
+models::ObserverMatrices matrices_of(const runtime::Gains<double, kStates, M, Q>& gains) {
+  models::ObserverMatrices matrices;
+  matrices.correction_gain = to_eigen(gains.correction_gain);
+  matrices.attack_gain = to_eigen(gains.attack_gain);
+  matrices.initial_state_map = to_eigen(gains.initial_state_map);
+  return matrices;  // xi is not carried by the runtime and not needed here
+}
+
+template <int M, int Q>
+SimulationResult run(const models::Scenario& scenario, const runtime::Gains<double, kStates, M, Q>& gains) {
+  const models::Model& model = scenario.model;
+  const models::ObserverMatrices matrices = matrices_of(gains);
 
   auto path = std::make_unique<runtime::Path<double, kPathCapacity>>();
   for (const auto& waypoint : scenario.path.waypoints) {
@@ -257,12 +328,17 @@ SimulationResult run(const models::Scenario& scenario, const models::ObserverMat
   return std::move(result);
 }
 
+template <int M, int Q>
+SimulationResult run_from_matrices(const models::Scenario& scenario, const models::ObserverMatrices& matrices) {
+  return run<M, Q>(scenario, detail::make_runtime_gains<double, kStates, M, Q>(scenario.model, matrices));
+}
+
 template <int M>
 SimulationResult dispatch_attacks(const models::Scenario& scenario, const models::ObserverMatrices& matrices) {
   switch (scenario.model.q()) {
-    case 1: return run<M, 1>(scenario, matrices);
-    case 2: return run<M, 2>(scenario, matrices);
-    case 3: return run<M, 3>(scenario, matrices);
+    case 1: return run_from_matrices<M, 1>(scenario, matrices);
+    case 2: return run_from_matrices<M, 2>(scenario, matrices);
+    case 3: return run_from_matrices<M, 3>(scenario, matrices);
     default: break;
   }
   throw models::InputError(scenario.model_file.string(), "sensors.Phi",
@@ -270,14 +346,54 @@ SimulationResult dispatch_attacks(const models::Scenario& scenario, const models
                                std::to_string(scenario.model.q()));
 }
 
-}  // namespace
-
-SimulationResult simulate(const models::Scenario& scenario, const GainsRecord& gains) {
-  const models::Model& model = scenario.model;
-  if (model.kind != models::ModelKind::kCarLike) {
+void require_car_like(const models::Scenario& scenario) {
+  if (scenario.model.kind != models::ModelKind::kCarLike) {
     throw models::InputError(scenario.model_file.string(), "model.kind",
                              "expected \"car_like\" (the simulator drives a car-like vehicle)");
   }
+}
+
+}  // namespace
+
+template <int M, int Q>
+SimulationResult simulate(const models::Scenario& scenario, const runtime::Gains<double, 3, M, Q>& gains) {
+  require_car_like(scenario);
+  const models::Model& model = scenario.model;
+  if (model.n() != kStates) {
+    throw models::InputError(scenario.model_file.string(), "linear.A",
+                             "expected " + std::to_string(kStates) + " states (the gains are for a car-like vehicle), got " +
+                                 std::to_string(model.n()));
+  }
+  if (model.m() != M) {
+    throw models::InputError(scenario.model_file.string(), "sensors.C",
+                             "expected " + std::to_string(M) + " outputs (rows), as the gains have, got " +
+                                 std::to_string(model.m()));
+  }
+  if (model.q() != Q) {
+    throw models::InputError(scenario.model_file.string(), "sensors.Phi",
+                             "expected " + std::to_string(Q) + " attack channels (columns), as the gains have, got " +
+                                 std::to_string(model.q()));
+  }
+  check_gains_match_model(scenario, gains);
+  return run<M, Q>(scenario, gains);
+}
+
+#define SPOOFGUARD_SIMULATE_INSTANCE(M, Q) \
+  template SimulationResult simulate<M, Q>(const models::Scenario&, const runtime::Gains<double, 3, M, Q>&);
+SPOOFGUARD_SIMULATE_INSTANCE(1, 1)
+SPOOFGUARD_SIMULATE_INSTANCE(1, 2)
+SPOOFGUARD_SIMULATE_INSTANCE(1, 3)
+SPOOFGUARD_SIMULATE_INSTANCE(2, 1)
+SPOOFGUARD_SIMULATE_INSTANCE(2, 2)
+SPOOFGUARD_SIMULATE_INSTANCE(2, 3)
+SPOOFGUARD_SIMULATE_INSTANCE(3, 1)
+SPOOFGUARD_SIMULATE_INSTANCE(3, 2)
+SPOOFGUARD_SIMULATE_INSTANCE(3, 3)
+#undef SPOOFGUARD_SIMULATE_INSTANCE
+
+SimulationResult simulate(const models::Scenario& scenario, const GainsRecord& gains) {
+  require_car_like(scenario);
+  const models::Model& model = scenario.model;
   const models::ObserverMatrices matrices = models::derive_observer_matrices(model, gains.K, gains.L, gains.Q);
   switch (model.m()) {
     case 1: return dispatch_attacks<1>(scenario, matrices);

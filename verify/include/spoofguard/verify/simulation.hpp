@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "spoofguard/models/scenario.hpp"
+#include "spoofguard/runtime/gains.hpp"
 #include "spoofguard/verify/gains_record.hpp"
 
 namespace spoofguard::verify {
@@ -40,5 +41,16 @@ struct SimulationResult {
 /// simulator cannot run (a model kind other than car_like, unsupported sizes) and
 /// models::NumericalError when the gains cannot be turned into observer matrices.
 SimulationResult simulate(const models::Scenario& scenario, const GainsRecord& gains);
+
+/// Runs the scenario with gains that are ready for the runtime, e.g. the kGains<double> of a
+/// generated gains header (spoofguard::gains::<model name>), exactly as firmware holds them. The
+/// record overload above builds the same aggregate from K, L, Q, so both give the same run for the
+/// same gains. Instantiated for M, Q in 1..3 (a car-like vehicle, N = 3). Throws models::InputError
+/// when the scenario's model is not car_like, its outputs or attack channels are not M and Q, or
+/// the model data the gains carry (dt, A, C, Phi, A_ft, vehicle, controller, alarm) differ from the
+/// scenario's model (gains generated from another model); the caller checks provenance (the
+/// model's SHA-256) if it wants the stronger guarantee.
+template <int M, int Q>
+SimulationResult simulate(const models::Scenario& scenario, const runtime::Gains<double, 3, M, Q>& gains);
 
 }  // namespace spoofguard::verify
