@@ -205,34 +205,49 @@ Eigen::VectorXd MarginProblem::lmi_adjoint(const Eigen::MatrixXd& Z) const {
 }
 
 Eigen::MatrixXd MarginProblem::lmi_quadratic_form(const Eigen::MatrixXd& W) const {
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(size_, size_);
+  // Pairs t = s are symmetric on their own (H_same); a pair t < s stands for itself and for (s, t),
+  // whose contribution is its transpose (H_cross + H_cross^T).
+  Eigen::MatrixXd H_same = Eigen::MatrixXd::Zero(size_, size_);
+  Eigen::MatrixXd H_cross = Eigen::MatrixXd::Zero(size_, size_);
   const TermIndex index{k_index_, p_ * (p_ + 1) / 2, p_};
   const std::size_t T = terms_.size();
   std::vector<Eigen::MatrixXd> WB(T);
-  for (std::size_t s = 0; s < T; ++s) WB[s] = W * terms_[s].B.transpose();
+  // Variable index of D_t(i, j), column-major like Eigen (i + j rows): no switch in the inner loop.
+  std::vector<std::vector<Eigen::Index>> variable(T);
+  for (std::size_t s = 0; s < T; ++s) {
+    const LmiTerm& term = terms_[s];
+    WB[s] = W * term.B.transpose();
+    variable[s].resize(static_cast<std::size_t>(term.B.rows() * term.C.rows()));
+    for (Eigen::Index j = 0; j < term.C.rows(); ++j) {
+      for (Eigen::Index i = 0; i < term.B.rows(); ++i) {
+        variable[s][static_cast<std::size_t>(i + j * term.B.rows())] = index(term.variable, i, j);
+      }
+    }
+  }
   for (std::size_t t = 0; t < T; ++t) {
     const LmiTerm& a = terms_[t];
     for (std::size_t s = t; s < T; ++s) {
       const LmiTerm& b = terms_[s];
-      const Eigen::MatrixXd Z_ts = a.C * WB[s];  // cols(D_t) x rows(D_s)
-      const Eigen::MatrixXd Z_st = b.C * WB[t];  // cols(D_s) x rows(D_t)
-      for (Eigen::Index i = 0; i < a.B.rows(); ++i) {
-        for (Eigen::Index j = 0; j < a.C.rows(); ++j) {
-          const Eigen::Index u = index(a.variable, i, j);
-          for (Eigen::Index l = 0; l < b.C.rows(); ++l) {
+      // Z_ts = C_t W B_s^T is cols(D_t) x rows(D_s); held transposed so that k runs contiguously.
+      const Eigen::MatrixXd Z_ts_transposed = (a.C * WB[s]).transpose();  // rows(D_s) x cols(D_t)
+      const Eigen::MatrixXd Z_st = b.C * WB[t];                             // cols(D_s) x rows(D_t)
+      const Eigen::Index rows_a = a.B.rows(), cols_a = a.C.rows(), rows_b = b.B.rows(), cols_b = b.C.rows();
+      Eigen::MatrixXd& H = s == t ? H_same : H_cross;
+      for (Eigen::Index j = 0; j < cols_a; ++j) {
+        const double* z_ts_j = Z_ts_transposed.col(j).data();  // Z_ts(j, k) over k
+        for (Eigen::Index i = 0; i < rows_a; ++i) {
+          const Eigen::Index u = variable[t][static_cast<std::size_t>(i + j * rows_a)];
+          for (Eigen::Index l = 0; l < cols_b; ++l) {
             const double z_li = Z_st(l, i);
             if (z_li == 0.0) continue;
-            for (Eigen::Index k = 0; k < b.B.rows(); ++k) {
-              const double value = Z_ts(j, k) * z_li;
-              const Eigen::Index v = index(b.variable, k, l);
-              H(u, v) += value;
-              if (s != t) H(v, u) += value;
-            }
+            const Eigen::Index* v = variable[s].data() + l * rows_b;
+            for (Eigen::Index k = 0; k < rows_b; ++k) H(u, v[k]) += z_ts_j[k] * z_li;
           }
         }
       }
     }
   }
+  Eigen::MatrixXd H = H_same + H_cross + H_cross.transpose();
   // The multipliers: columns tr(W F_e W F_j) = lmi_adjoint(W F_e W)_j.
   auto multiplier_column = [&](Eigen::Index e, const Eigen::MatrixXd& F) {
     const Eigen::VectorXd column = lmi_adjoint(W * F * W);
