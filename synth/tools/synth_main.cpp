@@ -20,10 +20,8 @@
 
 namespace {
 
-using spoofguard::tools::kExitBadInput;
 using spoofguard::tools::kExitCheckFailed;
 using spoofguard::tools::kExitOk;
-using spoofguard::tools::one_line;
 namespace fs = std::filesystem;
 namespace sm = spoofguard::models;
 namespace ss = spoofguard::synth;
@@ -77,7 +75,7 @@ int main(int argc, char** argv) {
     return *exit_code;
   }
 
-  try {
+  return spoofguard::tools::run_reporting_errors("spoofguard-synth", model_file, [&]() -> int {
     const sm::Model model = sm::load_model(model_file);
     const std::vector<fs::path> inputs{model_file};
     if (app.count("--json") > 0) spoofguard::tools::check_output_file(json_file, "--json", inputs);
@@ -109,15 +107,5 @@ int main(int argc, char** argv) {
     }
     std::printf("spoofguard-synth: nothing written\n");
     return kExitCheckFailed;
-  } catch (const sm::InputError& error) {
-    std::fprintf(stderr, "spoofguard-synth: %s\n", one_line(error.what()).c_str());
-  } catch (const sm::NumericalError& error) {
-    std::fprintf(stderr, "spoofguard-synth: %s: numerical error: %s\n", model_file.c_str(),
-                 one_line(error.what()).c_str());
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "spoofguard-synth: %s: out of memory\n", model_file.c_str());
-  } catch (const std::exception& error) {
-    std::fprintf(stderr, "spoofguard-synth: %s: %s\n", model_file.c_str(), one_line(error.what()).c_str());
-  }
-  return kExitBadInput;
+  });
 }

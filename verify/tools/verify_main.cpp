@@ -18,10 +18,8 @@
 namespace {
 
 constexpr const char* kVersion = "spoofguard-verify 0.1.0";
-using spoofguard::tools::kExitBadInput;
 using spoofguard::tools::kExitCheckFailed;
 using spoofguard::tools::kExitOk;
-using spoofguard::tools::one_line;
 
 namespace fs = std::filesystem;
 namespace sm = spoofguard::models;
@@ -62,7 +60,7 @@ int main(int argc, char** argv) {
     return *exit_code;
   }
 
-  try {
+  return spoofguard::tools::run_reporting_errors("spoofguard-verify", gains_file, [&]() -> int {
     // Validate every input before any work.
     const sm::Model model = sm::load_model(model_file);
     const sv::GainsRecord gains = sv::load_gains_record(gains_file, model);
@@ -88,15 +86,5 @@ int main(int argc, char** argv) {
       std::fputs(sv::report_table(report).c_str(), stdout);
     }
     return report.verdict == sv::Verdict::kPass ? kExitOk : kExitCheckFailed;
-  } catch (const sm::InputError& error) {
-    std::fprintf(stderr, "spoofguard-verify: %s\n", one_line(error.what()).c_str());
-  } catch (const sm::NumericalError& error) {
-    std::fprintf(stderr, "spoofguard-verify: %s: numerical error: %s\n", gains_file.c_str(),
-                 one_line(error.what()).c_str());
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "spoofguard-verify: %s: out of memory\n", model_file.c_str());
-  } catch (const std::exception& error) {
-    std::fprintf(stderr, "spoofguard-verify: %s: %s\n", model_file.c_str(), one_line(error.what()).c_str());
-  }
-  return kExitBadInput;
+  });
 }

@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <exception>
 #include <filesystem>
+#include <new>
 #include <optional>
 #include <string>
 #include <system_error>
@@ -74,6 +76,24 @@ inline void check_output_file(const std::filesystem::path& file, const std::stri
                                "expected an output file different from every input, got the input " + input.string());
     }
   }
+}
+
+/// Runs a tool's work and turns what it throws into one line on stderr and exit 2 (DESIGN.md):
+/// input errors as they are, numerical trouble and other failures prefixed with `file`.
+template <typename Work>
+int run_reporting_errors(const char* tool, const std::string& file, Work&& work) {
+  try {
+    return work();
+  } catch (const models::InputError& error) {
+    std::fprintf(stderr, "%s: %s\n", tool, one_line(error.what()).c_str());
+  } catch (const models::NumericalError& error) {
+    std::fprintf(stderr, "%s: %s: numerical error: %s\n", tool, file.c_str(), one_line(error.what()).c_str());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "%s: %s: out of memory\n", tool, file.c_str());
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "%s: %s: %s\n", tool, file.c_str(), one_line(error.what()).c_str());
+  }
+  return kExitBadInput;
 }
 
 }  // namespace spoofguard::tools
