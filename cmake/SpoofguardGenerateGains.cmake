@@ -56,17 +56,19 @@ if(CMAKE_SCRIPT_MODE_FILE AND CMAKE_SCRIPT_MODE_FILE STREQUAL CMAKE_CURRENT_LIST
   if(NOT status STREQUAL "0")
     file(REMOVE "${SG_HEADER}" "${SG_RECORD}")
     if(status STREQUAL "1")
-      set(meaning "the gains did not pass (infeasible or a check failed), nothing was written")
+      set(meaning "no gains that pass: invalid constants, infeasible or a check failed; nothing was written")
     elseif(status STREQUAL "2")
       set(meaning "bad input")
     else()
       set(meaning "unexpected status")
     endif()
-    # The tool's own words, unformatted (FATAL_ERROR would re-wrap a table), then the verdict.
-    message(NOTICE "${tool_stdout}${tool_stderr}")
-    message(FATAL_ERROR
-            "${SG_TOOL_NAME} failed on ${SG_MODEL} (exit status ${status}: ${meaning}); its output "
-            "is above and in ${SG_LOG}. Command: ${command_line}")
+    # The tool's own words and the verdict, unformatted (FATAL_ERROR re-wraps text, which would
+    # break a table and the line a user searches for); then the error that stops the build.
+    message(NOTICE "${tool_stdout}${tool_stderr}\n"
+                   "${SG_TOOL_NAME} failed on ${SG_MODEL} (exit status ${status}: ${meaning})\n"
+                   "command: ${command_line}\n"
+                   "log: ${SG_LOG}")
+    message(FATAL_ERROR "${SG_TOOL_NAME} failed on ${SG_MODEL} (exit status ${status})")
   endif()
   foreach(file IN ITEMS "${SG_HEADER}" "${SG_RECORD}")
     if(NOT EXISTS "${file}")

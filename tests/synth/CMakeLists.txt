@@ -48,6 +48,18 @@ spoofguard_add_test(synth_q_search_test
   SOURCES q_search_test.cpp
   LIBS spoofguard::synth)
 
+# cmake/SpoofguardGenerateGains.cmake used by a tiny project outside the tree with the built
+# spoofguard-synth: generated header compiles, regenerated on a model change, a rejected model fails
+# the build with synth's message.
+spoofguard_add_test(synth_generate_gains_cmake_test
+  SOURCES generate_gains_cmake_test.cpp)
+target_compile_definitions(synth_generate_gains_cmake_test PRIVATE
+  SPOOFGUARD_SYNTH="$<TARGET_FILE:spoofguard-synth>"
+  SPOOFGUARD_CMAKE_COMMAND="${CMAKE_COMMAND}"
+  SPOOFGUARD_CMAKE_GENERATOR="${CMAKE_GENERATOR}"
+  SPOOFGUARD_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
+add_dependencies(synth_generate_gains_cmake_test spoofguard-synth)
+
 spoofguard_add_test(synth_tool_test
   SOURCES synth_tool_test.cpp
   LIBS spoofguard::models nlohmann_json::nlohmann_json)
