@@ -35,7 +35,13 @@ target_include_directories(spoofguard_tool_support INTERFACE $<BUILD_INTERFACE:$
 target_link_libraries(spoofguard_tool_support INTERFACE CLI11::CLI11)
 
 add_executable(spoofguard-sim tools/sim_main.cpp)
-target_link_libraries(spoofguard-sim PRIVATE spoofguard::verify spoofguard::tool_support)
+# --compiled-gains: the generated gain headers (synth/CMakeLists.txt defines the targets) compiled
+# in; their records beside them name the model SHA-256 each header was generated from.
+target_link_libraries(spoofguard-sim PRIVATE spoofguard::verify spoofguard::tool_support
+  spoofguard::paper_gains spoofguard::heading_gains nlohmann_json::nlohmann_json)
+target_compile_definitions(spoofguard-sim PRIVATE
+  SPOOFGUARD_PAPER_GAINS_RECORD="$<TARGET_PROPERTY:spoofguard_paper_gains,SPOOFGUARD_GAINS_RECORD>"
+  SPOOFGUARD_HEADING_GAINS_RECORD="$<TARGET_PROPERTY:spoofguard_heading_gains,SPOOFGUARD_GAINS_RECORD>")
 spoofguard_warnings(spoofguard-sim)
 
 add_executable(spoofguard-verify tools/verify_main.cpp)

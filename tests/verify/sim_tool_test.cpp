@@ -3,14 +3,20 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <optional>
 #include <sstream>
 #include <vector>
-#include <algorithm>
 
+#include "spoofguard/models/input_error.hpp"
 #include "spoofguard/models/scenario.hpp"
 #include "tool_run.hpp"
 #include "spoofguard/verify/gains_record.hpp"
@@ -211,4 +217,195 @@ TEST(SimTool, EveryBadModelFileExitsTwoNamingTheFile) {
     ++count;
   }
   EXPECT_GE(count, 10);
+}
+
+namespace {
+
+/// The columns of a trajectory.csv by name.
+std::map<std::string, std::vector<double>> read_csv_columns(const fs::path& file) {
+  std::ifstream csv(file);
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> names;
+  std::stringstream header(line);
+  for (std::string name; std::getline(header, name, ',');) names.push_back(name);
+  std::map<std::string, std::vector<double>> columns;
+  while (std::getline(csv, line)) {
+    std::stringstream cells(line);
+    std::string cell;
+    for (std::size_t c = 0; std::getline(cells, cell, ',') && c < names.size(); ++c) {
+      columns[names[c]].push_back(std::strtod(cell.c_str(), nullptr));
+    }
+  }
+  return columns;
+}
+
+/// Distance from (x, y) to the polyline through the waypoints (closed: last joined to first), by
+/// brute force over every segment: not the runtime's tracker.
+double distance_to_path(double x, double y, const std::vector<Eigen::Vector2d>& points, bool closed) {
+  double best = std::numeric_limits<double>::infinity();
+  const std::size_t segments = closed ? points.size() : points.size() - 1;
+  for (std::size_t i = 0; i < segments; ++i) {
+    const Eigen::Vector2d a = points[i], b = points[(i + 1) % points.size()], p(x, y);
+    const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (p - (a + t * (b - a))).norm());
+  }
+  return best;
+}
+
+double rms(const std::vector<double>& values) {
+  double sum = 0;
+  for (double v : values) sum += v * v;
+  return std::sqrt(sum / static_cast<double>(values.size()));
+}
+
+/// The heading scenario's files copied to `work`, the model edited by `edit` (paths stay relative).
+fs::path heading_scenario_copy(const fs::path& work, const std::function<void(std::string&)>& edit) {
+  const fs::path models = fs::path(SPOOFGUARD_SOURCE_DIR) / "models";
+  fs::create_directories(work / "models" / "scenarios");
+  fs::create_directories(work / "models" / "paths");
+  fs::copy_file(models / "paths" / "paper_path.toml", work / "models" / "paths" / "paper_path.toml");
+  fs::copy_file(models / "scenarios" / "heading_observer_feedback.toml",
+                work / "models" / "scenarios" / "heading_observer_feedback.toml");
+  std::string model = read(models / "car_like_heading.toml");
+  edit(model);
+  std::ofstream(work / "models" / "car_like_heading.toml") << model;
+  return work / "models" / "scenarios" / "heading_observer_feedback.toml";
+}
+
+}  // namespace
+
+TEST(SimTool, CompiledGainsKeepTheHeadingVehicleOnThePathAndRaiseTheAlarmAfterOnset) {
+  const fs::path work = scratch("compiled_heading");
+  const ToolRun run = sim("'" + scenario("heading_observer_feedback") + "' --compiled-gains --no-figures --out '" +
+                              (work / "out").string() + "'", work);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_THAT(run.stdout_text, HasSubstr("compiled car_like_heading_gains.hpp"));
+  const auto columns = read_csv_columns(work / "out" / "trajectory.csv");
+  const std::vector<double>& t = columns.at("t");
+  // 180 s at dt = 0.05 s (the scenario and the model file), first and last sample included.
+  ASSERT_EQ(t.size(), 3601u);
+  EXPECT_EQ(columns.count("theta3"), 0u) << "Phi = [I_2; 0]: two attack channels";
+  EXPECT_EQ(columns.count("y3"), 1u) << "C = I_3: the heading is measured";
+
+  // The attack is the paper scenario's: zero before t = 70 s, |theta| of several metres later.
+  const double onset = 70.0, dt = 0.05;
+  const auto& theta1 = columns.at("theta1");
+  const auto& theta2 = columns.at("theta2");
+  double largest_attack = 0;
+  for (std::size_t k = 0; k < t.size(); ++k) largest_attack = std::max(largest_attack, std::hypot(theta1[k], theta2[k]));
+  ASSERT_GT(largest_attack, 8.0);
+
+  // The true position stays near the path from the onset on (distance to the waypoint polyline by
+  // brute force): fed the spoofed measurement the vehicle would follow the attack, a distance of
+  // the attack's size (paper_spoofed_feedback). Synthesized gains correct the state estimate with
+  // the measurement, so part of a constant attack leaks into x^ (every position channel is
+  // attacked: docs/math.md, identifiability), but most of it must be rejected.
+  const spoofguard::models::Scenario s = spoofguard::models::load_scenario(scenario("heading_observer_feedback"));
+  double worst = 0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k] + 1e-9 < onset) continue;
+    worst = std::max(worst, distance_to_path(columns.at("x")[k], columns.at("y")[k], s.path.waypoints, s.path.closed));
+  }
+  EXPECT_LT(worst, largest_attack / 2);
+
+  // The alarm: never before the onset (theta^ is exactly 0 on an exact model from a known start),
+  // raised within 5 s after it, and not before 5 consecutive steps above the threshold can have
+  // passed (theta^ = 0 at the onset step).
+  const auto& alarm = columns.at("alarm");
+  std::optional<double> first_alarm;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (alarm[k] == 0) continue;
+    ASSERT_GE(t[k] + 1e-9, onset) << "false alarm at t = " << t[k];
+    if (!first_alarm) first_alarm = t[k];
+  }
+  ASSERT_TRUE(first_alarm.has_value());
+  EXPECT_GE(*first_alarm - onset, 4 * dt - 1e-9);
+  EXPECT_LE(*first_alarm - onset, 5.0);
+
+  // The attack is estimated: the estimate error is well below the attack itself.
+  std::vector<double> error1, error2, attack1, attack2;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    error1.push_back(theta1[k] - columns.at("theta1_hat")[k]);
+    error2.push_back(theta2[k] - columns.at("theta2_hat")[k]);
+    attack1.push_back(theta1[k]);
+    attack2.push_back(theta2[k]);
+  }
+  EXPECT_LT(rms(error1), 0.5 * rms(attack1));
+  EXPECT_LT(rms(error2), 0.5 * rms(attack2));
+  // The heading is measured and not attacked: its estimate follows the truth (to 0.01 rad, far
+  // below the 0.3 rad initial heading offset the controller removes).
+  double heading_error = 0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    heading_error = std::max(heading_error, std::abs(columns.at("phi")[k] - columns.at("phi_hat")[k]));
+  }
+  EXPECT_LT(heading_error, 0.01);
+}
+
+TEST(SimTool, CompiledPaperGainsRunBitForBitAsTheirRecord) {
+  // Two routes to the same gains: the header emitted at build time (literals compiled in) and the
+  // record read and derived at run time.
+  const fs::path work = scratch("compiled_paper");
+  ASSERT_EQ(sim("'" + scenario("paper_observer_feedback") + "' --compiled-gains --no-figures --out '" +
+                    (work / "compiled").string() + "'", work).exit_code, 0);
+  ASSERT_EQ(sim("'" + scenario("paper_observer_feedback") + "' --no-figures --out '" + (work / "record").string() + "'",
+                work).exit_code, 0);
+  EXPECT_EQ(read(work / "compiled" / "trajectory.csv"), read(work / "record" / "trajectory.csv"));
+}
+
+TEST(SimTool, CompiledGainsRefuseAModelFileTheHeaderWasNotGeneratedFrom) {
+  const fs::path work = scratch("compiled_edited");
+  const fs::path edited = heading_scenario_copy(work, [](std::string& model) {
+    const std::size_t at = model.find("description = \"");
+    ASSERT_NE(at, std::string::npos);
+    model.insert(at + 15, "(edited) ");
+  });
+  const ToolRun run = sim("'" + edited.string() + "' --compiled-gains --out '" + (work / "out").string() + "'", work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.stderr_text, HasSubstr("car_like_heading.toml"));
+  EXPECT_THAT(run.stderr_text, HasSubstr("SHA-256"));
+  EXPECT_EQ(lines(run.stderr_text), 1) << run.stderr_text;
+  EXPECT_FALSE(fs::exists(work / "out"));
+}
+
+TEST(SimTool, CompiledGainsRefuseAModelWithoutACompiledHeader) {
+  const fs::path work = scratch("compiled_other");
+  const fs::path other = heading_scenario_copy(work, [](std::string& model) {
+    const std::size_t at = model.find("name = \"car_like_heading\"");
+    ASSERT_NE(at, std::string::npos);
+    model.replace(at, 25, "name = \"my_vehicle\"");
+  });
+  ToolRun run = sim("'" + other.string() + "' --compiled-gains --out '" + (work / "out").string() + "'", work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.stderr_text, HasSubstr("scenario.model"));
+  EXPECT_THAT(run.stderr_text, HasSubstr("my_vehicle"));
+  EXPECT_EQ(lines(run.stderr_text), 1) << run.stderr_text;
+  EXPECT_FALSE(fs::exists(work / "out"));
+  // And --compiled-gains excludes --gains.
+  run = sim("'" + scenario("paper_no_attack") + "' --compiled-gains --gains x.json --out '" + (work / "out").string() + "'",
+            work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(lines(run.stderr_text), 1) << run.stderr_text;
+  EXPECT_FALSE(fs::exists(work / "out"));
+}
+
+TEST(Simulate, RuntimeGainsOfAnotherModelAreRefusedNamingTheKey) {
+  namespace sm = spoofguard::models;
+  namespace sv = spoofguard::verify;
+  const sm::Scenario heading = sm::load_scenario(scenario("heading_observer_feedback"));
+  spoofguard::runtime::Gains<double, 3, 3, 2> zero{};  // dt = 0: not the model's
+  try {
+    sv::simulate(heading, zero);
+    FAIL() << "gains with dt = 0 were accepted";
+  } catch (const sm::InputError& error) {
+    EXPECT_THAT(error.what(), HasSubstr("model.dt"));
+    EXPECT_THAT(error.what(), HasSubstr("car_like_heading.toml"));
+  }
+  const sm::Scenario paper = sm::load_scenario(scenario("paper_no_attack"));  // 2 outputs
+  try {
+    sv::simulate(paper, zero);
+    FAIL() << "gains for 3 outputs were accepted for a model with 2";
+  } catch (const sm::InputError& error) {
+    EXPECT_THAT(error.what(), HasSubstr("sensors.C"));
+  }
 }

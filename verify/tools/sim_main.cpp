@@ -3,10 +3,16 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <system_error>
 
+// Generated at build time (cmake/SpoofguardGenerateGains.cmake): the paper's gains as given
+// (spoofguard::paper_gains) and gains synthesized for the heading-trusted model (spoofguard::heading_gains).
+#include "car_like_heading_gains.hpp"
+#include "car_like_paper_gains.hpp"
 #include "spoofguard/models/input_error.hpp"
 #include "spoofguard/tools/command_line.hpp"
 #include "spoofguard/models/scenario.hpp"
@@ -25,9 +31,10 @@ namespace fs = std::filesystem;
 namespace sm = spoofguard::models;
 namespace sv = spoofguard::verify;
 
-void print_metrics(const sv::SimulationResult& result, const std::string& name) {
+void print_metrics(const sv::SimulationResult& result, const std::string& name, const std::string& gains) {
   const auto& m = result.metrics;
   std::printf("%-28s %s\n", "scenario", name.c_str());
+  std::printf("%-28s %s\n", "gains", gains.c_str());
   std::printf("%-28s %.4f m\n", "rmse_d", m.rmse_d);
   std::printf("%-28s %.4f rad\n", "rmse_psi", m.rmse_psi);
   for (std::size_t i = 0; i < m.rmse_theta.size(); ++i) {
@@ -43,6 +50,68 @@ void print_metrics(const sv::SimulationResult& result, const std::string& name) 
   std::printf("%-28s %d%s\n", "steps", m.steps, m.path_end_reached ? " (path end reached)" : "");
   std::printf("%-28s %.3f s\n", "sim_wall_s", m.sim_wall_s);
   std::printf("%-28s %.0f ns\n", "mean_step_ns", m.mean_step_ns);
+}
+
+/// Gains compiled into this tool from a generated header, for --compiled-gains.
+struct CompiledGains {
+  const char* model_name;
+  const char* header;  ///< the generated header's file name, for messages
+  /// The gains record generated beside the header: its "provenance" names the SHA-256 of the model
+  /// file the header was generated from.
+  const char* record_file;
+  sv::SimulationResult (*simulate)(const sm::Scenario&);
+};
+
+const CompiledGains kCompiledGains[] = {
+    {"car_like_paper", "car_like_paper_gains.hpp", SPOOFGUARD_PAPER_GAINS_RECORD,
+     [](const sm::Scenario& s) { return sv::simulate(s, spoofguard::gains::car_like_paper::kGains<double>); }},
+    {"car_like_heading", "car_like_heading_gains.hpp", SPOOFGUARD_HEADING_GAINS_RECORD,
+     [](const sm::Scenario& s) { return sv::simulate(s, spoofguard::gains::car_like_heading::kGains<double>); }},
+};
+
+std::string compiled_model_names() {
+  std::string names;
+  for (const CompiledGains& compiled : kCompiledGains) names += std::string(names.empty() ? "" : ", ") + compiled.model_name;
+  return names;
+}
+
+/// The model SHA-256 the compiled header was generated from (its record's provenance.model_sha256).
+std::string compiled_model_sha256(const CompiledGains& compiled) {
+  std::ifstream stream(compiled.record_file);
+  nlohmann::json record;
+  try {
+    if (!stream) throw std::runtime_error("cannot be read");
+    record = nlohmann::json::parse(stream);
+    const std::string sha = record.at("provenance").at("model_sha256").get<std::string>();
+    if (sha.size() != 64) throw std::runtime_error("model_sha256 is not a SHA-256");
+    return sha;
+  } catch (const std::exception& error) {
+    throw sm::InputError(compiled.record_file, "provenance.model_sha256",
+                         std::string("expected the gains record generated with ") + compiled.header +
+                             " when spoofguard-sim was built (" + one_line(error.what()) +
+                             "; rebuild spoofguard-sim)");
+  }
+}
+
+/// The compiled gains for the scenario's model, refused unless they were generated from exactly
+/// the scenario's model file.
+const CompiledGains& compiled_gains_for(const sm::Scenario& scenario, const std::string& scenario_file) {
+  for (const CompiledGains& compiled : kCompiledGains) {
+    if (scenario.model.name != compiled.model_name) continue;
+    const std::string expected = compiled_model_sha256(compiled);
+    if (scenario.model.source_sha256 != expected) {
+      throw sm::InputError(scenario.model_file.string(), "(file contents)",
+                           std::string("expected the model file ") + compiled.header +
+                               " was generated from (SHA-256 " + expected + "), got SHA-256 " +
+                               scenario.model.source_sha256 +
+                               ": rebuild spoofguard-sim to regenerate the header, or run without --compiled-gains");
+    }
+    return compiled;
+  }
+  throw sm::InputError(scenario_file, "scenario.model",
+                       "expected a model whose gains are compiled into spoofguard-sim (" + compiled_model_names() +
+                           ") with --compiled-gains, got \"" + scenario.model.name + "\" (" +
+                           scenario.model_file.string() + ")");
 }
 
 /// Creates the output folder; remembers whether this run created it, so a failure can take it back.
@@ -86,15 +155,22 @@ int main(int argc, char** argv) {
       "DIR/metrics.json, DIR/path.png and DIR/attack.png (docs/simulation.md).",
       "spoofguard-sim"};
   app.footer("Exit status: 0 done; 2 bad input, usage or numerical trouble (one line on stderr naming\n"
-             "the file, the key and what was expected; nothing is written).");
+             "the file, the key and what was expected; nothing is written), also when --compiled-gains\n"
+             "has no header for the scenario's model or the header was generated from another model file.");
   std::string scenario_file;
   std::string gains_file;
   std::string out_dir;
   std::string json_file;
   bool quiet = false;
   bool no_figures = false;
+  bool compiled = false;
   app.add_option("scenario", scenario_file, "scenario file (TOML, docs/scenarios.md)")->required();
-  app.add_option("--gains", gains_file, "gains record (JSON); default: the one the scenario names");
+  auto* gains_option =
+      app.add_option("--gains", gains_file, "gains record (JSON); default: the one the scenario names");
+  app.add_flag("--compiled-gains", compiled,
+               "run with the gains compiled into spoofguard-sim from the generated headers (" +
+                   compiled_model_names() + "), refused unless generated from the scenario's very model file")
+      ->excludes(gains_option);
   app.add_option("--out", out_dir, "output directory (created if missing)")->required();
   app.add_option("--json", json_file, "also write the metrics (as in DIR/metrics.json) to this file");
   app.add_flag("--quiet", quiet, "print only errors and warnings (no metrics table)");
@@ -106,12 +182,22 @@ int main(int argc, char** argv) {
 
   try {
     const sm::Scenario scenario = sm::load_scenario(scenario_file);
-    const fs::path record_file = gains_file.empty() ? scenario.gains_file : fs::path(gains_file);
-    if (record_file.empty()) {
-      throw sm::InputError(scenario_file, "scenario.gains", "expected a gains record (here or with --gains)");
+    std::string gains_note;
+    sv::SimulationResult result;
+    if (compiled) {
+      const CompiledGains& gains = compiled_gains_for(scenario, scenario_file);
+      result = gains.simulate(scenario);
+      gains_note = std::string("compiled ") + gains.header;
+    } else {
+      const fs::path record_file = gains_file.empty() ? scenario.gains_file : fs::path(gains_file);
+      if (record_file.empty()) {
+        throw sm::InputError(scenario_file, "scenario.gains",
+                             "expected a gains record (here or with --gains), or --compiled-gains");
+      }
+      const sv::GainsRecord gains = sv::load_gains_record(record_file, scenario.model);
+      result = sv::simulate(scenario, gains);
+      gains_note = record_file.string();
     }
-    const sv::GainsRecord gains = sv::load_gains_record(record_file, scenario.model);
-    const sv::SimulationResult result = sv::simulate(scenario, gains);
     const std::string metrics = sv::metrics_json(result, scenario.name);
 
     // Everything is validated and computed: only now touch the file system. Every file is staged
@@ -139,7 +225,7 @@ int main(int argc, char** argv) {
       }
     }
     if (!quiet) {
-      print_metrics(result, scenario.name);
+      print_metrics(result, scenario.name, gains_note);
       std::printf("wrote %s: trajectory.csv, metrics.json%s\n", dir.string().c_str(), figures_note.c_str());
     }
     return 0;
