@@ -5,7 +5,7 @@
 //   S1 = -(M(x) + t I),  S2 = K(x) - k_min I,  S3 = k_max I - K(x)
 // with the exact gradient and Hessian (d log det S = tr(S^-1 dS), d^2 = -tr(S^-1 dS S^-1 dS)).
 // Outside the domain (an S not positive definite) the evaluation fails and Ipopt shortens the
-// step, so every iterate is strictly feasible. mu falls fiftyfold per stage, each stage
+// step, so every iterate is strictly feasible. mu falls tenfold per stage, each stage
 // warm-started from the last; on the central path the optimum exceeds t by at most
 // mu theta k_max (theta: the summed block sizes), which is the stopping rule.
 #include <Eigen/Cholesky>
@@ -307,7 +307,7 @@ MarginSolution solve_with_ipopt(const MarginProblem& problem, const SolverOption
       solution.status = SolveStatus::kIterationLimit;
       done = true;
     }
-    mu *= 0.02;
+    mu *= 0.1;
   }
   solution.x = z.head(problem.size());
   solution.margin = lmi_margin(problem, solution.x);
