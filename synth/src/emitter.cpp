@@ -197,8 +197,14 @@ void check_synthesis(const SynthesisProvenance& s) {
                            std::to_string(v));
     }
   };
-  finite(s.epsilon1, "epsilon1", true);
-  finite(s.epsilon2, "epsilon2", true);
+  finite(s.epsilon1, "epsilon1", false);  // >= 0 is checked below: 0 is a valid S-procedure multiplier
+  finite(s.epsilon2, "epsilon2", false);
+  for (const auto& [value, key] : {std::pair{s.epsilon1, "epsilon1"}, std::pair{s.epsilon2, "epsilon2"}}) {
+    if (!(value >= 0)) {
+      throw NumericalError(std::string("synthesis.") + key + ": expected a finite number >= 0, got " +
+                                   std::to_string(value));
+    }
+  }
   finite(s.nu, "nu", true);
   finite(s.rho, "rho", false);
   finite(s.beta, "beta", false);

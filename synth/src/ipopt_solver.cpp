@@ -70,7 +70,8 @@ Factor factor(const Eigen::MatrixXd& S) {
 class BarrierNlp : public Ipopt::TNLP {
  public:
   BarrierNlp(const MarginProblem& problem, Eigen::VectorXd z0, double mu)
-      : problem_(problem), z0_(std::move(z0)), mu_(mu), z_(z0_), status_(Ipopt::INTERNAL_ERROR) {}
+      : problem_(problem), scale_(problem.normalization().k_max), z0_(std::move(z0)), mu_(mu), z_(z0_),
+        status_(Ipopt::INTERNAL_ERROR) {}
 
   const Eigen::VectorXd& solution() const { return z_; }
   Ipopt::SolverReturn status() const { return status_; }
@@ -95,7 +96,7 @@ class BarrierNlp : public Ipopt::TNLP {
 
   bool get_starting_point(Index n, bool init_x, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
     if (init_x) {
-      for (Index i = 0; i < n; ++i) x[i] = z0_(i);
+      for (Index i = 0; i < n; ++i) x[i] = z0_(i) / scale_;
     }
     return true;
   }
@@ -114,8 +115,8 @@ class BarrierNlp : public Ipopt::TNLP {
     for (const Eigen::Index e : {problem_.epsilon1_index(), problem_.epsilon2_index()}) {
       if (e >= 0) g(e) -= mu_ * (1.0 / (x_(e) - nz.multiplier_min) - 1.0 / (nz.multiplier_max - x_(e)));
     }
-    for (Eigen::Index i = 0; i < size; ++i) gradient[i] = g(i);
-    gradient[size] = -1.0 / nz.k_max + mu_ * W1_.trace();
+    for (Eigen::Index i = 0; i < size; ++i) gradient[i] = scale_ * g(i);
+    gradient[size] = scale_ * (-1.0 / nz.k_max + mu_ * W1_.trace());
     return true;
   }
 
@@ -150,7 +151,7 @@ class BarrierNlp : public Ipopt::TNLP {
     H.col(size).head(size) = problem_.lmi_adjoint(W1_squared);
     H.row(size).head(size) = H.col(size).head(size).transpose();
     H(size, size) = W1_squared.trace();
-    const double scale = obj_factor * mu_;
+    const double scale = obj_factor * mu_ * scale_ * scale_;
     Index k = 0;
     for (Index i = 0; i < n; ++i) {
       for (Index j = 0; j <= i; ++j, ++k) values[k] = scale * H(i, j);
@@ -162,7 +163,7 @@ class BarrierNlp : public Ipopt::TNLP {
                          Index, const Number*, const Number*, Number, const Ipopt::IpoptData*,
                          Ipopt::IpoptCalculatedQuantities*) override {
     status_ = status;
-    Eigen::VectorXd candidate = Eigen::Map<const Eigen::VectorXd>(z, n);
+    const Eigen::VectorXd candidate = scale_ * Eigen::Map<const Eigen::VectorXd>(z, n);
     // Keep the returned point only if it is strictly feasible (Ipopt returns the last iterate).
     if (evaluate(n, z)) {
       z_ = candidate;
@@ -174,7 +175,7 @@ class BarrierNlp : public Ipopt::TNLP {
  private:
   // Factorizes the blocks at z (cached); false outside the domain of the barrier.
   bool evaluate(Index n, const Number* z) {
-    const Eigen::Map<const Eigen::VectorXd> zz(z, n);
+    const Eigen::VectorXd zz = scale_ * Eigen::Map<const Eigen::VectorXd>(z, n);
     if (valid_ && zz.size() == cached_.size() && zz == cached_) return domain_ok_;
     cached_ = zz;
     valid_ = true;
@@ -209,6 +210,8 @@ class BarrierNlp : public Ipopt::TNLP {
   }
 
   const MarginProblem& problem_;
+  // Ipopt works on z / k_max: its tolerances are absolute, the problem is homogeneous in k_max.
+  double scale_;
   Eigen::VectorXd z0_;
   double mu_;
   Eigen::VectorXd z_;
@@ -294,8 +297,9 @@ MarginSolution solve_with_ipopt(const MarginProblem& problem, const SolverOption
       *options.log << "spoofguard-synth: ipopt stage " << solution.stages << ": mu = " << mu
                    << ", t = " << t << ", gap <= " << gap << " (" << solution.solver_status << ")\n";
     }
-    solution.margin_upper_estimate = t + gap;
     const bool solved = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+    // The central-path estimate means something only for a stage that was centred.
+    solution.margin_upper_estimate = solved ? t + gap : std::numeric_limits<double>::quiet_NaN();
     if (!solved && status != Ipopt::Maximum_Iterations_Exceeded &&
         status != Ipopt::Search_Direction_Becomes_Too_Small) {
       solution.status = SolveStatus::kNumericalTrouble;
@@ -311,6 +315,9 @@ MarginSolution solve_with_ipopt(const MarginProblem& problem, const SolverOption
   }
   solution.x = z.head(problem.size());
   solution.margin = lmi_margin(problem, solution.x);
+  if (!(solution.margin_upper_estimate >= solution.margin)) {
+    solution.margin_upper_estimate = std::numeric_limits<double>::quiet_NaN();  // not an estimate from above
+  }
   solution.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return solution;
 }

@@ -15,6 +15,7 @@
 #include "spoofguard/synth/margin_problem.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -285,7 +286,9 @@ Eigen::MatrixXd MarginProblem::k_quadratic_form(const Eigen::MatrixXd& W) const 
 Eigen::VectorXd MarginProblem::start() const {
   const double k0 = 0.5 * (normalization_.k_min + normalization_.k_max);
   verify::LmiConstants c = constants_;
-  const double e0 = std::sqrt(normalization_.multiplier_min * normalization_.multiplier_max);
+  // k_max is the scale of the problem; a multiplier of that size, inside its box.
+  const double e0 = std::clamp(normalization_.k_max, std::min(2.0 * normalization_.multiplier_min, normalization_.multiplier_max),
+                               0.5 * normalization_.multiplier_max);
   if (free_.epsilon1) c.epsilon1 = e0;
   if (free_.epsilon2) c.epsilon2 = e0;
   return encode(k0 * Eigen::MatrixXd::Identity(p_, p_), Eigen::MatrixXd::Zero(m_, p_), c);

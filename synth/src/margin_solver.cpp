@@ -28,20 +28,6 @@ double lmi_margin(const MarginProblem& problem, const Eigen::VectorXd& x) {
   return -eig.eigenvalues()(eig.eigenvalues().size() - 1);
 }
 
-namespace detail {
-
-bool inside_box(const MarginProblem& problem, const Eigen::VectorXd& x) {
-  const Normalization& n = problem.normalization();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(symmetric(problem.K(x)), Eigen::EigenvaluesOnly);
-  if (eig.info() != Eigen::Success) return false;
-  if (!(eig.eigenvalues().minCoeff() > n.k_min && eig.eigenvalues().maxCoeff() < n.k_max)) return false;
-  for (const Eigen::Index e : {problem.epsilon1_index(), problem.epsilon2_index()}) {
-    if (e >= 0 && !(x(e) > n.multiplier_min && x(e) < n.multiplier_max)) return false;
-  }
-  return true;
-}
-
-}  // namespace detail
 
 MarginSolution solve_margin(const MarginProblem& problem, Solver solver, const SolverOptions& options) {
   if (!(options.relative_gap > 0 && options.relative_gap < 1 && options.absolute_gap > 0 &&

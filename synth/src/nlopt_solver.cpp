@@ -61,10 +61,16 @@ struct SoftMinObjective {
   }
 };
 
-double nlopt_callback(unsigned n, const double* x, double* gradient, void* data) {
+// NLopt works on y = x / k_max (its tolerances and L-BFGS's first step are absolute; the problem is
+// homogeneous in k_max), so x = k_max y and d/dy = k_max d/dx.
+double nlopt_callback(unsigned n, const double* y, double* gradient, void* data) {
   auto* objective = static_cast<SoftMinObjective*>(data);
-  const Eigen::Map<const Eigen::VectorXd> xx(x, n);
-  const double value = (*objective)(xx, gradient);
+  const double scale = objective->problem.normalization().k_max;
+  const Eigen::VectorXd x = scale * Eigen::Map<const Eigen::VectorXd>(y, n);
+  const double value = (*objective)(x, gradient);
+  if (gradient != nullptr) {
+    for (unsigned i = 0; i < n; ++i) gradient[i] *= scale;
+  }
   return std::isfinite(value) ? value : -1e300;
 }
 
@@ -94,11 +100,11 @@ MarginSolution solve_with_nlopt(const MarginProblem& problem, const SolverOption
   std::vector<double> lower(n, -HUGE_VAL), upper(n, HUGE_VAL);
   for (const Eigen::Index e : {problem.epsilon1_index(), problem.epsilon2_index()}) {
     if (e >= 0) {
-      lower[static_cast<std::size_t>(e)] = nz.multiplier_min;
-      upper[static_cast<std::size_t>(e)] = nz.multiplier_max;
+      lower[static_cast<std::size_t>(e)] = nz.multiplier_min / nz.k_max;
+      upper[static_cast<std::size_t>(e)] = nz.multiplier_max / nz.k_max;
     }
   }
-  Eigen::VectorXd start = problem.start();
+  const Eigen::VectorXd start = problem.start() / nz.k_max;
   std::vector<double> x(start.data(), start.data() + start.size());
 
   SoftMinObjective objective{problem};
@@ -111,7 +117,7 @@ MarginSolution solve_with_nlopt(const MarginProblem& problem, const SolverOption
     opt.set_lower_bounds(lower);
     opt.set_upper_bounds(upper);
     opt.set_max_objective(nlopt_callback, &objective);
-    opt.set_ftol_abs(1e-3 / sharpness);  // well below the soft-min's own offset log(N)/s
+    opt.set_ftol_abs(1e-3 / sharpness);  // well below the soft-min's own offset log(N)/s (objective in x units)
     opt.set_xtol_rel(1e-12);
     const int remaining = evaluation_budget - objective.evaluations;
     if (remaining <= 0) {
@@ -141,7 +147,7 @@ MarginSolution solve_with_nlopt(const MarginProblem& problem, const SolverOption
     }
     if (solution.status != SolveStatus::kConverged) break;
   }
-  solution.x = Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
+  solution.x = nz.k_max * Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
   solution.iterations = objective.evaluations;
   solution.margin = lmi_margin(problem, solution.x);
   solution.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

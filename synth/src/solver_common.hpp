@@ -17,9 +17,6 @@ inline double barrier_parameter(const MarginProblem& problem) {
   return static_cast<double>(5 * problem.p() + 2 * multipliers);
 }
 
-/// True when K and the free multipliers lie strictly inside the normalization box.
-bool inside_box(const MarginProblem& problem, const Eigen::VectorXd& x);
-
 MarginSolution solve_with_ipopt(const MarginProblem& problem, const SolverOptions& options);
 MarginSolution solve_with_nlopt(const MarginProblem& problem, const SolverOptions& options);
 

@@ -103,7 +103,7 @@ void explain_infeasible(SynthesisReport& r) {
       << " I make M(K, L) + t I <= 0 with t > 0: the best margin found is t = " << number(sol.margin) << " ("
       << to_string(sol.solver) << ", " << to_string(sol.status) << ": " << sol.solver_status << ")";
     if (std::isfinite(sol.margin_upper_estimate)) {
-      e << "; the barrier's central-path estimate bounds the optimum by " << number(sol.margin_upper_estimate);
+      e << "; Ipopt's central-path estimate puts the optimum near or below " << number(sol.margin_upper_estimate);
     }
     e << ".\n";
   }
@@ -150,6 +150,7 @@ std::string to_string(SynthesisOutcome outcome) {
     case SynthesisOutcome::kInvalidConstants: return "invalid_constants";
     case SynthesisOutcome::kInfeasible: return "infeasible";
     case SynthesisOutcome::kQTargetMissed: return "q_target_missed";
+    case SynthesisOutcome::kSolverFailed: return "solver_failed";
     case SynthesisOutcome::kCheckFailed: break;
   }
   return "check_failed";
@@ -220,6 +221,17 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
     r.certificate = verify::check_lmi(system, r.K, r.L, r.constants, r.sources, {}, options.verify.backend);
   }
   if (!r.certificate || r.certificate->verdict != verify::Verdict::kPass) {
+    const bool mode_decides = r.detectability && !r.detectability->modes.empty();
+    if (sol.status != SolveStatus::kConverged && !mode_decides) {
+      // An unconverged solve decides nothing: its margin is not the optimum.
+      r.outcome = SynthesisOutcome::kSolverFailed;
+      r.summary = "numerical trouble: " + to_string(sol.solver) + " stopped with " + sol.solver_status + " (" +
+                  to_string(sol.status) + ") at margin t = " + number(sol.margin) +
+                  ", which decides nothing about feasibility";
+      r.explanation = "Check the [synthesis] normalization (k_min, k_max, the multiplier box) for extreme values, "
+                      "or try the other solver; --export-sdpa gives the problem to an SDP solver.";
+      return finish(r);
+    }
     r.outcome = SynthesisOutcome::kInfeasible;
     explain_infeasible(r);
     return finish(r);
@@ -256,6 +268,11 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
   provenance.beta = r.constants.beta;
   provenance.eta = r.constants.eta;
   provenance.constant_sources = sources_text(r.constants, r.sources);
+  if (r.assumption3.verdict == verify::Verdict::kNotChecked) {
+    // Generic model: f is unknown, so the certificate holds for f satisfying the declared constants.
+    provenance.constant_sources += "; Assumption 3 not checked (f unknown): certified for any f that "
+                                   "satisfies the declared rho, beta, eta";
+  }
   provenance.normalization = number(r.normalization.k_min) + " I <= K <= " + number(r.normalization.k_max) + " I";
   GainsProvenance gains_provenance;
   gains_provenance.synthesis = provenance;
@@ -282,7 +299,7 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
   if (!provenance.certified) {
     provenance.not_certified_reason =
         trusted ? "declared Assumption-3 constants that verify finds invalid were trusted (" +
-                      r.assumption3.reason + ")"
+                      r.assumption3.reason + "); verify failed: " + failed_checks(v)
                 : "verify failed: " + failed_checks(v);
   }
   gains_provenance.synthesis = provenance;

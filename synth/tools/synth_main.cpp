@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <system_error>
 #include <vector>
 
@@ -78,9 +79,40 @@ int main(int argc, char** argv) {
   return spoofguard::tools::run_reporting_errors("spoofguard-synth", model_file, [&]() -> int {
     const sm::Model model = sm::load_model(model_file);
     const std::vector<fs::path> inputs{model_file};
-    if (app.count("--json") > 0) spoofguard::tools::check_output_file(json_file, "--json", inputs);
-    if (app.count("--export-sdpa") > 0) spoofguard::tools::check_output_file(sdpa_file, "--export-sdpa", inputs);
     check_out_dir(out_dir);
+    // The header and the record it would write are outputs too: --json and --export-sdpa may not
+    // name them (nor each other), and they may not be folders.
+    const fs::path header_file = fs::path(out_dir) / (model.name + "_gains.hpp");
+    const fs::path record_file = fs::path(out_dir) / (model.name + "_gains.json");
+    for (const fs::path& output : {header_file, record_file}) {
+      std::error_code ignored;
+      if (fs::is_directory(output, ignored)) {
+        throw sm::InputError(output.string(), "--out", "expected room for the file " + output.filename().string() +
+                                                           ", got a directory of that name");
+      }
+    }
+    auto same_file = [](const fs::path& a, const fs::path& b) {
+      std::error_code ignored;
+      return fs::weakly_canonical(fs::absolute(a), ignored) == fs::weakly_canonical(fs::absolute(b), ignored);
+    };
+    std::vector<std::pair<std::string, fs::path>> outputs{{"--out", header_file}, {"--out", record_file}};
+    if (app.count("--json") > 0) {
+      spoofguard::tools::check_output_file(json_file, "--json", inputs);
+      outputs.emplace_back("--json", json_file);
+    }
+    if (app.count("--export-sdpa") > 0) {
+      spoofguard::tools::check_output_file(sdpa_file, "--export-sdpa", inputs);
+      outputs.emplace_back("--export-sdpa", sdpa_file);
+    }
+    for (std::size_t i = 0; i < outputs.size(); ++i) {
+      for (std::size_t j = 0; j < i; ++j) {
+        if (same_file(outputs[i].second, outputs[j].second)) {
+          throw sm::InputError(outputs[i].second.string(), outputs[i].first,
+                               "expected a file different from the " + outputs[j].first + " output " +
+                                   outputs[j].second.string());
+        }
+      }
+    }
 
     ss::SynthesisOptions options;
     options.solver = solver == "nlopt" ? ss::Solver::kNlopt : ss::Solver::kIpopt;
@@ -90,16 +122,28 @@ int main(int argc, char** argv) {
     if (verbose) options.solver_options.log = &std::cerr;
     const ss::SynthesisReport report = ss::synthesize(model, options);
 
+    if (report.outcome == ss::SynthesisOutcome::kSolverFailed) {
+      // Exit 2 (numerical trouble): one line, nothing written.
+      throw sm::NumericalError(report.summary);
+    }
     // Stage every output before any is committed: a failure leaves no file behind.
+    const bool writes = ss::writes_output(report.outcome);
+    if (writes) {
+      std::error_code error;
+      fs::create_directories(out_dir, error);
+      if (error) throw sm::InputError(out_dir, "--out", "expected a directory that can be created: " + error.message());
+    }
     std::vector<sv::StagedFile> staged;
+    if (writes) {
+      staged.emplace_back(header_file, report.emitted->header_text, "--out");
+      staged.emplace_back(record_file, report.emitted->record_text, "--out");
+    }
     if (report.sdpa) staged.emplace_back(sdpa_file, *report.sdpa, "--export-sdpa");
     if (app.count("--json") > 0) staged.emplace_back(json_file, ss::synthesis_report_json(report), "--json");
     for (sv::StagedFile& file : staged) file.commit();
     std::fputs(ss::synthesis_report_table(report).c_str(), stdout);
-    if (ss::writes_output(report.outcome)) {
-      const ss::WrittenFiles written = ss::write_emitted(*report.emitted, out_dir);
-      std::printf("spoofguard-synth: wrote %s\nspoofguard-synth: wrote %s\n", written.header.c_str(),
-                  written.record.c_str());
+    if (writes) {
+      std::printf("spoofguard-synth: wrote %s\nspoofguard-synth: wrote %s\n", header_file.c_str(), record_file.c_str());
       if (report.outcome == ss::SynthesisOutcome::kNotCertified) {
         std::printf("spoofguard-synth: the gains are NOT CERTIFIED (declared constants trusted)\n");
       }

@@ -210,3 +210,29 @@ TEST(SynthTool, OutMustBeADirectory) {
 }
 
 }  // namespace
+
+namespace {
+
+// The LMI is homogeneous in the normalization: a model normalized at k_max = 1e9 is as solvable as
+// at 1 (the solvers work on x / k_max); it once stopped at the start point and said "infeasible".
+TEST(SynthTool, CertifiesAtALargeNormalization) {
+  const fs::path work = scratch("synth_tool", "k_max_1e9");
+  const fs::path model = work / "generic_k_max.toml";
+  std::ofstream(model) << read(source("models/generic_example.toml")) << "\n[synthesis]\nk_max = 1e9\nmultiplier_max = 1e12\n";
+  const auto run = run_tool(kSynth, shell_quoted(model) + " --out " + shell_quoted(work / "out"), work);
+  EXPECT_EQ(run.exit_code, 0) << run.stdout_text << run.stderr_text;
+  EXPECT_THAT(run.stdout_text, HasSubstr("outcome        certified"));
+}
+
+TEST(SynthTool, OutputsMayNotNameEachOther) {
+  const fs::path work = scratch("synth_tool", "collision");
+  const auto run = run_tool(kSynth, shell_quoted(source("models/car_like_heading.toml")) + " --out " +
+                                        shell_quoted(work / "out") + " --json " +
+                                        shell_quoted(work / "out" / "car_like_heading_gains.json"),
+                            work);
+  EXPECT_EQ(run.exit_code, 2) << run.stdout_text;
+  EXPECT_THAT(run.stderr_text, HasSubstr("--json"));
+  EXPECT_TRUE(empty_dir(work / "out"));
+}
+
+}  // namespace

@@ -188,7 +188,7 @@ TEST_F(GainsRecordTest, SynthRecordFieldsAreReadOrIgnored) {
   EXPECT_EQ(r.K, 10.0 * Eigen::MatrixXd::Identity(5, 5));
 }
 
-TEST_F(GainsRecordTest, MultipliersMustBePositiveInASynthRecordToo) {
+TEST_F(GainsRecordTest, MultipliersMustHaveTheirSignInASynthRecordToo) {
   for (const char* multiplier : {"epsilon1", "epsilon2", "nu"}) {
     std::string fields = kSynthFields;
     const std::string key = std::string("\"") + multiplier + "\": ";
@@ -198,7 +198,8 @@ TEST_F(GainsRecordTest, MultipliersMustBePositiveInASynthRecordToo) {
     fields.replace(at, end - at, key + "-0.5");
     std::string text = record();
     text.insert(1, fields);
-    EXPECT_THAT(error(text, multiplier), HasSubstr("expected a finite number > 0, got -0.5"));
+    const std::string expected = std::string(multiplier) == "nu" ? "> 0" : ">= 0";
+    EXPECT_THAT(error(text, multiplier), HasSubstr("expected a finite number " + expected + ", got -0.5"));
   }
 }
 

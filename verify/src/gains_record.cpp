@@ -178,17 +178,20 @@ Eigen::MatrixXd read_matrix(const std::string& file, const json& root, const std
   return m;
 }
 
-// An optional finite number; `positive` also requires > 0.
+enum class Sign { kAny, kNonNegative, kPositive };
+
+// An optional finite number of the given sign.
 std::optional<double> read_optional_number(const std::string& file, const json& root,
-                                           const std::string& key, bool positive) {
+                                           const std::string& key, Sign sign) {
   const auto it = root.find(key);
   if (it == root.end()) return std::nullopt;
-  const std::string expect = positive ? "expected a finite number > 0" : "expected a finite number";
+  const std::string expect = sign == Sign::kPositive      ? "expected a finite number > 0"
+                             : sign == Sign::kNonNegative ? "expected a finite number >= 0"
+                                                          : "expected a finite number";
   if (!it->is_number()) throw InputError(file, key, expect + ", got " + type_of(*it));
   const double value = it->get<double>();
-  if (!std::isfinite(value) || (positive && !(value > 0))) {
-    throw InputError(file, key, expect + ", got " + it->dump());
-  }
+  const bool sign_ok = sign == Sign::kPositive ? value > 0 : sign == Sign::kNonNegative ? value >= 0 : true;
+  if (!std::isfinite(value) || !sign_ok) throw InputError(file, key, expect + ", got " + it->dump());
   return value;
 }
 
@@ -236,12 +239,13 @@ GainsRecord parse_gains_record(std::string_view json_text, const std::string& fi
   record.K = read_matrix(label, root, "K", p, p, "p x p, p = n + m");
   record.L = read_matrix(label, root, "L", m, p, "m x p");
   record.Q = read_matrix(label, root, "Q", p, p, "p x p, p = n + m");
-  record.epsilon1 = read_optional_number(label, root, "epsilon1", true);
-  record.epsilon2 = read_optional_number(label, root, "epsilon2", true);
-  record.nu = read_optional_number(label, root, "nu", true);
-  record.rho = read_optional_number(label, root, "rho", false);
-  record.beta = read_optional_number(label, root, "beta", false);
-  record.eta = read_optional_number(label, root, "eta", false);
+  // (35): epsilon1, epsilon2 >= 0 (S-procedure multipliers), nu > 0 (alpha_min of (32) divides by it).
+  record.epsilon1 = read_optional_number(label, root, "epsilon1", Sign::kNonNegative);
+  record.epsilon2 = read_optional_number(label, root, "epsilon2", Sign::kNonNegative);
+  record.nu = read_optional_number(label, root, "nu", Sign::kPositive);
+  record.rho = read_optional_number(label, root, "rho", Sign::kAny);
+  record.beta = read_optional_number(label, root, "beta", Sign::kAny);
+  record.eta = read_optional_number(label, root, "eta", Sign::kAny);
   record.source = file_label;
   record.source_sha256 = models::sha256_hex(bytes);
   return record;

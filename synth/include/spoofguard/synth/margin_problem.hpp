@@ -75,8 +75,8 @@ class MarginProblem {
   /// (tr(W E_i W E_j))_ij for a symmetric p x p W (nonzero only on the K block).
   Eigen::MatrixXd k_quadratic_form(const Eigen::MatrixXd& W) const;
 
-  /// A strictly feasible start: K = (k_min + k_max)/2 I, L = 0, free epsilons at the geometric
-  /// mean of their box; then t = -lambda_max(M(x)) - k_max is strictly feasible.
+  /// A strictly feasible start: K = (k_min + k_max)/2 I, L = 0, free epsilons at k_max (clamped
+  /// into their box); then t = -lambda_max(M(x)) - k_max is strictly feasible.
   Eigen::VectorXd start() const;
 
  private:

@@ -39,7 +39,9 @@ struct MarginSolution {
   Solver solver = Solver::kIpopt;
   SolveStatus status = SolveStatus::kConverged;
   std::string solver_status;  ///< the last status of Ipopt / NLopt, in their words
-  Eigen::VectorXd x;          ///< always strictly inside the normalization box (K, multipliers)
+  /// The point found. Ipopt: strictly inside the normalization box; NLopt: the multipliers inside
+  /// their box, K only approximately inside its own (the K box is part of the objective there).
+  Eigen::VectorXd x;
   double margin = 0;          ///< -lambda_max(M(x)), computed in double (not certified)
   /// An estimate of the optimal margin from above: Ipopt: t + mu * theta (theta: the barrier's
   /// parameter, the summed sizes of the blocks), valid on the central path; NLopt: NaN.

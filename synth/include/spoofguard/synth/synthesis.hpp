@@ -35,6 +35,7 @@ enum class SynthesisOutcome {
   kInfeasible,         ///< no certified margin within the normalization: exit 1
   kQTargetMissed,      ///< no diagonal Q reaches the attack contraction target: exit 1
   kCheckFailed,        ///< a verify check failed on the record: exit 1
+  kSolverFailed,       ///< the solver stopped without converging and nothing decides feasibility: exit 2
 };
 std::string to_string(SynthesisOutcome outcome);
 /// True for the outcomes that write the header and the record.

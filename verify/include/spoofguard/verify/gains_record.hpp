@@ -28,7 +28,7 @@ struct GainsRecord {
 };
 
 /// Reads a gains record and checks it against `model`: "model" equals model.name, K and Q are
-/// p x p, L is m x p, every entry finite, each optional constant a finite number (multipliers > 0),
+/// p x p, L is m x p, every entry finite, each optional constant a finite number (epsilon1, epsilon2 >= 0, nu > 0),
 /// no key twice in an object. Throws models::InputError naming file, key, expectation.
 /// Equivalent to parse_gains_record(<the file's bytes>, file.string(), model) with source = file.
 GainsRecord load_gains_record(const std::filesystem::path& file, const models::Model& model);
