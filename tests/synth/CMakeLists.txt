@@ -48,6 +48,26 @@ spoofguard_add_test(synth_q_search_test
   SOURCES q_search_test.cpp
   LIBS spoofguard::synth)
 
+# Cross-checks of the margin problem against CSDP (Debian's coinor-csdp, scripts/install-deps),
+# which reads the SDPA file synth exports.
+find_program(SPOOFGUARD_CSDP csdp REQUIRED)
+add_library(synth_test_support STATIC csdp_runner.cpp random_generic_models.cpp)
+target_link_libraries(synth_test_support PUBLIC Eigen3::Eigen)
+target_compile_definitions(synth_test_support PRIVATE SPOOFGUARD_CSDP="${SPOOFGUARD_CSDP}")
+spoofguard_warnings(synth_test_support)
+
+spoofguard_add_test(synth_margin_problem_test
+  SOURCES margin_problem_test.cpp
+  LIBS spoofguard::synth)
+
+spoofguard_add_test(synth_sdpa_export_test
+  SOURCES sdpa_export_test.cpp
+  LIBS spoofguard::synth synth_test_support)
+
+spoofguard_add_test(synth_solver_agreement_test
+  SOURCES solver_agreement_test.cpp
+  LIBS spoofguard::synth synth_test_support)
+
 # cmake/SpoofguardGenerateGains.cmake used by a tiny project outside the tree with the built
 # spoofguard-synth: generated header compiles, regenerated on a model change, a rejected model fails
 # the build with synth's message.
