@@ -222,6 +222,8 @@ class BarrierNlp : public Ipopt::TNLP {
   Eigen::MatrixXd W1_, W2_, W3_;
 };
 
+constexpr int kMaxStages = 60;  // mu from 0.1 to 1e-20 is 20 stages; the rest for uncentred ones
+
 std::string ipopt_status_text(Ipopt::ApplicationReturnStatus status) {
   switch (status) {
     case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
@@ -297,21 +299,23 @@ MarginSolution solve_with_ipopt(const MarginProblem& problem, const SolverOption
       *options.log << "spoofguard-synth: ipopt stage " << solution.stages << ": mu = " << mu
                    << ", t = " << t << ", gap <= " << gap << " (" << solution.solver_status << ")\n";
     }
-    const bool solved = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+    // Centred: the stage's minimizer was reached (a too-small search direction means it was, to
+    // rounding). A stage stopped by its iteration cap is not centred and is continued at the same mu.
+    const bool solved = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level ||
+                        status == Ipopt::Search_Direction_Becomes_Too_Small;
     // The central-path estimate means something only for a stage that was centred.
     solution.margin_upper_estimate = solved ? t + gap : std::numeric_limits<double>::quiet_NaN();
-    if (!solved && status != Ipopt::Maximum_Iterations_Exceeded &&
-        status != Ipopt::Search_Direction_Becomes_Too_Small) {
+    if (!solved && status != Ipopt::Maximum_Iterations_Exceeded) {
       solution.status = SolveStatus::kNumericalTrouble;
       done = true;
-    } else if (gap <= std::max(options.relative_gap * std::abs(t), options.absolute_gap * k_max)) {
+    } else if (solved && gap <= std::max(options.relative_gap * std::abs(t), options.absolute_gap * k_max)) {
       solution.status = SolveStatus::kConverged;
       done = true;
-    } else if (solution.iterations >= options.max_iterations) {
+    } else if (solution.iterations >= options.max_iterations || solution.stages >= kMaxStages) {
       solution.status = SolveStatus::kIterationLimit;
       done = true;
     }
-    mu *= 0.1;
+    if (solved) mu *= 0.1;
   }
   solution.x = z.head(problem.size());
   solution.margin = lmi_margin(problem, solution.x);
