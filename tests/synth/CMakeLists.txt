@@ -82,7 +82,7 @@ add_dependencies(synth_generate_gains_cmake_test spoofguard-synth)
 
 spoofguard_add_test(synth_tool_test
   SOURCES synth_tool_test.cpp
-  LIBS spoofguard::models nlohmann_json::nlohmann_json)
+  LIBS spoofguard::verify nlohmann_json::nlohmann_json)
 target_compile_definitions(synth_tool_test PRIVATE
   SPOOFGUARD_SYNTH="$<TARGET_FILE:spoofguard-synth>"
   SPOOFGUARD_VERIFY="$<TARGET_FILE:spoofguard-verify>")

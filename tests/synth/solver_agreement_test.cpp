@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "csdp_runner.hpp"
+#include "dense_lmi27.hpp"
 #include "random_generic_models.hpp"
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/synth/margin_problem.hpp"
@@ -32,6 +33,8 @@ namespace spoofguard::synth {
 namespace {
 
 using test_support::CsdpResult;
+using test_support::dense_lmi27;
+using test_support::lambda_max;
 using test_support::GenericInstance;
 
 constexpr std::uint64_t kSeed = 20240611;
@@ -105,38 +108,6 @@ std::string describe(const Instance& in) {
     << in.generated.rho << ", beta " << in.generated.beta << ", eta " << in.generated.eta
     << "): csdp status " << in.csdp.status << ", t_csdp " << in.csdp.margin();
   return s.str();
-}
-
-// (27) assembled densely from the model itself (docs/math.md 6.2), independent of models::augment
-// and verify::assemble_lmi27: Aa = [A 0; dt A_f C, I - dt A_f], Ca = [0 I], P = K Aa - L^T Ca,
-//   [ -K + c1 I   P^T + c2 I   P^T ]      c1 = nu + epsilon1 rho + epsilon2 beta
-//   [  P + c3 I   K + c4 I     0   ]      c2 = c3 = (eta epsilon2 - epsilon1) / 2
-//   [  P          0           -K   ]      c4 = -epsilon2
-Eigen::MatrixXd dense_lmi27(const models::Model& model, const Eigen::MatrixXd& K, const Eigen::MatrixXd& L,
-                            const verify::LmiConstants& c) {
-  const Eigen::Index n = model.A.rows(), m = model.C.rows(), p = n + m;
-  Eigen::MatrixXd Aa = Eigen::MatrixXd::Zero(p, p), Ca = Eigen::MatrixXd::Zero(m, p);
-  Aa.topLeftCorner(n, n) = model.A;
-  Aa.bottomLeftCorner(m, n) = model.dt * model.A_f * model.C;
-  Aa.bottomRightCorner(m, m) = Eigen::MatrixXd::Identity(m, m) - model.dt * model.A_f;
-  Ca.rightCols(m).setIdentity();
-  const Eigen::MatrixXd P = K * Aa - L.transpose() * Ca, I = Eigen::MatrixXd::Identity(p, p);
-  const double c1 = c.nu + c.epsilon1 * c.rho + c.epsilon2 * c.beta, c2 = (c.eta * c.epsilon2 - c.epsilon1) / 2,
-               c4 = -c.epsilon2;
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(3 * p, 3 * p);
-  M.block(0, 0, p, p) = -K + c1 * I;
-  M.block(0, p, p, p) = P.transpose() + c2 * I;
-  M.block(0, 2 * p, p, p) = P.transpose();
-  M.block(p, 0, p, p) = P + c2 * I;
-  M.block(p, p, p, p) = K + c4 * I;
-  M.block(2 * p, 0, p, p) = P;
-  M.block(2 * p, 2 * p, p, p) = -K;
-  return M;
-}
-
-double lambda_max(const Eigen::MatrixXd& M) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly);
-  return eig.eigenvalues().maxCoeff();
 }
 
 // |t_ipopt - t_csdp| may be as large as: Ipopt's stopping gap max(1e-4 |t|, 1e-10 k_max) (the

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "../verify/tool_run.hpp"
+#include "dense_lmi27.hpp"
 #include "spoofguard/models/model.hpp"
 
 namespace {
@@ -41,31 +42,18 @@ Eigen::MatrixXd matrix(const nlohmann::json& rows) {
   return X;
 }
 
-// (27) from the record alone and the model's matrices, written out from the paper: Aa, Ca of
-// (10)-(12), P = K Aa - L^T Ca, c1..c4 of (35). Returns lambda_max.
+// (27) from the record alone and the model file (dense_lmi27.hpp): returns lambda_max.
 double lambda_max_27(const spoofguard::models::Model& model, const nlohmann::json& record) {
-  const Eigen::MatrixXd K = matrix(record.at("K")), L = matrix(record.at("L"));
-  const double e1 = record.at("epsilon1"), e2 = record.at("epsilon2"), nu = record.at("nu");
-  const double rho = record.at("rho"), beta = record.at("beta"), eta = record.at("eta");
-  const Eigen::Index n = model.A.rows(), m = model.C.rows(), p = n + m;
-  const Eigen::MatrixXd Aft = model.dt * model.A_f;
-  Eigen::MatrixXd Aa = Eigen::MatrixXd::Zero(p, p);
-  Aa.topLeftCorner(n, n) = model.A;
-  Aa.bottomLeftCorner(m, n) = Aft * model.C;
-  Aa.bottomRightCorner(m, m) = Eigen::MatrixXd::Identity(m, m) - Aft;
-  Eigen::MatrixXd Ca = Eigen::MatrixXd::Zero(m, p);
-  Ca.rightCols(m).setIdentity();
-  const Eigen::MatrixXd P = K * Aa - L.transpose() * Ca, I = Eigen::MatrixXd::Identity(p, p);
-  const double c1 = nu + e1 * rho + e2 * beta, c2 = (eta * e2 - e1) / 2, c4 = -e2;
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(3 * p, 3 * p);
-  M.block(0, 0, p, p) = -K + c1 * I;
-  M.block(0, p, p, p) = P.transpose() + c2 * I;
-  M.block(0, 2 * p, p, p) = P.transpose();
-  M.block(p, 0, p, p) = P + c2 * I;
-  M.block(p, p, p, p) = K + c4 * I;
-  M.block(2 * p, 0, p, p) = P;
-  M.block(2 * p, 2 * p, p, p) = -K;
-  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (M + M.transpose())).eigenvalues().maxCoeff();
+  spoofguard::verify::LmiConstants c;
+  c.epsilon1 = record.at("epsilon1");
+  c.epsilon2 = record.at("epsilon2");
+  c.nu = record.at("nu");
+  c.rho = record.at("rho");
+  c.beta = record.at("beta");
+  c.eta = record.at("eta");
+  using spoofguard::synth::test_support::dense_lmi27;
+  using spoofguard::synth::test_support::lambda_max;
+  return lambda_max(dense_lmi27(model, matrix(record.at("K")), matrix(record.at("L")), c));
 }
 
 struct Synthesized {
