@@ -14,6 +14,7 @@ add_library(spoofguard_verify
   src/atomic_write.cpp
   src/gains_record.cpp
   src/simulation.cpp
+  src/chi_square_detector.cpp
   src/printed_attack_update.cpp
   src/trajectory_writer.cpp
   src/figures.cpp

@@ -18,6 +18,11 @@ Eigen::Vector3d car_like_rate(double wheelbase, const Eigen::Vector3d& x, double
 
 Eigen::VectorXd plant_step(const Model& model, Integration integration, int substeps,
                            const Eigen::VectorXd& x, const Eigen::Vector2d& u) {
+  return plant_step(model, integration, substeps, model.vehicle.wheelbase, x, u);
+}
+
+Eigen::VectorXd plant_step(const Model& model, Integration integration, int substeps, double wheelbase,
+                           const Eigen::VectorXd& x, const Eigen::Vector2d& u) {
   if (x.size() != model.n()) {
     throw std::invalid_argument("plant_step: state has " + std::to_string(x.size()) + " entries, model '" +
                                 model.name + "' has n = " + std::to_string(model.n()));
@@ -32,7 +37,10 @@ Eigen::VectorXd plant_step(const Model& model, Integration integration, int subs
   }
   const double v = u(0);
   const double tan_delta = std::tan(u(1));
-  const double l = model.vehicle.wheelbase;
+  if (!(wheelbase > 0)) {
+    throw std::invalid_argument("plant_step: wheelbase must be > 0, got " + std::to_string(wheelbase));
+  }
+  const double l = wheelbase;
   if (integration == Integration::kDiscrete) {
     // (4)-(6) (errata: v/l in (6)).
     Eigen::VectorXd next(3);

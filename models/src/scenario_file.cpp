@@ -201,16 +201,23 @@ AttackComponent read_component(const TableReader& c) {
   } else if (kind == "step") {
     c.allow_only({"kind", "start", "amplitude"});
     out.kind = AttackComponent::Kind::kStep;
+  } else if (kind == "drift") {
+    c.allow_only({"kind", "start", "rate"});
+    out.kind = AttackComponent::Kind::kDrift;
+    out.rate = c.number("rate");
   } else {
-    c.fail("kind", "expected \"ramp\", \"sine\" or \"step\", got \"" + kind + "\"");
+    c.fail("kind", "expected \"ramp\", \"sine\", \"step\" or \"drift\", got \"" + kind + "\"");
   }
   out.start = non_negative(c, "start", " [s]");
-  out.amplitude = c.number("amplitude");
+  if (out.kind != AttackComponent::Kind::kDrift) out.amplitude = c.number("amplitude");
   return out;
 }
 
-std::vector<AttackChannel> read_attack_table(const TableReader& t, int q) {
-  t.allow_only({"channel"});
+std::vector<AttackChannel> read_attack_table(const TableReader& t, int q, double& replay_start) {
+  t.allow_only({"channel", "replay_start"});
+  if (t.has("replay_start")) replay_start = non_negative(t, "replay_start", " [s]");
+  std::vector<AttackChannel> out(static_cast<std::size_t>(q));
+  if (t.has("replay_start") && !t.has("channel")) return out;  // a replay alone needs no channel tables
   const toml::node& node = t.require("channel");
   const auto* channels = node.as_array();
   if (channels == nullptr || !channels->is_array_of_tables()) {
@@ -220,7 +227,6 @@ std::vector<AttackChannel> read_attack_table(const TableReader& t, int q) {
     t.fail("channel", "expected " + std::to_string(q) + " [[attack.channel]] tables (q = " + std::to_string(q) +
                           ", the columns of the model's sensors.Phi), got " + std::to_string(channels->size()));
   }
-  std::vector<AttackChannel> out(static_cast<std::size_t>(q));
   for (std::size_t j = 0; j < channels->size(); ++j) {
     const TableReader ch(*(*channels)[j].as_table(), t.file(), "attack.channel[" + std::to_string(j) + "]");
     ch.allow_only({"components", "description"});
@@ -244,10 +250,10 @@ std::vector<AttackChannel> read_attack_table(const TableReader& t, int q) {
 }  // namespace
 
 double Scenario::attack_onset() const {
-  double onset = std::numeric_limits<double>::infinity();
+  double onset = replay_start;
   for (const auto& channel : attack) {
     for (const auto& c : channel.components) {
-      if (c.amplitude != 0) onset = std::min(onset, c.start);
+      if (c.amplitude != 0 || c.rate != 0) onset = std::min(onset, c.start);
     }
   }
   return onset;
@@ -272,6 +278,9 @@ Eigen::VectorXd Scenario::attack_at(double t) const {
         case AttackComponent::Kind::kStep:
           value += c.amplitude;
           break;
+        case AttackComponent::Kind::kDrift:
+          value += c.rate * s;
+          break;
       }
     }
     theta(static_cast<Eigen::Index>(j)) = value;
@@ -282,7 +291,7 @@ Eigen::VectorXd Scenario::attack_at(double t) const {
 Scenario load_scenario(const std::filesystem::path& file) {
   const std::string label = file.string();
   const toml::table root = detail::parse_toml(read_input_file(file), label);
-  detail::allow_tables(root, label, {"scenario", "plant", "observer", "noise", "path", "attack"});
+  detail::allow_tables(root, label, {"scenario", "plant", "observer", "noise", "odometry", "path", "attack"});
   auto table = [&](std::string_view name) -> const toml::table* {
     const toml::node* node = root.get(name);
     return node == nullptr ? nullptr : node->as_table();
@@ -347,7 +356,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
   // [plant]
   {
     const TableReader p = required("plant");
-    p.allow_only({"integration", "substeps", "initial_state"});
+    p.allow_only({"integration", "substeps", "initial_state", "wheelbase"});
     if (p.has("integration")) {
       const std::string integration = p.string("integration");
       if (integration == "discrete") {
@@ -369,15 +378,27 @@ Scenario load_scenario(const std::filesystem::path& file) {
       sc.rk4_substeps = static_cast<int>(substeps);
     }
     sc.initial_state = sized_vector(p, "initial_state", n, "n = " + std::to_string(n) + " states of the model");
+    sc.plant_wheelbase = model.vehicle.wheelbase;
+    if (p.has("wheelbase")) {
+      if (model.kind != ModelKind::kCarLike) {
+        p.fail("wheelbase", "expected no wheelbase for a generic model (it has no vehicle), got one");
+      }
+      sc.plant_wheelbase = positive(p, "wheelbase", " [m]");
+    }
   }
 
   // [observer]
   sc.initial_prior = sc.initial_state;  // the scheme needs a known initial state (notes.md)
+  sc.initial_estimate_error = Eigen::VectorXd::Zero(n);
   if (const toml::table* t = table("observer")) {
     const TableReader o(*t, label, "observer");
-    o.allow_only({"initial_prior"});
+    o.allow_only({"initial_prior", "initial_estimate_error"});
     if (o.has("initial_prior")) {
       sc.initial_prior = sized_vector(o, "initial_prior", n, "n = " + std::to_string(n) + " states of the model");
+    }
+    if (o.has("initial_estimate_error")) {
+      sc.initial_estimate_error =
+          sized_vector(o, "initial_estimate_error", n, "n = " + std::to_string(n) + " states of the model");
     }
   }
 
@@ -385,7 +406,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
   sc.noise_std = Eigen::VectorXd::Zero(m);
   if (const toml::table* t = table("noise")) {
     const TableReader z(*t, label, "noise");
-    z.allow_only({"std", "seed"});
+    z.allow_only({"std", "seed", "dropout_rate", "dropout_burst"});
     if (z.has("std")) {
       sc.noise_std = sized_vector(z, "std", m, "m = " + std::to_string(m) + " outputs of the model");
       for (Eigen::Index i = 0; i < m; ++i) {
@@ -400,6 +421,36 @@ Scenario load_scenario(const std::filesystem::path& file) {
       if (seed < 0) z.fail("seed", "expected an integer >= 0, got " + std::to_string(seed));
       sc.noise_seed = static_cast<std::uint64_t>(seed);
     }
+    if (z.has("dropout_rate")) {
+      sc.dropouts.rate = z.number("dropout_rate");
+      if (!(sc.dropouts.rate >= 0 && sc.dropouts.rate <= 1)) {
+        z.fail("dropout_rate", "expected a probability per step in [0, 1], got " + format_number(sc.dropouts.rate));
+      }
+    }
+    if (z.has("dropout_burst")) {
+      const std::int64_t burst = z.integer("dropout_burst");
+      if (burst < 1 || burst > 1000000) z.fail("dropout_burst", "expected an integer in [1, 1000000] steps, got " + std::to_string(burst));
+      sc.dropouts.burst_steps = static_cast<int>(burst);
+    }
+  }
+
+  // [odometry]: what the observer is told the inputs were.
+  if (const toml::table* t = table("odometry")) {
+    const TableReader o(*t, label, "odometry");
+    o.allow_only({"speed_scale_error", "speed_noise_std", "steering_bias", "steering_noise_std"});
+    if (model.kind != ModelKind::kCarLike) {
+      throw InputError(label, "odometry", "expected no [odometry] for a generic model (it has no inputs v, delta)");
+    }
+    if (o.has("speed_scale_error")) {
+      sc.odometry.speed_scale_error = o.number("speed_scale_error");
+      if (!(sc.odometry.speed_scale_error > -1 && sc.odometry.speed_scale_error < 1)) {
+        o.fail("speed_scale_error", "expected a fraction in (-1, 1) (0.01 = 1 % high), got " +
+                                        format_number(sc.odometry.speed_scale_error));
+      }
+    }
+    if (o.has("speed_noise_std")) sc.odometry.speed_noise_std = non_negative(o, "speed_noise_std", " [m/s]");
+    if (o.has("steering_bias")) sc.odometry.steering_bias = o.number("steering_bias");
+    if (o.has("steering_noise_std")) sc.odometry.steering_noise_std = non_negative(o, "steering_noise_std", " [rad]");
   }
 
   // [path]: inline, or `file = "..."` naming a path file whose only table is [path].
@@ -424,7 +475,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
   // [attack]: q channels, or none (no attack).
   sc.attack.assign(static_cast<std::size_t>(model.q()), AttackChannel{});
   if (const toml::table* t = table("attack")) {
-    sc.attack = read_attack_table(TableReader(*t, label, "attack"), model.q());
+    sc.attack = read_attack_table(TableReader(*t, label, "attack"), model.q(), sc.replay_start);
   }
   return sc;
 }

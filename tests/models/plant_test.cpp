@@ -92,3 +92,16 @@ TEST(Plant, BadArgumentsThrow) {
   EXPECT_THROW(sm::plant_step(m, sm::Integration::kRk4, 0, Eigen::VectorXd::Zero(3), {1, 0}),
                std::invalid_argument);
 }
+
+// Model mismatch: the plant's own wheelbase changes only the turn rate, as (1) and (6) say; the
+// exact arc of radius l' / tan(delta) is the independent route.
+TEST(Plant, OwnWheelbaseTurnsWithThatWheelbase) {
+  const sm::Model m = sm::load_model(kSource / "models/car_like_paper.toml");
+  const Eigen::Vector3d x0(1.0, 2.0, -0.3);
+  const double v = 1.5, delta = 0.4, l = 3.3;
+  const Eigen::VectorXd rk = sm::plant_step(m, sm::Integration::kRk4, 8, l, Eigen::VectorXd(x0), {v, delta});
+  EXPECT_LT((rk - exact(x0, v, delta, l, 0.05)).norm(), 1e-8);
+  const Eigen::VectorXd discrete = sm::plant_step(m, sm::Integration::kDiscrete, 1, l, Eigen::VectorXd(x0), {v, delta});
+  EXPECT_DOUBLE_EQ(discrete(2), -0.3 + 0.05 * v / l * std::tan(delta));
+  EXPECT_THROW(sm::plant_step(m, sm::Integration::kRk4, 8, 0.0, Eigen::VectorXd(x0), {v, delta}), std::invalid_argument);
+}

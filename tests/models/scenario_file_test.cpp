@@ -226,6 +226,44 @@ TEST(Scenario, ValidTextDefaultsAndWaypointsAsGiven) {
   EXPECT_DOUBLE_EQ(s.attack_at(5.0)(0), 3.0);
 }
 
+// The disturbance keys of docs/scenarios.md are read as documented; leaving them out disturbs nothing.
+TEST(Scenario, DisturbanceKeysAndTheirDefaults) {
+  const sm::Scenario plain = sm::load_scenario(write_temp("plain.toml", valid_text()));
+  EXPECT_EQ(plain.dropouts.rate, 0.0);
+  EXPECT_FALSE(plain.odometry.any());
+  EXPECT_EQ(plain.plant_wheelbase, plain.model.vehicle.wheelbase);
+  EXPECT_TRUE(plain.initial_estimate_error.isZero(0));
+  EXPECT_TRUE(std::isinf(plain.replay_start));
+
+  std::string text = with(valid_text(), "seed = 7", "seed = 7\ndropout_rate = 0.02\ndropout_burst = 4");
+  text = with(text, "[path]\n", "[odometry]\nspeed_scale_error = 0.01\nspeed_noise_std = 0.02\n"
+                                "steering_bias = -0.003\nsteering_noise_std = 0.004\n[path]\n");
+  text = with(text, "[plant]\n", "[plant]\nwheelbase = 3.3\n");
+  text = with(text, "[noise]", "[observer]\ninitial_estimate_error = [0.5, -0.25, 0.0]\n[noise]");
+  text = with(text, "[[attack.channel]]\ncomponents", "[attack]\nreplay_start = 4.5\n[[attack.channel]]\ncomponents");
+  text = with(text, "kind = \"ramp\", start = 1.0, duration = 2.0, amplitude = 3.0", "kind = \"drift\", start = 6.0, rate = 0.2");
+  const sm::Scenario s = sm::load_scenario(write_temp("disturbed.toml", text));
+  EXPECT_EQ(s.dropouts.rate, 0.02);
+  EXPECT_EQ(s.dropouts.burst_steps, 4);
+  EXPECT_EQ(s.odometry.speed_scale_error, 0.01);
+  EXPECT_EQ(s.odometry.speed_noise_std, 0.02);
+  EXPECT_EQ(s.odometry.steering_bias, -0.003);
+  EXPECT_EQ(s.odometry.steering_noise_std, 0.004);
+  EXPECT_EQ(s.plant_wheelbase, 3.3);
+  EXPECT_EQ(s.initial_estimate_error, Eigen::Vector3d(0.5, -0.25, 0.0));
+  EXPECT_EQ(s.replay_start, 4.5);
+  EXPECT_EQ(s.attack_onset(), 4.5);  // the replay starts before the drift
+  EXPECT_EQ(s.attack_at(5.9)(0), 0.0);
+  EXPECT_NEAR(s.attack_at(16.0)(0), 0.2 * 10.0, 1e-12);  // rate * (t - start), not bounded
+
+  // A replay alone needs no channel tables.
+  std::string replay_only = valid_text();
+  replay_only = replay_only.substr(0, replay_only.find("[[attack.channel]]")) + "[attack]\nreplay_start = 2.0\n";
+  const sm::Scenario r = sm::load_scenario(write_temp("replay_only.toml", replay_only));
+  EXPECT_EQ(r.attack_onset(), 2.0);
+  EXPECT_EQ(r.attack.size(), 2u);
+}
+
 TEST(Scenario, WaypointsAreDensifiedAndClosed) {
   std::string text = with(valid_text(), "waypoints = [[0, 0], [10, 0], [10, 10]]",
                           "closed = true\nspacing = 1.0\nwaypoints = [[0, 0], [10, 0], [10, 10]]");
@@ -295,7 +333,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenarioCase{"duration_huge", "duration = 10.0", "duration = 1e12", "scenario.duration", "expected at most 1e7 steps"},
         BadScenarioCase{"integration", "[plant]\n", "[plant]\nintegration = \"euler\"\n", "plant.integration", "expected \"discrete\" or \"rk4\""},
         BadScenarioCase{"substeps", "[plant]\n", "[plant]\nsubsteps = 0\n", "plant.substeps", "expected an integer in [1, 100000]"},
-        BadScenarioCase{"component_kind", "kind = \"ramp\"", "kind = \"saw\"", "attack.channel[0].components[0].kind", "expected \"ramp\", \"sine\" or \"step\""},
+        BadScenarioCase{"component_kind", "kind = \"ramp\"", "kind = \"saw\"", "attack.channel[0].components[0].kind", "expected \"ramp\", \"sine\", \"step\" or \"drift\""},
         BadScenarioCase{"component_key", "duration = 2.0,", "duration = 2.0, period = 3.0,", "attack.channel[0].components[0].period", "unknown key"},
         BadScenarioCase{"ramp_duration", "duration = 2.0,", "duration = 0.0,", "attack.channel[0].components[0].duration", "expected a number > 0"},
         BadScenarioCase{"both_path_kinds", "waypoints = [[0, 0], [10, 0], [10, 10]]",
@@ -305,7 +343,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenarioCase{"arc_turn", "waypoints = [[0, 0], [10, 0], [10, 10]]",
                         "[[path.segment]]\nkind = \"arc\"\nradius = 3.0\nangle_deg = 90.0\nturn = \"up\"", "path.segment[0].turn", "expected \"left\" or \"right\""},
         BadScenarioCase{"missing_path_file", "waypoints = [[0, 0], [10, 0], [10, 10]]", "file = \"nowhere.toml\"", "path.file", "expected an existing file"},
-        BadScenarioCase{"syntax", "seed = 7", "seed = = 7", "line 10", "expected valid TOML"}),
+        BadScenarioCase{"syntax", "seed = 7", "seed = = 7", "line 10", "expected valid TOML"},
+        BadScenarioCase{"dropout_rate", "seed = 7", "seed = 7\ndropout_rate = 1.5", "noise.dropout_rate", "expected a probability per step in [0, 1]"},
+        BadScenarioCase{"dropout_burst", "seed = 7", "seed = 7\ndropout_burst = 0", "noise.dropout_burst", "expected an integer in [1, 1000000]"},
+        BadScenarioCase{"odometry_key", "[path]\n", "[odometry]\nspeed_bias = 1.0\n[path]\n", "odometry.speed_bias", "unknown key"},
+        BadScenarioCase{"odometry_scale", "[path]\n", "[odometry]\nspeed_scale_error = -1.0\n[path]\n", "odometry.speed_scale_error", "expected a fraction in (-1, 1)"},
+        BadScenarioCase{"odometry_noise", "[path]\n", "[odometry]\nsteering_noise_std = -0.1\n[path]\n", "odometry.steering_noise_std", "expected a number >= 0"},
+        BadScenarioCase{"wheelbase", "[plant]\n", "[plant]\nwheelbase = 0.0\n", "plant.wheelbase", "expected a number > 0"},
+        BadScenarioCase{"estimate_error_size", "[noise]", "[observer]\ninitial_estimate_error = [1.0, 0.0]\n[noise]", "observer.initial_estimate_error", "expected 3 entries"},
+        BadScenarioCase{"replay_start", "[[attack.channel]]\ncomponents", "[attack]\nreplay_start = -1.0\n[[attack.channel]]\ncomponents", "attack.replay_start", "expected a number >= 0"},
+        BadScenarioCase{"drift_amplitude", "kind = \"ramp\", start = 1.0, duration = 2.0, amplitude = 3.0", "kind = \"drift\", start = 1.0, amplitude = 3.0", "attack.channel[0].components[0].amplitude", "unknown key"}),
     [](const ::testing::TestParamInfo<BadScenarioCase>& info) { return std::string(info.param.name); });
 
 TEST(Scenario, BadModelIsReportedAgainstTheModelFile) {

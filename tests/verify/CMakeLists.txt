@@ -15,3 +15,4 @@ spoofguard_add_test(verify_report_test SOURCES verification_report_test.cpp LIBS
 spoofguard_add_test(verify_tool_test SOURCES verify_tool_test.cpp LIBS spoofguard::verify)
 target_compile_definitions(verify_tool_test PRIVATE SPOOFGUARD_VERIFY="$<TARGET_FILE:spoofguard-verify>")
 add_dependencies(verify_tool_test spoofguard-verify)
+spoofguard_add_test(verify_disturbance_simulation_test SOURCES disturbance_simulation_test.cpp LIBS spoofguard::verify)

@@ -153,8 +153,85 @@ models::ObserverMatrices matrices_of(const runtime::Gains<double, kStates, M, Q>
   return matrices;  // xi is not carried by the runtime and not needed here
 }
 
+/// The random disturbances of a scenario, each from its own stream of the scenario seed, so that
+/// switching one on does not change the samples of another.
+class Disturbances {
+ public:
+  explicit Disturbances(const models::Scenario& scenario)
+      : scenario_(scenario),
+        measurement_(scenario.noise_seed),
+        dropout_(stream(scenario.noise_seed, 1)),
+        odometry_(stream(scenario.noise_seed, 2)) {}
+
+  void add_measurement_noise(Eigen::VectorXd& y) {
+    for (Eigen::Index i = 0; i < y.size(); ++i) {
+      if (scenario_.noise_std(i) > 0) y(i) += scenario_.noise_std(i) * normal_(measurement_);
+    }
+  }
+  /// True when the sample of this step is lost (a burst of dropouts started at this or an earlier step).
+  bool dropped(int step) {
+    if (scenario_.dropouts.rate <= 0 || step == 0) return false;  // the observer initializes from y_0
+    if (dropout_left_ == 0 && uniform_(dropout_) < scenario_.dropouts.rate) dropout_left_ = scenario_.dropouts.burst_steps;
+    if (dropout_left_ == 0) return false;
+    --dropout_left_;
+    return true;
+  }
+  /// What the odometry reports for the applied input u = (v, delta).
+  Eigen::Vector2d measured_input(const Eigen::Vector2d& u) {
+    const models::OdometryError& e = scenario_.odometry;
+    if (!e.any()) return u;
+    Eigen::Vector2d measured((1.0 + e.speed_scale_error) * u(0), u(1) + e.steering_bias);
+    if (e.speed_noise_std > 0) measured(0) += e.speed_noise_std * normal_(odometry_);
+    if (e.steering_noise_std > 0) measured(1) += e.steering_noise_std * normal_(odometry_);
+    return measured;
+  }
+
+ private:
+  static std::mt19937_64 stream(std::uint64_t seed, std::uint64_t kind) {
+    std::seed_seq sequence{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                           static_cast<std::uint32_t>(kind)};
+    return std::mt19937_64(sequence);
+  }
+  const models::Scenario& scenario_;
+  std::mt19937_64 measurement_, dropout_, odometry_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  int dropout_left_ = 0;
+};
+
+/// Replay/freeze of the attacked outputs (rows of Phi that are not zero) from scenario.replay_start.
+class Replay {
+ public:
+  explicit Replay(const models::Scenario& scenario)
+      : start_(scenario.replay_start), phi_pinv_(scenario.model.Phi.completeOrthogonalDecomposition().pseudoInverse()) {
+    const Eigen::MatrixXd& phi = scenario.model.Phi;
+    attacked_.resize(phi.rows());
+    for (Eigen::Index i = 0; i < phi.rows(); ++i) attacked_[i] = phi.row(i).cwiseAbs().maxCoeff() > 0;
+  }
+  /// Replaces the attacked rows of y by the frozen sample from the start on; theta becomes the
+  /// attack this amounts to, Phi^+ (y - C x) on the attacked rows.
+  void apply(double t, const Eigen::VectorXd& cx, Eigen::VectorXd& y, Eigen::VectorXd& theta) {
+    if (!(t >= start_)) return;
+    if (frozen_.size() == 0) frozen_ = y;
+    Eigen::VectorXd offset = Eigen::VectorXd::Zero(y.size());
+    for (Eigen::Index i = 0; i < y.size(); ++i) {
+      if (!attacked_[static_cast<std::size_t>(i)]) continue;
+      y(i) = frozen_(i);
+      offset(i) = frozen_(i) - cx(i);
+    }
+    theta = phi_pinv_ * offset;
+  }
+
+ private:
+  double start_;
+  Eigen::MatrixXd phi_pinv_;
+  std::vector<bool> attacked_;
+  Eigen::VectorXd frozen_;
+};
+
 template <int M, int Q>
-SimulationResult run(const models::Scenario& scenario, const runtime::Gains<double, kStates, M, Q>& gains) {
+SimulationResult run(const models::Scenario& scenario, const runtime::Gains<double, kStates, M, Q>& gains,
+                     const SimulationOptions& options) {
   const models::Model& model = scenario.model;
   const models::ObserverMatrices matrices = matrices_of(gains);
 
@@ -183,10 +260,18 @@ SimulationResult run(const models::Scenario& scenario, const runtime::Gains<doub
   // truth (an unattacked sensor, e.g. the heading of the paper's setup): x_fb = x + C^+ (y - C x).
   const Eigen::MatrixXd& state_map = matrices.initial_state_map;
 
-  std::mt19937_64 noise_generator(scenario.noise_seed);
-  std::normal_distribution<double> standard_normal(0.0, 1.0);
+  Disturbances disturbances(scenario);
+  Replay replay(scenario);
+  ChiSquareDetector chi_square(model, scenario.noise_std, options.chi_square);
+  const bool record = options.record_trajectory;
 
-  Recorder recorder(M, Q, static_cast<std::size_t>(steps));
+  Recorder recorder(M, Q, record ? static_cast<std::size_t>(steps) : 0);
+  DetectorTrace& trace = recorder.result().trace;
+  if (options.record_detector_trace) {
+    trace.theta_hat_norm.reserve(static_cast<std::size_t>(steps));
+    trace.chi_square.reserve(static_cast<std::size_t>(steps));
+    trace.chi_square_threshold = chi_square.threshold();
+  }
   SimulationMetrics metrics;
   metrics.rmse_theta.assign(Q, 0.0);
   double sum_d2 = 0, sum_psi2 = 0;
@@ -202,11 +287,12 @@ SimulationResult run(const models::Scenario& scenario, const runtime::Gains<doub
   int step = 0;
   for (; step < steps; ++step) {
     const double t = step * dt;
-    const Eigen::VectorXd theta = scenario.attack_at(t);
-    Eigen::VectorXd y = model.C * x + model.Phi * theta;  // (8)
-    for (int i = 0; i < M; ++i) {
-      if (scenario.noise_std(i) > 0) y(i) += scenario.noise_std(i) * standard_normal(noise_generator);
-    }
+    Eigen::VectorXd theta = scenario.attack_at(t);
+    const Eigen::VectorXd cx = model.C * x;
+    Eigen::VectorXd y = cx + model.Phi * theta;  // (8)
+    disturbances.add_measurement_noise(y);
+    replay.apply(t, cx, y, theta);
+    if (disturbances.dropped(step)) y.setConstant(std::numeric_limits<double>::quiet_NaN());
     std::array<double, M> measurement{};
     for (int i = 0; i < M; ++i) measurement[i] = y(i);
 
@@ -216,6 +302,19 @@ SimulationResult run(const models::Scenario& scenario, const runtime::Gains<doub
       if (observer.initialize(measurement, prior) != runtime::StepStatus::kOk) {
         throw models::NumericalError("observer initialization rejected the first measurement");
       }
+      if (!scenario.initial_estimate_error.isZero(0)) {
+        // Unknown start: x^_0 off by the declared error, w^_0 = C x^_0 as initialize() keeps it.
+        std::array<double, kStates> start = observer.state_estimate();
+        for (int i = 0; i < kStates; ++i) start[i] += scenario.initial_estimate_error(i);
+        const Eigen::VectorXd c_start = model.C * to_eigen(start);
+        std::array<double, M> w_hat{};
+        for (int i = 0; i < M; ++i) w_hat[i] = c_start(i);
+        if (observer.set_state(start, observer.filter_state(), w_hat, observer.attack_estimate()) !=
+            runtime::StepStatus::kOk) {
+          throw models::NumericalError("the initial estimate error made the estimate non-finite");
+        }
+      }
+      chi_square.initialize(to_eigen(observer.state_estimate()));
     }
 
     const auto runtime_start = Clock::now();
@@ -241,22 +340,24 @@ SimulationResult run(const models::Scenario& scenario, const runtime::Gains<doub
     }
     const auto& x_hat = observer.state_estimate();
 
-    recorder.push(t);
-    for (int i = 0; i < kStates; ++i) recorder.push(x(i));
-    for (int i = 0; i < M; ++i) recorder.push(y(i));
-    for (int i = 0; i < kStates; ++i) recorder.push(x_hat[i]);
-    for (int i = 0; i < M; ++i) recorder.push(observer.filter_state()[i]);
-    for (int i = 0; i < M; ++i) recorder.push(observer.filter_estimate()[i]);
-    for (int i = 0; i < Q; ++i) recorder.push(theta(i));
-    for (int i = 0; i < Q; ++i) recorder.push(theta_hat[i]);
-    recorder.push(true_projection.d);
-    recorder.push(true_projection.psi);
-    recorder.push(projected.d);
-    recorder.push(projected.psi);
-    recorder.push(input[0]);
-    recorder.push(input[1]);
-    recorder.push(alarm_raised ? 1.0 : 0.0);
-    recorder.end_row();
+    if (record) {
+      recorder.push(t);
+      for (int i = 0; i < kStates; ++i) recorder.push(x(i));
+      for (int i = 0; i < M; ++i) recorder.push(y(i));
+      for (int i = 0; i < kStates; ++i) recorder.push(x_hat[i]);
+      for (int i = 0; i < M; ++i) recorder.push(observer.filter_state()[i]);
+      for (int i = 0; i < M; ++i) recorder.push(observer.filter_estimate()[i]);
+      for (int i = 0; i < Q; ++i) recorder.push(theta(i));
+      for (int i = 0; i < Q; ++i) recorder.push(theta_hat[i]);
+      recorder.push(true_projection.d);
+      recorder.push(true_projection.psi);
+      recorder.push(projected.d);
+      recorder.push(projected.psi);
+      recorder.push(input[0]);
+      recorder.push(input[1]);
+      recorder.push(alarm_raised ? 1.0 : 0.0);
+      recorder.end_row();
+    }
 
     sum_d2 += true_projection.d * true_projection.d;
     sum_psi2 += true_projection.psi * true_projection.psi;
@@ -266,6 +367,23 @@ SimulationResult run(const models::Scenario& scenario, const runtime::Gains<doub
       if (alarm_raised && !metrics.alarm_delay_s) metrics.alarm_delay_s = t - onset;
     } else if (alarm_raised) {
       ++metrics.false_alarm_steps;
+      if (!metrics.first_false_alarm_s) metrics.first_false_alarm_s = t;
+    }
+    const Eigen::Vector2d applied(input[0], input[1]);
+    const Eigen::Vector2d odometry = disturbances.measured_input(applied);
+    const double chi_square_statistic = chi_square.step(y, odometry);
+    if (chi_square_statistic > chi_square.threshold()) {
+      if (t >= onset) {
+        if (!metrics.chi_square_delay_s) metrics.chi_square_delay_s = t - onset;
+      } else if (!metrics.chi_square_first_false_alarm_s) {
+        metrics.chi_square_first_false_alarm_s = t;
+      }
+    }
+    if (options.record_detector_trace) {
+      double norm2 = 0;
+      for (int i = 0; i < Q; ++i) norm2 += theta_hat[i] * theta_hat[i];
+      trace.theta_hat_norm.push_back(std::sqrt(norm2));
+      trace.chi_square.push_back(chi_square_statistic);
     }
 
     // The printed (22) needs z^_k and theta^_k from before the step; only the oracle mode pays for them.
@@ -275,7 +393,8 @@ SimulationResult run(const models::Scenario& scenario, const runtime::Gains<doub
       theta_hat_before = to_eigen(theta_hat);
     }
     const auto observer_start = Clock::now();
-    const runtime::StepStatus status = observer.step(measurement, input);
+    // Odometry error: the observer is told the measured inputs; the plant moves with the applied ones.
+    const runtime::StepStatus status = observer.step(measurement, {odometry(0), odometry(1)});
     runtime_time += Clock::now() - observer_start;
     if (status == runtime::StepStatus::kMeasurementNotFinite) ++metrics.measurement_rejected_steps;
     else if (status != runtime::StepStatus::kOk) {
@@ -286,8 +405,9 @@ SimulationResult run(const models::Scenario& scenario, const runtime::Gains<doub
       ++step;
       break;
     }
-    const Eigen::Vector2d u(input[0], input[1]);
-    const Eigen::VectorXd x_next = models::plant_step(model, scenario.integration, scenario.rk4_substeps, x, u);
+    const Eigen::Vector2d& u = applied;
+    const Eigen::VectorXd x_next =
+        models::plant_step(model, scenario.integration, scenario.rk4_substeps, scenario.plant_wheelbase, x, u);
     if (oracle) {
       const Eigen::VectorXd w_true_next = printed_update.next_filter_state(w_true, x, theta);
       // Printed (22): replace the realizable theta^_{k+1} by the one computed from the truth.
@@ -322,6 +442,7 @@ SimulationResult run(const models::Scenario& scenario, const runtime::Gains<doub
   SimulationResult& result = recorder.result();
   result.metrics = metrics;
   for (const auto& waypoint : scenario.path.waypoints) {
+    if (!record) break;
     result.path_x.push_back(waypoint.x());
     result.path_y.push_back(waypoint.y());
   }
@@ -329,16 +450,18 @@ SimulationResult run(const models::Scenario& scenario, const runtime::Gains<doub
 }
 
 template <int M, int Q>
-SimulationResult run_from_matrices(const models::Scenario& scenario, const models::ObserverMatrices& matrices) {
-  return run<M, Q>(scenario, detail::make_runtime_gains<double, kStates, M, Q>(scenario.model, matrices));
+SimulationResult run_from_matrices(const models::Scenario& scenario, const models::ObserverMatrices& matrices,
+                                   const SimulationOptions& options) {
+  return run<M, Q>(scenario, detail::make_runtime_gains<double, kStates, M, Q>(scenario.model, matrices), options);
 }
 
 template <int M>
-SimulationResult dispatch_attacks(const models::Scenario& scenario, const models::ObserverMatrices& matrices) {
+SimulationResult dispatch_attacks(const models::Scenario& scenario, const models::ObserverMatrices& matrices,
+                                  const SimulationOptions& options) {
   switch (scenario.model.q()) {
-    case 1: return run_from_matrices<M, 1>(scenario, matrices);
-    case 2: return run_from_matrices<M, 2>(scenario, matrices);
-    case 3: return run_from_matrices<M, 3>(scenario, matrices);
+    case 1: return run_from_matrices<M, 1>(scenario, matrices, options);
+    case 2: return run_from_matrices<M, 2>(scenario, matrices, options);
+    case 3: return run_from_matrices<M, 3>(scenario, matrices, options);
     default: break;
   }
   throw models::InputError(scenario.model_file.string(), "sensors.Phi",
@@ -356,7 +479,8 @@ void require_car_like(const models::Scenario& scenario) {
 }  // namespace
 
 template <int M, int Q>
-SimulationResult simulate(const models::Scenario& scenario, const runtime::Gains<double, 3, M, Q>& gains) {
+SimulationResult simulate(const models::Scenario& scenario, const runtime::Gains<double, 3, M, Q>& gains,
+                          const SimulationOptions& options) {
   require_car_like(scenario);
   const models::Model& model = scenario.model;
   if (model.n() != kStates) {
@@ -375,11 +499,12 @@ SimulationResult simulate(const models::Scenario& scenario, const runtime::Gains
                                  std::to_string(model.q()));
   }
   check_gains_match_model(scenario, gains);
-  return run<M, Q>(scenario, gains);
+  return run<M, Q>(scenario, gains, options);
 }
 
 #define SPOOFGUARD_SIMULATE_INSTANCE(M, Q) \
-  template SimulationResult simulate<M, Q>(const models::Scenario&, const runtime::Gains<double, 3, M, Q>&);
+  template SimulationResult simulate<M, Q>(const models::Scenario&, const runtime::Gains<double, 3, M, Q>&, \
+                                           const SimulationOptions&);
 SPOOFGUARD_SIMULATE_INSTANCE(1, 1)
 SPOOFGUARD_SIMULATE_INSTANCE(1, 2)
 SPOOFGUARD_SIMULATE_INSTANCE(1, 3)
@@ -391,14 +516,15 @@ SPOOFGUARD_SIMULATE_INSTANCE(3, 2)
 SPOOFGUARD_SIMULATE_INSTANCE(3, 3)
 #undef SPOOFGUARD_SIMULATE_INSTANCE
 
-SimulationResult simulate(const models::Scenario& scenario, const GainsRecord& gains) {
+SimulationResult simulate(const models::Scenario& scenario, const GainsRecord& gains,
+                          const SimulationOptions& options) {
   require_car_like(scenario);
   const models::Model& model = scenario.model;
   const models::ObserverMatrices matrices = models::derive_observer_matrices(model, gains.K, gains.L, gains.Q);
   switch (model.m()) {
-    case 1: return dispatch_attacks<1>(scenario, matrices);
-    case 2: return dispatch_attacks<2>(scenario, matrices);
-    case 3: return dispatch_attacks<3>(scenario, matrices);
+    case 1: return dispatch_attacks<1>(scenario, matrices, options);
+    case 2: return dispatch_attacks<2>(scenario, matrices, options);
+    case 3: return dispatch_attacks<3>(scenario, matrices, options);
     default: break;
   }
   throw models::InputError(scenario.model_file.string(), "sensors.C",

@@ -10,4 +10,9 @@ namespace spoofguard::models {
 Eigen::VectorXd plant_step(const Model& model, Integration integration, int substeps,
                            const Eigen::VectorXd& x, const Eigen::Vector2d& u);
 
+/// The same with the plant's own wheelbase l (model mismatch: the observer keeps the model's l).
+/// car_like only; a generic model has no wheelbase.
+Eigen::VectorXd plant_step(const Model& model, Integration integration, int substeps, double wheelbase,
+                           const Eigen::VectorXd& x, const Eigen::Vector2d& u);
+
 }  // namespace spoofguard::models

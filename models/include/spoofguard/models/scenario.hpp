@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -16,12 +17,13 @@ enum class AttackUpdate { kRealizable, kOracle };  // oracle = printed (22), rea
 
 /// One additive component of an attack channel theta_j(t). All components are zero before `start`.
 struct AttackComponent {
-  enum class Kind { kRamp, kSine, kStep } kind = Kind::kRamp;
+  enum class Kind { kRamp, kSine, kStep, kDrift } kind = Kind::kRamp;
   double start = 0;      // [s]
   double duration = 0;   // ramp: time to reach amplitude (smoothstep, C1: no jump in value or rate)
   double amplitude = 0;  // [m]
   double period = 0;     // sine: [s]; value amplitude * sin(2 pi (t - start) / period), faded in
   double fade_in = 0;    // sine: amplitude grows smoothly from 0 over fade_in seconds
+  double rate = 0;       // drift: [m/s]; value rate * (t - start), unbounded (a spoofer walking off)
 };
 struct AttackChannel {
   std::vector<AttackComponent> components;
@@ -30,6 +32,24 @@ struct AttackChannel {
 struct PathSpec {
   bool closed = false;
   std::vector<Eigen::Vector2d> waypoints;  // after expanding segments, spacing <= path.spacing
+};
+
+/// Odometry error (docs/scenarios.md [odometry]): the plant gets the inputs the controller
+/// commands, the observer the measured ones, v_meas = (1 + speed_scale_error) v + N(0, speed_noise_std^2),
+/// delta_meas = delta + steering_bias + N(0, steering_noise_std^2).
+struct OdometryError {
+  double speed_scale_error = 0;   // fraction (0.01 = the wheel-speed reading is 1 % high)
+  double speed_noise_std = 0;     // [m/s]
+  double steering_bias = 0;       // [rad]
+  double steering_noise_std = 0;  // [rad]
+  bool any() const { return speed_scale_error != 0 || speed_noise_std > 0 || steering_bias != 0 || steering_noise_std > 0; }
+};
+
+/// Measurement dropouts: at each step a burst of NaN samples (all outputs) starts with
+/// probability `rate` and lasts `burst_steps` steps.
+struct Dropouts {
+  double rate = 0;      // per step, in [0, 1]
+  int burst_steps = 1;  // >= 1
 };
 
 struct Scenario {
@@ -43,13 +63,20 @@ struct Scenario {
   AttackUpdate attack_update = AttackUpdate::kRealizable;
   Integration integration = Integration::kDiscrete;
   int rk4_substeps = 10;
+  double plant_wheelbase = 0;        // true l of the plant [m]; the model's unless [plant] wheelbase (mismatch)
   Eigen::VectorXd initial_state;     // true x_0 (n)
   Eigen::VectorXd initial_prior;     // observer prior for components C does not measure (n)
+  Eigen::VectorXd initial_estimate_error;  // added to x^_0 after initialization (n): unknown start
   Eigen::VectorXd noise_std;         // per output channel (m), zeros = noise-free
-  std::uint64_t noise_seed = 1;
+  std::uint64_t noise_seed = 1;      // seeds every random disturbance (separate streams per kind)
+  Dropouts dropouts;
+  OdometryError odometry;
   PathSpec path;
   std::vector<AttackChannel> attack; // q channels
-  double attack_onset() const;       // earliest start of any component (+inf if none)
+  /// Replay/freeze: from this time on the attacked outputs (rows of Phi that are not zero) repeat
+  /// the sample they had at that time (+inf = no replay). Its theta is state dependent: the simulator forms it.
+  double replay_start = std::numeric_limits<double>::infinity();
+  double attack_onset() const;       // earliest start of any component or of the replay (+inf if none)
   Eigen::VectorXd attack_at(double t) const;  // theta(t), q entries
 };
 

@@ -7,6 +7,7 @@
 
 #include "spoofguard/models/scenario.hpp"
 #include "spoofguard/runtime/gains.hpp"
+#include "spoofguard/verify/chi_square_detector.hpp"
 #include "spoofguard/verify/gains_record.hpp"
 
 namespace spoofguard::verify {
@@ -19,11 +20,28 @@ struct SimulationMetrics {
   double max_abs_d_after_onset = 0;    ///< max |d| from the attack onset on (0 without attack) [m]
   std::optional<double> alarm_delay_s; ///< first alarm at or after onset, minus onset; none if never
   int false_alarm_steps = 0;           ///< steps with the alarm raised before the onset
+  std::optional<double> first_false_alarm_s;  ///< time of the first step raised before the onset; none if never
+  std::optional<double> chi_square_delay_s;   ///< the anchor detector (chi_square_detector.hpp): first alarm at or after onset, minus onset
+  std::optional<double> chi_square_first_false_alarm_s;  ///< the anchor's first alarm before the onset
   int steps = 0;
   int measurement_rejected_steps = 0;  ///< steps whose measurement was not finite (prediction only)
   bool path_end_reached = false;       ///< an open path ended before the scenario's duration
   double sim_wall_s = 0;               ///< wall time of the whole loop (plant + runtime + logging)
   double mean_step_ns = 0;             ///< mean wall time of one runtime step (project + control + observer + alarm)
+};
+
+/// What a run records beside its metrics.
+struct SimulationOptions {
+  bool record_trajectory = true;        ///< false: metrics only (campaigns; the columns stay empty)
+  bool record_detector_trace = false;   ///< per-step |theta^| and the anchor's statistic (calibration)
+  ChiSquareSettings chi_square;         ///< the anchor detector run beside the observer
+};
+
+/// Per-step detector inputs, for choosing thresholds after the fact (spoofguard-sim --calibrate).
+struct DetectorTrace {
+  std::vector<double> theta_hat_norm;   ///< |theta^_k|, the alarm's input (Euclidean norm)
+  std::vector<double> chi_square;       ///< the anchor's windowed NIS after sample k (NaN while undefined)
+  double chi_square_threshold = 0;      ///< the anchor's threshold from its settings
 };
 
 /// The trajectory as columns of equal length; names follow the CSV header of docs/simulation.md.
@@ -32,6 +50,7 @@ struct SimulationResult {
   std::vector<std::vector<double>> columns;
   std::vector<double> path_x, path_y;  ///< the path's waypoints, for figures
   SimulationMetrics metrics;
+  DetectorTrace trace;  ///< filled only with SimulationOptions::record_detector_trace
 
   const std::vector<double>& column(const std::string& name) const;
   std::size_t rows() const { return columns.empty() ? 0 : columns.front().size(); }
@@ -40,7 +59,8 @@ struct SimulationResult {
 /// Runs the scenario with the given candidate gains. Throws models::InputError for what the
 /// simulator cannot run (a model kind other than car_like, unsupported sizes) and
 /// models::NumericalError when the gains cannot be turned into observer matrices.
-SimulationResult simulate(const models::Scenario& scenario, const GainsRecord& gains);
+SimulationResult simulate(const models::Scenario& scenario, const GainsRecord& gains,
+                          const SimulationOptions& options = {});
 
 /// Runs the scenario with gains that are ready for the runtime, e.g. the kGains<double> of a
 /// generated gains header (spoofguard::gains::<model name>), exactly as firmware holds them. The
@@ -51,6 +71,7 @@ SimulationResult simulate(const models::Scenario& scenario, const GainsRecord& g
 /// scenario's model (gains generated from another model); the caller checks provenance (the
 /// model's SHA-256) if it wants the stronger guarantee.
 template <int M, int Q>
-SimulationResult simulate(const models::Scenario& scenario, const runtime::Gains<double, 3, M, Q>& gains);
+SimulationResult simulate(const models::Scenario& scenario, const runtime::Gains<double, 3, M, Q>& gains,
+                          const SimulationOptions& options = {});
 
 }  // namespace spoofguard::verify
