@@ -9,6 +9,7 @@ add_library(spoofguard_verify
   src/detectability.cpp
   src/alpha_check.cpp
   src/error_simulation.cpp
+  src/identifiability.cpp
   src/verification.cpp
   src/verification_report.cpp
   src/atomic_write.cpp

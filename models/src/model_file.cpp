@@ -111,7 +111,8 @@ void read_alarm_table(const TableReader& t, AlarmSection& alarm) {
 
 // [synthesis]: the normalization and targets of spoofguard-synth; p = n + m for the shape of Q.
 void read_synthesis_table(const TableReader& t, Eigen::Index p, SynthesisSection& synthesis) {
-  t.allow_only({"k_min", "k_max", "multiplier_min", "multiplier_max", "attack_contraction", "Q"});
+  t.allow_only({"k_min", "k_max", "multiplier_min", "multiplier_max", "attack_contraction", "Q", "objective",
+                "min_margin"});
   // A box lo < hi with lo > 0, each bound optional (the other keeps its default).
   const auto read_box = [&](std::string_view lo_key, std::string_view hi_key, double& lo, double& hi,
                             const std::string& meaning) {
@@ -159,6 +160,17 @@ void read_synthesis_table(const TableReader& t, Eigen::Index p, SynthesisSection
     }
     synthesis.Q = Q;
   }
+  if (t.has("objective")) {
+    const std::string objective = t.string("objective");
+    if (objective == "margin") {
+      synthesis.objective = SynthesisObjective::kMargin;
+    } else if (objective == "leak") {
+      synthesis.objective = SynthesisObjective::kLeak;
+    } else {
+      t.fail("objective", "expected \"margin\" or \"leak\", got \"" + objective + "\"");
+    }
+  }
+  if (t.has("min_margin")) synthesis.min_margin = positive(t, "min_margin");
 }
 
 }  // namespace
@@ -168,7 +180,7 @@ Model parse_model(std::string_view toml_text, const std::string& file_label) {
   const toml::table root = detail::parse_toml(toml_text, file);
   detail::allow_tables(root, file,
                        {"model", "vehicle", "linear", "sensors", "assumption3", "lmi", "alarm", "envelope",
-                        "synthesis"});
+                        "synthesis", "verify"});
 
   Model model;
   model.source_sha256 = sha256_hex(toml_text);
@@ -298,6 +310,11 @@ Model parse_model(std::string_view toml_text, const std::string& file_label) {
   if (root.contains("synthesis")) {
     read_synthesis_table(TableReader(*root.get("synthesis")->as_table(), file, "synthesis"), model.p(),
                          model.synthesis);
+  }
+  if (root.contains("verify")) {
+    const TableReader verify(*root.get("verify")->as_table(), file, "verify");
+    verify.allow_only({"leak_bound"});
+    if (verify.has("leak_bound")) model.verify.leak_bound = positive(verify, "leak_bound", " (fraction of a unit step attack)");
   }
   return model;
 }

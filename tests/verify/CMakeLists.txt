@@ -11,6 +11,7 @@ spoofguard_add_test(verify_negative_definite_test SOURCES negative_definite_test
 spoofguard_add_test(verify_assumption3_test SOURCES assumption3_test.cpp LIBS spoofguard::verify)
 spoofguard_add_test(verify_checks_test SOURCES structure_check_test.cpp detectability_test.cpp alpha_check_test.cpp error_simulation_test.cpp LIBS spoofguard::verify)
 spoofguard_add_test(verify_report_test SOURCES verification_report_test.cpp LIBS spoofguard::verify)
+spoofguard_add_test(verify_identifiability_test SOURCES identifiability_test.cpp LIBS spoofguard::verify)
 
 spoofguard_add_test(verify_tool_test SOURCES verify_tool_test.cpp LIBS spoofguard::verify)
 target_compile_definitions(verify_tool_test PRIVATE SPOOFGUARD_VERIFY="$<TARGET_FILE:spoofguard-verify>")

@@ -86,7 +86,8 @@ TEST_F(PaperReport, TopLevelFields) {
     const std::string v = c.at("verdict");
     EXPECT_TRUE(v == "pass" || v == "fail" || v == "inconclusive" || v == "not_checked") << v;
   }
-  EXPECT_EQ(names, (std::vector<std::string>{"structure", "lmi", "assumption3", "detectability", "alpha", "simulation"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"structure", "lmi", "assumption3", "detectability", "alpha", "simulation",
+                                             "identifiability"}));
 }
 
 TEST_F(PaperReport, Structure) {
@@ -372,7 +373,7 @@ TEST(VerificationReport, BrokenStructureSkipsTheChecksThatNeedIt) {
   const json d = json::parse(report_json(r));
   EXPECT_EQ(d.at("verdict"), "fail");
   EXPECT_EQ(check(d, "structure").at("verdict"), "fail");
-  for (const char* name : {"lmi", "alpha", "simulation"}) {
+  for (const char* name : {"lmi", "alpha", "simulation", "identifiability"}) {
     EXPECT_EQ(check(d, name).at("verdict"), "not_checked") << name;
     EXPECT_THAT(check(d, name).at("reason").get<std::string>(), HasSubstr("structure check failed"));
   }

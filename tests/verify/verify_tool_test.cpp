@@ -57,7 +57,7 @@ TEST(VerifyTool, PaperGainsFailWithExitOneAndSayWhy) {
   EXPECT_THAT(run.stdout_text, HasSubstr("heading error phi"));
   const nlohmann::json doc = nlohmann::json::parse(read(report));
   EXPECT_EQ(doc.at("verdict"), "fail");
-  EXPECT_EQ(doc.at("checks").size(), 6u);
+  EXPECT_EQ(doc.at("checks").size(), 7u);
   EXPECT_EQ(doc.at("checks")[1].at("verdict"), "pass");  // (27) certified with the declared rho = -10
   EXPECT_EQ(doc.at("checks")[2].at("verdict"), "fail");  // ... which is not a valid constant
 }

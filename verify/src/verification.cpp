@@ -166,10 +166,18 @@ VerificationReport verify_gains(const models::Model& model, const GainsRecord& g
                                                options.scenarios, options.error_simulation);
   }
 
+  // 7. Attack identifiability of the realizable observer, with the gains as the runtime holds them.
+  if (!structure_ok) {
+    report.identifiability_skipped = SkippedCheck{"not checked: the structure check failed"};
+  } else {
+    report.identifiability = check_identifiability(model, held.correction_gain, held.attack_gain);
+  }
+
   bool pass = structure_ok && blocks_pass(a3.verdict) && report.detectability->verdict == Verdict::kPass;
   pass = pass && report.lmi && report.lmi->verdict == Verdict::kPass;
   pass = pass && (!report.alpha || report.alpha->verdict == Verdict::kPass);
   pass = pass && (!report.simulation || blocks_pass(report.simulation->verdict));
+  pass = pass && (!report.identifiability || blocks_pass(report.identifiability->verdict));
   report.verdict = pass ? Verdict::kPass : Verdict::kFail;
   report.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;

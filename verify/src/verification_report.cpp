@@ -1,5 +1,6 @@
 // The report of verify_gains as JSON (docs/verify.md, "The JSON report") and as the printed table.
 #include <cmath>
+#include <complex>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -193,6 +194,64 @@ json simulation_json(const ErrorSimulationCheck& s, const ErrorSimulationOptions
               {"results", results}};
 }
 
+json identifiability_json(const IdentifiabilityCheck& c, const std::vector<std::string>& names) {
+  json eigenvalues = json::array();
+  for (const std::complex<double>& l : c.eigenvalues) {
+    eigenvalues.push_back(json{{"re", num(l.real())}, {"im", num(l.imag())}, {"abs", num(std::abs(l))}});
+  }
+  const std::vector<std::string> state_names(names.begin(), names.begin() + c.point.x.size());
+  const std::vector<std::string> filter_names(names.begin() + c.point.x.size(), names.end());
+  json directions = json::array();
+  for (const NeutralDirection& d : c.neutral_directions) {
+    directions.push_back(json{{"eigenvalue", num(d.eigenvalue.real())},
+                              {"eigenvalue_imag", num(d.eigenvalue.imag())},
+                              {"state_part", vec(d.state_part)},
+                              {"states", state_names},
+                              {"filter_part", vec(d.filter_part)},
+                              {"filters", filter_names},
+                              {"attack_part", vec(d.attack_part)},
+                              {"attacks", c.attack_names},
+                              {"description", d.description}});
+  }
+  json leak = json::array(), final_errors = json::array();
+  for (std::size_t j = 0; j < c.projector.leak.size(); ++j) {
+    leak.push_back(num(c.projector.leak[j]));
+    final_errors.push_back(vec(c.projector.final_state_error[j]));
+  }
+  json simulated = nullptr, steps = nullptr, settled = nullptr, unit_step = nullptr;
+  if (c.simulated) {
+    simulated = json::array();
+    for (double x : c.simulated->leak) simulated.push_back(num(x));
+    steps = c.simulated->steps;
+    settled = c.simulated->settled;
+  }
+  if (c.simulated_unit_step) {
+    unit_step = json::array();
+    for (double x : c.simulated_unit_step->leak) unit_step.push_back(num(x));
+  }
+  return json{{"name", "identifiability"},
+              {"verdict", to_string(c.verdict)},
+              {"reason", c.reason},
+              {"linearization", c.linearization},
+              {"operating_point", json{{"x", vec(c.point.x)}, {"u", vec(c.point.u)}}},
+              {"rho_joint", num(c.rho_joint)},
+              {"eigenvalues", eigenvalues},
+              {"eigenvalue_one_multiplicity", c.projector.eigenvalue_one_multiplicity},
+              {"neutral_directions", directions},
+              {"attacks", c.attack_names},
+              {"leak", leak},
+              {"final_state_error", final_errors},
+              {"leak_simulated", simulated},
+              {"leak_simulated_steps", steps},
+              {"leak_simulated_settled", settled},
+              {"leak_simulated_amplitude", num(kLeakStepAmplitude)},
+              {"leak_simulated_unit_step", unit_step},
+              {"leak_simulated_skipped", c.simulated ? json(nullptr) : json(c.simulated_skipped)},
+              {"agreement_tolerance", num(c.agreement_tolerance)},
+              {"max_disagreement", num(c.max_disagreement)},
+              {"leak_bound", num(c.leak_bound)}};
+}
+
 std::string fmt(double x, int precision = 6) { return text::number(x, precision); }
 
 }  // namespace
@@ -215,6 +274,8 @@ std::string report_json(const VerificationReport& r) {
   checks.push_back(r.alpha ? alpha_json(*r.alpha) : skipped_json("alpha", *r.alpha_skipped));
   checks.push_back(r.simulation ? simulation_json(*r.simulation, r.error_simulation_options)
                                 : skipped_json("simulation", *r.simulation_skipped));
+  checks.push_back(r.identifiability ? identifiability_json(*r.identifiability, r.state_names)
+                                     : skipped_json("identifiability", *r.identifiability_skipped));
   json scenarios = json::array();
   for (const auto& s : r.scenarios) scenarios.push_back(s.string());
   const json doc{{"tool", "spoofguard-verify"},
@@ -291,6 +352,17 @@ std::string report_table(const VerificationReport& r) {
   } else {
     row("simulation", Verdict::kNotChecked, r.simulation_skipped->reason);
   }
+  if (r.identifiability) {
+    const IdentifiabilityCheck& c = *r.identifiability;
+    std::string leaks;
+    for (std::size_t j = 0; j < c.projector.leak.size(); ++j) {
+      leaks += (leaks.empty() ? "" : ", ") + c.attack_names[j] + " " + fmt(c.projector.leak[j], 3);
+      if (c.simulated) leaks += " (sim " + fmt(c.simulated->leak[j], 3) + ")";
+    }
+    row("identifiab.", c.verdict, "rho_joint " + fmt(c.rho_joint) + ", leak " + leaks + ", bound " + fmt(c.leak_bound, 3));
+  } else {
+    row("identifiab.", Verdict::kNotChecked, r.identifiability_skipped->reason);
+  }
   out << "\nverdict: " << to_string(r.verdict) << "\n";
 
   // What the failures mean, in sentences.
@@ -315,6 +387,12 @@ std::string report_table(const VerificationReport& r) {
   if (!d.modes.empty()) details << "  detectability: " << d.consequence << "\n";
   if (r.alpha && r.alpha->verdict != Verdict::kPass) details << "  alpha: " << r.alpha->reason << "\n";
   if (r.simulation) details << "  simulation: " << r.simulation->reason << "\n";
+  if (r.identifiability) {
+    details << "  identifiability: " << r.identifiability->reason << "\n";
+    for (const NeutralDirection& d : r.identifiability->neutral_directions) {
+      details << "  identifiability: " << d.description << "\n";
+    }
+  }
   if (!details.str().empty()) out << "\n" << details.str();
   return out.str();
 }

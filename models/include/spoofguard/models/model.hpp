@@ -45,6 +45,12 @@ struct EnvelopeSection {
 /// Normalization and targets of spoofguard-synth's search (optional [synthesis] table,
 /// docs/model-format.md). LMI (27) is homogeneous (docs/math.md 6.3): the box on K fixes the scale,
 /// so the margin t of M + t I <= 0 is measured relative to k_max.
+/// What spoofguard-synth optimizes (docs/synth.md, "Objectives").
+enum class SynthesisObjective {
+  kMargin,  ///< the largest certified margin of (27)
+  kLeak,    ///< the smallest largest leak (docs/identifiability.md) with (27) holding at min_margin
+};
+
 struct SynthesisSection {  // [synthesis], optional, documented defaults
   double k_min = 1e-3;              // K >= k_min I (normalization of the homogeneous LMI (27))
   double k_max = 1.0;               // K <= k_max I
@@ -52,6 +58,17 @@ struct SynthesisSection {  // [synthesis], optional, documented defaults
   double multiplier_max = 1e3;
   double attack_contraction = 0.5;  // target: spectral radius of I - Phi_a^T Xi Phi_a (26) must be <= this
   std::optional<Eigen::MatrixXd> Q; // fixed Q (p x p, p = n + m), else synth searches a diagonal Q
+  SynthesisObjective objective = SynthesisObjective::kMargin;
+  /// objective "leak": (27) must keep at least this margin (relative to k_max, like t); absent =
+  /// half the largest margin found
+  std::optional<double> min_margin;
+};
+
+/// Bounds of spoofguard-verify's checks (optional [verify] table, docs/model-format.md).
+struct VerifySection {
+  /// check 7 fails when a unit step attack leaves more than this in the state estimate (per
+  /// channel); 1 = the whole attack: above it the estimate takes more than the attack itself
+  double leak_bound = 1.0;
 };
 
 struct Model {
@@ -72,6 +89,7 @@ struct Model {
   AlarmSection alarm;
   EnvelopeSection envelope;
   SynthesisSection synthesis;
+  VerifySection verify;
 
   int n() const { return static_cast<int>(A.rows()); }
   int m() const { return static_cast<int>(C.rows()); }

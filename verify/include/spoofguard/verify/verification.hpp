@@ -12,6 +12,7 @@
 #include "spoofguard/verify/detectability.hpp"
 #include "spoofguard/verify/error_simulation.hpp"
 #include "spoofguard/verify/gains_record.hpp"
+#include "spoofguard/verify/identifiability.hpp"
 #include "spoofguard/verify/lmi.hpp"
 #include "spoofguard/verify/structure_check.hpp"
 #include "spoofguard/verify/verdict.hpp"
@@ -77,12 +78,14 @@ struct VerificationReport {
   std::optional<SkippedCheck> alpha_skipped;
   std::optional<ErrorSimulationCheck> simulation;
   std::optional<SkippedCheck> simulation_skipped;
+  std::optional<IdentifiabilityCheck> identifiability;  ///< check 7 (docs/identifiability.md)
+  std::optional<SkippedCheck> identifiability_skipped;
 
   Verdict verdict = Verdict::kFail;  ///< pass iff no check failed or was inconclusive
   double wall_time_s = 0;
 };
 
-/// Runs checks 1-6. The constants of (27): rho, beta, eta as declared, or the tight values of the
+/// Runs checks 1-7. The constants of (27): rho, beta, eta as declared, or the tight values of the
 /// Assumption-3 search for "auto"; epsilon1, epsilon2, nu as declared, else from the gains record,
 /// else searched for these gains. Throws models::InputError for scenarios of another model
 /// (require_scenario_of), before any check runs.

@@ -1,0 +1,233 @@
+// Tests for verify/src/identifiability.cpp (check 7, docs/identifiability.md): the leak of a step
+// attack into the state estimate, from the spectral projector of J, against two independent routes
+// (the runtime observer itself on a step attack, and powers of J), on the paper's gains, the
+// hand-made heading gains (LMI (27) certified) and random gain sets.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/runtime/observer.hpp"
+#include "spoofguard/verify/verification.hpp"
+
+namespace spoofguard::verify {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+models::Model paper_model() { return models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_paper.toml"); }
+models::Model heading_model() { return models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml"); }
+
+models::ObserverMatrices matrices_of(const models::Model& model, const char* record) {
+  const GainsRecord g = load_gains_record(std::string(SPOOFGUARD_SOURCE_DIR "/models/gains/") + record, model);
+  return models::derive_observer_matrices(model, g.K, g.L, g.Q);
+}
+
+// Route 3: iterate the linear joint error from the step, xi_{k+1} = J xi_k, until it stops moving.
+VectorXd iterated_final_error(const MatrixXd& J, const VectorXd& xi0) {
+  VectorXd xi = xi0;
+  for (int k = 0; k < 200000; ++k) {
+    const VectorXd next = J * xi;
+    if ((next - xi).norm() < 1e-15) return next;
+    xi = next;
+  }
+  return xi;
+}
+
+TEST(Identifiability, PaperGainsLeakNothingBecauseTheStateEstimateIsDeadReckoning) {
+  const models::Model model = paper_model();
+  const models::ObserverMatrices om = matrices_of(model, "paper_gains.json");
+  // The paper's structure: K = 10 I, L touches only the filter rows, so K^-1 L^T has zero state rows.
+  ASSERT_EQ(om.correction_gain.topRows(model.n()).cwiseAbs().maxCoeff(), 0.0);
+  const IdentifiabilityCheck c = check_identifiability(model, om.correction_gain, om.attack_gain);
+  ASSERT_EQ(c.projector.leak.size(), 2u);
+  ASSERT_TRUE(c.simulated.has_value());
+  for (std::size_t j = 0; j < 2; ++j) {
+    EXPECT_LE(c.projector.leak[j], 1e-14) << j;
+    EXPECT_LE(c.simulated->leak[j], 1e-14) << j;
+  }
+  EXPECT_EQ(c.verdict, Verdict::kPass);
+  EXPECT_NEAR(c.rho_joint, 1.0, 1e-9);  // the neutral direction exists for every gain
+}
+
+TEST(Identifiability, NeutralDirectionIsAFixedPointOfTheRuntimeObserver) {
+  // The report says "a 1 m attack on theta2 can end as a 1 m error in y^". Put the runtime observer
+  // exactly there (x^ = x - e_y, theta^ = theta + e_y) and check that it never leaves.
+  const models::Model model = heading_model();
+  const models::ObserverMatrices om = matrices_of(model, "heading_hand_gains.json");
+  const IdentifiabilityCheck c = check_identifiability(model, om.correction_gain, om.attack_gain);
+  ASSERT_GE(c.neutral_directions.size(), 2u);
+  const NeutralDirection& d = c.neutral_directions[1];
+  EXPECT_NE(d.description.find("1 m attack on theta2 can end as a 1 m error in y^"), std::string::npos)
+      << d.description;
+  EXPECT_NEAR(d.state_part(1), 1.0, 1e-12);
+  EXPECT_NEAR(d.attack_part(1), -1.0, 1e-12);
+
+  runtime::Gains<double, 3, 3, 2> g{};
+  g.dt = model.dt;
+  const MatrixXd A_ft = models::augment(model).A_ft;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      g.A[i][j] = model.A(i, j);
+      g.C[i][j] = model.C(i, j);
+      g.A_ft[i][j] = A_ft(i, j);
+      g.correction_gain[i][j] = om.correction_gain(i, j);
+      g.correction_gain[i + 3][j] = om.correction_gain(i + 3, j);
+    }
+    for (int j = 0; j < 2; ++j) g.Phi[i][j] = model.Phi(i, j);
+  }
+  for (int q = 0; q < 2; ++q) {
+    for (int j = 0; j < 6; ++j) g.attack_gain[q][j] = om.attack_gain(q, j);
+  }
+  g.vehicle = {model.vehicle.wheelbase, model.vehicle.v_max, model.vehicle.delta_max};
+  runtime::Observer<double, 3, 3, 2> observer(g);
+  const std::array<double, 3> x{0, 0, 0};
+  const std::array<double, 2> theta{0.0, 0.7};  // some attack on y
+  ASSERT_EQ(observer.set_state({0, -1, 0}, {0, 0.7, 0}, {0, 0.7, 0}, {0, 1.7}), runtime::StepStatus::kOk);
+  for (int k = 0; k < 500; ++k) {
+    ASSERT_EQ(observer.step({x[0] + theta[0], x[1] + theta[1], x[2]}, {0.0, 0.0}), runtime::StepStatus::kOk);
+  }
+  EXPECT_NEAR(observer.state_estimate()[1], -1.0, 1e-12);
+  EXPECT_NEAR(observer.attack_estimate()[1], 1.7, 1e-12);
+}
+
+TEST(Identifiability, CertifiedHeadingGainsLeakPartOfEveryAttack) {
+  // heading_hand_gains.json passes LMI (27) (verification_report_test); they must correct x^ from
+  // the measurement and so part of a step attack stays in x^.
+  const models::Model model = heading_model();
+  const models::ObserverMatrices om = matrices_of(model, "heading_hand_gains.json");
+  const IdentifiabilityCheck c = check_identifiability(model, om.correction_gain, om.attack_gain);
+  const MatrixXd J = joint_error_matrix(model, om.correction_gain, om.attack_gain,
+                                        nonlinearity_jacobian(model, c.point));
+  // By hand (docs/verify.md, "Hand-built gains"): each attacked channel i is (x~_i, w~_i, theta~_i)
+  // with A_ft = 0.5, M_i = [0.5; 0.5] and g = Gamma_w(i, i); J_i has right eigenvector (1, 0, -1) and
+  // left eigenvector (2g, -g, -1) at 1, so P1 (0, 0, 1) has state part -1 / (1 + 2g): leak 1 / (1 + 2g).
+  // (The heading column of Df does not enter: phi~ is not excited, its channel is decoupled.)
+  for (int j = 0; j < 2; ++j) {
+    const double g = om.attack_gain(j, 3 + j);
+    ASSERT_NEAR(om.attack_gain(j, 3 + (1 - j)), 0.0, 1e-15);
+    EXPECT_NEAR(c.projector.leak[static_cast<std::size_t>(j)], 1.0 / (1.0 + 2.0 * g), 1e-12) << j;
+  }
+  for (int j = 0; j < 2; ++j) {
+    VectorXd xi0 = VectorXd::Zero(8);
+    xi0(6 + j) = 1.0;
+    const double iterated = iterated_final_error(J, xi0).head(3).norm();
+    EXPECT_GT(iterated, 0.05) << j;
+    EXPECT_NEAR(c.projector.leak[static_cast<std::size_t>(j)], iterated, 1e-12) << j;
+    EXPECT_NEAR(c.simulated->leak[static_cast<std::size_t>(j)], iterated, kLeakAgreementTolerance) << j;
+  }
+}
+
+// Random gains: K = B B^T + I/2, L random, Q diagonal; kept when the joint error settles.
+struct RandomGains {
+  MatrixXd K, L, Q;
+};
+RandomGains random_gains(std::mt19937_64& rng, const models::Model& model, double l_scale) {
+  const auto uniform = [&rng](double lo, double hi) {
+    return lo + (hi - lo) * static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  };
+  const int p = model.p(), m = model.m();
+  MatrixXd B(p, p);
+  for (int i = 0; i < p; ++i) {
+    for (int j = 0; j < p; ++j) B(i, j) = uniform(-1, 1);
+  }
+  RandomGains g;
+  g.K = B * B.transpose() + 0.5 * MatrixXd::Identity(p, p);
+  g.L = MatrixXd(m, p);
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < p; ++j) g.L(i, j) = l_scale * uniform(-1, 1);
+  }
+  g.Q = MatrixXd::Zero(p, p);
+  for (int i = 0; i < p; ++i) g.Q(i, i) = uniform(0.5, 3.0);
+  return g;
+}
+
+TEST(Identifiability, ProjectorLeakEqualsTheSimulatedLeakOnRandomGains) {
+  std::mt19937_64 rng(6);
+  int accepted = 0, tried = 0, leaking = 0;
+  for (const models::Model& model : {heading_model(), paper_model()}) {
+    int accepted_here = 0;
+    while (accepted_here < 12 && tried < 5000) {
+      ++tried;
+      const RandomGains g = random_gains(rng, model, 1.5);
+      const models::ObserverMatrices om = models::derive_observer_matrices(model, g.K, g.L, g.Q);
+      const IdentifiabilityOperatingPoint point = identifiability_operating_point(model);
+      const MatrixXd J = joint_error_matrix(model, om.correction_gain, om.attack_gain,
+                                            nonlinearity_jacobian(model, point));
+      const ProjectorLeak projector = projector_leak(J, model.n(), model.m(), model.q());
+      bool finite = projector.settles;
+      for (double l : projector.leak) finite = finite && std::isfinite(l);
+      if (!finite) continue;
+      // Slowest mode: keep the runs short enough to settle within the simulation's budget.
+      const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
+      double slowest = 0;
+      for (Eigen::Index i = 0; i < lambda.size(); ++i) {
+        if (std::abs(lambda(i) - 1.0) > 1e-4) slowest = std::max(slowest, std::abs(lambda(i)));
+      }
+      if (slowest > 0.995) continue;
+      const SimulatedLeak simulated = simulated_leak(model, om.correction_gain, om.attack_gain, point, kLeakStepAmplitude);
+      for (std::size_t j = 0; j < projector.leak.size(); ++j) {
+        ASSERT_TRUE(simulated.settled[j]) << model.name << " channel " << j;
+        EXPECT_NEAR(projector.leak[j], simulated.leak[j], kLeakAgreementTolerance * std::max(1.0, projector.leak[j]))
+            << model.name << " gain set " << accepted << " channel " << j;
+        if (projector.leak[j] > 0.05) ++leaking;
+      }
+      ++accepted_here;
+      ++accepted;
+    }
+  }
+  EXPECT_GE(accepted, 20);
+  EXPECT_GE(leaking, 10);  // the comparison is not between zeros
+}
+
+TEST(Identifiability, VerdictFailsWhenTheLeakExceedsTheModelsBound) {
+  const models::Model base = heading_model();
+  const std::string text = std::string("[verify]\nleak_bound = 0.1\n");
+  // The heading model file with a [verify] table appended (same file otherwise).
+  std::ifstream in(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml");
+  const std::string original((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const models::Model strict = models::parse_model(original + "\n" + text, "strict.toml");
+  EXPECT_EQ(base.verify.leak_bound, 1.0);  // documented default
+  EXPECT_EQ(strict.verify.leak_bound, 0.1);
+  const models::ObserverMatrices om = matrices_of(base, "heading_hand_gains.json");
+  const IdentifiabilityCheck c = check_identifiability(strict, om.correction_gain, om.attack_gain);
+  EXPECT_EQ(c.verdict, Verdict::kFail);
+  EXPECT_NE(c.reason.find("against the bound 0.1"), std::string::npos) << c.reason;
+
+  try {
+    models::parse_model(original + "\n[verify]\nleak_bound = -1\n", "bad.toml");
+    FAIL() << "a negative leak_bound was accepted";
+  } catch (const models::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("verify.leak_bound"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(models::parse_model(original + "\n[verify]\nleak = 1\n", "bad.toml"), models::InputError);
+}
+
+TEST(Identifiability, ReportCarriesTheCheckAsJson) {
+  const models::Model model = heading_model();
+  const GainsRecord g = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", model);
+  const VerificationReport r = verify_gains(model, g);
+  const nlohmann::json doc = nlohmann::json::parse(report_json(r));
+  const nlohmann::json* check = nullptr;
+  for (const auto& c : doc.at("checks")) {
+    if (c.at("name") == "identifiability") check = &c;
+  }
+  ASSERT_NE(check, nullptr);
+  EXPECT_EQ(check->at("verdict"), "pass");
+  EXPECT_NEAR(check->at("rho_joint").get<double>(), 1.0, 1e-9);
+  EXPECT_EQ(check->at("leak").size(), 2u);
+  EXPECT_EQ(check->at("leak_simulated").size(), 2u);
+  EXPECT_EQ(check->at("neutral_directions").size(), 2u);
+  EXPECT_EQ(check->at("leak_bound").get<double>(), 1.0);
+  ASSERT_TRUE(r.identifiability.has_value());
+  EXPECT_EQ(check->at("leak").at(1).get<double>(), r.identifiability->projector.leak[1]);
+}
+
+}  // namespace
+}  // namespace spoofguard::verify

@@ -1,0 +1,365 @@
+#include "spoofguard/verify/identifiability.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "runtime_gains.hpp"
+#include "spoofguard/runtime/observer.hpp"
+#include "spoofguard/verify/detectability.hpp"
+
+namespace spoofguard::verify {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// Eigenvalues within this of 1 form the eigenvalue-1 cluster: a Jordan block of size k at 1 is split
+// by rounding into eigenvalues about eps^(1/k) away (k <= 3 here: 6e-6), well inside.
+constexpr double kClusterRadius = 1e-4;
+// |lambda| >= 1 - this counts as on or outside the unit circle (as check 4).
+constexpr double kUnitCircleTolerance = 1e-9;
+
+std::string number_text(double x) {
+  std::ostringstream s;
+  s.precision(3);
+  s << x;
+  return s.str();
+}
+
+bool is_position(const models::Model& model, int state) {
+  return model.kind == models::ModelKind::kCarLike && state < 2;
+}
+
+// "a 1 m attack on theta2 can end as a 1 m error in y^" for the direction with theta~ = -e_j.
+std::string describe_neutral(const models::Model& model, const std::vector<std::string>& names, int channel,
+                             const VectorXd& state_part) {
+  const std::string attack_unit = model.kind == models::ModelKind::kCarLike ? " m" : "";
+  std::string ends;
+  for (Eigen::Index i = 0; i < state_part.size(); ++i) {
+    if (std::abs(state_part(i)) <= 1e-9) continue;
+    const std::string unit = is_position(model, static_cast<int>(i)) ? " m" : (model.kind == models::ModelKind::kCarLike ? " rad" : "");
+    ends += std::string(ends.empty() ? "" : " and ") + "a " + number_text(std::abs(state_part(i))) + unit +
+            " error in " + names[static_cast<std::size_t>(i)] + "^";
+  }
+  if (ends.empty()) ends = "no state error (the attack part alone is invisible)";
+  return "a 1" + attack_unit + " attack on theta" + std::to_string(channel + 1) + " can end as " + ends +
+         ": the measurement cannot tell the two apart (eigenvalue 1 for these gains)";
+}
+
+std::vector<NeutralDirection> eigenvalue_one_directions(const models::Model& model, const MatrixXd& J,
+                                                        int multiplicity) {
+  const int n = model.n(), m = model.m(), q = model.q();
+  const Eigen::Index size = J.rows();
+  const MatrixXd shifted = J - MatrixXd::Identity(size, size);
+  const Eigen::JacobiSVD<MatrixXd> svd(shifted, Eigen::ComputeFullV);
+  const VectorXd sigma = svd.singularValues();
+  const double tol = 1e-8 * std::max(1.0, sigma(0));
+  Eigen::Index geometric = 0;
+  for (Eigen::Index i = 0; i < sigma.size(); ++i) geometric += sigma(i) <= tol ? 1 : 0;
+  geometric = std::min<Eigen::Index>(geometric, multiplicity);
+  std::vector<NeutralDirection> out;
+  if (geometric == 0) return out;
+  MatrixXd R = svd.matrixV().rightCols(geometric);
+  const std::vector<std::string> names = augmented_state_names(model);
+  // With as many directions as attack channels and an invertible attack part, the basis
+  // -R (R_theta)^-1 has theta~ = -e_j in column j: "the step on channel j ends here".
+  const MatrixXd R_theta = R.bottomRows(q);
+  const bool per_channel = geometric == q && Eigen::FullPivLU<MatrixXd>(R_theta).isInvertible();
+  if (per_channel) R = -R * R_theta.inverse();
+  for (Eigen::Index c = 0; c < R.cols(); ++c) {
+    NeutralDirection d;
+    d.eigenvalue = 1.0;
+    VectorXd v = R.col(c);
+    if (!per_channel) {
+      Eigen::Index at = 0;
+      v.cwiseAbs().maxCoeff(&at);
+      v /= v(at);
+    }
+    d.state_part = v.head(n);
+    d.filter_part = v.segment(n, m);
+    d.attack_part = v.tail(q);
+    if (per_channel) {
+      d.description = describe_neutral(model, names, static_cast<int>(c), d.state_part);
+    } else {
+      d.description = "a combination of state and attack errors that the measurement does not see and that never "
+                      "decays (eigenvalue 1): an attack along it ends in the state estimate";
+    }
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+template <int M, int Q>
+VectorXd run_step_attack(const models::Model& model, const models::ObserverMatrices& matrices,
+                                      const IdentifiabilityOperatingPoint& point, int channel, double amplitude,
+                                      int max_steps, int& steps_run, bool& settled) {
+  constexpr int N = 3;
+  const auto gains = detail::make_runtime_gains<double, N, M, Q>(model, matrices);
+  runtime::Observer<double, N, M, Q> observer(gains);
+  using Obs = runtime::Observer<double, N, M, Q>;
+  VectorXd x = point.x;
+  typename Obs::StateVector x_hat{};
+  typename Obs::OutputVector w{}, w_hat{};
+  typename Obs::AttackVector theta_hat{};
+  const VectorXd cx = model.C * x;
+  for (int i = 0; i < N; ++i) x_hat[static_cast<std::size_t>(i)] = x(i);
+  for (int i = 0; i < M; ++i) w[static_cast<std::size_t>(i)] = w_hat[static_cast<std::size_t>(i)] = cx(i);
+  if (observer.set_state(x_hat, w, w_hat, theta_hat) != runtime::StepStatus::kOk) {
+    throw std::invalid_argument("simulated_leak: the runtime refused the gains (non-finite)");
+  }
+  VectorXd theta = VectorXd::Zero(Q);
+  theta(channel) = amplitude;  // the step, from step 0 on
+  const typename Obs::Input u{point.u(0), point.u(1)};
+  VectorXd previous_error = VectorXd::Zero(N + M + Q);
+  settled = false;
+  steps_run = 0;
+  for (int k = 0; k < max_steps; ++k) {
+    const VectorXd y = model.C * x + model.Phi * theta;
+    typename Obs::OutputVector y_runtime{};
+    for (int i = 0; i < M; ++i) y_runtime[static_cast<std::size_t>(i)] = y(i);
+    const runtime::StepStatus status = observer.step(y_runtime, u);
+    if (status != runtime::StepStatus::kOk) {
+      throw std::invalid_argument("simulated_leak: the observer stopped (numerical failure: the error diverged)");
+    }
+    x = model.A * x + models::nonlinearity(model, x, point.u);
+    ++steps_run;
+    // Joint error (x~, w~, theta~); w is the observer's own filter state (data, (9)).
+    VectorXd error(N + M + Q);
+    for (int i = 0; i < N; ++i) error(i) = x(i) - observer.state_estimate()[static_cast<std::size_t>(i)];
+    for (int i = 0; i < M; ++i) {
+      error(N + i) = observer.filter_state()[static_cast<std::size_t>(i)] -
+                     observer.filter_estimate()[static_cast<std::size_t>(i)];
+    }
+    for (int i = 0; i < Q; ++i) error(N + M + i) = theta(i) - observer.attack_estimate()[static_cast<std::size_t>(i)];
+    if (!error.allFinite() || error.norm() > 1e6 * amplitude) return error / amplitude;
+    if (k > 0 && (error - previous_error).norm() < 1e-9 * amplitude) {
+      settled = true;
+      return error / amplitude;
+    }
+    previous_error = error;
+  }
+  return previous_error / amplitude;
+}
+
+template <int M>
+VectorXd step_attack_for_q(const models::Model& model, const models::ObserverMatrices& matrices,
+                           const IdentifiabilityOperatingPoint& point, int channel, double amplitude,
+                           int max_steps, int& steps, bool& settled) {
+  switch (model.q()) {
+    case 1: return run_step_attack<M, 1>(model, matrices, point, channel, amplitude, max_steps, steps, settled);
+    case 2: return run_step_attack<M, 2>(model, matrices, point, channel, amplitude, max_steps, steps, settled);
+    case 3: return run_step_attack<M, 3>(model, matrices, point, channel, amplitude, max_steps, steps, settled);
+    default: throw std::invalid_argument("simulated_leak: the runtime is instantiated for q = 1..3 attack channels");
+  }
+}
+
+}  // namespace
+
+IdentifiabilityOperatingPoint identifiability_operating_point(const models::Model& model) {
+  IdentifiabilityOperatingPoint point;
+  point.x = VectorXd::Zero(model.n());
+  point.u = Eigen::Vector2d(model.has_vehicle ? 0.5 * model.vehicle.v_max : 0.0, 0.0);
+  return point;
+}
+
+Eigen::MatrixXd nonlinearity_jacobian(const models::Model& model, const IdentifiabilityOperatingPoint& point) {
+  const int n = model.n();
+  MatrixXd D = MatrixXd::Zero(n, n);
+  if (model.kind != models::ModelKind::kCarLike) return D;
+  constexpr double h = 1e-6;
+  for (int j = 0; j < n; ++j) {
+    VectorXd plus = point.x, minus = point.x;
+    plus(j) += h;
+    minus(j) -= h;
+    D.col(j) = (models::nonlinearity(model, plus, point.u) - models::nonlinearity(model, minus, point.u)) / (2 * h);
+  }
+  return D;
+}
+
+Eigen::MatrixXd joint_error_matrix(const models::Model& model, const Eigen::MatrixXd& correction_gain,
+                                   const Eigen::MatrixXd& attack_gain, const Eigen::MatrixXd& f_jacobian) {
+  const int n = model.n(), m = model.m(), q = model.q();
+  if (correction_gain.rows() != n + m || correction_gain.cols() != m || attack_gain.rows() != q ||
+      attack_gain.cols() != n + m || f_jacobian.rows() != n || f_jacobian.cols() != n) {
+    throw std::invalid_argument("joint_error_matrix: expected M p x m, Phi_a^T Xi q x p, Df n x n");
+  }
+  const models::AugmentedSystem sys = models::augment(model);
+  const MatrixXd M_x = correction_gain.topRows(n), M_w = correction_gain.bottomRows(m);
+  const MatrixXd gamma_w = attack_gain.rightCols(m);
+  const MatrixXd I_m = MatrixXd::Identity(m, m);
+  MatrixXd J = MatrixXd::Zero(n + m + q, n + m + q);
+  J.block(0, 0, n, n) = model.A + f_jacobian;
+  J.block(0, n, n, m) = -M_x;
+  J.block(n, 0, m, n) = sys.A_ft * model.C;
+  J.block(n, n, m, m) = I_m - sys.A_ft - M_w;
+  J.block(n, n + m, m, q) = sys.A_ft * model.Phi;
+  J.block(n + m, 0, q, n) = -gamma_w * sys.A_ft * model.C;
+  J.block(n + m, n + m, q, q) = MatrixXd::Identity(q, q) - gamma_w * sys.A_ft * model.Phi;
+  return J;
+}
+
+ProjectorLeak projector_leak(const Eigen::MatrixXd& J, int n, int m, int q) {
+  const Eigen::Index size = J.rows();
+  if (J.cols() != size || size != n + m + q) throw std::invalid_argument("projector_leak: J must be (n+m+q) square");
+  ProjectorLeak out;
+  const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) {
+    if (std::abs(lambda(i) - 1.0) <= kClusterRadius) {
+      ++out.eigenvalue_one_multiplicity;
+    } else if (std::abs(lambda(i)) >= 1.0 - kUnitCircleTolerance) {
+      out.settles = false;
+    }
+  }
+  const int a = out.eigenvalue_one_multiplicity;
+  MatrixXd projector = MatrixXd::Zero(size, size);
+  if (a > 0) {
+    // Generalized eigenspace E1 = null((J - I)^a) and J's other invariant subspace range((J - I)^a):
+    // complementary, so xi = E1 alpha + R beta uniquely and P1 xi = E1 alpha (the Riesz projector).
+    MatrixXd B = MatrixXd::Identity(size, size);
+    const MatrixXd shifted = J - MatrixXd::Identity(size, size);
+    for (int k = 0; k < a; ++k) B = B * shifted;
+    const Eigen::JacobiSVD<MatrixXd> svd(B, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    MatrixXd basis(size, size);
+    basis << svd.matrixV().rightCols(a), svd.matrixU().leftCols(size - a);
+    const MatrixXd coordinates = basis.fullPivLu().inverse();
+    projector = svd.matrixV().rightCols(a) * coordinates.topRows(a);
+  }
+  const MatrixXd shifted = J - MatrixXd::Identity(size, size);
+  for (int j = 0; j < q; ++j) {
+    VectorXd xi0 = VectorXd::Zero(size);
+    xi0(n + m + j) = 1.0;  // a unit step on channel j: theta jumps, theta^ has not moved yet
+    const VectorXd final_error = projector * xi0;
+    // A Jordan block at 1 excited by the step: (J - I) P1 xi0 != 0 and the error grows without bound.
+    const bool fixed = (shifted * final_error).norm() <= 1e-7 * std::max(1.0, final_error.norm());
+    out.final_state_error.push_back(final_error.head(n));
+    out.leak.push_back(out.settles && fixed ? final_error.head(n).norm() : std::numeric_limits<double>::infinity());
+  }
+  return out;
+}
+
+SimulatedLeak simulated_leak(const models::Model& model, const Eigen::MatrixXd& correction_gain,
+                             const Eigen::MatrixXd& attack_gain, const IdentifiabilityOperatingPoint& point,
+                             double amplitude, int max_steps) {
+  if (!(amplitude > 0) || max_steps < 1) throw std::invalid_argument("simulated_leak: expected amplitude > 0, max_steps >= 1");
+  if (model.kind != models::ModelKind::kCarLike || model.n() != 3) {
+    throw std::invalid_argument("simulated_leak: car_like models only (f known)");
+  }
+  models::ObserverMatrices matrices;
+  matrices.correction_gain = correction_gain;
+  matrices.attack_gain = attack_gain;
+  matrices.initial_state_map = MatrixXd::Zero(model.n(), model.m());  // unused: set_state starts it
+  SimulatedLeak out;
+  for (int j = 0; j < model.q(); ++j) {
+    int steps = 0;
+    bool settled = false;
+    VectorXd error;
+    switch (model.m()) {
+      case 1: error = step_attack_for_q<1>(model, matrices, point, j, amplitude, max_steps, steps, settled); break;
+      case 2: error = step_attack_for_q<2>(model, matrices, point, j, amplitude, max_steps, steps, settled); break;
+      case 3: error = step_attack_for_q<3>(model, matrices, point, j, amplitude, max_steps, steps, settled); break;
+      default: throw std::invalid_argument("simulated_leak: the runtime is instantiated for m = 1..3 outputs");
+    }
+    const bool finite = error.allFinite() && error.norm() <= 1e6;  // error is per unit of attack
+    out.leak.push_back(finite ? error.head(model.n()).norm() : std::numeric_limits<double>::infinity());
+    out.steps.push_back(steps);
+    out.settled.push_back(settled);
+  }
+  return out;
+}
+
+IdentifiabilityCheck check_identifiability(const models::Model& model, const Eigen::MatrixXd& correction_gain,
+                                           const Eigen::MatrixXd& attack_gain) {
+  IdentifiabilityCheck check;
+  check.leak_bound = model.verify.leak_bound;
+  check.agreement_tolerance = kLeakAgreementTolerance;
+  for (int j = 1; j <= model.q(); ++j) check.attack_names.push_back("theta" + std::to_string(j));
+  check.point = identifiability_operating_point(model);
+  const MatrixXd Df = nonlinearity_jacobian(model, check.point);
+  if (model.kind == models::ModelKind::kCarLike) {
+    check.linearization = "Delta f linearized at zero heading error on a straight drive (heading 0, v = v_max/2 = " +
+                          number_text(check.point.u(0)) +
+                          " m/s, no steering): its Jacobian is dt v (-sin phi, cos phi, 0) in the heading column "
+                          "only, so the position columns of J are exact";
+  } else {
+    check.linearization = "the linear part only (f of a generic model is unknown to spoofguard; Delta f omitted)";
+  }
+  const MatrixXd J = joint_error_matrix(model, correction_gain, attack_gain, Df);
+  const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) check.eigenvalues.push_back(lambda(i));
+  std::sort(check.eigenvalues.begin(), check.eigenvalues.end(),
+            [](const std::complex<double>& a, const std::complex<double>& b) { return std::abs(a) > std::abs(b); });
+  check.rho_joint = check.eigenvalues.empty() ? 0.0 : std::abs(check.eigenvalues.front());
+
+  check.projector = projector_leak(J, model.n(), model.m(), model.q());
+  check.neutral_directions = eigenvalue_one_directions(model, J, check.projector.eigenvalue_one_multiplicity);
+  // The other eigenvalues on or outside the unit circle, with their eigenvectors (real part of the
+  // eigenvector scaled so that its largest entry is 1).
+  const Eigen::EigenSolver<MatrixXd> eig(J, true);
+  for (Eigen::Index i = 0; i < eig.eigenvalues().size(); ++i) {
+    const std::complex<double> l = eig.eigenvalues()(i);
+    if (std::abs(l - 1.0) <= kClusterRadius || std::abs(l) < 1.0 - kUnitCircleTolerance) continue;
+    Eigen::VectorXcd v = eig.eigenvectors().col(i);
+    Eigen::Index at = 0;
+    v.cwiseAbs().maxCoeff(&at);
+    v /= v(at);
+    NeutralDirection d;
+    d.eigenvalue = l;
+    const VectorXd re = v.real();
+    d.state_part = re.head(model.n());
+    d.filter_part = re.segment(model.n(), model.m());
+    d.attack_part = re.tail(model.q());
+    d.description = std::string("|lambda| = ") + number_text(std::abs(l)) +
+                    (std::abs(l) > 1.0 ? ": the joint error grows along this direction" : ": it never decays") +
+                    (l.imag() != 0 ? " (complex pair; real part of the eigenvector shown)" : "");
+    check.neutral_directions.push_back(std::move(d));
+  }
+
+  if (model.kind == models::ModelKind::kCarLike) {
+    check.simulated = simulated_leak(model, correction_gain, attack_gain, check.point, kLeakStepAmplitude);
+    check.simulated_unit_step = simulated_leak(model, correction_gain, attack_gain, check.point, 1.0);
+    for (int j = 0; j < model.q(); ++j) {
+      const double a = check.projector.leak[static_cast<std::size_t>(j)];
+      const double b = check.simulated->leak[static_cast<std::size_t>(j)];
+      const double gap = std::isfinite(a) && std::isfinite(b) ? std::abs(a - b) / std::max(1.0, a)
+                         : (std::isfinite(a) == std::isfinite(b) ? 0.0 : std::numeric_limits<double>::infinity());
+      check.max_disagreement = std::max(check.max_disagreement, gap);
+    }
+  } else {
+    check.simulated_skipped = "not simulated: f of a generic model is unknown to spoofguard";
+  }
+
+  double worst = 0;
+  std::size_t worst_channel = 0;
+  for (std::size_t j = 0; j < check.projector.leak.size(); ++j) {
+    if (!(check.projector.leak[j] <= worst)) {
+      worst = check.projector.leak[j];
+      worst_channel = j;
+    }
+  }
+  const std::string worst_text = "largest leak " + number_text(worst) + " (" +
+                                 (check.attack_names.empty() ? std::string("-") : check.attack_names[worst_channel]) +
+                                 ") against the bound " + number_text(check.leak_bound);
+  if (!std::isfinite(worst)) {
+    check.verdict = Verdict::kFail;
+    check.reason = "a step attack does not settle in the joint error (rho_joint = " + number_text(check.rho_joint) +
+                   "): the attack drives an unbounded error";
+  } else if (worst > check.leak_bound) {
+    check.verdict = Verdict::kFail;
+    check.reason = worst_text + ": that much of a step attack ends in the state estimate, not in theta^";
+  } else if (check.simulated && check.max_disagreement > check.agreement_tolerance) {
+    check.verdict = Verdict::kInconclusive;
+    check.reason = worst_text + ", but the simulated leak differs by " + number_text(check.max_disagreement) +
+                   " (tolerance " + number_text(check.agreement_tolerance) + "): J does not describe this observer";
+  } else {
+    check.verdict = Verdict::kPass;
+    check.reason = worst_text + (check.simulated ? "; the simulated leak agrees within " +
+                                                       number_text(check.agreement_tolerance)
+                                                 : std::string("; not simulated (f unknown)"));
+  }
+  return check;
+}
+
+}  // namespace spoofguard::verify
