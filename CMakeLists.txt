@@ -2,12 +2,24 @@ cmake_minimum_required(VERSION 3.25)
 project(spoofguard VERSION 0.1.0 LANGUAGES CXX)
 
 # Layers (DESIGN.md): runtime <- models <- verify <- synth. Each folder owns its CMakeLists.
-option(SPOOFGUARD_BUILD_TESTS "Build the GoogleTest suites" ON)
-option(SPOOFGUARD_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# SPOOFGUARD_RUNTIME_ONLY: only the header-only runtime (spoofguard::runtime), for a firmware build
+# that adds this repository with add_subdirectory: no Ipopt, NLopt, SuiteSparse, Eigen or tools are
+# looked for (docs/firmware.md).
+option(SPOOFGUARD_RUNTIME_ONLY "Only the header-only runtime: find no solver library, build no tool" OFF)
+option(SPOOFGUARD_BUILD_TESTS "Build the GoogleTest suites" ${PROJECT_IS_TOP_LEVEL})
+option(SPOOFGUARD_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${PROJECT_IS_TOP_LEVEL})
 
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+add_subdirectory(runtime)
+if(SPOOFGUARD_RUNTIME_ONLY)
+  return()
+endif()
+
 include(SpoofguardWarnings)
 include(SpoofguardGenerateGains)
 
@@ -20,10 +32,10 @@ find_package(tomlplusplus REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 
-add_subdirectory(runtime)
 add_subdirectory(models)
 add_subdirectory(verify)
 add_subdirectory(synth)
+include(SpoofguardInstall)
 
 if(SPOOFGUARD_BUILD_TESTS)
   find_package(GTest REQUIRED CONFIG)

@@ -5,3 +5,5 @@ target_compile_features(spoofguard_runtime INTERFACE cxx_std_17)
 target_include_directories(spoofguard_runtime INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
+# Installed as spoofguard::runtime (cmake/SpoofguardInstall.cmake): the target's exported name.
+set_target_properties(spoofguard_runtime PROPERTIES EXPORT_NAME runtime)

@@ -102,11 +102,15 @@ std::string comment_safe(const std::string& s) {
   return out;
 }
 
-std::string row_literal(const Eigen::MatrixXd& x, Eigen::Index i) {
+// A number of kGains<Scalar>: the explicit conversion keeps the header clean under -Wconversion
+// (-Wfloat-conversion) for kGains<float>, where rounding each literal once is intended.
+std::string scalar_literal(double value) { return "Scalar(" + format_literal(value) + ")"; }
+
+std::string row_literal(const Eigen::MatrixXd& x, Eigen::Index i, bool as_scalar = false) {
   std::string out = "{";
   for (Eigen::Index j = 0; j < x.cols(); ++j) {
     if (j > 0) out += ", ";
-    out += format_literal(x(i, j));
+    out += as_scalar ? scalar_literal(x(i, j)) : format_literal(x(i, j));
   }
   return out + "}";
 }
@@ -116,7 +120,7 @@ std::string matrix_literal(const Eigen::MatrixXd& x, const std::string& indent) 
   std::string out = "{";
   for (Eigen::Index i = 0; i < x.rows(); ++i) {
     if (i > 0) out += ",\n" + indent + " ";
-    out += row_literal(x, i);
+    out += row_literal(x, i, /*as_scalar=*/true);
   }
   return out + "}";
 }
@@ -360,7 +364,7 @@ EmittedGains render_gains(const models::Model& model, const Eigen::MatrixXd& K,
   auto field = [&](const std::string& comment, const std::string& literal) {
     h << ind << "// " << comment << "\n" << ind << literal << ",\n";
   };
-  field("dt [s]", format_literal(model.dt));
+  field("dt [s]", scalar_literal(model.dt));
   field("A", matrix_literal(model.A, ind));
   field("C", matrix_literal(model.C, ind));
   field("Phi", matrix_literal(model.Phi, ind));
@@ -370,12 +374,12 @@ EmittedGains render_gains(const models::Model& model, const Eigen::MatrixXd& K,
         matrix_literal(derived.attack_gain, ind));
   field("initial_state_map = C^+", matrix_literal(derived.initial_state_map, ind));
   field("vehicle: wheelbase [m], v_max [m/s], delta_max [rad]",
-        "{" + format_literal(v.wheelbase) + ", " + format_literal(v.v_max) + ", " +
-            format_literal(v.delta_max) + "}");
+        "{" + scalar_literal(v.wheelbase) + ", " + scalar_literal(v.v_max) + ", " +
+            scalar_literal(v.delta_max) + "}");
   field("controller: k_d, k_psi",
-        "{" + format_literal(v.k_d) + ", " + format_literal(v.k_psi) + "}");
+        "{" + scalar_literal(v.k_d) + ", " + scalar_literal(v.k_psi) + "}");
   h << ind << "// alarm: threshold [m], clear_threshold [m], on_steps, off_steps\n"
-    << ind << "{" << format_literal(a.threshold) << ", " << format_literal(a.clear_threshold)
+    << ind << "{" << scalar_literal(a.threshold) << ", " << scalar_literal(a.clear_threshold)
     << ", " << a.on_steps << ", " << a.off_steps << "},\n"
     << "};\n\n"
     << "}  // namespace spoofguard::gains::" << model.name << "\n";

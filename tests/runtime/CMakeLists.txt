@@ -6,6 +6,7 @@ spoofguard_add_test(runtime_observer_test SOURCES observer_test.cpp LIBS spoofgu
 spoofguard_add_test(runtime_alarm_test SOURCES alarm_test.cpp LIBS spoofguard::runtime)
 spoofguard_add_test(runtime_nan_test SOURCES nan_test.cpp LIBS spoofguard::runtime)
 spoofguard_add_test(runtime_allocation_test SOURCES allocation_test.cpp LIBS spoofguard::runtime)
+spoofguard_add_test(runtime_control_loop_test SOURCES control_loop_test.cpp LIBS spoofguard::runtime)
 
 # compile-only: the runtime as firmware builds it (no exceptions, no RTTI, stricter warnings)
 add_library(runtime_freestanding_check OBJECT freestanding_check.cpp)

@@ -179,3 +179,29 @@ TEST(AllocationCounterTest, CountsMallocCallocAndRealloc) {
 }
 
 }  // namespace
+
+TYPED_TEST(AllocationTest, ControlLoopTicksAllocateNothing) {
+  using T = TypeParam;
+  rt::Path<T, 2048>& path = g_path<T>;
+  path.clear();
+  for (int i = 0; i < 2000; ++i) {
+    const double a = 6.283185307179586 * i / 2000;
+    path.push_back(static_cast<T>(60 * std::cos(a)), static_cast<T>(40 * std::sin(a)));
+  }
+  const auto g = paper_gains_by_hand<T>();
+  const long before = g_allocations.load();
+  const long mallocs_before = g_malloc_calls.load();
+  rt::ControlLoop<T, 3, 2, 2, 2048> loop(g, path);
+  const rt::CarLikeDynamics<T> car(g.dt, g.vehicle.wheelbase);
+  std::array<T, 3> x{T(60), T(1), T(1.6)};
+  int ok_ticks = 0;
+  loop.start({x[0], x[1]}, x);
+  for (int k = 0; k < 10000; ++k) {
+    const rt::TickResult<T> tick = loop.tick({x[0], x[1]});
+    if (tick.follower == rt::StepStatus::kOk && tick.observer == rt::StepStatus::kOk) ++ok_ticks;
+    x = car.step(x, {tick.command.v, tick.command.delta});
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(g_malloc_calls.load() - mallocs_before, 0);
+  EXPECT_EQ(ok_ticks, 10000);
+}

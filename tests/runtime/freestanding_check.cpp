@@ -19,6 +19,8 @@ template class rt::AttackAlarm<float>;
 template class rt::AttackAlarm<double>;
 template struct rt::CarLikeDynamics<float>;
 template struct rt::CarLikeDynamics<double>;
+template class rt::ControlLoop<float, 3, 2, 2, 16>;
+template class rt::ControlLoop<double, 3, 3, 2, 16>;
 
 // every step function is noexcept
 static_assert(noexcept(std::declval<rt::Observer<float, 3, 2, 2>&>().step({}, {})));

@@ -126,11 +126,7 @@ FigureOutcome draw_figures(const SimulationResult& result, const std::filesystem
                            const std::string& title) {
   // Figures of an earlier run into the same folder must not survive next to a new CSV.
   remove_figures(dir);
-  std::string path_csv = "x,y\n";
-  for (std::size_t i = 0; i < result.path_x.size(); ++i) {
-    path_csv += std::to_string(result.path_x[i]) + "," + std::to_string(result.path_y[i]) + "\n";
-  }
-  write_file_atomically(dir / "path.csv", path_csv);
+  write_file_atomically(dir / "path.csv", path_csv(result));
   const std::filesystem::path script = dir / "figures.gp";
   write_file_atomically(script, gnuplot_script(result, dir, title));
   const std::filesystem::path log = dir / "gnuplot.log";

@@ -16,6 +16,17 @@ void append_number(std::string& out, double value) {
 
 }  // namespace
 
+std::string path_csv(const SimulationResult& result) {
+  std::string out = "x,y\n";
+  for (std::size_t i = 0; i < result.path_x.size(); ++i) {
+    append_number(out, result.path_x[i]);
+    out += ',';
+    append_number(out, result.path_y[i]);
+    out += '\n';
+  }
+  return out;
+}
+
 std::string trajectory_csv(const SimulationResult& result) {
   std::string out;
   out.reserve(result.rows() * result.columns.size() * 24 + 256);

@@ -10,9 +10,11 @@
 //   controller.hpp  sinc, PathFollowingController: (15)-(16); PathFollower
 //   observer.hpp    Observer: (9)-(12), (21), realizable (22)
 //   alarm.hpp       AttackAlarm
+//   control_loop.hpp ControlLoop: the call sequence of one tick (observer + follower + alarm)
 
 #include "spoofguard/runtime/alarm.hpp"
 #include "spoofguard/runtime/car_like.hpp"
+#include "spoofguard/runtime/control_loop.hpp"
 #include "spoofguard/runtime/controller.hpp"
 #include "spoofguard/runtime/follower.hpp"
 #include "spoofguard/runtime/gains.hpp"

@@ -9,6 +9,8 @@ namespace spoofguard::verify {
 
 /// CSV with the header of docs/simulation.md, one row per step, 17 significant digits.
 std::string trajectory_csv(const SimulationResult& result);
+/// path.csv: the path's waypoints "x,y", 17 significant digits (a replay rebuilds the very path).
+std::string path_csv(const SimulationResult& result);
 /// metrics.json: the SimulationMetrics fields (rmse_theta1, rmse_theta2, ...), plus scenario name.
 std::string metrics_json(const SimulationResult& result, const std::string& scenario_name);
 

@@ -1,0 +1,23 @@
+# spoofguard on a bare-metal Cortex-M4F (docs/firmware.md). Configure with the toolchain file and
+# an installed spoofguard (its host tools synthesize the float gains at build time):
+#   cmake -S examples/cortex_m4 -B build/cortex_m4 \
+#         -DCMAKE_TOOLCHAIN_FILE=examples/cortex_m4/arm-none-eabi.cmake -DCMAKE_PREFIX_PATH=<prefix>
+#   cmake --build build/cortex_m4
+#   python3 examples/cortex_m4/check_image.py build/cortex_m4/firmware.elf
+cmake_minimum_required(VERSION 3.25)
+project(spoofguard_cortex_m4 LANGUAGES C CXX)
+
+find_package(spoofguard 0.1 REQUIRED)
+
+set(FIRMWARE_MODEL "${spoofguard_MODELS_DIR}/car_like_heading.toml" CACHE FILEPATH "model file of the vehicle")
+# Float gains, certified for float: what the firmware holds is what spoofguard-verify checked.
+spoofguard_generate_gains(TARGET vehicle_gains MODEL "${FIRMWARE_MODEL}" SCALAR float)
+
+add_executable(firmware main.cpp firmware_loop.cpp startup.c)
+set_target_properties(firmware PROPERTIES SUFFIX ".elf")
+target_link_libraries(firmware PRIVATE vehicle_gains)
+target_compile_options(firmware PRIVATE -Wall -Wextra -Werror
+  $<$<COMPILE_LANGUAGE:CXX>:-Wdouble-promotion -Wconversion -Wshadow>)
+target_link_options(firmware PRIVATE "-T${CMAKE_CURRENT_SOURCE_DIR}/stm32f4.ld"
+  "-Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/firmware.map" -Wl,--print-memory-usage)
+target_link_libraries(firmware PRIVATE m)

@@ -1,0 +1,19 @@
+// Compile-only check (tests/firmware/CMakeLists.txt): the generated gain headers under the
+// firmware's warnings, for float and double, with the control loop instantiated on them.
+#include "car_like_heading_gains.hpp"
+#include "car_like_paper_gains.hpp"
+#include "spoofguard/runtime/control_loop.hpp"
+
+namespace rt = spoofguard::runtime;
+namespace heading = spoofguard::gains::car_like_heading;
+namespace paper = spoofguard::gains::car_like_paper;
+
+template class rt::ControlLoop<float, heading::kStates, heading::kOutputs, heading::kAttacks, 16>;
+template class rt::ControlLoop<double, paper::kStates, paper::kOutputs, paper::kAttacks, 16>;
+
+float generated_header_check_dt() {
+  constexpr float heading_dt = heading::kGains<float>.dt;
+  constexpr float paper_dt = paper::kGains<float>.dt;
+  static_assert(heading_dt > 0.0f && paper_dt > 0.0f, "dt is positive");
+  return heading_dt + paper_dt + heading::kGains<float>.correction_gain[0][0];
+}
