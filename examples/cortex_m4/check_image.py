@@ -129,6 +129,20 @@ def main():
         if DOUBLE_HELPER.match(function):
             failures.append(f"double-precision soft-float helper on the step path: {function}")
 
+    # The step code by unit, from the demangled names; what the compiler inlined into the tick
+    # (the control law (15)-(16), the follower, the C API glue) counts as "controller and tick".
+    units = {"observer (21)/(22)": 0, "path projection (2)": 0, "attack alarm": 0, "controller and tick": 0}
+    for function, size in own.items():
+        readable = names.get(function, function)
+        if "Observer<" in readable or "all_finite" in readable:
+            units["observer (21)/(22)"] += size
+        elif "PathTracker<" in readable or "Path<" in readable or "wrap_angle" in readable:
+            units["path projection (2)"] += size
+        elif "AttackAlarm<" in readable:
+            units["attack alarm"] += size
+        else:
+            units["controller and tick"] += size
+
     def objects(patterns):
         found = {}
         for name, (kind, size) in symbols.items():
@@ -159,6 +173,9 @@ def main():
           f".data {section_sizes.get('.data', 0)} B, .bss {section_sizes.get('.bss', 0)} B")
     print(f"step path from {args.entry}: {len(reachable)} functions")
     print(f"  step code (observer + controller + path projection): {step_code} B (budget {args.max_step_code} B)")
+    for unit, size in units.items():
+        print(f"    {size:6d}  {unit}")
+    print("  step code by function:")
     for function, size in sorted(own.items(), key=lambda item: -item[1]):
         print(f"    {size:6d}  {names.get(function, function)}")
     print(f"  C/math library called from the step (not counted): {sum(library.values())} B")
@@ -171,7 +188,7 @@ def main():
         print(f"  also in RAM (not state): {size} B  {name}")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as out:
-            json.dump({"step_code_bytes": step_code, "step_code_functions": {names.get(k, k): v for k, v in own.items()},
+            json.dump({"step_code_bytes": step_code, "step_code_by_unit": units, "step_code_functions": {names.get(k, k): v for k, v in own.items()},
                        "library_bytes": sum(library.values()), "library_functions": library,
                        "state_bytes": state_bytes, "state_objects": state, "other_objects": reported,
                        "sections": section_sizes, "failures": failures}, out, indent=2)
