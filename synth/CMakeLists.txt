@@ -10,6 +10,7 @@ add_library(spoofguard_synth
   src/q_search.cpp
   src/synthesis.cpp
   src/synthesis_report.cpp
+  src/leak_objective.cpp
 )
 add_library(spoofguard::synth ALIAS spoofguard_synth)
 target_compile_features(spoofguard_synth PUBLIC cxx_std_17)

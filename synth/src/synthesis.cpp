@@ -1,6 +1,7 @@
 // synthesize(): the pipeline of spoofguard-synth (docs/synth.md, "What synth does").
 #include "spoofguard/synth/synthesis.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -130,9 +131,34 @@ std::string failed_checks(const verify::VerificationReport& v) {
   if (v.detectability) add("detectability", v.detectability->verdict);
   if (v.alpha) add("alpha", v.alpha->verdict);
   if (v.simulation) add("simulation", v.simulation->verdict);
+  if (v.identifiability) add("identifiability", v.identifiability->verdict);
   std::string s;
   for (std::size_t i = 0; i < failed.size(); ++i) s += (i ? ", " : "") + failed[i];
   return s.empty() ? "none" : s;
+}
+
+// The constants of (27) at x: the free nu takes half of the margin t (M + (t/2) I <= 0 remains).
+verify::LmiConstants constants_at(const MarginProblem& problem, const verify::FreeMultipliers& free,
+                                  const Eigen::VectorXd& x, double margin) {
+  verify::LmiConstants c = problem.constants(x);
+  if (free.nu) c.nu = margin > 0 ? margin / 2 : 0.0;
+  return c;
+}
+
+DesignPoint design_point(const models::Model& model, const MarginProblem& problem, const verify::FreeMultipliers& free,
+                         const verify::LmiConstantSources& sources, const Eigen::VectorXd& x, const Eigen::MatrixXd& Q,
+                         double margin, verify::CholeskyBackend backend) {
+  DesignPoint d;
+  d.margin = margin;
+  d.leak = leak_at(model, problem, x, Q);
+  d.max_leak = 0;
+  for (double l : d.leak) d.max_leak = std::isfinite(l) ? std::max(d.max_leak, l) : l;
+  if (margin > 0) {
+    const verify::LmiCheck c = verify::check_lmi(problem.system(), problem.K(x), problem.L(x),
+                                                 constants_at(problem, free, x, margin), sources, {}, backend);
+    d.certified = c.verdict == verify::Verdict::kPass;
+  }
+  return d;
 }
 
 // The numbers a record carries for verify: must read back identical from both renderings.
@@ -214,8 +240,7 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
   r.solver_margin = sol.margin;
   r.K = problem.K(sol.x);
   r.L = problem.L(sol.x);
-  r.constants = problem.constants(sol.x);
-  if (choice.free.nu) r.constants.nu = sol.margin > 0 ? sol.margin / 2 : 0.0;
+  r.constants = constants_at(problem, choice.free, sol.x, sol.margin);
   r.detectability = verify::check_detectability(model, system, verify::lmi_coefficients(r.constants).c1);
   if (sol.margin > 0 && std::isfinite(sol.margin)) {
     r.certificate = verify::check_lmi(system, r.K, r.L, r.constants, r.sources, {}, options.verify.backend);
@@ -250,6 +275,41 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
       r.explanation = "The best diagonal Q found gives rho(I - Phi_a^T Xi Phi_a) = " +
                       number(r.q_search->contraction) + " > target " + number(r.q_search->target) +
                       " ([synthesis] attack_contraction). Raise the target, or fix Q in the model file.";
+      return finish(r);
+    }
+  }
+
+  // 3b. The leak of the margin-optimal design; the leak objective and the trade-off sweep
+  //     (docs/synth.md, "Objectives"), each from the margin-optimal point, Q as chosen.
+  r.objective = model.synthesis.objective;
+  r.margin_optimal = design_point(model, problem, r.free, r.sources, sol.x, r.Q, sol.margin, options.verify.backend);
+  for (int i = 1; i <= options.sweep_margins; ++i) {
+    const double target = sol.margin * i / options.sweep_margins;
+    const LeakSolution point = i == options.sweep_margins ? LeakSolution{sol.x, r.margin_optimal->max_leak, sol.margin, 0, "the margin optimum"}
+                                                          : minimize_leak(model, problem, sol.x, r.Q, target);
+    r.tradeoff.push_back(design_point(model, problem, r.free, r.sources, point.x, r.Q, point.margin, options.verify.backend));
+  }
+  if (r.objective == models::SynthesisObjective::kLeak) {
+    r.min_margin = model.synthesis.min_margin.value_or(sol.margin / 2);
+    if (!(r.min_margin <= sol.margin)) {
+      r.outcome = SynthesisOutcome::kInfeasible;
+      r.summary = "objective leak: [synthesis] min_margin = " + number(r.min_margin) +
+                  " is above the largest margin of (27), t = " + number(sol.margin);
+      r.explanation = "Lower min_margin, or remove it (default: half the largest margin).";
+      return finish(r);
+    }
+    r.leak_search = minimize_leak(model, problem, sol.x, r.Q, r.min_margin);
+    const LeakSolution& best = *r.leak_search;
+    r.leak_optimal = design_point(model, problem, r.free, r.sources, best.x, r.Q, best.margin, options.verify.backend);
+    r.K = problem.K(best.x);
+    r.L = problem.L(best.x);
+    r.constants = constants_at(problem, r.free, best.x, best.margin);
+    r.certificate = verify::check_lmi(system, r.K, r.L, r.constants, r.sources, {}, options.verify.backend);
+    if (r.certificate->verdict != verify::Verdict::kPass) {
+      r.outcome = SynthesisOutcome::kInfeasible;
+      r.summary = "objective leak: (27) at the leak-optimal gains is not certified (margin " + number(best.margin) + ")";
+      r.explanation = "The leak search keeps min_margin in double; the certificate at that point did not hold. "
+                      "Raise min_margin.";
       return finish(r);
     }
   }

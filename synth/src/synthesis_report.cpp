@@ -31,6 +31,14 @@ std::string g(double x, int digits = 6) {
   return buffer;
 }
 
+json design_json(const std::optional<DesignPoint>& d) {
+  if (!d) return nullptr;
+  json leak = json::array();
+  for (double l : d->leak) leak.push_back(number_or_null(l));
+  return json{{"margin", number_or_null(d->margin)}, {"leak", leak}, {"max_leak", number_or_null(d->max_leak)},
+              {"certified", d->certified}};
+}
+
 json constant(double value, verify::ConstantSource source) {
   return {{"value", value}, {"source", verify::to_string(source)}};
 }
@@ -122,6 +130,18 @@ std::string synthesis_report_json(const SynthesisReport& r) {
   } else {
     d["gains"] = nullptr;
   }
+  d["objective"] = r.objective == models::SynthesisObjective::kLeak ? "leak" : "margin";
+  d["margin_optimal"] = design_json(r.margin_optimal);
+  d["leak_optimal"] = design_json(r.leak_optimal);
+  d["min_margin"] = r.objective == models::SynthesisObjective::kLeak ? number_or_null(r.min_margin) : json(nullptr);
+  if (r.leak_search) {
+    d["leak_search"] = {{"evaluations", r.leak_search->evaluations}, {"status", r.leak_search->status}};
+  } else {
+    d["leak_search"] = nullptr;
+  }
+  json tradeoff = json::array();
+  for (const DesignPoint& p : r.tradeoff) tradeoff.push_back(design_json(p));
+  d["tradeoff"] = tradeoff;
   d["verification"] = r.verification ? json::parse(verify::report_json(*r.verification)) : json(nullptr);
   if (r.emitted && writes_output(r.outcome)) {
     d["outputs"] = {{"header", r.emitted->header_filename}, {"record", r.emitted->record_filename}};
@@ -130,6 +150,42 @@ std::string synthesis_report_json(const SynthesisReport& r) {
   }
   d["wall_time_s"] = r.wall_time_s;
   return d.dump(2) + "\n";
+}
+
+std::string tradeoff_csv(const SynthesisReport& r) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "margin_t,certified,max_leak";
+  const std::size_t channels = r.tradeoff.empty() ? 0 : r.tradeoff.front().leak.size();
+  for (std::size_t j = 1; j <= channels; ++j) out << ",leak_theta" << j;
+  out << "\n";
+  for (const DesignPoint& p : r.tradeoff) {
+    out << p.margin << "," << (p.certified ? 1 : 0) << "," << p.max_leak;
+    for (double l : p.leak) out << "," << l;
+    out << "\n";
+  }
+  return out.str();
+}
+
+std::string tradeoff_gnuplot_script(const SynthesisReport& r, const std::filesystem::path& csv,
+                                    const std::filesystem::path& png) {
+  // gnuplot single-quoted strings: a ' is written twice.
+  const auto quoted = [](const std::string& text) {
+    std::string out = "'";
+    for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
+    return out + "'";
+  };
+  std::ostringstream s;
+  s << "set terminal pngcairo size 900,560 noenhanced\n"
+    << "set output " << quoted(png.string()) << "\n"
+    << "set datafile separator ','\n"
+    << "set key autotitle columnhead\n"
+    << "set title " << quoted("certified margin against leak: " + r.model_name) << "\n"
+    << "set xlabel 'margin t of LMI (27) (relative to k_max; certified at every point)'\n"
+    << "set ylabel 'largest leak of a unit step attack into the state estimate'\n"
+    << "set grid\n"
+    << "plot " << quoted(csv.string()) << " using 1:3 with linespoints lw 2 pt 7 title 'leak-optimal gains at that margin'\n";
+  return s.str();
 }
 
 std::string synthesis_report_table(const SynthesisReport& r) {
@@ -171,6 +227,17 @@ std::string synthesis_report_table(const SynthesisReport& r) {
     t << "  Q              diagonal, " << q.method << ": rho(I - Phi_a^T Xi Phi_a) = " << g(q.contraction)
       << " (target " << g(q.target) << "), alpha factor " << g(q.alpha_factor) << "\n";
   }
+  const auto leak_text = [&](const DesignPoint& p) {
+    std::string out;
+    for (std::size_t j = 0; j < p.leak.size(); ++j) out += (j ? ", " : "") + g(p.leak[j], 3);
+    return "margin t = " + g(p.margin) + ", leak " + out + " (largest " + g(p.max_leak, 3) + ")";
+  };
+  if (r.margin_optimal) t << "  margin-optimal " << leak_text(*r.margin_optimal) << "\n";
+  if (r.leak_optimal) {
+    t << "  leak-optimal   " << leak_text(*r.leak_optimal) << " at min_margin " << g(r.min_margin);
+    if (r.leak_search) t << " (COBYLA, " << r.leak_search->evaluations << " evaluations, " << r.leak_search->status << ")";
+    t << "\n";
+  }
   if (r.verification) {
     const verify::VerificationReport& v = *r.verification;
     t << "  verify         " << verify::to_string(v.verdict) << " on the record as written (" << verify::to_string(v.scalar)
@@ -180,6 +247,7 @@ std::string synthesis_report_table(const SynthesisReport& r) {
     if (v.detectability) t << ", detectability " << verify::to_string(v.detectability->verdict);
     if (v.alpha) t << ", alpha " << verify::to_string(v.alpha->verdict) << " (alpha_min " << g(v.alpha->alpha_min) << ")";
     if (v.simulation) t << ", simulation " << verify::to_string(v.simulation->verdict);
+    if (v.identifiability) t << ", identifiability " << verify::to_string(v.identifiability->verdict);
     t << "\n";
   }
   t << "  outcome        " << to_string(r.outcome) << ": " << r.summary << " (" << g(r.wall_time_s, 3) << " s)\n";

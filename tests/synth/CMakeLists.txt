@@ -87,3 +87,5 @@ target_compile_definitions(synth_tool_test PRIVATE
   SPOOFGUARD_SYNTH="$<TARGET_FILE:spoofguard-synth>"
   SPOOFGUARD_VERIFY="$<TARGET_FILE:spoofguard-verify>")
 add_dependencies(synth_tool_test spoofguard-synth spoofguard-verify)
+
+spoofguard_add_test(synth_leak_objective_test SOURCES leak_objective_test.cpp LIBS spoofguard::synth)

@@ -9,6 +9,7 @@
 
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/synth/emitter.hpp"
+#include "spoofguard/synth/leak_objective.hpp"
 #include "spoofguard/synth/margin_problem.hpp"
 #include "spoofguard/synth/margin_solver.hpp"
 #include "spoofguard/synth/q_search.hpp"
@@ -26,6 +27,18 @@ struct SynthesisOptions {
   verify::VerifyOptions verify;  ///< scalar is overwritten by `scalar`
   /// Fill SynthesisReport::sdpa with the margin problem in SDPA format (--export-sdpa).
   bool export_sdpa = false;
+  /// --sweep-margin N: also minimize the leak at N margins from t*/N to t* (t* the largest) and fill
+  /// SynthesisReport::tradeoff (0: no sweep).
+  int sweep_margins = 0;
+};
+
+/// One design: the margin t of the margin problem (free nu at 0; the written nu takes half of it)
+/// and the leak of a unit step attack per channel into the state estimate (docs/identifiability.md).
+struct DesignPoint {
+  double margin = 0;
+  std::vector<double> leak;
+  double max_leak = 0;
+  bool certified = false;  ///< (27) at this point (nu = t/2 when free) certified by verify::check_lmi
 };
 
 enum class SynthesisOutcome {
@@ -67,6 +80,16 @@ struct SynthesisReport {
   bool q_fixed = false;
   Eigen::MatrixXd K, L, Q;                 ///< the gains (filled once the LMI is solved)
 
+  models::SynthesisObjective objective = models::SynthesisObjective::kMargin;
+  /// Both numbers whatever the objective: the margin-optimal design, and (objective "leak") the
+  /// leak-optimal one at min_margin ([synthesis] min_margin, else half the largest margin).
+  std::optional<DesignPoint> margin_optimal;
+  std::optional<DesignPoint> leak_optimal;
+  double min_margin = 0;
+  std::optional<LeakSolution> leak_search;
+  /// --sweep-margin: the leak-optimal design at each margin (increasing margin).
+  std::vector<DesignPoint> tradeoff;
+
   /// verify_gains on the record text exactly as written (absent when the run stopped earlier).
   std::optional<verify::VerificationReport> verification;
   std::optional<EmittedGains> emitted;     ///< rendered, written by the tool iff writes_output()
@@ -88,6 +111,13 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
 /// The margin problem synthesize() solves (for --export-sdpa): same constants, freedom, normalization.
 /// `assumption3` is the check synthesize() ran (its tight values fill the "auto" constants).
 MarginProblem margin_problem_for(const models::Model& model, const verify::Assumption3Check& assumption3);
+
+/// --sweep-margin: the trade-off as CSV (header margin_t,certified,max_leak,leak_theta1..; one row
+/// per point of SynthesisReport::tradeoff) and a gnuplot script that draws `csv` into `png`
+/// (certified margin against the largest leak).
+std::string tradeoff_csv(const SynthesisReport& report);
+std::string tradeoff_gnuplot_script(const SynthesisReport& report, const std::filesystem::path& csv,
+                                    const std::filesystem::path& png);
 
 /// The report as JSON (docs/synth.md lists every field) and as the table the tool prints.
 std::string synthesis_report_json(const SynthesisReport& report);

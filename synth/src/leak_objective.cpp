@@ -1,0 +1,167 @@
+// minimize_leak(): the leak objective of spoofguard-synth (docs/synth.md, "Objectives").
+#include "spoofguard/synth/leak_objective.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nlopt.hpp>
+#include <stdexcept>
+
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/synth/margin_solver.hpp"
+#include "spoofguard/verify/identifiability.hpp"
+
+namespace spoofguard::synth {
+namespace {
+
+// A leak that does not settle is given this value inside the optimizer (COBYLA needs finite numbers);
+// it is far above any leak of a settling design, so the search moves away from it.
+constexpr double kUnsettledLeak = 1e3;
+
+std::vector<double> leak_with_jacobian(const models::Model& model, const MarginProblem& problem,
+                                       const Eigen::VectorXd& x, const Eigen::MatrixXd& Q,
+                                       const Eigen::MatrixXd& f_jacobian) {
+  const std::vector<double> unsettled(static_cast<std::size_t>(model.q()), std::numeric_limits<double>::infinity());
+  models::ObserverMatrices om;
+  try {
+    om = models::derive_observer_matrices(model, problem.K(x), problem.L(x), Q);
+  } catch (const models::NumericalError&) {
+    return unsettled;
+  }
+  const Eigen::MatrixXd J = verify::joint_error_matrix(model, om.correction_gain, om.attack_gain, f_jacobian);
+  return verify::projector_leak(J, model.n(), model.m(), model.q()).leak;
+}
+
+double largest(const std::vector<double>& leak) {
+  double worst = 0;
+  for (double l : leak) worst = std::isfinite(l) ? std::max(worst, l) : std::numeric_limits<double>::infinity();
+  return worst;
+}
+
+struct KBox {
+  double lowest, highest;  // eigenvalues of K
+};
+KBox k_box(const MarginProblem& problem, const Eigen::VectorXd& x) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> e(problem.K(x), Eigen::EigenvaluesOnly);
+  return {e.eigenvalues()(0), e.eigenvalues()(e.eigenvalues().size() - 1)};
+}
+
+struct Search {
+  const models::Model& model;
+  const MarginProblem& problem;
+  const Eigen::MatrixXd& Q;
+  Eigen::MatrixXd f_jacobian;
+  double min_margin;
+  LeakSolution best;
+  int evaluations = 0;
+
+  bool feasible(const Eigen::VectorXd& x, double margin) const {
+    const KBox box = k_box(problem, x);
+    return margin >= min_margin && box.lowest >= problem.normalization().k_min &&
+           box.highest <= problem.normalization().k_max;
+  }
+  double objective(const Eigen::VectorXd& x) {
+    ++evaluations;
+    const double leak = largest(leak_with_jacobian(model, problem, x, Q, f_jacobian));
+    const double margin = lmi_margin(problem, x);
+    if (std::isfinite(leak) && leak < best.max_leak && feasible(x, margin)) {
+      best.x = x;
+      best.max_leak = leak;
+      best.margin = margin;
+    }
+    return std::isfinite(leak) ? std::min(leak, kUnsettledLeak) : kUnsettledLeak;
+  }
+};
+
+
+}  // namespace
+
+std::vector<double> leak_at(const models::Model& model, const MarginProblem& problem, const Eigen::VectorXd& x,
+                            const Eigen::MatrixXd& Q) {
+  const Eigen::MatrixXd Df = verify::nonlinearity_jacobian(model, verify::identifiability_operating_point(model));
+  return leak_with_jacobian(model, problem, x, Q, Df);
+}
+
+double max_leak_at(const models::Model& model, const MarginProblem& problem, const Eigen::VectorXd& x,
+                   const Eigen::MatrixXd& Q) {
+  return largest(leak_at(model, problem, x, Q));
+}
+
+LeakSolution minimize_leak(const models::Model& model, const MarginProblem& problem, const Eigen::VectorXd& start,
+                           const Eigen::MatrixXd& Q, double min_margin, int max_evaluations) {
+  if (start.size() != problem.size() || !(min_margin > 0) || max_evaluations < 1) {
+    throw std::invalid_argument("minimize_leak: expected a start of problem.size(), min_margin > 0, a budget >= 1");
+  }
+  Search search{model, problem, Q,
+                verify::nonlinearity_jacobian(model, verify::identifiability_operating_point(model)), min_margin,
+                LeakSolution{}};
+  search.best.max_leak = std::numeric_limits<double>::infinity();
+  const double start_margin = lmi_margin(problem, start);
+  if (!search.feasible(start, start_margin)) {
+    throw std::invalid_argument("minimize_leak: the start does not keep the margin " + std::to_string(min_margin) +
+                                " with K in its box (margin " + std::to_string(start_margin) + ")");
+  }
+  search.objective(start);
+  if (!std::isfinite(search.best.max_leak)) {  // the start does not settle: keep it, report it
+    search.best = LeakSolution{start, std::numeric_limits<double>::infinity(), start_margin, 1, "start does not settle"};
+    return search.best;
+  }
+
+  const auto n = static_cast<unsigned>(problem.size());
+  nlopt::opt opt(nlopt::LN_COBYLA, n);
+  std::vector<double> lower(n, -HUGE_VAL), upper(n, HUGE_VAL), step(n);
+  const Normalization& nz = problem.normalization();
+  for (const Eigen::Index i : {problem.epsilon1_index(), problem.epsilon2_index()}) {
+    if (i < 0) continue;
+    lower[static_cast<std::size_t>(i)] = nz.multiplier_min;
+    upper[static_cast<std::size_t>(i)] = nz.multiplier_max;
+  }
+  for (unsigned i = 0; i < n; ++i) step[i] = 0.05 * std::max(std::abs(start(i)), 0.05 * nz.k_max);
+  opt.set_lower_bounds(lower);
+  opt.set_upper_bounds(upper);
+  opt.set_initial_step(step);
+  opt.set_maxeval(max_evaluations);
+  opt.set_xtol_rel(1e-10);
+  opt.set_ftol_abs(1e-10);
+  opt.set_min_objective(
+      [](unsigned size, const double* x, double*, void* data) {
+        auto* s = static_cast<Search*>(data);
+        return s->objective(Eigen::Map<const Eigen::VectorXd>(x, size));
+      },
+      &search);
+  // (27) keeps min_margin; K stays in its box (constraints <= 0).
+  opt.add_inequality_constraint(
+      [](unsigned size, const double* x, double*, void* data) {
+        auto* s = static_cast<Search*>(data);
+        return s->min_margin - lmi_margin(s->problem, Eigen::Map<const Eigen::VectorXd>(x, size));
+      },
+      &search, 0.0);
+  opt.add_inequality_constraint(
+      [](unsigned size, const double* x, double*, void* data) {
+        auto* s = static_cast<Search*>(data);
+        return s->problem.normalization().k_min - k_box(s->problem, Eigen::Map<const Eigen::VectorXd>(x, size)).lowest;
+      },
+      &search, 0.0);
+  opt.add_inequality_constraint(
+      [](unsigned size, const double* x, double*, void* data) {
+        auto* s = static_cast<Search*>(data);
+        return k_box(s->problem, Eigen::Map<const Eigen::VectorXd>(x, size)).highest - s->problem.normalization().k_max;
+      },
+      &search, 0.0);
+  std::vector<double> x(start.data(), start.data() + start.size());
+  double value = 0;
+  std::string status;
+  try {
+    const nlopt::result result = opt.optimize(x, value);
+    status = result == nlopt::MAXEVAL_REACHED ? "evaluation budget used" : "converged (NLopt COBYLA " +
+                                                                               std::to_string(static_cast<int>(result)) + ")";
+  } catch (const std::exception& e) {
+    status = std::string("stopped: ") + e.what();  // the best feasible point so far is kept
+  }
+  search.best.evaluations = search.evaluations;
+  search.best.status = status;
+  return search.best;
+}
+
+}  // namespace spoofguard::synth

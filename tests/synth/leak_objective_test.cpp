@@ -1,0 +1,122 @@
+// Tests for synth/src/leak_objective.cpp and the objectives of synthesize() (docs/synth.md,
+// "Objectives"): the leak objective never leaks more than the margin objective, keeps (27)
+// certified at the margin asked for, and its leak is what the runtime observer really leaks (the
+// simulated leak of verify's check 7 on the record as written, an independent route).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <iterator>
+
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/synth/synthesis.hpp"
+
+namespace spoofguard::synth {
+namespace {
+
+std::string heading_text() {
+  std::ifstream in(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml");
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+models::Model heading_with(const std::string& synthesis_table) {
+  return models::parse_model(heading_text() + "\n[synthesis]\n" + synthesis_table, "heading_variant.toml");
+}
+
+double largest_simulated_leak(const SynthesisReport& r) {
+  const verify::IdentifiabilityCheck& c = *r.verification->identifiability;
+  return *std::max_element(c.simulated->leak.begin(), c.simulated->leak.end());
+}
+
+class Objectives : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    margin_ = new SynthesisReport(synthesize(heading_with("objective = \"margin\"\n")));
+    leak_ = new SynthesisReport(synthesize(heading_with("objective = \"leak\"\n")));
+  }
+  static void TearDownTestSuite() {
+    delete margin_;
+    delete leak_;
+  }
+  static SynthesisReport* margin_;
+  static SynthesisReport* leak_;
+};
+SynthesisReport* Objectives::margin_ = nullptr;
+SynthesisReport* Objectives::leak_ = nullptr;
+
+TEST_F(Objectives, BothAreCertifiedAndReportBothNumbers) {
+  ASSERT_EQ(margin_->outcome, SynthesisOutcome::kCertified) << margin_->summary;
+  ASSERT_EQ(leak_->outcome, SynthesisOutcome::kCertified) << leak_->summary;
+  ASSERT_TRUE(margin_->margin_optimal && leak_->margin_optimal && leak_->leak_optimal);
+  EXPECT_FALSE(margin_->leak_optimal.has_value());
+  EXPECT_TRUE(margin_->margin_optimal->certified);
+  EXPECT_TRUE(leak_->leak_optimal->certified);
+  // The margin objective's design leaks: (27) forces a correction of x^ (notes.md).
+  EXPECT_GT(margin_->margin_optimal->max_leak, 0.05);
+}
+
+TEST_F(Objectives, LeakObjectiveNeverLeaksMoreThanTheMarginObjective) {
+  EXPECT_LE(leak_->leak_optimal->max_leak, margin_->margin_optimal->max_leak);
+  // Measured on the written records by the runtime observer itself (verify's simulated leak).
+  EXPECT_LE(largest_simulated_leak(*leak_), largest_simulated_leak(*margin_) + verify::kLeakAgreementTolerance);
+  EXPECT_NEAR(largest_simulated_leak(*leak_), leak_->leak_optimal->max_leak, verify::kLeakAgreementTolerance);
+}
+
+TEST_F(Objectives, LeakObjectiveKeepsTheMarginAskedFor) {
+  // Default: half the largest margin.
+  EXPECT_EQ(leak_->min_margin, leak_->margin_optimal->margin / 2);
+  EXPECT_GE(leak_->leak_optimal->margin, leak_->min_margin);
+  // The record as written is certified by verify with a positive margin (nu took half of t).
+  ASSERT_TRUE(leak_->verification->lmi.has_value());
+  EXPECT_EQ(leak_->verification->lmi->verdict, verify::Verdict::kPass);
+  EXPECT_GT(leak_->verification->lmi->margin, 0.0);
+}
+
+TEST(LeakObjective, ANearlyFullMarginLeavesLittleRoomAndStillNeverLeaksMore) {
+  const SynthesisReport margin = synthesize(heading_with("objective = \"margin\"\n"));
+  const double t = margin.margin_optimal->margin;
+  const SynthesisReport tight =
+      synthesize(heading_with("objective = \"leak\"\nmin_margin = " + std::to_string(0.95 * t) + "\n"));
+  ASSERT_EQ(tight.outcome, SynthesisOutcome::kCertified) << tight.summary;
+  EXPECT_LE(tight.leak_optimal->max_leak, margin.margin_optimal->max_leak);
+  EXPECT_GE(tight.leak_optimal->margin, 0.95 * t * (1 - 1e-12));
+}
+
+TEST(LeakObjective, MinMarginAboveTheLargestIsInfeasibleAndWritesNothing) {
+  const SynthesisReport r = synthesize(heading_with("objective = \"leak\"\nmin_margin = 10\n"));
+  EXPECT_EQ(r.outcome, SynthesisOutcome::kInfeasible);
+  EXPECT_NE(r.summary.find("min_margin"), std::string::npos) << r.summary;
+  EXPECT_FALSE(writes_output(r.outcome));
+}
+
+TEST(LeakObjective, BadObjectiveIsAnInputErrorNamingTheKey) {
+  try {
+    heading_with("objective = \"fast\"\n");
+    FAIL() << "accepted";
+  } catch (const models::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("synthesis.objective"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("\"margin\" or \"leak\""), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(heading_with("min_margin = 0\n"), models::InputError);
+}
+
+TEST(LeakObjective, SweepGivesCertifiedPointsFromSmallToLargestMargin) {
+  SynthesisOptions options;
+  options.sweep_margins = 3;
+  const SynthesisReport r = synthesize(heading_with("objective = \"margin\"\n"), options);
+  ASSERT_EQ(r.tradeoff.size(), 3u);
+  for (std::size_t i = 0; i < r.tradeoff.size(); ++i) {
+    EXPECT_TRUE(r.tradeoff[i].certified) << i;
+    EXPECT_GE(r.tradeoff[i].margin, r.margin_optimal->margin * static_cast<double>(i + 1) / 3 * (1 - 1e-12)) << i;
+    EXPECT_LE(r.tradeoff[i].max_leak, r.margin_optimal->max_leak) << i;
+    if (i > 0) {
+      EXPECT_GT(r.tradeoff[i].margin, r.tradeoff[i - 1].margin) << i;
+    }
+  }
+  EXPECT_EQ(r.tradeoff.back().margin, r.margin_optimal->margin);
+  // Certified is not the same as useful: less margin buys a smaller leak.
+  EXPECT_LT(r.tradeoff.front().max_leak, r.tradeoff.back().max_leak);
+}
+
+}  // namespace
+}  // namespace spoofguard::synth
