@@ -6,6 +6,7 @@ add_library(spoofguard_models
   src/augmented_system.cpp
   src/observer_matrices.cpp
   src/scenario_file.cpp
+  src/campaign_file.cpp
   src/plant.cpp
   src/sha256.cpp
   src/model_name.cpp

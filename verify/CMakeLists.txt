@@ -16,6 +16,9 @@ add_library(spoofguard_verify
   src/gains_record.cpp
   src/simulation.cpp
   src/chi_square_detector.cpp
+  src/campaign.cpp
+  src/campaign_figures.cpp
+  src/calibration.cpp
   src/printed_attack_update.cpp
   src/trajectory_writer.cpp
   src/figures.cpp
@@ -36,7 +39,7 @@ add_library(spoofguard::tool_support ALIAS spoofguard_tool_support)
 target_include_directories(spoofguard_tool_support INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/tools/include>)
 target_link_libraries(spoofguard_tool_support INTERFACE CLI11::CLI11)
 
-add_executable(spoofguard-sim tools/sim_main.cpp)
+add_executable(spoofguard-sim tools/sim_main.cpp tools/sim_campaign.cpp)
 # --compiled-gains: the generated gain headers (synth/CMakeLists.txt defines the targets) compiled
 # in; their records beside them name the model SHA-256 each header was generated from.
 target_link_libraries(spoofguard-sim PRIVATE spoofguard::verify spoofguard::tool_support

@@ -26,11 +26,7 @@ double smoothstep(double s) {
   return s * s * (3.0 - 2.0 * s);
 }
 
-std::filesystem::path resolve(const std::filesystem::path& base_file, const std::string& relative) {
-  const std::filesystem::path rel(relative);
-  if (rel.is_absolute()) return rel.lexically_normal();
-  return (base_file.parent_path() / rel).lexically_normal();
-}
+const auto& resolve = detail::resolve_relative;
 
 std::filesystem::path existing_file(const TableReader& t, std::string_view key, const std::filesystem::path& base) {
   const std::string value = t.string(key);

@@ -233,4 +233,10 @@ TableReader TableReader::subtable(std::string_view key) const {
   return TableReader(*t, file_, key_name(key));
 }
 
+std::filesystem::path resolve_relative(const std::filesystem::path& base_file, const std::string& relative) {
+  const std::filesystem::path rel(relative);
+  if (rel.is_absolute()) return rel.lexically_normal();
+  return (base_file.parent_path() / rel).lexically_normal();
+}
+
 }  // namespace spoofguard::models::detail

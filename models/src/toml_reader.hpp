@@ -66,6 +66,9 @@ class TableReader {
 /// Reads one finite number from a node; `key` is the dotted name used in messages.
 double node_number(const toml::node& node, const std::string& file, const std::string& key);
 
+/// A file name from a file, relative to that file's folder (absolute names are kept).
+std::filesystem::path resolve_relative(const std::filesystem::path& base_file, const std::string& relative);
+
 /// Throws for any top-level table that is not in `allowed`, and for top-level plain values.
 void allow_tables(const toml::table& root, const std::string& file,
                   std::initializer_list<std::string_view> allowed);

@@ -17,3 +17,6 @@ spoofguard_add_test(verify_tool_test SOURCES verify_tool_test.cpp LIBS spoofguar
 target_compile_definitions(verify_tool_test PRIVATE SPOOFGUARD_VERIFY="$<TARGET_FILE:spoofguard-verify>")
 add_dependencies(verify_tool_test spoofguard-verify)
 spoofguard_add_test(verify_disturbance_simulation_test SOURCES disturbance_simulation_test.cpp LIBS spoofguard::verify)
+spoofguard_add_test(verify_campaign_test SOURCES campaign_test.cpp LIBS spoofguard::verify nlohmann_json::nlohmann_json)
+target_compile_definitions(verify_campaign_test PRIVATE SPOOFGUARD_SIM="$<TARGET_FILE:spoofguard-sim>")
+add_dependencies(verify_campaign_test spoofguard-sim)

@@ -10,6 +10,7 @@
 #include <system_error>
 #include <vector>
 
+#include "gnuplot.hpp"
 #include "spoofguard/verify/atomic_write.hpp"
 #include "spoofguard/verify/simulation_output.hpp"
 
@@ -17,10 +18,9 @@ extern char** environ;
 
 namespace spoofguard::verify {
 
-namespace {
+namespace detail {
 
-/// A gnuplot single-quoted string: a ' inside is written twice (gnuplot's only escape there).
-std::string quoted(const std::string& text) {
+std::string gnuplot_quoted(const std::string& text) {
   std::string out = "'";
   for (char c : text) {
     out += c;
@@ -29,7 +29,6 @@ std::string quoted(const std::string& text) {
   return out + "'";
 }
 
-/// First line of a file, for a one-line report of what gnuplot complained about.
 std::string first_line(const std::filesystem::path& file) {
   std::ifstream stream(file);
   std::string line;
@@ -39,8 +38,6 @@ std::string first_line(const std::filesystem::path& file) {
   return "";
 }
 
-/// Runs `gnuplot script` without a shell (no quoting of user paths through /bin/sh), its stderr
-/// into `log`. Returns 0 on success, the exit status otherwise, -1 if gnuplot is not on PATH.
 int run_gnuplot(const std::filesystem::path& script, const std::filesystem::path& log) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -59,6 +56,28 @@ int run_gnuplot(const std::filesystem::path& script, const std::filesystem::path
   if (WIFEXITED(status) && WEXITSTATUS(status) == 127) return -1;  // exec failed: not found
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
+
+std::string render(const std::filesystem::path& script, const std::filesystem::path& dir,
+                   void (*remove_outputs)(const std::filesystem::path&), const std::string& written) {
+  const std::filesystem::path log = dir / "gnuplot.log";
+  const int status = run_gnuplot(script, log);
+  if (status == 0) {
+    std::error_code ignored;
+    std::filesystem::remove(log, ignored);
+    return "";
+  }
+  const std::string complaint = status < 0 ? "" : first_line(log);
+  remove_outputs(dir);
+  if (status < 0) return "gnuplot not found on PATH (Debian package gnuplot-nox); " + written + " are written";
+  return "gnuplot failed (" + (complaint.empty() ? "exit " + std::to_string(status) : complaint) + "); " + written +
+         " are written";
+}
+
+}  // namespace detail
+
+namespace {
+
+const auto& quoted = detail::gnuplot_quoted;
 
 /// gnuplot column number (1-based) of a trajectory column.
 int column_number(const SimulationResult& result, const std::string& name) {
@@ -129,20 +148,8 @@ FigureOutcome draw_figures(const SimulationResult& result, const std::filesystem
   write_file_atomically(dir / "path.csv", path_csv(result));
   const std::filesystem::path script = dir / "figures.gp";
   write_file_atomically(script, gnuplot_script(result, dir, title));
-  const std::filesystem::path log = dir / "gnuplot.log";
-  const int status = run_gnuplot(script, log);
-  if (status == 0) {
-    std::error_code ignored;
-    std::filesystem::remove(log, ignored);
-    return {true, ""};
-  }
-  const std::string complaint = status < 0 ? "" : first_line(log);
-  remove_figures(dir);
-  if (status < 0) {
-    return {false, "gnuplot not found on PATH (Debian package gnuplot-nox); CSV and metrics are written"};
-  }
-  return {false, "gnuplot failed (" + (complaint.empty() ? "exit " + std::to_string(status) : complaint) +
-                     "); CSV and metrics are written"};
+  const std::string failure = detail::render(script, dir, remove_figures, "CSV and metrics");
+  return {failure.empty(), failure};
 }
 
 }  // namespace spoofguard::verify

@@ -15,17 +15,20 @@
 #include "car_like_paper_gains.hpp"
 #include "spoofguard/models/input_error.hpp"
 #include "spoofguard/tools/command_line.hpp"
+#include "spoofguard/tools/output_directory.hpp"
 #include "spoofguard/models/scenario.hpp"
 #include "spoofguard/verify/atomic_write.hpp"
 #include "spoofguard/verify/gains_record.hpp"
 #include "spoofguard/verify/simulation.hpp"
 #include "spoofguard/verify/simulation_output.hpp"
+#include "sim_campaign.hpp"
 
 namespace {
 
 constexpr const char* kVersion = "spoofguard-sim 0.1.0";
 using spoofguard::tools::kExitBadInput;
 using spoofguard::tools::one_line;
+using spoofguard::tools::OutputDirectory;
 
 namespace fs = std::filesystem;
 namespace sm = spoofguard::models;
@@ -114,38 +117,6 @@ const CompiledGains& compiled_gains_for(const sm::Scenario& scenario, const std:
                            scenario.model_file.string() + ")");
 }
 
-/// Creates the output folder; remembers whether this run created it, so a failure can take it back.
-class OutputDirectory {
- public:
-  explicit OutputDirectory(const fs::path& dir) : dir_(dir) {
-    std::error_code error;
-    const bool existed = fs::exists(dir, error);
-    if (existed && !fs::is_directory(dir, error)) {
-      throw sm::InputError(dir.string(), "--out", "expected a directory, got an existing non-directory");
-    }
-    if (!existed) {
-      if (!fs::create_directories(dir, error) || error) {
-        throw sm::InputError(dir.string(), "--out",
-                             "expected a directory that can be created (" + error.message() + ")");
-      }
-      created_ = true;
-    }
-  }
-  void keep() { created_ = false; }
-  ~OutputDirectory() {
-    if (created_) {
-      std::error_code ignored;
-      fs::remove_all(dir_, ignored);
-    }
-  }
-  OutputDirectory(const OutputDirectory&) = delete;
-  OutputDirectory& operator=(const OutputDirectory&) = delete;
-
- private:
-  fs::path dir_;
-  bool created_ = false;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -164,7 +135,23 @@ int main(int argc, char** argv) {
   bool quiet = false;
   bool no_figures = false;
   bool compiled = false;
-  app.add_option("scenario", scenario_file, "scenario file (TOML, docs/scenarios.md)")->required();
+  std::string campaign_file, calibrate_file, shard;
+  std::vector<std::string> merge_dirs;
+  int jobs = 0;
+  auto* scenario_option = app.add_option("scenario", scenario_file, "scenario file (TOML, docs/scenarios.md)");
+  auto* campaign_option = app.add_option("--campaign", campaign_file,
+                                         "run a robustness campaign (TOML, docs/robustness.md): DIR/runs.csv, "
+                                         "summary.json, summary.png, noise_sweep.png");
+  auto* calibrate_option = app.add_option("--calibrate", calibrate_file,
+                                          "calibrate the alarm on the campaign's attack-free runs: DIR/calibration.json "
+                                          "and the model file with the calibrated [alarm]");
+  auto* merge_option = app.add_option("--merge", merge_dirs, "merge the output folders of a campaign's shards into --out");
+  auto* shard_option = app.add_option("--shard", shard, "with --campaign: run the I-th of N disjoint slices (I/N)");
+  app.add_option("--jobs", jobs, "with --campaign/--calibrate: threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  shard_option->needs(campaign_option);
+  scenario_option->excludes(campaign_option)->excludes(calibrate_option)->excludes(merge_option);
+  campaign_option->excludes(calibrate_option)->excludes(merge_option);
+  calibrate_option->excludes(merge_option);
   auto* gains_option =
       app.add_option("--gains", gains_file, "gains record (JSON); default: the one the scenario names");
   app.add_flag("--compiled-gains", compiled,
@@ -179,8 +166,20 @@ int main(int argc, char** argv) {
   if (const auto exit_code = spoofguard::tools::parse_command_line(app, argc, argv, "spoofguard-sim")) {
     return *exit_code;
   }
+  if (scenario_file.empty() && campaign_file.empty() && calibrate_file.empty() && merge_dirs.empty()) {
+    std::fprintf(stderr, "spoofguard-sim: expected a SCENARIO, --campaign, --calibrate or --merge (see --help)\n");
+    return kExitBadInput;
+  }
+  if (scenario_file.empty() && (compiled || !gains_file.empty() || !json_file.empty())) {
+    std::fprintf(stderr, "spoofguard-sim: --gains, --compiled-gains and --json go with a SCENARIO (see --help)\n");
+    return kExitBadInput;
+  }
 
   try {
+    const spoofguard::tools::CampaignCommand command{out_dir, shard, jobs, quiet, no_figures};
+    if (!campaign_file.empty()) return spoofguard::tools::run_campaign_command(campaign_file, command);
+    if (!calibrate_file.empty()) return spoofguard::tools::calibrate_command(calibrate_file, command);
+    if (!merge_dirs.empty()) return spoofguard::tools::merge_command(merge_dirs, command);
     const sm::Scenario scenario = sm::load_scenario(scenario_file);
     std::string gains_note;
     sv::SimulationResult result;
