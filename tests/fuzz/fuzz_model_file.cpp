@@ -1,0 +1,40 @@
+// Fuzz target: the model-file parser (models::parse_model). Any input must either parse into a
+// model that passed validation or be refused with models::InputError / models::NumericalError
+// carrying a one-line message that names the file; any other exception, crash, leak or
+// sanitizer report is a bug.
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/model.hpp"
+
+namespace {
+void require(bool condition, const char* what) {
+  if (!condition) {
+    std::fprintf(stderr, "fuzz_model_file: %s\n", what);
+    std::abort();
+  }
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  try {
+    const spoofguard::models::Model model = spoofguard::models::parse_model(text, "fuzz.toml");
+    // Accepted: the invariants docs/model-format.md promises.
+    require(model.dt > 0, "accepted a model with dt <= 0");
+    require(model.A.rows() == model.A.cols() && model.C.cols() == model.A.rows(), "accepted inconsistent shapes");
+    require(model.Phi.rows() == model.C.rows(), "accepted a Phi that does not match C");
+    require(model.A.allFinite() && model.C.allFinite() && model.Phi.allFinite(), "accepted a non-finite matrix");
+  } catch (const spoofguard::models::InputError& error) {
+    const std::string message = error.what();
+    require(!message.empty() && message.find("fuzz.toml") != std::string::npos, "an error that does not name the file");
+  } catch (const spoofguard::models::NumericalError& error) {
+    require(*error.what() != '\0', "a numerical error without a message");
+  }
+  return 0;
+}
