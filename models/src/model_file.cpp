@@ -1,5 +1,7 @@
 // Model files (docs/model-format.md): strict parsing and validation.
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <complex>
 #include <limits>
@@ -110,9 +112,39 @@ void read_alarm_table(const TableReader& t, AlarmSection& alarm) {
 }
 
 // [synthesis]: the normalization and targets of spoofguard-synth; p = n + m for the shape of Q.
-void read_synthesis_table(const TableReader& t, Eigen::Index p, SynthesisSection& synthesis) {
+// The name of state i in model files and reports: car_like x, y, phi; generic x1..xn.
+std::string state_name(ModelKind kind, int i) {
+  if (kind == ModelKind::kCarLike && i < 3) return std::array<const char*, 3>{"x", "y", "phi"}[static_cast<std::size_t>(i)];
+  return "x" + std::to_string(i + 1);
+}
+
+// [synthesis] dead_reckoning: an array of state names, each once.
+std::vector<int> read_dead_reckoning(const TableReader& t, ModelKind kind, int n) {
+  const toml::array* names = t.require("dead_reckoning").as_array();
+  std::string known;
+  for (int i = 0; i < n; ++i) known += (i ? ", " : "") + state_name(kind, i);
+  if (names == nullptr || names->empty()) {
+    t.fail("dead_reckoning", "expected a non-empty array of state names (" + known + ")");
+  }
+  std::vector<int> states;
+  for (const toml::node& node : *names) {
+    const auto name = node.value<std::string>();
+    int found = -1;
+    for (int i = 0; i < n && name; ++i) found = state_name(kind, i) == *name ? i : found;
+    if (found < 0) t.fail("dead_reckoning", "expected state names among " + known + ", got " + (name ? "\"" + *name + "\"" : detail::type_name(node)));
+    if (std::find(states.begin(), states.end(), found) != states.end()) {
+      t.fail("dead_reckoning", "expected each state once, got \"" + *name + "\" twice");
+    }
+    states.push_back(found);
+  }
+  std::sort(states.begin(), states.end());
+  return states;
+}
+
+void read_synthesis_table(const TableReader& t, ModelKind kind, Eigen::Index n, Eigen::Index p,
+                          SynthesisSection& synthesis) {
   t.allow_only({"k_min", "k_max", "multiplier_min", "multiplier_max", "attack_contraction", "Q", "objective",
-                "min_margin"});
+                "min_margin", "dead_reckoning"});
   // A box lo < hi with lo > 0, each bound optional (the other keeps its default).
   const auto read_box = [&](std::string_view lo_key, std::string_view hi_key, double& lo, double& hi,
                             const std::string& meaning) {
@@ -171,6 +203,7 @@ void read_synthesis_table(const TableReader& t, Eigen::Index p, SynthesisSection
     }
   }
   if (t.has("min_margin")) synthesis.min_margin = positive(t, "min_margin");
+  if (t.has("dead_reckoning")) synthesis.dead_reckoning = read_dead_reckoning(t, kind, static_cast<int>(n));
 }
 
 }  // namespace
@@ -308,8 +341,8 @@ Model parse_model(std::string_view toml_text, const std::string& file_label) {
     }
   }
   if (root.contains("synthesis")) {
-    read_synthesis_table(TableReader(*root.get("synthesis")->as_table(), file, "synthesis"), model.p(),
-                         model.synthesis);
+    read_synthesis_table(TableReader(*root.get("synthesis")->as_table(), file, "synthesis"), model.kind, model.n(),
+                         model.p(), model.synthesis);
   }
   if (root.contains("verify")) {
     const TableReader verify(*root.get("verify")->as_table(), file, "verify");

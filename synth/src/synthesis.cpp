@@ -167,6 +167,102 @@ bool same_numbers(const verify::GainsRecord& a, const verify::GainsRecord& b) {
          a.nu == b.nu && a.rho == b.rho && a.beta == b.beta && a.eta == b.eta;
 }
 
+// The constants of (27) a synthesized record carries.
+void record_constants(SynthesisProvenance& provenance, const verify::LmiConstants& c) {
+  provenance.epsilon1 = c.epsilon1;
+  provenance.epsilon2 = c.epsilon2;
+  provenance.nu = c.nu;
+  provenance.rho = c.rho;
+  provenance.beta = c.beta;
+  provenance.eta = c.eta;
+}
+
+// [synthesis] dead_reckoning (docs/synth.md, "Dead reckoning"): the paper's structure, x^ never
+// corrected from the measurement. For a dead-reckoned state i whose row of A is e_i^T, row i of
+// G = Aa - M Ca is e_i^T for every M with row i zero, so e_i is a left eigenvector of G at 1, G has a
+// right eigenvector v with G v = v, v^T (G^T K G - K) v = 0 and (36), hence (27), needs c1 < 0: with
+// valid constants no gain of this structure satisfies (27). The gains are still what the paper runs:
+// K = k_max I, M = K^-1 L^T = [0; 0.2 (I - A_ft)] (the paper's 0.1 I on its model, A_ft = 0.5 I).
+SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const SynthesisOptions& options,
+                                           const MarginProblem& problem, SynthesisReport& r) {
+  const std::string label = model.source.empty() ? model.name : model.source.string();
+  const int n = model.n(), m = model.m(), p = model.p();
+  if (static_cast<int>(model.synthesis.dead_reckoning.size()) != n) {
+    throw models::InputError(label, "synthesis.dead_reckoning",
+                             "expected every state (the paper's structure: x^ is dead reckoning); a partial "
+                             "dead-reckoning structure is not supported");
+  }
+  for (int i = 0; i < n; ++i) {
+    if (!model.A.row(i).isApprox(Eigen::RowVectorXd::Unit(n, i), 0.0)) {
+      throw models::InputError(label, "synthesis.dead_reckoning",
+                               "expected rows of A equal to e_i^T for the dead-reckoned states (A = I), got row " +
+                                   std::to_string(i) + " otherwise");
+    }
+  }
+  const models::AugmentedSystem& system = problem.system();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(p, m);
+  M.bottomRows(m) = 0.2 * (Eigen::MatrixXd::Identity(m, m) - system.A_ft);
+  r.K = r.normalization.k_max * Eigen::MatrixXd::Identity(p, p);
+  r.L = (r.K * M).transpose();
+  if (model.synthesis.Q) {
+    r.Q = *model.synthesis.Q;
+    r.q_fixed = true;
+  } else {
+    r.q_search = search_q(system, model.synthesis.attack_contraction);
+    r.Q = r.q_search->Q;
+  }
+  // The multipliers that give (27) its best chance at these gains: verify's search.
+  r.certificate = verify::check_lmi(system, r.K, r.L, r.constants, r.sources, r.free, options.verify.backend);
+  r.constants = r.certificate->constants;
+  const double c1 = verify::lmi_coefficients(r.constants).c1;
+  r.detectability = verify::check_detectability(model, system, c1);
+  const models::ObserverMatrices om = models::derive_observer_matrices(model, r.K, r.L, r.Q);
+  const verify::IdentifiabilityCheck identifiability =
+      verify::check_identifiability(model, om.correction_gain, om.attack_gain);
+  DesignPoint d;
+  d.margin = r.certificate->margin;
+  d.leak = identifiability.projector.leak;
+  for (double l : d.leak) d.max_leak = std::max(d.max_leak, l);
+  d.certified = r.certificate->verdict == verify::Verdict::kPass;
+  r.dead_reckoning = d;
+  const std::string why =
+      "Dead reckoning (every state's row of K^-1 L^T is 0, A = I): G = Aa - M Ca keeps eigenvalue 1 for every gain "
+      "(e_i is a left eigenvector of G), so (36), hence (27), needs c1 = nu + epsilon1 rho + epsilon2 beta < 0; "
+      "with rho = " + number(r.constants.rho) + ", beta = " + number(r.constants.beta) + " (" +
+      verify::to_string(r.sources.rho) + ") c1 = " + number(c1) + ". Best (27) margin at these gains: " +
+      number(d.margin) + " (multipliers searched). In exchange the attack cannot hide in x^: leak " +
+      number(d.max_leak) + ".";
+  if (!options.accept_dead_reckoning) {
+    r.outcome = SynthesisOutcome::kInfeasible;
+    r.summary = "LMI (27) is infeasible for dead-reckoning gains (the paper's structure)";
+    r.explanation = why + "\nPass --emit-dead-reckoning to write them marked NOT CERTIFIED.";
+    return r;
+  }
+  SynthesisProvenance provenance;
+  provenance.solver = to_string(options.solver);  // the emitter knows only the solvers; nothing was solved
+  provenance.scalar = verify::to_string(options.scalar);
+  provenance.certified = false;
+  provenance.not_certified_reason = "dead-reckoning gains ([synthesis] dead_reckoning, --emit-dead-reckoning): (27) "
+                                    "cannot hold for them (forced c1 < 0), no solve; leak 0";
+  provenance.margin = d.margin;
+  provenance.alpha_min = std::numeric_limits<double>::quiet_NaN();
+  record_constants(provenance, r.constants);
+  provenance.constant_sources = sources_text(r.constants, r.sources);
+  provenance.normalization = "K = " + number(r.normalization.k_max) + " I";
+  GainsProvenance gains_provenance;
+  gains_provenance.synthesis = provenance;
+  EmittedGains output = render_gains(model, r.K, r.L, r.Q, gains_provenance);
+  const verify::GainsRecord record = verify::parse_gains_record(output.record_text, output.record_filename, model);
+  verify::VerifyOptions verify_options = options.verify;
+  verify_options.scalar = options.scalar;
+  r.verification = verify::verify_gains(model, record, verify_options);
+  r.emitted = std::move(output);
+  r.outcome = SynthesisOutcome::kNotCertified;
+  r.summary = "written NOT CERTIFIED: dead-reckoning gains (--emit-dead-reckoning), leak " + number(d.max_leak);
+  r.explanation = why + "\nFailed checks: " + failed_checks(*r.verification) + ".";
+  return r;
+}
+
 }  // namespace
 
 std::string to_string(SynthesisOutcome outcome) {
@@ -233,6 +329,8 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
                     "pass --trust-declared-constants to write gains marked NOT CERTIFIED.";
     return finish(r);
   }
+
+  if (!model.synthesis.dead_reckoning.empty()) return finish(synthesize_dead_reckoning(model, options, problem, r));
 
   // 2. The margin problem of (27).
   r.solution = solve_margin(problem, options.solver, options.solver_options);
@@ -321,12 +419,7 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
   provenance.certified = !trusted;
   provenance.margin = r.certificate->margin;
   provenance.alpha_min = std::numeric_limits<double>::quiet_NaN();
-  provenance.epsilon1 = r.constants.epsilon1;
-  provenance.epsilon2 = r.constants.epsilon2;
-  provenance.nu = r.constants.nu;
-  provenance.rho = r.constants.rho;
-  provenance.beta = r.constants.beta;
-  provenance.eta = r.constants.eta;
+  record_constants(provenance, r.constants);
   provenance.constant_sources = sources_text(r.constants, r.sources);
   if (r.assumption3.verdict == verify::Verdict::kNotChecked) {
     // Generic model: f is unknown, so the certificate holds for f satisfying the declared constants.

@@ -133,6 +133,7 @@ std::string synthesis_report_json(const SynthesisReport& r) {
   d["objective"] = r.objective == models::SynthesisObjective::kLeak ? "leak" : "margin";
   d["margin_optimal"] = design_json(r.margin_optimal);
   d["leak_optimal"] = design_json(r.leak_optimal);
+  d["dead_reckoning"] = design_json(r.dead_reckoning);
   d["min_margin"] = r.objective == models::SynthesisObjective::kLeak ? number_or_null(r.min_margin) : json(nullptr);
   if (r.leak_search) {
     d["leak_search"] = {{"evaluations", r.leak_search->evaluations}, {"status", r.leak_search->status}};
@@ -233,6 +234,7 @@ std::string synthesis_report_table(const SynthesisReport& r) {
     return "margin t = " + g(p.margin) + ", leak " + out + " (largest " + g(p.max_leak, 3) + ")";
   };
   if (r.margin_optimal) t << "  margin-optimal " << leak_text(*r.margin_optimal) << "\n";
+  if (r.dead_reckoning) t << "  dead reckoning " << leak_text(*r.dead_reckoning) << " (NOT CERTIFIABLE)\n";
   if (r.leak_optimal) {
     t << "  leak-optimal   " << leak_text(*r.leak_optimal) << " at min_margin " << g(r.min_margin);
     if (r.leak_search) t << " (COBYLA, " << r.leak_search->evaluations << " evaluations, " << r.leak_search->status << ")";

@@ -18,6 +18,7 @@
 #include "spoofguard/synth/synthesis.hpp"
 #include "spoofguard/tools/command_line.hpp"
 #include "spoofguard/verify/atomic_write.hpp"
+#include "../../verify/src/gnuplot.hpp"  // run_gnuplot: no shell between a user path and gnuplot
 
 namespace {
 
@@ -59,6 +60,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", ss::synth_generator_string());
   std::string model_file, out_dir, solver = "ipopt", scalar = "double", json_file, sdpa_file;
   bool trust = false, verbose = false;
+  int sweep_margins = 0;
+  bool emit_dead_reckoning = false;
   app.add_option("MODEL", model_file, "model file (TOML, docs/model-format.md)")->required();
   app.add_option("--out", out_dir, "output directory for <name>_gains.hpp and <name>_gains.json (created if missing)")
       ->required();
@@ -71,6 +74,13 @@ int main(int argc, char** argv) {
                  "also write the margin problem in SDPA sparse format (CSDP, SDPA, DSDP, MOSEK) to this file");
   app.add_flag("--trust-declared-constants", trust,
                "use declared Assumption-3 constants verify finds invalid; the output is marked NOT CERTIFIED");
+  app.add_option("--sweep-margin", sweep_margins,
+                 "also minimize the leak at N margins from t*/N to the largest t* and write DIR/tradeoff.csv and "
+                 "DIR/tradeoff.png (certified margin against leak; DIR = --out)")
+      ->check(CLI::Range(2, 200));
+  app.add_flag("--emit-dead-reckoning", emit_dead_reckoning,
+               "[synthesis] dead_reckoning: write the dead-reckoning gains although (27) cannot hold for them; the "
+               "output is marked NOT CERTIFIED");
   app.add_flag("--verbose", verbose, "solver progress (Ipopt's iteration log, the stages) on stderr");
   if (const auto exit_code = spoofguard::tools::parse_command_line(app, argc, argv, "spoofguard-synth")) {
     return *exit_code;
@@ -119,6 +129,8 @@ int main(int argc, char** argv) {
     options.scalar = scalar == "float" ? sv::ScalarType::kFloat : sv::ScalarType::kDouble;
     options.trust_declared_constants = trust;
     options.export_sdpa = app.count("--export-sdpa") > 0;
+    options.sweep_margins = sweep_margins;
+    options.accept_dead_reckoning = emit_dead_reckoning;
     if (verbose) options.solver_options.log = &std::cerr;
     const ss::SynthesisReport report = ss::synthesize(model, options);
 
@@ -139,13 +151,33 @@ int main(int argc, char** argv) {
       staged.emplace_back(record_file, report.emitted->record_text, "--out");
     }
     if (report.sdpa) staged.emplace_back(sdpa_file, *report.sdpa, "--export-sdpa");
+    const fs::path tradeoff_csv = fs::path(out_dir) / "tradeoff.csv", tradeoff_gp = fs::path(out_dir) / "tradeoff.gp",
+                   tradeoff_png = fs::path(out_dir) / "tradeoff.png";
+    if (writes && !report.tradeoff.empty()) {
+      std::error_code error;
+      fs::create_directories(out_dir, error);
+      if (error) throw sm::InputError(out_dir, "--out", "expected a directory that can be created: " + error.message());
+      staged.emplace_back(tradeoff_csv, ss::tradeoff_csv(report), "--sweep-margin");
+      staged.emplace_back(tradeoff_gp, ss::tradeoff_gnuplot_script(report, tradeoff_csv, tradeoff_png), "--sweep-margin");
+    }
     if (app.count("--json") > 0) staged.emplace_back(json_file, ss::synthesis_report_json(report), "--json");
     for (sv::StagedFile& file : staged) file.commit();
     std::fputs(ss::synthesis_report_table(report).c_str(), stdout);
+    if (writes && !report.tradeoff.empty()) {
+      std::printf("spoofguard-synth: wrote %s (%zu margins)\n", tradeoff_csv.c_str(), report.tradeoff.size());
+      const int status = sv::detail::run_gnuplot(tradeoff_gp, fs::path(out_dir) / "gnuplot.log");
+      if (status == 0) {
+        std::printf("spoofguard-synth: wrote %s\n", tradeoff_png.c_str());
+      } else {
+        std::printf("spoofguard-synth: %s not drawn (%s); the CSV and %s are written\n", tradeoff_png.c_str(),
+                    status < 0 ? "gnuplot is not installed" : "gnuplot failed, see gnuplot.log", tradeoff_gp.c_str());
+      }
+    }
     if (writes) {
       std::printf("spoofguard-synth: wrote %s\nspoofguard-synth: wrote %s\n", header_file.c_str(), record_file.c_str());
       if (report.outcome == ss::SynthesisOutcome::kNotCertified) {
-        std::printf("spoofguard-synth: the gains are NOT CERTIFIED (declared constants trusted)\n");
+        std::printf("spoofguard-synth: the gains are NOT CERTIFIED (%s)\n",
+                    report.dead_reckoning ? "dead reckoning: (27) cannot hold" : "declared constants trusted");
       }
       return kExitOk;
     }

@@ -118,5 +118,42 @@ TEST(LeakObjective, SweepGivesCertifiedPointsFromSmallToLargestMargin) {
   EXPECT_LT(r.tradeoff.front().max_leak, r.tradeoff.back().max_leak);
 }
 
+TEST(DeadReckoning, IsInfeasibleForcedByC1AndLeaksNothing) {
+  const models::Model model = heading_with("dead_reckoning = [\"x\", \"y\", \"phi\"]\n");
+  const SynthesisReport refused = synthesize(model);
+  EXPECT_EQ(refused.outcome, SynthesisOutcome::kInfeasible);
+  EXPECT_FALSE(writes_output(refused.outcome));
+  ASSERT_TRUE(refused.dead_reckoning.has_value());
+  EXPECT_LT(refused.dead_reckoning->margin, 0.0);
+  EXPECT_FALSE(refused.dead_reckoning->certified);
+  EXPECT_LE(refused.dead_reckoning->max_leak, 1e-14);
+  EXPECT_NE(refused.explanation.find("c1"), std::string::npos) << refused.explanation;
+  // The structure really is dead reckoning: no state row of K^-1 L^T.
+  EXPECT_EQ((refused.K.inverse() * refused.L.transpose()).topRows(3).cwiseAbs().maxCoeff(), 0.0);
+
+  SynthesisOptions consent;
+  consent.accept_dead_reckoning = true;
+  const SynthesisReport written = synthesize(model, consent);
+  ASSERT_EQ(written.outcome, SynthesisOutcome::kNotCertified) << written.summary;
+  ASSERT_TRUE(written.emitted.has_value());
+  EXPECT_NE(written.emitted->header_text.find("NOT CERTIFIED"), std::string::npos);
+  // verify on the record as written: (27) fails, and the runtime observer leaks nothing.
+  const verify::VerificationReport& v = *written.verification;
+  EXPECT_EQ(v.lmi->verdict, verify::Verdict::kFail);
+  for (double l : v.identifiability->simulated->leak) EXPECT_LE(l, 1e-12);
+}
+
+TEST(DeadReckoning, PartialStructureAndUnknownStatesAreRefused) {
+  EXPECT_THROW(synthesize(heading_with("dead_reckoning = [\"x\", \"y\"]\n")), models::InputError);
+  try {
+    heading_with("dead_reckoning = [\"x\", \"z\"]\n");
+    FAIL() << "accepted";
+  } catch (const models::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("synthesis.dead_reckoning"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("x, y, phi"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(heading_with("dead_reckoning = [\"x\", \"x\"]\n"), models::InputError);
+}
+
 }  // namespace
 }  // namespace spoofguard::synth

@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace spoofguard::models {
 
@@ -62,6 +63,9 @@ struct SynthesisSection {  // [synthesis], optional, documented defaults
   /// objective "leak": (27) must keep at least this margin (relative to k_max, like t); absent =
   /// half the largest margin found
   std::optional<double> min_margin;
+  /// states (indices into x) not corrected from the measurement: rows of K^-1 L^T fixed to zero, the
+  /// paper's structure (x^ is dead reckoning); empty: every state may be corrected
+  std::vector<int> dead_reckoning;
 };
 
 /// Bounds of spoofguard-verify's checks (optional [verify] table, docs/model-format.md).

@@ -30,6 +30,9 @@ struct SynthesisOptions {
   /// --sweep-margin N: also minimize the leak at N margins from t*/N to t* (t* the largest) and fill
   /// SynthesisReport::tradeoff (0: no sweep).
   int sweep_margins = 0;
+  /// [synthesis] dead_reckoning: write the dead-reckoning gains although (27) cannot hold for them,
+  /// marked NOT CERTIFIED (--emit-dead-reckoning; explicit consent, like trust_declared_constants).
+  bool accept_dead_reckoning = false;
 };
 
 /// One design: the margin t of the margin problem (free nu at 0; the written nu takes half of it)
@@ -87,6 +90,9 @@ struct SynthesisReport {
   std::optional<DesignPoint> leak_optimal;
   double min_margin = 0;
   std::optional<LeakSolution> leak_search;
+  /// [synthesis] dead_reckoning: the paper-structure gains (K = k_max I, K^-1 L^T = [0; 0.2 (I - A_ft)]):
+  /// their (27) margin (negative: infeasible for every gain of this structure) and leak (0).
+  std::optional<DesignPoint> dead_reckoning;
   /// --sweep-margin: the leak-optimal design at each margin (increasing margin).
   std::vector<DesignPoint> tradeoff;
 
