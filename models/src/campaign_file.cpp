@@ -92,6 +92,19 @@ const char* family_kind_name(AttackFamily::Kind kind) {
   return "?";
 }
 
+void replace_model(Campaign& campaign, const std::filesystem::path& model_file, const std::string& file,
+                   const std::string& key) {
+  Model model = load_model(model_file);
+  const Model& base = campaign.base.model;
+  if (model.n() != base.n() || model.m() != base.m() || model.q() != base.q() || model.kind != base.kind ||
+      model.name != base.name) {
+    throw InputError(file, key, "expected a model of the scenario's name, kind and sizes (n, m, q), got " + model_file.string());
+  }
+  campaign.base.model = std::move(model);
+  campaign.base.model_file = model_file;
+  campaign.base.plant_wheelbase = campaign.base.model.vehicle.wheelbase;
+}
+
 Campaign load_campaign(const std::filesystem::path& file) {
   const std::string label = file.string();
   const std::string text = read_input_file(file);
@@ -128,18 +141,7 @@ Campaign load_campaign(const std::filesystem::path& file) {
     t.fail("scenario", "expected a scenario of a car_like model (campaigns drive a vehicle), got model.kind generic");
   }
   if (c.base.gains_file.empty()) t.fail("scenario", "expected a scenario that names its gains record (scenario.gains)");
-  if (t.has("model")) {
-    // A model with other alarm values (e.g. the one --calibrate wrote); everything else must match.
-    const std::filesystem::path model_file = resolve(file, t.string("model"));
-    Model model = load_model(model_file);
-    if (model.n() != c.base.model.n() || model.m() != c.base.model.m() || model.q() != c.base.model.q() ||
-        model.kind != c.base.model.kind) {
-      t.fail("model", "expected a model of the scenario's kind and sizes (n, m, q), got " + model_file.string());
-    }
-    c.base.model = std::move(model);
-    c.base.model_file = model_file;
-    c.base.plant_wheelbase = c.base.model.vehicle.wheelbase;
-  }
+  if (t.has("model")) replace_model(c, resolve(file, t.string("model")), label, "campaign.model");
   const std::int64_t runs = t.integer("runs");
   if (runs < 1 || runs > 10000000) t.fail("runs", "expected an integer in [1, 10000000], got " + std::to_string(runs));
   c.runs = static_cast<int>(runs);
@@ -209,7 +211,13 @@ Campaign load_campaign(const std::filesystem::path& file) {
 
   if (const toml::node* node = root.get("calibration")) {
     const TableReader k(*node->as_table(), label, "calibration");
-    k.allow_only({"target_false_alarm_rate", "persistence"});
+    k.allow_only({"target_false_alarm_rate", "persistence", "margin"});
+    if (k.has("margin")) {
+      c.calibration.margin = k.number("margin");
+      if (!(c.calibration.margin >= 1 && c.calibration.margin <= 100)) {
+        k.fail("margin", "expected a factor in [1, 100] on the calibrated threshold, got " + format_number(c.calibration.margin));
+      }
+    }
     if (k.has("target_false_alarm_rate")) {
       const double rate = k.number("target_false_alarm_rate");
       if (!(rate >= 0 && rate < 1)) k.fail("target_false_alarm_rate", "expected a fraction of runs in [0, 1), got " + format_number(rate));

@@ -20,3 +20,4 @@ spoofguard_add_test(verify_disturbance_simulation_test SOURCES disturbance_simul
 spoofguard_add_test(verify_campaign_test SOURCES campaign_test.cpp LIBS spoofguard::verify nlohmann_json::nlohmann_json)
 target_compile_definitions(verify_campaign_test PRIVATE SPOOFGUARD_SIM="$<TARGET_FILE:spoofguard-sim>")
 add_dependencies(verify_campaign_test spoofguard-sim)
+spoofguard_add_test(verify_calibration_test SOURCES calibration_test.cpp LIBS spoofguard::verify)

@@ -53,16 +53,16 @@ Split split(const std::vector<RunRecord>& records) {
   return s;
 }
 
-/// The smallest threshold at which at most floor(target n) of the runs raise.
-double threshold_for(const std::vector<RunRecord>&, const std::vector<DetectorTrace>& traces,
-                     const std::vector<std::size_t>& runs, TraceOf input, int persistence, double target) {
+/// The smallest threshold at which at most floor(target n) of the runs raise, times the margin.
+double threshold_for(const std::vector<DetectorTrace>& traces, const std::vector<std::size_t>& runs, TraceOf input,
+                     int persistence, double target, double margin) {
   std::vector<double> levels;
   for (std::size_t i : runs) levels.push_back(sustained_level(input(traces[i]), persistence));
   std::sort(levels.begin(), levels.end());
   const auto allowed = static_cast<std::size_t>(std::floor(target * static_cast<double>(levels.size()) + 1e-9));
   const double level = levels[levels.size() - 1 - std::min(allowed, levels.size() - 1)];
   // The model file wants a threshold > 0 (a noise-free campaign has levels of 0).
-  return std::max(level, 1e-9);
+  return std::max(level * margin, 1e-9);
 }
 
 double raise_rate(const std::vector<DetectorTrace>& traces, const std::vector<std::size_t>& runs, TraceOf input,
@@ -159,19 +159,20 @@ CalibrationResult calibrate(const models::Campaign& campaign, const std::vector<
   CalibrationResult result;
   result.dt = campaign.base.model.dt;
   result.target_false_alarm_rate = campaign.calibration.target_false_alarm_rate;
+  result.margin = campaign.calibration.margin;
   result.calibration_runs = static_cast<int>(s.calibration.size());
   result.held_out_runs = static_cast<int>(s.held_out.size());
   result.attacked_runs = static_cast<int>(s.attacked.size());
   const double target = result.target_false_alarm_rate;
   for (int persistence : campaign.calibration.persistence) {
-    const double threshold = threshold_for(records, traces, s.calibration, alarm_input, persistence, target);
+    const double threshold = threshold_for(traces, s.calibration, alarm_input, persistence, target, campaign.calibration.margin);
     result.candidates.push_back(evaluate(records, traces, s, alarm_input, threshold, persistence, result.dt));
   }
   result.alarm = *std::min_element(result.candidates.begin(), result.candidates.end(),
                                    [](const DetectorEvaluation& a, const DetectorEvaluation& b) { return cost(a) < cost(b); });
   const double nominal = traces.empty() ? 0.0 : traces.front().chi_square_threshold;
   result.chi_square_nominal = evaluate(records, traces, s, chi_square_input, nominal, 1, result.dt);
-  const double calibrated = threshold_for(records, traces, s.calibration, chi_square_input, 1, target);
+  const double calibrated = threshold_for(traces, s.calibration, chi_square_input, 1, target, campaign.calibration.margin);
   result.chi_square_calibrated = evaluate(records, traces, s, chi_square_input, calibrated, 1, result.dt);
   return result;
 }
@@ -179,6 +180,7 @@ CalibrationResult calibrate(const models::Campaign& campaign, const std::vector<
 std::string calibration_json(const CalibrationResult& r) {
   nlohmann::ordered_json j;
   j["target_false_alarm_rate"] = r.target_false_alarm_rate;
+  j["margin"] = r.margin;
   j["false_alarm_rate_means"] = "fraction of attack-free runs of the campaign's duration with at least one alarm";
   j["calibration_runs"] = r.calibration_runs;
   j["held_out_runs"] = r.held_out_runs;

@@ -106,10 +106,16 @@ void write_campaign_output(const fs::path& dir, const std::vector<sv::RunRecord>
   }
 }
 
+sm::Campaign load(const std::string& campaign_file, const CampaignCommand& command) {
+  sm::Campaign campaign = sm::load_campaign(campaign_file);
+  if (!command.model.empty()) sm::replace_model(campaign, command.model, command.model, "--model");
+  return campaign;
+}
+
 }  // namespace
 
 int run_campaign_command(const std::string& campaign_file, const CampaignCommand& command) {
-  const sm::Campaign campaign = sm::load_campaign(campaign_file);
+  const sm::Campaign campaign = load(campaign_file, command);
   const sv::GainsRecord gains = sv::load_gains_record(campaign.base.gains_file, campaign.base.model);
   int shard = 1, shards = 1;
   if (!command.shard.empty()) std::tie(shard, shards) = parse_shard(command.shard, campaign.runs);
@@ -152,7 +158,7 @@ int merge_command(const std::vector<std::string>& shard_dirs, const CampaignComm
 }
 
 int calibrate_command(const std::string& campaign_file, const CampaignCommand& command) {
-  const sm::Campaign campaign = sm::load_campaign(campaign_file);
+  const sm::Campaign campaign = load(campaign_file, command);
   const sv::GainsRecord gains = sv::load_gains_record(campaign.base.gains_file, campaign.base.model);
   std::vector<int> indices(static_cast<std::size_t>(campaign.runs));
   for (int i = 0; i < campaign.runs; ++i) indices[static_cast<std::size_t>(i)] = i;

@@ -12,6 +12,7 @@ struct CampaignCommand {
   int jobs = 0;        ///< threads, 0: all cores
   bool quiet = false;
   bool no_figures = false;
+  std::string model;   ///< another model file for the campaign (e.g. the calibrated one), empty: the scenario's
 };
 
 /// Runs the campaign (or one shard) into out_dir: runs.csv, summary.json, campaign.json, figures.

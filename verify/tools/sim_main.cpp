@@ -147,8 +147,13 @@ int main(int argc, char** argv) {
                                           "and the model file with the calibrated [alarm]");
   auto* merge_option = app.add_option("--merge", merge_dirs, "merge the output folders of a campaign's shards into --out");
   auto* shard_option = app.add_option("--shard", shard, "with --campaign: run the I-th of N disjoint slices (I/N)");
+  std::string campaign_model;
+  auto* model_option = app.add_option("--model", campaign_model,
+                 "with --campaign/--calibrate: this model file instead of the scenario's (same name, kind and sizes; "
+                 "e.g. the one --calibrate wrote)");
   app.add_option("--jobs", jobs, "with --campaign/--calibrate: threads (default: all cores)")->check(CLI::NonNegativeNumber);
   shard_option->needs(campaign_option);
+  model_option->excludes(merge_option)->excludes(scenario_option);
   scenario_option->excludes(campaign_option)->excludes(calibrate_option)->excludes(merge_option);
   campaign_option->excludes(calibrate_option)->excludes(merge_option);
   calibrate_option->excludes(merge_option);
@@ -176,7 +181,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    const spoofguard::tools::CampaignCommand command{out_dir, shard, jobs, quiet, no_figures};
+    const spoofguard::tools::CampaignCommand command{out_dir, shard, jobs, quiet, no_figures, campaign_model};
     if (!campaign_file.empty()) return spoofguard::tools::run_campaign_command(campaign_file, command);
     if (!calibrate_file.empty()) return spoofguard::tools::calibrate_command(calibrate_file, command);
     if (!merge_dirs.empty()) return spoofguard::tools::merge_command(merge_dirs, command);

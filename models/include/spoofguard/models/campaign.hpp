@@ -44,6 +44,7 @@ struct DisturbanceRanges {
 struct CalibrationSpec {
   double target_false_alarm_rate = 0.01;  // fraction of attack-free runs allowed a false alarm
   std::vector<int> persistence{1, 5, 10, 20, 40};  // on_steps candidates
+  double margin = 1.0;  // the threshold is margin times the level the calibration runs allow (>= 1)
 };
 
 struct Campaign {
@@ -63,6 +64,11 @@ struct Campaign {
 
 /// Reads and validates a campaign and the scenario it names; throws InputError (file, key, expected).
 Campaign load_campaign(const std::filesystem::path& file);
+
+/// Runs the campaign with another model file of the same name, kind and sizes (e.g. the one with the
+/// alarm spoofguard-sim --calibrate wrote); InputError(file, key, ...) otherwise.
+void replace_model(Campaign& campaign, const std::filesystem::path& model_file, const std::string& file,
+                   const std::string& key);
 
 const char* family_kind_name(AttackFamily::Kind kind);
 

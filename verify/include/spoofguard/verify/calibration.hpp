@@ -36,6 +36,7 @@ struct DetectorEvaluation {
 
 struct CalibrationResult {
   double target_false_alarm_rate = 0;
+  double margin = 1;
   int calibration_runs = 0, held_out_runs = 0, attacked_runs = 0;
   DetectorEvaluation alarm;                   ///< the chosen threshold and persistence for |theta^|
   std::vector<DetectorEvaluation> candidates; ///< one per persistence of the campaign
