@@ -63,6 +63,12 @@ TEST(Campaign, SameSeedSameSummaryOtherSeedOtherRuns) {
   const fs::path other = write(work, "other.toml", campaign_text(30, 6));
   ASSERT_EQ(sim("--campaign '" + other.string() + "' --out '" + (work / "c").string() + "' --no-figures --quiet", work).exit_code, 0);
   EXPECT_NE(read(work / "a" / "runs.csv"), read(work / "c" / "runs.csv"));
+  // A reduced campaign (--runs N) gives the full campaign's first N rows.
+  ASSERT_EQ(sim("--campaign '" + file.string() + "' --runs 7 --out '" + (work / "d").string() + "' --no-figures --quiet", work).exit_code, 0);
+  const std::string full = read(work / "a" / "runs.csv"), reduced = read(work / "d" / "runs.csv");
+  std::size_t end = 0;
+  for (int line = 0; line < 8; ++line) end = full.find('\n', end) + 1;
+  EXPECT_EQ(reduced, full.substr(0, end));
 }
 
 TEST(Campaign, ShardsMergedEqualTheWhole) {

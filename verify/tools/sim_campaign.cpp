@@ -109,6 +109,11 @@ void write_campaign_output(const fs::path& dir, const std::vector<sv::RunRecord>
 sm::Campaign load(const std::string& campaign_file, const CampaignCommand& command) {
   sm::Campaign campaign = sm::load_campaign(campaign_file);
   if (!command.model.empty()) sm::replace_model(campaign, command.model, command.model, "--model");
+  if (command.runs > campaign.runs) {
+    throw sm::InputError(campaign_file, "--runs", "expected at most the campaign's " + std::to_string(campaign.runs) +
+                                                      " runs, got " + std::to_string(command.runs));
+  }
+  if (command.runs > 0) campaign.runs = command.runs;
   return campaign;
 }
 

@@ -12,6 +12,7 @@ struct CampaignCommand {
   int jobs = 0;        ///< threads, 0: all cores
   bool quiet = false;
   bool no_figures = false;
+  int runs = 0;        ///< > 0: only the first `runs` runs (a reduced campaign, the same rows as the full one's first)
   std::string model;   ///< another model file for the campaign (e.g. the calibrated one), empty: the scenario's
 };
 

@@ -148,12 +148,17 @@ int main(int argc, char** argv) {
   auto* merge_option = app.add_option("--merge", merge_dirs, "merge the output folders of a campaign's shards into --out");
   auto* shard_option = app.add_option("--shard", shard, "with --campaign: run the I-th of N disjoint slices (I/N)");
   std::string campaign_model;
+  int reduced_runs = 0;
+  auto* runs_option = app.add_option("--runs", reduced_runs,
+                                     "with --campaign/--calibrate: only the first N runs (the same rows as the full "
+                                     "campaign's first N)")->check(CLI::PositiveNumber);
   auto* model_option = app.add_option("--model", campaign_model,
                  "with --campaign/--calibrate: this model file instead of the scenario's (same name, kind and sizes; "
                  "e.g. the one --calibrate wrote)");
   app.add_option("--jobs", jobs, "with --campaign/--calibrate: threads (default: all cores)")->check(CLI::NonNegativeNumber);
   shard_option->needs(campaign_option);
   model_option->excludes(merge_option)->excludes(scenario_option);
+  runs_option->excludes(merge_option)->excludes(scenario_option);
   scenario_option->excludes(campaign_option)->excludes(calibrate_option)->excludes(merge_option);
   campaign_option->excludes(calibrate_option)->excludes(merge_option);
   calibrate_option->excludes(merge_option);
@@ -181,7 +186,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    const spoofguard::tools::CampaignCommand command{out_dir, shard, jobs, quiet, no_figures, campaign_model};
+    const spoofguard::tools::CampaignCommand command{out_dir, shard, jobs, quiet, no_figures, reduced_runs, campaign_model};
     if (!campaign_file.empty()) return spoofguard::tools::run_campaign_command(campaign_file, command);
     if (!calibrate_file.empty()) return spoofguard::tools::calibrate_command(calibrate_file, command);
     if (!merge_dirs.empty()) return spoofguard::tools::merge_command(merge_dirs, command);
