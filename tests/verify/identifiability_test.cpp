@@ -186,6 +186,37 @@ TEST(Identifiability, ProjectorLeakEqualsTheSimulatedLeakOnRandomGains) {
   EXPECT_GE(leaking, 10);  // the comparison is not between zeros
 }
 
+TEST(Identifiability, ATrustedSecondYSensorRemovesTheNeutralDirectionOfY) {
+  // docs/identifiability.md, "Choosing sensors": a fixed point needs C x~ + Phi theta~ = 0; an
+  // unattacked row seeing y forces y~ = 0 there, so only the x direction stays, for every gain.
+  std::ifstream in(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto replace_line = [&text](const std::string& key, const std::string& line) {
+    const std::size_t at = text.find("\n" + key + " = ");
+    text.replace(at + 1, text.find('\n', at + 1) - at - 1, line);
+  };
+  replace_line("C", "C = [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 1, 0]]");
+  replace_line("Phi", "Phi = [[1, 0], [0, 1], [0, 0], [0, 0]]");
+  replace_line("A_f", "A_f = [[10, 0, 0, 0], [0, 10, 0, 0], [0, 0, 10, 0], [0, 0, 0, 10]]");
+  const models::Model model = models::parse_model(text, "second_y.toml");
+  ASSERT_EQ(model.m(), 4);
+  std::mt19937_64 rng(66);
+  int checked = 0;
+  for (int tries = 0; tries < 2000 && checked < 5; ++tries) {
+    const RandomGains g = random_gains(rng, model, 0.4);
+    const models::ObserverMatrices om = models::derive_observer_matrices(model, g.K, g.L, g.Q);
+    const IdentifiabilityCheck c = check_identifiability(model, om.correction_gain, om.attack_gain);
+    if (!c.projector.settles) continue;
+    ++checked;
+    EXPECT_EQ(c.projector.eigenvalue_one_multiplicity, 1);
+    ASSERT_EQ(c.neutral_directions.size(), 1u);
+    EXPECT_NEAR(c.neutral_directions[0].state_part(1), 0.0, 1e-9);  // no y~ in it
+    EXPECT_GT(std::abs(c.neutral_directions[0].state_part(0)), 0.1);  // the x direction stays
+    EXPECT_FALSE(c.simulated.has_value());  // m = 4: the runtime is not instantiated for it
+  }
+  EXPECT_EQ(checked, 5);
+}
+
 TEST(Identifiability, VerdictFailsWhenTheLeakExceedsTheModelsBound) {
   const models::Model base = heading_model();
   const std::string text = std::string("[verify]\nleak_bound = 0.1\n");

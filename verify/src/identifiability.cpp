@@ -84,8 +84,20 @@ std::vector<NeutralDirection> eigenvalue_one_directions(const models::Model& mod
     if (per_channel) {
       d.description = describe_neutral(model, names, static_cast<int>(c), d.state_part);
     } else {
-      d.description = "a combination of state and attack errors that the measurement does not see and that never "
-                      "decays (eigenvalue 1): an attack along it ends in the state estimate";
+      std::string parts;
+      const auto list = [&parts](const VectorXd& v, const std::vector<std::string>& labels, const std::string& hat) {
+        for (Eigen::Index i = 0; i < v.size(); ++i) {
+          if (std::abs(v(i)) > 1e-9) {
+            parts += (parts.empty() ? "" : ", ") + labels[static_cast<std::size_t>(i)] + hat + "~ = " + number_text(v(i));
+          }
+        }
+      };
+      std::vector<std::string> attack_labels;
+      for (int j = 1; j <= q; ++j) attack_labels.push_back("theta" + std::to_string(j));
+      list(d.state_part, names, "");
+      list(d.attack_part, attack_labels, "");
+      d.description = "the errors " + parts + " are invisible in the measurement and never decay (eigenvalue 1): an "
+                      "attack along this direction ends in the state estimate";
     }
     out.push_back(std::move(d));
   }
@@ -121,8 +133,8 @@ VectorXd run_step_attack(const models::Model& model, const models::ObserverMatri
     typename Obs::OutputVector y_runtime{};
     for (int i = 0; i < M; ++i) y_runtime[static_cast<std::size_t>(i)] = y(i);
     const runtime::StepStatus status = observer.step(y_runtime, u);
-    if (status != runtime::StepStatus::kOk) {
-      throw std::invalid_argument("simulated_leak: the observer stopped (numerical failure: the error diverged)");
+    if (status != runtime::StepStatus::kOk) {  // overflow: the error diverged
+      return VectorXd::Constant(N + M + Q, std::numeric_limits<double>::infinity());
     }
     x = model.A * x + models::nonlinearity(model, x, point.u);
     ++steps_run;
@@ -317,7 +329,8 @@ IdentifiabilityCheck check_identifiability(const models::Model& model, const Eig
     check.neutral_directions.push_back(std::move(d));
   }
 
-  if (model.kind == models::ModelKind::kCarLike) {
+  const bool runtime_sizes = model.m() <= 3 && model.q() <= 3;  // the runtime instantiations simulated_leak has
+  if (model.kind == models::ModelKind::kCarLike && runtime_sizes) {
     check.simulated = simulated_leak(model, correction_gain, attack_gain, check.point, kLeakStepAmplitude);
     check.simulated_unit_step = simulated_leak(model, correction_gain, attack_gain, check.point, 1.0);
     for (int j = 0; j < model.q(); ++j) {
@@ -327,6 +340,9 @@ IdentifiabilityCheck check_identifiability(const models::Model& model, const Eig
                          : (std::isfinite(a) == std::isfinite(b) ? 0.0 : std::numeric_limits<double>::infinity());
       check.max_disagreement = std::max(check.max_disagreement, gap);
     }
+  } else if (model.kind == models::ModelKind::kCarLike) {
+    check.simulated_skipped = "not simulated: the runtime is instantiated here for at most 3 outputs and 3 attack "
+                              "channels (the projector leak is still computed)";
   } else {
     check.simulated_skipped = "not simulated: f of a generic model is unknown to spoofguard";
   }
@@ -357,7 +373,7 @@ IdentifiabilityCheck check_identifiability(const models::Model& model, const Eig
     check.verdict = Verdict::kPass;
     check.reason = worst_text + (check.simulated ? "; the simulated leak agrees within " +
                                                        number_text(check.agreement_tolerance)
-                                                 : std::string("; not simulated (f unknown)"));
+                                                 : "; " + check.simulated_skipped);
   }
   return check;
 }
