@@ -147,6 +147,7 @@ TEST(ChiSquare, WindowedNisHasItsChiSquareMeanWithoutAttack) {
   s.noise_std = Eigen::Vector2d(0.1, 0.1);
   sv::SimulationOptions options;
   options.record_detector_trace = true;
+  options.run_chi_square = true;
   const sv::SimulationResult r = sv::simulate(s, sv::load_gains_record(s.gains_file, s.model), options);
   double sum = 0;
   int count = 0;
@@ -154,4 +155,32 @@ TEST(ChiSquare, WindowedNisHasItsChiSquareMeanWithoutAttack) {
   const double dof = options.chi_square.window * 2;
   EXPECT_NEAR(sum / count, dof, 0.15 * dof);
   EXPECT_FALSE(r.metrics.chi_square_first_false_alarm_s.has_value());
+}
+
+// The anchor's known profile (docs/robustness.md): a step shows in the next innovations, a slow
+// drift is followed by the EKF as if it were motion and never shows.
+TEST(ChiSquare, DetectsAStepAtOnceAndMissesASlowDrift) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.noise_std = Eigen::Vector2d(0.1, 0.1);
+  sv::SimulationOptions options;
+  options.run_chi_square = true;
+  const sv::GainsRecord gains = sv::load_gains_record(s.gains_file, s.model);
+  sm::AttackComponent step;
+  step.kind = sm::AttackComponent::Kind::kStep;
+  step.start = 60.0;
+  step.amplitude = 3.0;
+  s.attack[0].components = {step};
+  const sv::SimulationResult stepped = sv::simulate(s, gains, options);
+  ASSERT_TRUE(stepped.metrics.chi_square_delay_s.has_value());
+  EXPECT_LT(*stepped.metrics.chi_square_delay_s, 0.2);
+  EXPECT_FALSE(stepped.metrics.chi_square_first_false_alarm_s.has_value());
+
+  sm::AttackComponent drift;
+  drift.kind = sm::AttackComponent::Kind::kDrift;
+  drift.start = 60.0;
+  drift.rate = 0.05;
+  s.attack[0].components = {drift};
+  const sv::SimulationResult drifted = sv::simulate(s, gains, options);
+  EXPECT_FALSE(drifted.metrics.chi_square_delay_s.has_value());
+  ASSERT_TRUE(drifted.metrics.alarm_delay_s.has_value());  // the attack estimator does see it (6 m by the end)
 }

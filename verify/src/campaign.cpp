@@ -188,6 +188,7 @@ std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const Gain
   SimulationOptions options;
   options.record_trajectory = false;
   options.record_detector_trace = traces != nullptr;
+  options.run_chi_square = true;
   options.chi_square.window = campaign.chi_square_window;
   options.chi_square.false_alarm_probability = campaign.chi_square_false_alarm_probability;
 

@@ -371,7 +371,8 @@ SimulationResult run(const models::Scenario& scenario, const runtime::Gains<doub
     }
     const Eigen::Vector2d applied(input[0], input[1]);
     const Eigen::Vector2d odometry = disturbances.measured_input(applied);
-    const double chi_square_statistic = chi_square.step(y, odometry);
+    const double chi_square_statistic =
+        options.run_chi_square ? chi_square.step(y, odometry) : std::numeric_limits<double>::quiet_NaN();
     if (chi_square_statistic > chi_square.threshold()) {
       if (t >= onset) {
         if (!metrics.chi_square_delay_s) metrics.chi_square_delay_s = t - onset;

@@ -185,6 +185,11 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
 
+  // What a message about an unexpected failure names: the input of the chosen mode.
+  const std::string input_label = !scenario_file.empty()   ? scenario_file
+                                  : !campaign_file.empty()  ? campaign_file
+                                  : !calibrate_file.empty() ? calibrate_file
+                                                            : merge_dirs.front();
   try {
     const spoofguard::tools::CampaignCommand command{out_dir, shard, jobs, quiet, no_figures, reduced_runs, campaign_model};
     if (!campaign_file.empty()) return spoofguard::tools::run_campaign_command(campaign_file, command);
@@ -247,9 +252,9 @@ int main(int argc, char** argv) {
                  error.code().message().c_str());
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "spoofguard-sim: %s: out of memory while reading or simulating the scenario\n",
-                 scenario_file.c_str());
+                 input_label.c_str());
   } catch (const std::exception& error) {
-    std::fprintf(stderr, "spoofguard-sim: %s: %s\n", scenario_file.c_str(), one_line(error.what()).c_str());
+    std::fprintf(stderr, "spoofguard-sim: %s: %s\n", input_label.c_str(), one_line(error.what()).c_str());
   }
   return kExitBadInput;
 }

@@ -33,8 +33,9 @@ struct SimulationMetrics {
 /// What a run records beside its metrics.
 struct SimulationOptions {
   bool record_trajectory = true;        ///< false: metrics only (campaigns; the columns stay empty)
-  bool record_detector_trace = false;   ///< per-step |theta^| and the anchor's statistic (calibration)
-  ChiSquareSettings chi_square;         ///< the anchor detector run beside the observer
+  bool record_detector_trace = false;   ///< per-step |theta^| and the anchor's statistic (calibration; needs the anchor)
+  bool run_chi_square = false;          ///< run the chi-square anchor beside the observer (campaigns; an EKF per step)
+  ChiSquareSettings chi_square;         ///< its settings
 };
 
 /// Per-step detector inputs, for choosing thresholds after the fact (spoofguard-sim --calibrate).
