@@ -38,6 +38,15 @@ std::vector<Eigen::Vector3d> dead_reckoning(const Eigen::Vector3d& x0, const std
   return out;
 }
 
+/// A step (size = amplitude [m]) or a drift (size = rate [m/s]) from t = 60 s.
+sm::AttackComponent component(sm::AttackComponent::Kind kind, double size) {
+  sm::AttackComponent c;
+  c.kind = kind;
+  c.start = 60.0;
+  (kind == sm::AttackComponent::Kind::kDrift ? c.rate : c.amplitude) = size;
+  return c;
+}
+
 }  // namespace
 
 TEST(Dropouts, AreNanBurstsOfTheDeclaredLengthAndSeeded) {
@@ -165,21 +174,13 @@ TEST(ChiSquare, DetectsAStepAtOnceAndMissesASlowDrift) {
   sv::SimulationOptions options;
   options.run_chi_square = true;
   const sv::GainsRecord gains = sv::load_gains_record(s.gains_file, s.model);
-  sm::AttackComponent step;
-  step.kind = sm::AttackComponent::Kind::kStep;
-  step.start = 60.0;
-  step.amplitude = 3.0;
-  s.attack[0].components = {step};
+  s.attack[0].components = {component(sm::AttackComponent::Kind::kStep, 3.0)};
   const sv::SimulationResult stepped = sv::simulate(s, gains, options);
   ASSERT_TRUE(stepped.metrics.chi_square_delay_s.has_value());
   EXPECT_LT(*stepped.metrics.chi_square_delay_s, 0.2);
   EXPECT_FALSE(stepped.metrics.chi_square_first_false_alarm_s.has_value());
 
-  sm::AttackComponent drift;
-  drift.kind = sm::AttackComponent::Kind::kDrift;
-  drift.start = 60.0;
-  drift.rate = 0.05;
-  s.attack[0].components = {drift};
+  s.attack[0].components = {component(sm::AttackComponent::Kind::kDrift, 0.05)};
   const sv::SimulationResult drifted = sv::simulate(s, gains, options);
   EXPECT_FALSE(drifted.metrics.chi_square_delay_s.has_value());
   ASSERT_TRUE(drifted.metrics.alarm_delay_s.has_value());  // the attack estimator does see it (6 m by the end)
