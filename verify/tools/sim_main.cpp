@@ -123,7 +123,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "spoofguard-sim: closed-loop simulation of the observer (21) with the realizable attack "
       "update (22) and the path-following controller (15)-(16).\nWrites DIR/trajectory.csv, "
-      "DIR/metrics.json, DIR/path.png and DIR/attack.png (docs/simulation.md).",
+      "DIR/metrics.json, DIR/path.png and DIR/attack.png (docs/simulation.md).\nWith --campaign, --merge or "
+      "--calibrate: robustness campaigns and the calibrated alarm (docs/robustness.md).",
       "spoofguard-sim"};
   app.footer("Exit status: 0 done; 2 bad input, usage or numerical trouble (one line on stderr naming\n"
              "the file, the key and what was expected; nothing is written), also when --compiled-gains\n"
@@ -171,7 +172,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "output directory (created if missing)")->required();
   app.add_option("--json", json_file, "also write the metrics (as in DIR/metrics.json) to this file");
   app.add_flag("--quiet", quiet, "print only errors and warnings (no metrics table)");
-  app.add_flag("--no-figures", no_figures, "skip path.png and attack.png");
+  app.add_flag("--no-figures", no_figures, "skip path.png and attack.png (a campaign's summary.png and noise_sweep.png)");
   app.set_version_flag("--version", kVersion);
   if (const auto exit_code = spoofguard::tools::parse_command_line(app, argc, argv, "spoofguard-sim")) {
     return *exit_code;
