@@ -1,16 +1,19 @@
 # `cmake --install <build> --prefix P` (docs/firmware.md):
 #   P/include/spoofguard/runtime/*.hpp            the header-only runtime
 #   P/bin/spoofguard-{synth,verify,sim,emit}      the tools
-#   P/lib/cmake/spoofguard/                       spoofguardConfig.cmake + version file, exporting
+#   P/share/cmake/spoofguard/                     spoofguardConfig.cmake + version file, exporting
 #                                                 spoofguard::runtime and spoofguard_generate_gains()
 #   P/share/spoofguard/models/                    the model files, scenarios, paths and gain records
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(SPOOFGUARD_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/spoofguard" CACHE STRING
+# share/, not lib/<multiarch>/: the package is architecture-independent (a header-only runtime and
+# host tools), and a cross build for another architecture searches share/cmake but not the
+# host's multiarch libdir.
+set(SPOOFGUARD_INSTALL_CMAKEDIR "${CMAKE_INSTALL_DATADIR}/cmake/spoofguard" CACHE STRING
     "Where spoofguardConfig.cmake is installed, relative to the prefix")
 
-install(TARGETS spoofguard_runtime EXPORT spoofguardTargets)
+install(TARGETS spoofguard_runtime EXPORT spoofguardTargets INCLUDES DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/runtime/include/" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
         FILES_MATCHING PATTERN "*.hpp")
 install(TARGETS spoofguard-synth spoofguard-verify spoofguard-sim spoofguard-emit

@@ -3,7 +3,7 @@
 #   cmake -S examples/cortex_m4 -B build/cortex_m4 \
 #         -DCMAKE_TOOLCHAIN_FILE=examples/cortex_m4/arm-none-eabi.cmake -DCMAKE_PREFIX_PATH=<prefix>
 #   cmake --build build/cortex_m4
-#   python3 examples/cortex_m4/check_image.py build/cortex_m4/firmware.elf
+#   python3 examples/cortex_m4/check_image.py build/cortex_m4/firmware.elf --map build/cortex_m4/firmware.map
 cmake_minimum_required(VERSION 3.25)
 project(spoofguard_cortex_m4 LANGUAGES C CXX)
 
@@ -16,7 +16,8 @@ spoofguard_generate_gains(TARGET vehicle_gains MODEL "${FIRMWARE_MODEL}" SCALAR 
 add_executable(firmware main.cpp firmware_loop.cpp startup.c)
 set_target_properties(firmware PROPERTIES SUFFIX ".elf")
 target_link_libraries(firmware PRIVATE vehicle_gains)
-target_compile_options(firmware PRIVATE -Wall -Wextra -Werror
+# -Os here, after any CMAKE_BUILD_TYPE flags: the documented sizes are for -Os whatever the build type.
+target_compile_options(firmware PRIVATE -Os -Wall -Wextra -Werror
   $<$<COMPILE_LANGUAGE:CXX>:-Wdouble-promotion -Wconversion -Wshadow>)
 target_link_options(firmware PRIVATE "-T${CMAKE_CURRENT_SOURCE_DIR}/stm32f4.ld"
   "-Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/firmware.map" -Wl,--print-memory-usage)

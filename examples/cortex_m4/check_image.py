@@ -1,19 +1,29 @@
 #!/usr/bin/env python3
 """Inspects a linked firmware image (docs/firmware.md, "What CI checks").
 
-1. No heap, exceptions or RTTI anywhere in the image: no symbol (defined or referenced) of malloc,
-   free, operator new/delete, the C++ exception ABI, the unwinder, or type_info.
-2. The step path: every function reachable by direct calls and tail calls from the tick entry
-   (default spoofguard_tick), from the disassembly. None of them may be a double-precision
-   soft-float helper (__aeabi_d*, __*df*): the Cortex-M4F FPU is single precision.
-3. Sizes: the code of one step (the reachable functions except the C/math library), the library
-   functions it calls, and the state objects (nm sizes). Budgets: step code <= --max-step-code,
-   state <= --max-state bytes.
+  check_image.py firmware.elf --map firmware.map [--entry spoofguard_tick] [--json FILE]
 
-Exit 0 when everything holds, 1 when a check fails, 2 on bad usage or a missing tool. Prints a
-table; --json FILE also writes the figures.
+1. No heap, exceptions or RTTI anywhere in the image: no symbol (defined or referenced) of
+   malloc/free/sbrk, operator new/delete, the C++ exception ABI, the unwinder, the throw helpers,
+   or type_info.
+2. The step path: every function reachable by direct calls and tail calls from the tick entry,
+   from the disassembly (by address, so aliases such as C1/C2 constructors are one function).
+   A reachable function with an indirect branch (blx/bx rN, ldr/mov pc) fails the check: what it
+   calls cannot be followed. No reachable function may be a double-precision soft-float helper
+   (__aeabi_d*, __*df3, ...), a double-precision libm function (sqrt, floor, __ieee754_sqrt, ...)
+   or hold a double-precision instruction (.f64): the Cortex-M4F FPU is single precision.
+3. Sizes, attributed by input file from the linker map: the step code is the reachable functions
+   from the project's own objects (observer, controller, path projection and the glue), the
+   library part is what comes from archives (libm, libc, libgcc) and is reported, not counted.
+   The state is the ControlLoop object (--state); every other RAM object of the project's own
+   objects is listed. The worst-case stack of one tick: the deepest chain of prologue frames
+   (push, vpush, sub sp) over the reachable call graph, library functions included.
+   Budgets: step code <= --max-step-code, state <= --max-state bytes.
+
+Exit 0 when everything holds, 1 when a check fails, 2 on bad usage or a missing tool.
 """
 import argparse
+import bisect
 import json
 import re
 import shutil
@@ -21,35 +31,41 @@ import subprocess
 import sys
 
 FORBIDDEN = [
-    (re.compile(r"^_?(malloc|free|calloc|realloc|memalign|posix_memalign|aligned_alloc|_malloc_r|_free_r|_calloc_r|_realloc_r|_sbrk|_sbrk_r)$"), "heap"),
+    (re.compile(r"^_?_?(malloc|free|calloc|realloc|memalign|valloc|pvalloc|posix_memalign|aligned_alloc|mallinfo|"
+                r"malloc_\w+|_malloc_r|_free_r|_calloc_r|_realloc_r|_memalign_r|_mallinfo_r|__malloc_lock|"
+                r"__malloc_unlock|_sbrk|_sbrk_r)$"), "heap"),
     (re.compile(r"^_Zn[wa]"), "operator new"),
     (re.compile(r"^_Zd[la]"), "operator delete"),
     (re.compile(r"^__cxa_"), "C++ exception/runtime ABI"),
-    (re.compile(r"^_Unwind_|^__gnu_unwind|^__aeabi_unwind_cpp_pr"), "unwinder"),
+    (re.compile(r"^_Unwind_|^__gnu_unwind|^__gnu_Unwind|^__aeabi_unwind_cpp_pr", re.IGNORECASE), "unwinder"),
     (re.compile(r"^__gxx_personality"), "exception personality"),
     (re.compile(r"^_ZT[IS]"), "RTTI (type_info)"),
-    (re.compile(r"^_ZSt9terminate|^_ZSt17__throw_"), "std::terminate / throw helpers"),
+    (re.compile(r"^_ZSt9terminate|^_ZSt\d+__throw_"), "std::terminate / throw helpers"),
 ]
 # Double-precision helpers of libgcc's soft-float and the ARM EABI run-time.
 DOUBLE_HELPER = re.compile(r"^(__aeabi_d\w+|__aeabi_(f|i|ui|l|ul)2d|__(add|sub|mul|div|neg)df3|"
                            r"__(eq|ne|lt|le|gt|ge|un|cmp)df2|__extendsfdf2|__truncdfsf2|__fix(uns)?df[sdt]i|"
                            r"__float(un)?[sdt]idf)$")
-# Functions of the C and math libraries: reported beside the step code, not counted in it.
-LIBRARY = re.compile(r"^(__ieee754_|__kernel_|__math_|__errno|__aeabi_|__\w+[sd]f\d|memcpy|memset|memmove|"
-                     r"(sin|cos|tan|atan2|atan|sqrt|fabs|floor|ceil|fmod|remainder|hypot|exp|log|pow|copysign|scalbn|rint|"
-                     r"__sin|__cos|__tan|__rem_pio2|__rem_pio2_large|__math_invalid|__math_oflow|__math_uflow|"
-                     r"__math_divzero|__math_xflow|__sincosf|sincos)f?\w*$)")
-BRANCH = re.compile(r"^\s*[0-9a-f]+:\s+(?:[0-9a-f]{4}\s+)*(?:[0-9a-f]{4}\s+)?\s*(bl|blx|b|b\.w|b\.n|bx)\w*(?:\.\w+)?\s+[0-9a-f]+\s+<([^>+]+)(?:\+0x[0-9a-f]+)?>")
+# Double-precision libm: the names without the f suffix, and newlib's double kernels.
+DOUBLE_LIBM = re.compile(r"^(sin|cos|tan|asin|acos|atan|atan2|sinh|cosh|tanh|exp|exp2|expm1|log|log2|log10|log1p|"
+                         r"pow|sqrt|cbrt|hypot|fmod|remainder|floor|ceil|round|trunc|rint|nearbyint|fabs|copysign|"
+                         r"scalbn|ldexp|frexp|modf|__ieee754_\w*[^f]|__kernel_\w*[^f])$")
+DOUBLE_INSTRUCTION = re.compile(r"\.f64\b|\bvmov\s+r\d+,\s*r\d+,\s*d\d+|\bvmov\s+d\d+,\s*r\d+,\s*r\d+")
+INDIRECT = re.compile(r"^\s*[0-9a-f]+:\s+(blx\s+(r\d+|ip|lr)|bx\s+(r\d+|ip)|ldr(\.w)?\s+pc,\s*\[(?!sp\])|mov\s+pc,)")
+BRANCH = re.compile(r"^\s*([0-9a-f]+):\s+(bl|blx|b|b\.w|b\.n|b\w\w|b\w\w\.w|b\w\w\.n|cbz|cbnz)\s+(?:r\d+,\s*)?([0-9a-f]+)\s+<")
 FUNCTION = re.compile(r"^([0-9a-f]+) <([^>]+)>:$")
+INSTRUCTION = re.compile(r"^\s*([0-9a-f]+):\s+(\S+)\s*(.*)$")
 
 
 def run(tool, *args):
     try:
         return subprocess.run([tool, *args], check=True, capture_output=True, text=True).stdout
     except FileNotFoundError:
-        sys.exit(f"check_image: {tool}: not found (install gcc-arm-none-eabi: scripts/install-deps)")
+        print(f"check_image: {tool}: not found (scripts/install-deps installs gcc-arm-none-eabi)", file=sys.stderr)
+        sys.exit(2)
     except subprocess.CalledProcessError as error:
-        sys.exit(f"check_image: {tool} {' '.join(args)} failed: {error.stderr.strip()}")
+        print(f"check_image: {tool} {' '.join(args)} failed: {error.stderr.strip()}", file=sys.stderr)
+        sys.exit(2)
 
 
 def demangle(tool, names):
@@ -59,39 +75,72 @@ def demangle(tool, names):
     return dict(zip(names, out.splitlines()))
 
 
+def map_ranges(map_file):
+    """(start, end, input file) of every placed input section of the linker map."""
+    try:
+        lines = open(map_file, encoding="utf-8", errors="replace").read().splitlines()
+    except OSError as error:
+        print(f"check_image: {map_file}: {error.strerror}", file=sys.stderr)
+        sys.exit(2)
+    try:
+        lines = lines[lines.index("Linker script and memory map"):]
+    except ValueError:
+        print(f"check_image: {map_file}: not a GNU ld map (no 'Linker script and memory map')", file=sys.stderr)
+        sys.exit(2)
+    same_line = re.compile(r"^ \S+\s+0x([0-9a-f]+)\s+0x([0-9a-f]+)\s+(\S.*)$")
+    next_line = re.compile(r"^\s+0x([0-9a-f]+)\s+0x([0-9a-f]+)\s+(\S.*)$")
+    ranges = []
+    previous_was_name = False
+    for line in lines:
+        match = same_line.match(line) or (next_line.match(line) if previous_was_name else None)
+        previous_was_name = bool(re.match(r"^ \.\S+$", line))
+        if match:
+            start, size = int(match.group(1), 16), int(match.group(2), 16)
+            if start and size:
+                ranges.append((start, start + size, match.group(3).strip()))
+    ranges.sort()
+    return ranges
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("elf")
+    parser.add_argument("--map", required=True, help="the linker map of the image (-Wl,-Map=...)")
     parser.add_argument("--prefix", default="arm-none-eabi-", help="binutils prefix (default arm-none-eabi-)")
     parser.add_argument("--entry", default="spoofguard_tick", help="the tick function (default spoofguard_tick)")
-    parser.add_argument("--state", action="append", default=[],
-                        help="substring of a state object's name (demangled); repeatable "
-                             "(default g_spoofguard_loop)")
-    parser.add_argument("--report-object", action="append", default=[],
-                        help="substring of an object reported but not counted as state (default g_spoofguard_path)")
+    parser.add_argument("--state", default="g_spoofguard_loop",
+                        help="substring of the state object's demangled name (default g_spoofguard_loop)")
     parser.add_argument("--max-step-code", type=int, default=4096)
     parser.add_argument("--max-state", type=int, default=512)
     parser.add_argument("--json", help="also write the figures to this file")
     args = parser.parse_args()
-    state_patterns = args.state or ["g_spoofguard_loop"]
-    report_patterns = args.report_object or ["g_spoofguard_path"]
     for tool in ("nm", "objdump", "c++filt", "size"):
         if shutil.which(args.prefix + tool) is None:
             print(f"check_image: {args.prefix}{tool}: not found (scripts/install-deps installs gcc-arm-none-eabi)",
                   file=sys.stderr)
             return 2
+    ranges = map_ranges(args.map)
+    starts = [r[0] for r in ranges]
 
-    # --- symbols: every defined and undefined name, with sizes ---
-    symbols = {}  # name -> (type, size)
+    def input_file(address):
+        i = bisect.bisect_right(starts, address) - 1
+        return ranges[i][2] if i >= 0 and ranges[i][0] <= address < ranges[i][1] else None
+
+    # --- symbols: every defined and undefined name, with sizes and addresses ---
+    symbols = {}  # name -> (type, size, address)
     for line in run(args.prefix + "nm", "-S", args.elf).splitlines():
         parts = line.split()
         if len(parts) == 4:
-            symbols[parts[3]] = (parts[2], int(parts[1], 16))
+            symbols[parts[3]] = (parts[2], int(parts[1], 16), int(parts[0], 16) & ~1)
         elif len(parts) == 3:
-            symbols[parts[2]] = (parts[1], 0)
+            symbols[parts[2]] = (parts[1], 0, int(parts[0], 16) & ~1)
         elif len(parts) == 2:
-            symbols[parts[1]] = (parts[0], 0)
+            symbols[parts[1]] = (parts[0], 0, None)
     names = demangle(args.prefix + "c++filt", sorted(symbols))
+    size_at = {}
+    for name, (kind, size, address) in symbols.items():
+        if kind.lower() in ("t", "w") and address is not None:
+            size_at[address] = max(size_at.get(address, 0), size)
 
     failures = []
     for name in sorted(symbols):
@@ -99,41 +148,119 @@ def main():
             if pattern.search(name):
                 failures.append(f"forbidden symbol ({what}): {names.get(name, name)}")
 
-    # --- the step path: direct calls and tail calls from the entry ---
-    calls = {}
+    # --- the disassembly, by function address ---
+    functions = {}  # address -> {"name", "calls", "lines"}
     current = None
     for line in run(args.prefix + "objdump", "-d", "--no-show-raw-insn", args.elf).splitlines():
         header = FUNCTION.match(line)
         if header:
-            current = header.group(2)
-            calls.setdefault(current, set())
+            current = int(header.group(1), 16)
+            functions[current] = {"name": header.group(2), "calls": set(), "lines": []}
             continue
+        if current is None or not INSTRUCTION.match(line):
+            continue
+        functions[current]["lines"].append(line)
         branch = BRANCH.match(line)
-        if branch and current is not None and branch.group(2) != current:
-            calls[current].add(branch.group(2))
-    if args.entry not in calls:
+        if branch:
+            functions[current]["calls"].add(int(branch.group(3), 16))
+    # Only a branch to another function's start is a call (or a tail call); a branch into the
+    # middle of a function is a local jump.
+    for address, function in functions.items():
+        function["calls"] = {t for t in function["calls"] if t in functions and t != address}
+
+    entry = next((a for a, f in functions.items() if f["name"] == args.entry), None)
+    if entry is None:
         print(f"check_image: {args.elf}: no function {args.entry} in the image", file=sys.stderr)
         return 2
-    reachable, todo = set(), [args.entry]
+    reachable, todo = set(), [entry]
     while todo:
-        function = todo.pop()
-        if function in reachable:
+        address = todo.pop()
+        if address in reachable:
             continue
-        reachable.add(function)
-        todo.extend(calls.get(function, ()))
+        reachable.add(address)
+        todo.extend(functions[address]["calls"])
 
     own, library = {}, {}
-    for function in reachable:
-        size = symbols.get(function, ("?", 0))[1]
-        (library if LIBRARY.match(function) else own)[function] = size
-        if DOUBLE_HELPER.match(function):
-            failures.append(f"double-precision soft-float helper on the step path: {function}")
+    for address in reachable:
+        function = functions[address]
+        name = function["name"]
+        size = size_at.get(address, 0)
+        origin = input_file(address) or "?"
+        from_archive = ".a(" in origin
+        (library if from_archive else own)[address] = size
+        if not from_archive and size == 0:
+            failures.append(f"no size for {names.get(name, name)} on the step path (nm has none): cannot budget it")
+        if DOUBLE_HELPER.match(name):
+            failures.append(f"double-precision soft-float helper on the step path: {name}")
+        if DOUBLE_LIBM.match(name):
+            failures.append(f"double-precision libm function on the step path: {name}")
+        for line in function["lines"]:
+            if DOUBLE_INSTRUCTION.search(line):
+                failures.append(f"double-precision instruction on the step path in {names.get(name, name)}: {line.strip()}")
+                break
+        for line in function["lines"]:
+            if INDIRECT.match(line):
+                failures.append(f"indirect branch on the step path in {names.get(name, name)}: {line.strip()} "
+                                "(the call graph cannot be followed through it)")
+                break
+
+    # --- stack: prologue frames, deepest chain of calls ---
+    def frame(lines):
+        total = 0
+        for line in lines[:8]:
+            match = INSTRUCTION.match(line)
+            op, operands = match.group(2), match.group(3)
+            registers = re.search(r"\{([^}]*)\}", operands)
+            if op in ("push", "push.w") or (op.startswith("stmdb") and operands.startswith("sp!")):
+                total += 4 * count_registers(registers.group(1)) if registers else 0
+            elif op == "vpush":
+                total += 8 * count_registers(registers.group(1)) if registers and "d" in registers.group(1) else \
+                    4 * count_registers(registers.group(1)) if registers else 0
+            elif op in ("sub", "sub.w", "subw") and operands.startswith("sp,"):
+                immediate = re.search(r"#(\d+)", operands)
+                total += int(immediate.group(1)) if immediate else 0
+        return total
+
+    depth_memo = {}
+
+    def deepest(address, trail=()):
+        if address in depth_memo:
+            return depth_memo[address]
+        if address in trail:  # recursion: not expected on the step path
+            failures.append(f"recursion on the step path through {functions[address]['name']}")
+            return 0
+        own_frame = frame(functions[address]["lines"])
+        below = max((deepest(c, trail + (address,)) for c in functions[address]["calls"]), default=0)
+        depth_memo[address] = own_frame + below
+        return depth_memo[address]
+
+    stack_bytes = deepest(entry)
+
+    # --- RAM objects ---
+    state, project_ram = {}, {}
+    for name, (kind, size, address) in symbols.items():
+        if kind.lower() not in ("b", "d") or address is None:
+            continue
+        readable = names.get(name, name)
+        origin = input_file(address) or ""
+        if args.state in readable:
+            state[readable] = size
+        elif ".a(" not in origin and origin and size > 0:
+            project_ram[readable] = size
+    if not state:
+        failures.append(f"no state object matching {args.state} in the image")
+    step_code = sum(own.values())
+    state_bytes = sum(state.values())
+    if step_code > args.max_step_code:
+        failures.append(f"step code {step_code} B exceeds the budget of {args.max_step_code} B")
+    if state_bytes > args.max_state:
+        failures.append(f"state {state_bytes} B exceeds the budget of {args.max_state} B")
 
     # The step code by unit, from the demangled names; what the compiler inlined into the tick
     # (the control law (15)-(16), the follower, the C API glue) counts as "controller and tick".
     units = {"observer (21)/(22)": 0, "path projection (2)": 0, "attack alarm": 0, "controller and tick": 0}
-    for function, size in own.items():
-        readable = names.get(function, function)
+    for address, size in own.items():
+        readable = names.get(functions[address]["name"], functions[address]["name"])
         if "Observer<" in readable or "all_finite" in readable:
             units["observer (21)/(22)"] += size
         elif "PathTracker<" in readable or "Path<" in readable or "wrap_angle" in readable:
@@ -143,61 +270,60 @@ def main():
         else:
             units["controller and tick"] += size
 
-    def objects(patterns):
-        found = {}
-        for name, (kind, size) in symbols.items():
-            readable = names.get(name, name)
-            if kind.lower() in ("b", "d") and any(p in readable for p in patterns):
-                found[readable] = size
-        return found
-
-    state = objects(state_patterns)
-    reported = objects(report_patterns)
-    if not state:
-        failures.append(f"no state object matching {state_patterns} in the image")
-    step_code = sum(own.values())
-    state_bytes = sum(state.values())
-    if step_code > args.max_step_code:
-        failures.append(f"step code {step_code} B exceeds the budget of {args.max_step_code} B")
-    if state_bytes > args.max_state:
-        failures.append(f"state {state_bytes} B exceeds the budget of {args.max_state} B")
-
-    sections = run(args.prefix + "size", "-A", args.elf)
     section_sizes = {}
-    for line in sections.splitlines():
+    for line in run(args.prefix + "size", "-A", args.elf).splitlines():
         parts = line.split()
         if len(parts) >= 2 and parts[0].startswith(".") and parts[1].isdigit():
             section_sizes[parts[0]] = int(parts[1])
 
+    def label(address):
+        name = functions[address]["name"]
+        return names.get(name, name)
+
     print(f"image {args.elf}: .isr_vector+.text {section_sizes.get('.isr_vector', 0) + section_sizes.get('.text', 0)} B, "
           f".data {section_sizes.get('.data', 0)} B, .bss {section_sizes.get('.bss', 0)} B")
-    print(f"step path from {args.entry}: {len(reachable)} functions")
-    print(f"  step code (observer + controller + path projection): {step_code} B (budget {args.max_step_code} B)")
+    print(f"step path from {args.entry}: {len(reachable)} functions, worst-case stack {stack_bytes} B")
+    print(f"  step code (the project's objects: observer + controller + path projection): {step_code} B "
+          f"(budget {args.max_step_code} B)")
     for unit, size in units.items():
         print(f"    {size:6d}  {unit}")
     print("  step code by function:")
-    for function, size in sorted(own.items(), key=lambda item: -item[1]):
-        print(f"    {size:6d}  {names.get(function, function)}")
-    print(f"  C/math library called from the step (not counted): {sum(library.values())} B")
-    for function, size in sorted(library.items(), key=lambda item: -item[1]):
-        print(f"    {size:6d}  {function}")
+    for address, size in sorted(own.items(), key=lambda item: -item[1]):
+        print(f"    {size:6d}  {label(address)}")
+    print(f"  libraries called from the step (libm, libc, libgcc; not counted): {sum(library.values())} B")
+    for address, size in sorted(library.items(), key=lambda item: -item[1]):
+        print(f"    {size:6d}  {label(address)}  [{(input_file(address) or '?').rsplit('/', 1)[-1]}]")
     print(f"  state: {state_bytes} B (budget {args.max_state} B)")
     for name, size in sorted(state.items()):
         print(f"    {size:6d}  {name}")
-    for name, size in sorted(reported.items()):
-        print(f"  also in RAM (not state): {size} B  {name}")
+    print(f"  other RAM of the project's objects: {sum(project_ram.values())} B")
+    for name, size in sorted(project_ram.items(), key=lambda item: -item[1]):
+        print(f"    {size:6d}  {name}")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as out:
-            json.dump({"step_code_bytes": step_code, "step_code_by_unit": units, "step_code_functions": {names.get(k, k): v for k, v in own.items()},
-                       "library_bytes": sum(library.values()), "library_functions": library,
-                       "state_bytes": state_bytes, "state_objects": state, "other_objects": reported,
-                       "sections": section_sizes, "failures": failures}, out, indent=2)
+            json.dump({"step_code_bytes": step_code, "step_code_by_unit": units,
+                       "step_code_functions": {label(a): s for a, s in own.items()},
+                       "library_bytes": sum(library.values()),
+                       "library_functions": {label(a): s for a, s in library.items()},
+                       "stack_bytes": stack_bytes, "state_bytes": state_bytes, "state_objects": state,
+                       "other_ram_objects": project_ram, "sections": section_sizes, "failures": failures},
+                      out, indent=2)
     if failures:
         for failure in failures:
             print(f"FAIL: {failure}")
         return 1
-    print("PASS: no heap, exceptions or RTTI; no double-precision helper on the step path; within budget")
+    print("PASS: no heap, exceptions or RTTI; no double precision and no indirect call on the step path; "
+          "within budget")
     return 0
+
+
+def count_registers(text):
+    count = 0
+    for part in text.split(","):
+        part = part.strip()
+        span = re.match(r"^([a-z]+)(\d+)-[a-z]+(\d+)$", part)
+        count += int(span.group(3)) - int(span.group(2)) + 1 if span else (1 if part else 0)
+    return count
 
 
 if __name__ == "__main__":

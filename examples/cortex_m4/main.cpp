@@ -19,6 +19,7 @@ volatile float g_sensor_pose[SPOOFGUARD_OUTPUTS];  // written by the sensor driv
 volatile float g_actuator_command[2];              // read by the motor and steering drivers
 volatile std::uint8_t g_status[3];                 // follower, observer, alarm of the last tick
 volatile std::uint32_t g_systicks;
+volatile std::uint32_t g_overruns;                 // ticks missed because a step took longer than dt
 
 extern "C" void SysTick_Handler(void) { g_systicks = g_systicks + 1; }
 
@@ -36,7 +37,9 @@ int main() {
   std::uint32_t seen = g_systicks;
   for (;;) {
     while (g_systicks == seen) __asm volatile("wfi");
-    seen = g_systicks;
+    const std::uint32_t now = g_systicks;
+    g_overruns = g_overruns + (now - seen - 1u);
+    seen = now;
     for (int i = 0; i < SPOOFGUARD_OUTPUTS; ++i) y[i] = g_sensor_pose[i];
     const spoofguard_tick_result result = spoofguard_tick(y);
     g_actuator_command[0] = result.v;

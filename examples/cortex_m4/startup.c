@@ -13,7 +13,8 @@ void Default_Handler(void) {
   }
 }
 
-void Reset_Handler(void) {
+/* Runs before .data and .bss exist: GCC must not turn the copy loops into memcpy/memset calls. */
+__attribute__((optimize("no-tree-loop-distribute-patterns"))) void Reset_Handler(void) {
   /* CPACR: full access to coprocessors 10 and 11 (the FPU) before any floating-point instruction. */
   volatile uint32_t* const cpacr = (volatile uint32_t*)0xE000ED88u;
   *cpacr |= (0xFu << 20);

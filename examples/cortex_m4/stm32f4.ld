@@ -22,7 +22,14 @@ SECTIONS
     . = ALIGN(4);
   } > FLASH
 
-  .ARM.exidx : { *(.ARM.exidx* .gnu.linkonce.armexidx.*) } > FLASH
+  /* Unwind tables: empty for code built with -fno-exceptions; the bounds are what libgcc's
+     unwinder looks for if a library with exceptions is linked in (check_image.py then fails). */
+  .ARM.exidx :
+  {
+    __exidx_start = .;
+    *(.ARM.exidx* .gnu.linkonce.armexidx.*)
+    __exidx_end = .;
+  } > FLASH
 
   .init_array :
   {
@@ -53,6 +60,8 @@ SECTIONS
   } > RAM
   /* The heap's start for newlib's _sbrk; the firmware uses no heap (check_image.py proves it). */
   PROVIDE(end = _ebss);
+  /* crtbegin's DSO handle, for a library that registers static destructors (not this firmware). */
+  PROVIDE(__dso_handle = 0);
 
   /DISCARD/ : { *(.ARM.attributes) *(.comment) }
 }

@@ -31,5 +31,9 @@ target_compile_definitions(scenario_replay PRIVATE
   "SPOOFGUARD_REPLAY_GAINS_HEADER=\"${model_name}_gains.hpp\""
   "SPOOFGUARD_REPLAY_GAINS_NAMESPACE=spoofguard::gains::${model_name}"
   "SPOOFGUARD_REPLAY_SCALAR=${REPLAY_SCALAR}")
-# As firmware builds the runtime: no exceptions, no RTTI, strict about float/double mixing.
-target_compile_options(scenario_replay PRIVATE -O2 -fno-exceptions -fno-rtti -Wall -Wextra -Werror -Wdouble-promotion)
+# As firmware builds the runtime: no exceptions, no RTTI, strict about float/double mixing. Float is
+# built as the Cortex-M4 example is (-Os, a*b+c contracted into fused multiply-adds where the FPU
+# has them); double with no contraction, so that it reproduces spoofguard-sim's x86-64 arithmetic
+# (which has no FMA without -march) and shows the harness adds no error of its own.
+target_compile_options(scenario_replay PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Werror -Wdouble-promotion
+  $<IF:$<STREQUAL:${REPLAY_SCALAR},float>,-Os -ffp-contract=fast,-O2 -ffp-contract=off>)

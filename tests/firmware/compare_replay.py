@@ -11,6 +11,7 @@ controller do is compared step by step:
   theta^           |theta^_replay - theta^_sim| per channel (theta is the same in both runs)
   path error       |d_replay - d_sim|, and |rmse_d_replay - rmse_d_sim| over the run
   vehicle, command |(x, y)_replay - (x, y)_sim|, |v|, |delta| differences (default: reported only)
+  alarm            every raise and clear at the same step, or within --alarm-steps
 The vehicle position itself is not a fair measure between float and double: nothing feeds the
 along-track position back, so a speed difference of a few ulps per step accumulates into an
 along-track offset that the cross-track error d does not see (docs/firmware.md).
@@ -48,6 +49,8 @@ def main():
         parser.add_argument(f"--{name}", type=float, required=True)
     parser.add_argument("--vehicle", type=float, default=math.inf)
     parser.add_argument("--command", type=float, default=math.inf)
+    parser.add_argument("--alarm-steps", type=int, default=0,
+                        help="each raise and clear of the alarm within this many steps of the sim's (default 0)")
     parser.add_argument("--label", default="replay")
     args = parser.parse_args()
     sim, replay = read(args.trajectory), read(args.replay)
@@ -75,7 +78,19 @@ def main():
     except KeyError as error:
         sys.exit(f"compare_replay: missing column {error}")
 
-    failed = len(sim) != len(replay)
+    def transitions(rows):
+        out, previous = [], 0.0
+        for k, row in enumerate(rows):
+            if row["alarm"] != previous:
+                out.append((k, row["alarm"]))
+                previous = row["alarm"]
+        return out
+
+    alarm_sim, alarm_replay = transitions(sim[:steps]), transitions(replay[:steps])
+    alarm_ok = len(alarm_sim) == len(alarm_replay) and all(
+        a[1] == b[1] and abs(a[0] - b[0]) <= args.alarm_steps for a, b in zip(alarm_sim, alarm_replay))
+    alarm_shift = max((abs(a[0] - b[0]) for a, b in zip(alarm_sim, alarm_replay)), default=0)
+    failed = len(sim) != len(replay) or not alarm_ok
     print(f"{args.label}: {len(replay)} steps replayed of {len(sim)}")
     for key, (limit, _) in checks.items():
         value, t = worst[key]
@@ -83,6 +98,8 @@ def main():
         failed = failed or not ok
         print(f"  {key:22s} max deviation {value:.3e} at t = {t:7.2f} s   tolerance {limit:.1e}  "
               f"{'ok' if ok else 'EXCEEDED'}")
+    print(f"  {'alarm':22s} {len(alarm_replay)} raises and clears (sim {len(alarm_sim)}), largest shift "
+          f"{alarm_shift} steps   tolerance {args.alarm_steps} steps  {'ok' if alarm_ok else 'EXCEEDED'}")
     rmse_deviation = abs(rmse_replay - rmse_sim)
     ok = rmse_deviation <= args.path_rmse
     failed = failed or not ok

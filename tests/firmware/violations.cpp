@@ -1,6 +1,9 @@
 // An image that breaks every rule check_image.py enforces (tests/firmware/firmware_test.sh,
-// cortex_m4_violations): heap allocation, operator new, double-precision arithmetic on the step
-// path, and a 2 KiB state object. check_image.py must fail it and name each violation.
+// cortex_m4_violations): heap allocation and operator new/delete; on the step path double-precision
+// arithmetic in a callee reached by a tail call, a double-precision libm call, and an indirect
+// call; a 2 KiB state object; and, in violations_eh.cpp, exceptions and RTTI. check_image.py must
+// fail it and name each violation.
+#include <cmath>
 #include <cstdlib>
 #include <new>
 
@@ -14,19 +17,34 @@ volatile float g_output;
 volatile unsigned g_systicks;
 double* volatile g_scratch;  // volatile: the compiler may not elide the allocations below
 void* volatile g_block;
+int spoofguard_eh_probe(int value);  // violations_eh.cpp
+
 void SysTick_Handler(void) { g_systicks = g_systicks + 1; }
 
+__attribute__((noinline)) void hook(void) { g_output = 0.0f; }
+void (*volatile g_hook)(void) = hook;
+
+// Reached only by a tail call from spoofguard_tick: a double multiply (__aeabi_dmul) and a
+// double sqrt (libm's sqrt, not sqrtf).
+__attribute__((noinline)) void finish_in_double(void) {
+  const double scaled = static_cast<double>(g_input) * 1.5;
+  g_output = static_cast<float>(std::sqrt(scaled));
+}
+
 __attribute__((noinline)) void spoofguard_tick(void) {
-  g_scratch = new double[4];                          // operator new[] (and malloc underneath)
-  g_scratch[0] = static_cast<double>(g_input) * 1.5;  // double multiply: __aeabi_dmul
-  firmware::g_spoofguard_loop[0] = g_scratch[0];
-  g_output = static_cast<float>(g_scratch[0]);
+  g_scratch = new double[4];  // operator new[] (and malloc underneath)
+  firmware::g_spoofguard_loop[0] = 1.0;
   delete[] g_scratch;
   g_block = std::malloc(16);
   std::free(g_block);
+  g_hook();            // an indirect call: blx rN
+  finish_in_double();  // a tail call: b.w
 }
 
 int main(void) {
-  for (;;) spoofguard_tick();
+  for (;;) {
+    spoofguard_tick();
+    g_output = static_cast<float>(spoofguard_eh_probe(static_cast<int>(g_input)));
+  }
 }
 }

@@ -1,7 +1,7 @@
 // Fuzz target: the model-file parser (models::parse_model). Any input must either parse into a
-// model that passed validation or be refused with models::InputError / models::NumericalError
-// carrying a one-line message that names the file; any other exception, crash, leak or
-// sanitizer report is a bug.
+// model that passed validation or be refused with models::InputError naming the file (the
+// documented contract of parse_model: model.hpp); any other exception, including NumericalError,
+// a crash, a leak or a sanitizer report is a bug.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -30,11 +30,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     require(model.A.rows() == model.A.cols() && model.C.cols() == model.A.rows(), "accepted inconsistent shapes");
     require(model.Phi.rows() == model.C.rows(), "accepted a Phi that does not match C");
     require(model.A.allFinite() && model.C.allFinite() && model.Phi.allFinite(), "accepted a non-finite matrix");
+    require(model.vehicle.wheelbase > 0 || model.kind != spoofguard::models::ModelKind::kCarLike,
+            "accepted a car without a positive wheelbase");
+    require(model.alarm.on_steps >= 1 && model.alarm.off_steps >= 1 &&
+                model.alarm.clear_threshold <= model.alarm.threshold,
+            "accepted an alarm the runtime cannot run");
   } catch (const spoofguard::models::InputError& error) {
     const std::string message = error.what();
     require(!message.empty() && message.find("fuzz.toml") != std::string::npos, "an error that does not name the file");
-  } catch (const spoofguard::models::NumericalError& error) {
-    require(*error.what() != '\0', "a numerical error without a message");
   }
   return 0;
 }

@@ -1,9 +1,19 @@
-// Fuzz target: the runtime fed arbitrary measurements and odometry. The bytes are the run: byte 0
-// picks the scalar (float or double); then records of 5 numbers (raw 8-byte patterns, so NaN,
-// Inf, subnormals and 1e308 all come): the first is y_0 (2) and the prior pose (3), every later
-// one y (2), odometry (v, delta) and a number whose sign says whether the odometry is used. The control loop (observer + follower + alarm) must
-// keep its promises on every tick: state finite, command finite with 0 <= v <= v_max and
-// |delta| <= delta_max, a status from the documented set; a crash or sanitizer report is a bug.
+// Fuzz target: the runtime fed arbitrary measurements and odometry. The bytes are the run. Byte 0
+// picks the scalar (bit 0: float or double) and the path (bit 1: a closed square or an open L, whose
+// end stops the vehicle). Then records of 5 numbers, raw 8-byte patterns (NaN, Inf, subnormals and
+// 1e308 all come): the first is y_0 (2) and the prior pose (3); every later one is y (2), odometry
+// (v, delta) and a number whose sign says whether the odometry overload is used.
+//
+// After every tick the control loop must keep the promises of status.hpp, observer.hpp and
+// control_loop.hpp:
+// - the observer's state is finite; the command finite, 0 <= v <= v_max, |delta| <= delta_max;
+// - the statuses come from the documented set; follower kOk means v > 0, kPathEnd and
+//   kNotInitialized mean a stop;
+// - observer kInputNotFinite, kNumericalFailure, kNotInitialized: the observer's state unchanged;
+//   kMeasurementNotFinite: theta^ unchanged;
+// - follower kOk: the projection finite.
+// A broken promise aborts (the fuzzer keeps the input); a crash or sanitizer report is a bug too.
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -17,6 +27,7 @@
 namespace {
 
 namespace rt = spoofguard::runtime;
+constexpr std::size_t kCapacity = 8;
 
 void require(bool condition, const char* what) {
   if (!condition) {
@@ -51,17 +62,40 @@ class Bytes {
 };
 
 template <typename T>
-void run(Bytes bytes) {
-  static const auto gains = spoofguard::test_support::paper_gains_by_hand<T>();
-  static const rt::Path<T, 8> path = [] {
-    rt::Path<T, 8> square(/*closed=*/true);
-    square.push_back(T(0), T(0));
-    square.push_back(T(40), T(0));
-    square.push_back(T(40), T(40));
-    square.push_back(T(0), T(40));
-    return square;
+const rt::Path<T, kCapacity>& fuzz_path(bool open) {
+  static const rt::Path<T, kCapacity> square = [] {
+    rt::Path<T, kCapacity> path(/*closed=*/true);
+    for (const auto& p : {std::array<T, 2>{0, 0}, {40, 0}, {40, 40}, {0, 40}}) path.push_back(p[0], p[1]);
+    return path;
   }();
-  rt::ControlLoop<T, 3, 2, 2, 8> loop(gains, path);
+  static const rt::Path<T, kCapacity> ell = [] {
+    rt::Path<T, kCapacity> path(/*closed=*/false);
+    for (const auto& p : {std::array<T, 2>{0, 0}, {10, 0}, {10, 10}}) path.push_back(p[0], p[1]);
+    return path;
+  }();
+  return open ? ell : square;
+}
+
+template <typename T>
+struct ObserverState {
+  std::array<T, 3> x_hat;
+  std::array<T, 2> w, w_hat, theta_hat;
+  bool operator==(const ObserverState& other) const {
+    // Bitwise: "unchanged" means the very same numbers.
+    return std::memcmp(this, &other, sizeof *this) == 0;
+  }
+};
+
+template <typename T, typename Observer>
+ObserverState<T> snapshot(const Observer& observer) {
+  return ObserverState<T>{observer.state_estimate(), observer.filter_state(), observer.filter_estimate(),
+                          observer.attack_estimate()};
+}
+
+template <typename T>
+void run(Bytes bytes, bool open_path) {
+  static const auto gains = spoofguard::test_support::paper_gains_by_hand<T>();
+  rt::ControlLoop<T, 3, 2, 2, kCapacity> loop(gains, fuzz_path<T>(open_path));
   constexpr std::size_t kRecord = 5 * sizeof(double);
   if (!bytes.has(kRecord)) return;
   const std::array<T, 2> y0{static_cast<T>(bytes.number()), static_cast<T>(bytes.number())};
@@ -71,22 +105,51 @@ void run(Bytes bytes) {
   require(started == rt::StepStatus::kOk || started == rt::StepStatus::kMeasurementNotFinite ||
               started == rt::StepStatus::kInputNotFinite || started == rt::StepStatus::kNumericalFailure,
           "start returned an undocumented status");
+  require((started == rt::StepStatus::kOk) == loop.observer().initialized(), "start's status and the observer disagree");
   for (int tick = 0; tick < 4096 && bytes.has(kRecord); ++tick) {
     const std::array<T, 2> y{static_cast<T>(bytes.number()), static_cast<T>(bytes.number())};
     const std::array<T, 2> odometry{static_cast<T>(bytes.number()), static_cast<T>(bytes.number())};
     const bool use_odometry = std::signbit(bytes.number());
+    const auto before = snapshot<T>(loop.observer());
     const rt::TickResult<T> result = use_odometry ? loop.tick(y, odometry) : loop.tick(y);
-    const auto& observer = loop.observer();
-    require(finite(observer.state_estimate()) && finite(observer.filter_state()) &&
-                finite(observer.filter_estimate()) && finite(observer.attack_estimate()),
+    const auto after = snapshot<T>(loop.observer());
+
+    require(finite(after.x_hat) && finite(after.w) && finite(after.w_hat) && finite(after.theta_hat),
             "the observer holds a non-finite state");
     require(std::isfinite(result.command.v) && std::isfinite(result.command.delta), "a non-finite command");
     require(result.command.v >= T(0) && result.command.v <= gains.vehicle.v_max, "a speed outside [0, v_max]");
     require(std::fabs(result.command.delta) <= gains.vehicle.delta_max, "a steering angle beyond delta_max");
-    require(result.follower != rt::StepStatus::kNumericalFailure && result.follower != rt::StepStatus::kNotInitialized,
-            "an undocumented follower status");
-    if (result.follower == rt::StepStatus::kOk) {
-      require(std::isfinite(result.projection.d) && std::isfinite(result.projection.psi), "a non-finite projection");
+
+    switch (result.follower) {
+      case rt::StepStatus::kOk:
+        require(result.command.v > T(0), "follower kOk with v = 0");
+        require(std::isfinite(result.projection.d) && std::isfinite(result.projection.psi), "a non-finite projection");
+        break;
+      case rt::StepStatus::kPathEnd:
+        require(open_path, "kPathEnd on a closed path");
+        [[fallthrough]];
+      case rt::StepStatus::kNotInitialized:
+        require(result.command.v == T(0) && result.command.delta == T(0), "no stop with kPathEnd / kNotInitialized");
+        break;
+      case rt::StepStatus::kInputNotFinite:
+        break;  // the safe command; the observer's estimate is finite, so this is the tracker's overflow
+      default:
+        require(false, "an undocumented follower status");
+    }
+    switch (result.observer) {
+      case rt::StepStatus::kOk:
+        break;
+      case rt::StepStatus::kMeasurementNotFinite:
+        require(std::memcmp(&before.theta_hat, &after.theta_hat, sizeof before.theta_hat) == 0,
+                "theta^ changed on a dropped measurement");
+        break;
+      case rt::StepStatus::kInputNotFinite:
+      case rt::StepStatus::kNumericalFailure:
+      case rt::StepStatus::kNotInitialized:
+        require(before == after, "the observer's state changed on a refused step");
+        break;
+      default:
+        require(false, "an undocumented observer status");
     }
   }
 }
@@ -95,10 +158,11 @@ void run(Bytes bytes) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
+  const bool open_path = (data[0] & 2) != 0;
   if (data[0] & 1) {
-    run<float>(Bytes(data, size));
+    run<float>(Bytes(data, size), open_path);
   } else {
-    run<double>(Bytes(data, size));
+    run<double>(Bytes(data, size), open_path);
   }
   return 0;
 }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "paper_gains_by_hand.hpp"
 #include "spoofguard/runtime/control_loop.hpp"
@@ -91,12 +92,46 @@ TEST(ControlLoop, OdometryOverloadFeedsTheMeasuredInputToTheObserver) {
   EXPECT_NEAR(loop.observer().state_estimate()[0], x[0] + gains.dt * 1.5, 1e-12);
 }
 
-TEST(ControlLoop, UninitializedObserverIsReportedNotHidden) {
+TEST(ControlLoop, BeforeStartItStopsAndSaysWhy) {
   const auto gains = paper_gains_by_hand<double>();
   const auto path = square_path();
   rt::ControlLoop<double, 3, 2, 2, kCapacity> loop(gains, path);
-  const rt::TickResult<double> tick = loop.tick({0.0, 0.0});
-  EXPECT_EQ(tick.observer, rt::StepStatus::kNotInitialized);
+  for (const rt::TickResult<double>& tick : {loop.tick({0.0, 0.0}), loop.tick({0.0, 0.0}, {1.0, 0.1})}) {
+    EXPECT_EQ(tick.observer, rt::StepStatus::kNotInitialized);
+    EXPECT_EQ(tick.follower, rt::StepStatus::kNotInitialized);
+    EXPECT_EQ(tick.command.v, 0.0);
+    EXPECT_EQ(tick.command.delta, 0.0);
+  }
+  EXPECT_FALSE(loop.observer().initialized());
 }
+
+TEST(ControlLoop, FailedStartChangesNothing) {
+  const auto gains = paper_gains_by_hand<double>();
+  const auto path = square_path();
+  rt::ControlLoop<double, 3, 2, 2, kCapacity> loop(gains, path);
+  std::array<double, 3> x{1.0, -2.0, 0.2};
+  ASSERT_EQ(loop.start(measure(x, 0), x), rt::StepStatus::kOk);
+  // Drive under a growing attack until the alarm is up.
+  const rt::CarLikeDynamics<double> car(gains.dt, gains.vehicle.wheelbase);
+  int k = 0;
+  for (; k < 2000 && !loop.alarm().raised(); ++k) {
+    const rt::TickResult<double> tick = loop.tick(measure(x, k));
+    x = car.step(x, {tick.command.v, tick.command.delta});
+  }
+  ASSERT_TRUE(loop.alarm().raised());
+  const auto estimate = loop.observer().state_estimate();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(loop.start({nan, 0.0}, x), rt::StepStatus::kMeasurementNotFinite);
+  EXPECT_TRUE(loop.alarm().raised()) << "a refused start must not clear the alarm";
+  EXPECT_EQ(loop.observer().state_estimate(), estimate);
+  EXPECT_EQ(loop.start(measure(x, 0), x), rt::StepStatus::kOk);
+  EXPECT_FALSE(loop.alarm().raised());
+}
+
+// A loop built on a temporary path would dangle: that does not compile.
+static_assert(!std::is_constructible_v<rt::ControlLoop<double, 3, 2, 2, kCapacity>,
+                                       const rt::Gains<double, 3, 2, 2>&, rt::Path<double, kCapacity>&&>);
+static_assert(std::is_constructible_v<rt::ControlLoop<double, 3, 2, 2, kCapacity>,
+                                      const rt::Gains<double, 3, 2, 2>&, const rt::Path<double, kCapacity>&>);
 
 }  // namespace

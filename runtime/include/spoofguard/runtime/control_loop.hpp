@@ -47,19 +47,27 @@ class ControlLoop {
 
   ControlLoop(const GainsType& gains, const PathType& path) noexcept
       : observer_(gains), follower_(path, gains.vehicle, gains.controller), alarm_(gains.alarm) {}
+  /// The loop keeps a reference to the path: a temporary would dangle.
+  ControlLoop(const GainsType& gains, const PathType&& path) = delete;
 
-  /// Observer::initialize from the first (unattacked) measurement and a prior pose; the alarm and
-  /// the follower start afresh.
+  /// Observer::initialize from the first (unattacked) measurement and a prior pose; on success the
+  /// alarm and the follower start afresh, on failure nothing changes (the status says why).
   StepStatus start(const OutputVector& y0, const StateVector& prior) noexcept {
-    alarm_.reset();
-    follower_.reset();
-    return observer_.initialize(y0, prior);
+    const StepStatus status = observer_.initialize(y0, prior);
+    if (status == StepStatus::kOk) {
+      alarm_.reset();
+      follower_.reset();
+    }
+    return status;
   }
 
   /// One tick with the commanded input as odometry (the class comment). y_k may hold NaN for a
   /// dropped sample: the observer then predicts (kMeasurementNotFinite) and the command still comes.
+  /// Before a successful start() there is no estimate to steer by: the command is a stop
+  /// (v = 0, delta = 0) and both statuses are kNotInitialized.
   TickResult<Scalar> tick(const OutputVector& y) noexcept {
     TickResult<Scalar> result = command_from_estimate();
+    if (result.follower == StepStatus::kNotInitialized) return result;
     const Input u{result.command.v, result.command.delta};
     result.observer = observer_.step(y, u);
     return result;
@@ -68,6 +76,7 @@ class ControlLoop {
   /// One tick with a measured input (odometry) in place of the command for the observer.
   TickResult<Scalar> tick(const OutputVector& y, const Input& odometry) noexcept {
     TickResult<Scalar> result = command_from_estimate();
+    if (result.follower == StepStatus::kNotInitialized) return result;
     result.observer = observer_.step(y, odometry);
     return result;
   }
@@ -80,6 +89,12 @@ class ControlLoop {
  private:
   TickResult<Scalar> command_from_estimate() noexcept {
     TickResult<Scalar> result;
+    if (!observer_.initialized()) {
+      result.command = Command<Scalar>{Scalar(0), Scalar(0), false};
+      result.follower = StepStatus::kNotInitialized;
+      result.observer = StepStatus::kNotInitialized;
+      return result;
+    }
     result.follower = follower_.step(observer_.state_estimate(), result.command, result.projection);
     result.alarm = alarm_.update(observer_.attack_estimate());
     return result;
