@@ -384,7 +384,7 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
   for (int i = 1; i <= options.sweep_margins; ++i) {
     const double target = sol.margin * i / options.sweep_margins;
     const LeakSolution point = i == options.sweep_margins ? LeakSolution{sol.x, r.margin_optimal->max_leak, sol.margin, 0, "the margin optimum"}
-                                                          : minimize_leak(model, problem, sol.x, r.Q, target);
+                                                          : minimize_leak(model, problem, sol.x, r.Q, target, options.leak_evaluations);
     r.tradeoff.push_back(design_point(model, problem, r.free, r.sources, point.x, r.Q, point.margin, options.verify.backend));
   }
   if (r.objective == models::SynthesisObjective::kLeak) {
@@ -396,7 +396,7 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
       r.explanation = "Lower min_margin, or remove it (default: half the largest margin).";
       return finish(r);
     }
-    r.leak_search = minimize_leak(model, problem, sol.x, r.Q, r.min_margin);
+    r.leak_search = minimize_leak(model, problem, sol.x, r.Q, r.min_margin, options.leak_evaluations);
     const LeakSolution& best = *r.leak_search;
     r.leak_optimal = design_point(model, problem, r.free, r.sources, best.x, r.Q, best.margin, options.verify.backend);
     r.K = problem.K(best.x);

@@ -33,6 +33,8 @@ struct SynthesisOptions {
   /// [synthesis] dead_reckoning: write the dead-reckoning gains although (27) cannot hold for them,
   /// marked NOT CERTIFIED (--emit-dead-reckoning; explicit consent, like trust_declared_constants).
   bool accept_dead_reckoning = false;
+  /// Budget of each leak minimization (objective "leak", each sweep point): COBYLA evaluations.
+  int leak_evaluations = 6000;
 };
 
 /// One design: the margin t of the margin problem (free nu at 0; the written nu takes half of it)
