@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", ss::synth_generator_string());
   std::string model_file, out_dir, solver = "ipopt", scalar = "double", json_file, sdpa_file;
   bool trust = false, verbose = false;
-  int sweep_margins = 0;
+  int sweep_margins = 0, leak_evaluations = 6000;
   bool emit_dead_reckoning = false;
   app.add_option("MODEL", model_file, "model file (TOML, docs/model-format.md)")->required();
   app.add_option("--out", out_dir, "output directory for <name>_gains.hpp and <name>_gains.json (created if missing)")
@@ -78,6 +78,9 @@ int main(int argc, char** argv) {
                  "also minimize the leak at N margins from t*/N to the largest t* and write DIR/tradeoff.csv and "
                  "DIR/tradeoff.png (certified margin against leak; DIR = --out)")
       ->check(CLI::Range(2, 200));
+  app.add_option("--leak-evaluations", leak_evaluations,
+                 "COBYLA evaluations of each leak minimization (objective leak, each --sweep-margin point; default 6000)")
+      ->check(CLI::Range(1, 1000000));
   app.add_flag("--emit-dead-reckoning", emit_dead_reckoning,
                "[synthesis] dead_reckoning: write the dead-reckoning gains although (27) cannot hold for them; the "
                "output is marked NOT CERTIFIED");
@@ -131,6 +134,7 @@ int main(int argc, char** argv) {
     options.export_sdpa = app.count("--export-sdpa") > 0;
     options.sweep_margins = sweep_margins;
     options.accept_dead_reckoning = emit_dead_reckoning;
+    options.leak_evaluations = leak_evaluations;
     if (verbose) options.solver_options.log = &std::cerr;
     const ss::SynthesisReport report = ss::synthesize(model, options);
 

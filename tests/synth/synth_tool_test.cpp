@@ -11,6 +11,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <sstream>
 #include <string>
 
 #include "../verify/tool_run.hpp"
@@ -221,6 +222,49 @@ TEST(SynthTool, OutputsMayNotNameEachOther) {
   EXPECT_EQ(run.exit_code, 2) << run.stdout_text;
   EXPECT_THAT(run.stderr_text, HasSubstr("--json"));
   EXPECT_TRUE(empty_dir(work / "out"));
+}
+
+}  // namespace
+
+namespace {
+
+// --sweep-margin: the CSV has one row per margin, t*/N .. t*, every point certified, and the figure is
+// drawn (gnuplot is a dependency, scripts/install-deps).
+TEST(SynthTool, SweepMarginWritesTheTradeoffCsvAndFigure) {
+  const Synthesized s = synthesize("sweep", source("models/car_like_heading.toml"),
+                                   "--sweep-margin 2 --leak-evaluations 200");
+  ASSERT_EQ(s.run.exit_code, 0) << s.run.stdout_text << s.run.stderr_text;
+  const std::string csv = read(s.out / "tradeoff.csv");
+  std::istringstream lines(csv);
+  std::string header, first, second, extra;
+  std::getline(lines, header);
+  std::getline(lines, first);
+  std::getline(lines, second);
+  EXPECT_EQ(header, "margin_t,certified,max_leak,leak_theta1,leak_theta2");
+  EXPECT_FALSE(std::getline(lines, extra));
+  const double t_star = s.report.at("margin_optimal").at("margin").get<double>();
+  EXPECT_GE(std::stod(first), t_star / 2 * (1 - 1e-12));
+  EXPECT_EQ(std::stod(second), t_star);
+  EXPECT_THAT(first, HasSubstr(",1,"));
+  EXPECT_THAT(second, HasSubstr(",1,"));
+  EXPECT_GT(fs::file_size(s.out / "tradeoff.png"), 1000u);
+  EXPECT_EQ(s.report.at("tradeoff").size(), 2u);
+}
+
+TEST(SynthTool, DeadReckoningIsRefusedThenWrittenNotCertifiedWithConsent) {
+  const fs::path work = scratch("synth_tool", "dead_reckoning_model");
+  const fs::path model = work / "car_like_heading.toml";
+  std::ofstream(model) << read(source("models/car_like_heading.toml"))
+                       << "\n[synthesis]\ndead_reckoning = [\"x\", \"y\", \"phi\"]\n";
+  const Synthesized refused = synthesize("dead_reckoning_refused", model.string(), "");
+  EXPECT_EQ(refused.run.exit_code, 1) << refused.run.stdout_text << refused.run.stderr_text;
+  EXPECT_THAT(refused.run.stdout_text, HasSubstr("c1 = nu + epsilon1 rho + epsilon2 beta < 0"));
+  EXPECT_TRUE(empty_dir(refused.out));
+  const Synthesized written = synthesize("dead_reckoning_written", model.string(), "--emit-dead-reckoning");
+  ASSERT_EQ(written.run.exit_code, 0) << written.run.stdout_text << written.run.stderr_text;
+  EXPECT_THAT(read(written.out / "car_like_heading_gains.hpp"), HasSubstr("NOT CERTIFIED"));
+  EXPECT_EQ(written.report.at("outcome"), "not_certified");
+  EXPECT_LE(written.report.at("dead_reckoning").at("max_leak").get<double>(), 1e-14);
 }
 
 }  // namespace
