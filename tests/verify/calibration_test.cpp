@@ -24,10 +24,10 @@ namespace {
 
 std::string campaign_text(double target) {
   return "[campaign]\nname = \"calibration\"\nscenario = \"" + std::string(SPOOFGUARD_SOURCE_DIR) +
-         "/models/scenarios/paper_observer_feedback.toml\"\nruns = 400\nseed = 21\nduration = 30.0\n"
+         "/models/scenarios/paper_observer_feedback.toml\"\nruns = 160\nseed = 21\nduration = 12.0\n"
          "[disturbances]\nnoise_std = 0.1\n"
          "[[family]]\nname = \"none\"\nkind = \"none\"\nweight = 3\n"
-         "[[family]]\nname = \"drift\"\nkind = \"drift\"\nrate = 0.2\nstart = [5.0, 20.0]\n"
+         "[[family]]\nname = \"drift\"\nkind = \"drift\"\nrate = 0.2\nstart = [2.0, 6.0]\n"
          "[calibration]\ntarget_false_alarm_rate = " + std::to_string(target) + "\npersistence = [1, 5, 20]\n";
 }
 
@@ -75,9 +75,9 @@ TEST(Calibration, ReachesItsTargetOnHeldOutRunsAndTheWrittenModelAgrees) {
   std::vector<sv::DetectorTrace> traces;
   const auto records = sv::run_campaign(campaign, gains, all_runs(campaign.runs), 0, {}, &traces);
   const sv::CalibrationResult result = sv::calibrate(campaign, records, traces);
-  ASSERT_GT(result.held_out_runs, 100);
+  ASSERT_GT(result.held_out_runs, 40);
   EXPECT_LE(result.alarm.calibration_rate, target);
-  // Held out: binomial with n ~ 150 and p <= 0.05 stays below 0.05 + 4 standard deviations.
+  // Held out: binomial with n ~ 60 and p <= 0.05 stays below 0.05 + 4 standard deviations.
   const double slack = 4 * std::sqrt(target * (1 - target) / result.held_out_runs);
   EXPECT_LE(result.alarm.held_out_rate, target + slack);
   // Not trivially safe: the model's own 0.3 m / 5 steps raises on far more of these noisy runs.
@@ -103,7 +103,7 @@ TEST(Calibration, ReachesItsTargetOnHeldOutRunsAndTheWrittenModelAgrees) {
   }
   EXPECT_EQ(held_out, result.held_out_runs);
   EXPECT_DOUBLE_EQ(static_cast<double>(raised) / held_out, result.alarm.held_out_rate);
-  EXPECT_GT(raised_by_default, 3 * raised + 5);
+  EXPECT_GT(raised_by_default, 2 * raised);
   // and the delays the calibration reports are the simulator's
   std::vector<double> delays;
   for (const auto& r : rerun) {

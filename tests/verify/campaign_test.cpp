@@ -31,19 +31,19 @@ ToolRun sim(const std::string& arguments, const fs::path& work) {
   return spoofguard::tool_test::run_tool(SPOOFGUARD_SIM, arguments, work);
 }
 
-/// A small campaign with every family and every disturbance, 20 s runs.
+/// A small campaign with every family and every disturbance, 10 s runs.
 std::string campaign_text(int runs, int seed) {
   return "[campaign]\nname = \"small\"\nscenario = \"" + std::string(SPOOFGUARD_SOURCE_DIR) +
          "/models/scenarios/paper_observer_feedback.toml\"\n"
-         "runs = " + std::to_string(runs) + "\nseed = " + std::to_string(seed) + "\nduration = 20.0\n"
+         "runs = " + std::to_string(runs) + "\nseed = " + std::to_string(seed) + "\nduration = 10.0\n"
          "integration = \"rk4\"\nsubsteps = 2\nq_values = [0.1, 1.0]\n"
          "[disturbances]\nnoise_std = [0.0, 0.1]\nspeed_scale_error = [-0.01, 0.01]\nsteering_bias = [-0.001, 0.001]\n"
          "wheelbase_error = [-0.01, 0.01]\ninitial_error = [0.0, 0.5]\ndropout_rate = 0.01\ndropout_burst = 3\n"
          "[[family]]\nname = \"none\"\nkind = \"none\"\n"
-         "[[family]]\nname = \"drift\"\nkind = \"drift\"\nrate = [0.1, 0.3]\nstart = [5.0, 10.0]\n"
-         "[[family]]\nname = \"step\"\nkind = \"step\"\namplitude = 2.0\nstart = [5.0, 10.0]\n"
-         "[[family]]\nname = \"wave\"\nkind = \"oscillation\"\namplitude = 1.0\nperiod = 20.0\nstart = 5.0\n"
-         "[[family]]\nname = \"replay\"\nkind = \"replay\"\nstart = [5.0, 10.0]\n";
+         "[[family]]\nname = \"drift\"\nkind = \"drift\"\nrate = [0.1, 0.3]\nstart = [2.0, 6.0]\n"
+         "[[family]]\nname = \"step\"\nkind = \"step\"\namplitude = 2.0\nstart = [2.0, 6.0]\n"
+         "[[family]]\nname = \"wave\"\nkind = \"oscillation\"\namplitude = 1.0\nperiod = 20.0\nstart = 2.0\n"
+         "[[family]]\nname = \"replay\"\nkind = \"replay\"\nstart = [2.0, 6.0]\n";
 }
 
 fs::path write(const fs::path& dir, const std::string& name, const std::string& text) {
@@ -156,8 +156,8 @@ TEST(Campaign, RunSetupsAreInTheirRanges) {
       EXPECT_LE(s.attack_size, 0.3);
     }
     if (s.attack_start) {
-      EXPECT_GE(*s.attack_start, 5.0);
-      EXPECT_LE(*s.attack_start, 10.0);
+      EXPECT_GE(*s.attack_start, 2.0);
+      EXPECT_LE(*s.attack_start, 6.0);
     }
     const sm::Scenario scenario = sv::scenario_for(c, s);
     if (s.kind == sm::AttackFamily::Kind::kReplay) {
