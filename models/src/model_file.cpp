@@ -204,6 +204,15 @@ void read_synthesis_table(const TableReader& t, ModelKind kind, Eigen::Index n, 
   }
   if (t.has("min_margin")) synthesis.min_margin = positive(t, "min_margin");
   if (t.has("dead_reckoning")) synthesis.dead_reckoning = read_dead_reckoning(t, kind, static_cast<int>(n));
+  // Keys that would be silently ignored are errors (docs/synth.md, "Objectives", "Dead reckoning").
+  if (t.has("dead_reckoning") && synthesis.objective == SynthesisObjective::kLeak) {
+    t.fail("dead_reckoning", "expected no objective = \"leak\" with it (dead-reckoning gains are fixed, there is no "
+                             "leak to minimize), got objective = \"leak\"");
+  }
+  if (t.has("min_margin") && synthesis.objective != SynthesisObjective::kLeak) {
+    t.fail("min_margin", "expected only with objective = \"leak\" (the certified margin the leak search keeps), got "
+                         "objective = \"margin\"");
+  }
 }
 
 }  // namespace

@@ -157,6 +157,7 @@ DesignPoint design_point(const models::Model& model, const MarginProblem& proble
     const verify::LmiCheck c = verify::check_lmi(problem.system(), problem.K(x), problem.L(x),
                                                  constants_at(problem, free, x, margin), sources, {}, backend);
     d.certified = c.verdict == verify::Verdict::kPass;
+    d.certified_margin = c.margin;
   }
   return d;
 }
@@ -187,6 +188,11 @@ SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const Syn
                                            const MarginProblem& problem, SynthesisReport& r) {
   const std::string label = model.source.empty() ? model.name : model.source.string();
   const int n = model.n(), m = model.m(), p = model.p();
+  if (options.sweep_margins > 0) {
+    throw models::InputError(label, "--sweep-margin",
+                             "expected a model without [synthesis] dead_reckoning (dead-reckoning gains are fixed, "
+                             "there is no margin to sweep)");
+  }
   if (static_cast<int>(model.synthesis.dead_reckoning.size()) != n) {
     throw models::InputError(label, "synthesis.dead_reckoning",
                              "expected every state (the paper's structure: x^ is dead reckoning); a partial "
@@ -221,6 +227,7 @@ SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const Syn
       verify::check_identifiability(model, om.correction_gain, om.attack_gain);
   DesignPoint d;
   d.margin = r.certificate->margin;
+  d.certified_margin = r.certificate->margin;
   d.leak = identifiability.projector.leak;
   for (double l : d.leak) d.max_leak = std::max(d.max_leak, l);
   d.certified = r.certificate->verdict == verify::Verdict::kPass;
@@ -232,7 +239,9 @@ SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const Syn
       verify::to_string(r.sources.rho) + ") c1 = " + number(c1) + ". Best (27) margin at these gains: " +
       number(d.margin) + " (multipliers searched). In exchange the attack cannot hide in x^: leak " +
       number(d.max_leak) + ".";
-  if (!options.accept_dead_reckoning) {
+  // The certificate decides, not the argument above (which assumes valid constants): certified
+  // gains are verified and written like any others, uncertified ones only with consent.
+  if (!d.certified && !options.accept_dead_reckoning) {
     r.outcome = SynthesisOutcome::kInfeasible;
     r.summary = "LMI (27) is infeasible for dead-reckoning gains (the paper's structure)";
     r.explanation = why + "\nPass --emit-dead-reckoning to write them marked NOT CERTIFIED.";
@@ -241,9 +250,12 @@ SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const Syn
   SynthesisProvenance provenance;
   provenance.solver = to_string(options.solver);  // the emitter knows only the solvers; nothing was solved
   provenance.scalar = verify::to_string(options.scalar);
-  provenance.certified = false;
-  provenance.not_certified_reason = "dead-reckoning gains ([synthesis] dead_reckoning, --emit-dead-reckoning): (27) "
-                                    "cannot hold for them (forced c1 < 0), no solve; leak 0";
+  provenance.certified = d.certified;
+  if (!d.certified) provenance.not_certified_reason =
+      "dead-reckoning gains ([synthesis] dead_reckoning, --emit-dead-reckoning): (27) " +
+      std::string(d.certified ? "certified at margin " + number(d.margin) + ", but the gains were not synthesized"
+                              : "cannot hold for them (forced c1 < 0)") +
+      ", no solve; leak " + number(d.max_leak);
   provenance.margin = d.margin;
   provenance.alpha_min = std::numeric_limits<double>::quiet_NaN();
   record_constants(provenance, r.constants);
@@ -256,6 +268,18 @@ SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const Syn
   verify::VerifyOptions verify_options = options.verify;
   verify_options.scalar = options.scalar;
   r.verification = verify::verify_gains(model, record, verify_options);
+  if (d.certified) {
+    if (r.verification->verdict == verify::Verdict::kPass) {
+      r.emitted = std::move(output);
+      r.outcome = SynthesisOutcome::kCertified;
+      r.summary = "dead-reckoning gains: (27) certified (margin " + number(d.margin) + "), every verify check passed, leak " +
+                  number(d.max_leak);
+    } else {
+      r.outcome = SynthesisOutcome::kCheckFailed;
+      r.summary = "dead-reckoning gains: a verify check failed: " + failed_checks(*r.verification);
+    }
+    return r;
+  }
   r.emitted = std::move(output);
   r.outcome = SynthesisOutcome::kNotCertified;
   r.summary = "written NOT CERTIFIED: dead-reckoning gains (--emit-dead-reckoning), leak " + number(d.max_leak);
@@ -388,28 +412,43 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
     r.tradeoff.push_back(design_point(model, problem, r.free, r.sources, point.x, r.Q, point.margin, options.verify.backend));
   }
   if (r.objective == models::SynthesisObjective::kLeak) {
-    r.min_margin = model.synthesis.min_margin.value_or(sol.margin / 2);
-    if (!(r.min_margin <= sol.margin)) {
+    // min_margin is the certified margin of the record as written (nu = t/2 when free), which is
+    // below the search's t (nu = 0): the search target starts at min_margin and is raised until the
+    // certificate at the leak-optimal point keeps min_margin (at most kLeakRounds solves, the last
+    // at the margin optimum's t).
+    const double largest_certified = r.margin_optimal->certified ? r.margin_optimal->certified_margin : 0.0;
+    r.min_margin = model.synthesis.min_margin.value_or(largest_certified / 2);
+    if (!(r.min_margin > 0 && r.min_margin <= largest_certified)) {
       r.outcome = SynthesisOutcome::kInfeasible;
       r.summary = "objective leak: [synthesis] min_margin = " + number(r.min_margin) +
-                  " is above the largest margin of (27), t = " + number(sol.margin);
-      r.explanation = "Lower min_margin, or remove it (default: half the largest margin).";
+                  " is above the largest certified margin of (27), " + number(largest_certified) +
+                  " (the margin optimum t = " + number(sol.margin) + " with nu = t/2 written)";
+      r.explanation = "Lower min_margin, or remove it (default: half the largest certified margin).";
       return finish(r);
     }
-    r.leak_search = minimize_leak(model, problem, sol.x, r.Q, r.min_margin, options.leak_evaluations);
+    constexpr int kLeakRounds = 6;
+    double target = r.min_margin;
+    for (int round = 1;; ++round) {
+      r.leak_search = minimize_leak(model, problem, sol.x, r.Q, target, options.leak_evaluations);
+      r.leak_optimal =
+          design_point(model, problem, r.free, r.sources, r.leak_search->x, r.Q, r.leak_search->margin, options.verify.backend);
+      if (r.leak_optimal->certified && r.leak_optimal->certified_margin >= r.min_margin) break;
+      if (round == kLeakRounds || target >= sol.margin) {
+        r.outcome = SynthesisOutcome::kInfeasible;
+        r.summary = "objective leak: no leak-optimal gains keep the certified margin min_margin = " + number(r.min_margin) +
+                    " (best certified " + number(r.leak_optimal->certified_margin) + " at search target t = " +
+                    number(target) + ", " + std::to_string(round) + " solves)";
+        r.explanation = "The record's nu takes half of t, which costs certified margin; lower min_margin.";
+        return finish(r);
+      }
+      const double short_by = r.leak_optimal->certified ? r.min_margin / r.leak_optimal->certified_margin : 2.0;
+      target = std::min(sol.margin, target * std::max(short_by, 1.0) * 1.02);
+    }
     const LeakSolution& best = *r.leak_search;
-    r.leak_optimal = design_point(model, problem, r.free, r.sources, best.x, r.Q, best.margin, options.verify.backend);
     r.K = problem.K(best.x);
     r.L = problem.L(best.x);
     r.constants = constants_at(problem, r.free, best.x, best.margin);
     r.certificate = verify::check_lmi(system, r.K, r.L, r.constants, r.sources, {}, options.verify.backend);
-    if (r.certificate->verdict != verify::Verdict::kPass) {
-      r.outcome = SynthesisOutcome::kInfeasible;
-      r.summary = "objective leak: (27) at the leak-optimal gains is not certified (margin " + number(best.margin) + ")";
-      r.explanation = "The leak search keeps min_margin in double; the certificate at that point did not hold. "
-                      "Raise min_margin.";
-      return finish(r);
-    }
   }
 
   // 4. Render, read the record back exactly as it would be written, and verify it.
@@ -444,6 +483,16 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
     r.outcome = SynthesisOutcome::kNotCertified;
   } else {
     r.outcome = SynthesisOutcome::kCheckFailed;
+  }
+  // Objective leak: the margin asked for is the one verify certifies on the record as written.
+  const bool margin_kept = r.objective != models::SynthesisObjective::kLeak || (v.lmi && v.lmi->margin >= r.min_margin);
+  if (!margin_kept) {
+    r.outcome = SynthesisOutcome::kCheckFailed;
+    r.summary = "objective leak: verify certifies the record at margin " + number(v.lmi ? v.lmi->margin : 0.0) +
+                ", below [synthesis] min_margin = " + number(r.min_margin);
+    r.explanation = "The record as written (" + std::string(verify::to_string(v.scalar)) +
+                    ") loses margin to rounding; nothing is written. Lower min_margin.";
+    return finish(r);
   }
   // The final rendering carries the numbers verify found; the gains must read back identical.
   provenance.certified = r.outcome == SynthesisOutcome::kCertified;

@@ -35,7 +35,8 @@ json design_json(const std::optional<DesignPoint>& d) {
   if (!d) return nullptr;
   json leak = json::array();
   for (double l : d->leak) leak.push_back(number_or_null(l));
-  return json{{"margin", number_or_null(d->margin)}, {"leak", leak}, {"max_leak", number_or_null(d->max_leak)},
+  return json{{"margin", number_or_null(d->margin)}, {"certified_margin", number_or_null(d->certified_margin)},
+              {"leak", leak}, {"max_leak", number_or_null(d->max_leak)},
               {"certified", d->certified}};
 }
 
@@ -156,14 +157,16 @@ std::string synthesis_report_json(const SynthesisReport& r) {
 std::string tradeoff_csv(const SynthesisReport& r) {
   std::ostringstream out;
   out.precision(17);
-  out << "margin_t,certified,max_leak";
+  // x axis: the certified margin (verify's, with the nu the record carries); margin_t is the
+  // margin problem's t (nu = 0) the leak search was held to.
+  out << "certified_margin,certified,max_leak";
   const std::size_t channels = r.tradeoff.empty() ? 0 : r.tradeoff.front().leak.size();
   for (std::size_t j = 1; j <= channels; ++j) out << ",leak_theta" << j;
-  out << "\n";
+  out << ",margin_t\n";
   for (const DesignPoint& p : r.tradeoff) {
-    out << p.margin << "," << (p.certified ? 1 : 0) << "," << p.max_leak;
+    out << p.certified_margin << "," << (p.certified ? 1 : 0) << "," << p.max_leak;
     for (double l : p.leak) out << "," << l;
-    out << "\n";
+    out << "," << p.margin << "\n";
   }
   return out.str();
 }
@@ -182,7 +185,7 @@ std::string tradeoff_gnuplot_script(const SynthesisReport& r, const std::filesys
     << "set datafile separator ','\n"
     << "set key autotitle columnhead\n"
     << "set title " << quoted("certified margin against leak: " + r.model_name) << "\n"
-    << "set xlabel 'margin t of LMI (27) (relative to k_max; certified at every point)'\n"
+    << "set xlabel 'certified margin of LMI (27): -lambda_max(M) with the written nu (relative to k_max)'\n"
     << "set ylabel 'largest leak of a unit step attack into the state estimate'\n"
     << "set grid\n"
     << "plot " << quoted(csv.string()) << " using 1:3 with linespoints lw 2 pt 7 title 'leak-optimal gains at that margin'\n";
@@ -231,7 +234,7 @@ std::string synthesis_report_table(const SynthesisReport& r) {
   const auto leak_text = [&](const DesignPoint& p) {
     std::string out;
     for (std::size_t j = 0; j < p.leak.size(); ++j) out += (j ? ", " : "") + g(p.leak[j], 3);
-    return "margin t = " + g(p.margin) + ", leak " + out + " (largest " + g(p.max_leak, 3) + ")";
+    return "margin t = " + g(p.margin) + " (certified " + g(p.certified_margin) + "), leak " + out + " (largest " + g(p.max_leak, 3) + ")";
   };
   if (r.margin_optimal) t << "  margin-optimal " << leak_text(*r.margin_optimal) << "\n";
   if (r.dead_reckoning) t << "  dead reckoning " << leak_text(*r.dead_reckoning) << " (NOT CERTIFIABLE)\n";

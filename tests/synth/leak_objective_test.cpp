@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 
 #include "spoofguard/models/input_error.hpp"
 #include "spoofguard/synth/synthesis.hpp"
@@ -71,23 +72,42 @@ TEST_F(Objectives, LeakObjectiveNeverLeaksMoreThanTheMarginObjective) {
 }
 
 TEST_F(Objectives, LeakObjectiveKeepsTheMarginAskedFor) {
-  // Default: half the largest margin.
-  EXPECT_EQ(leak_->min_margin, leak_->margin_optimal->margin / 2);
-  EXPECT_GE(leak_->leak_optimal->margin, leak_->min_margin);
-  // The record as written is certified by verify with a positive margin (nu took half of t).
+  // Default: half the margin-optimal design's certified margin (verify's, with the nu written).
+  ASSERT_TRUE(leak_->margin_optimal->certified);
+  EXPECT_LT(leak_->margin_optimal->certified_margin, leak_->margin_optimal->margin);  // nu = t/2 costs margin
+  EXPECT_EQ(leak_->min_margin, leak_->margin_optimal->certified_margin / 2);
+  EXPECT_GE(leak_->leak_optimal->certified_margin, leak_->min_margin);
+  // The record as written is certified by verify with at least min_margin.
   ASSERT_TRUE(leak_->verification->lmi.has_value());
   EXPECT_EQ(leak_->verification->lmi->verdict, verify::Verdict::kPass);
-  EXPECT_GT(leak_->verification->lmi->margin, 0.0);
+  EXPECT_GE(leak_->verification->lmi->margin, leak_->min_margin);
+}
+
+// min_margin is what verify certifies on the record as written, not the search's t (nu = 0).
+TEST(LeakObjective, TheWrittenRecordIsCertifiedWithAtLeastMinMargin) {
+  const SynthesisReport margin = synthesize(heading_with("objective = \"margin\"\n"));
+  const double c = margin.margin_optimal->certified_margin;
+  for (const double fraction : {0.5, 0.8}) {
+    const double asked = fraction * c;
+    const SynthesisReport r =
+        synthesize(heading_with("objective = \"leak\"\nmin_margin = " + std::to_string(asked) + "\n"), short_search());
+    ASSERT_EQ(r.outcome, SynthesisOutcome::kCertified) << r.summary;
+    ASSERT_TRUE(r.verification && r.verification->lmi);
+    EXPECT_EQ(r.verification->lmi->verdict, verify::Verdict::kPass);
+    EXPECT_GE(r.verification->lmi->margin, r.min_margin) << fraction;
+    EXPECT_GE(r.leak_optimal->certified_margin, r.min_margin) << fraction;
+    EXPECT_LE(r.leak_optimal->max_leak, margin.margin_optimal->max_leak) << fraction;
+  }
 }
 
 TEST(LeakObjective, ANearlyFullMarginLeavesLittleRoomAndStillNeverLeaksMore) {
   const SynthesisReport margin = synthesize(heading_with("objective = \"margin\"\n"));
-  const double t = margin.margin_optimal->margin;
+  const double c = margin.margin_optimal->certified_margin;
   const SynthesisReport tight =
-      synthesize(heading_with("objective = \"leak\"\nmin_margin = " + std::to_string(0.95 * t) + "\n"), short_search());
+      synthesize(heading_with("objective = \"leak\"\nmin_margin = " + std::to_string(0.95 * c) + "\n"), short_search());
   ASSERT_EQ(tight.outcome, SynthesisOutcome::kCertified) << tight.summary;
   EXPECT_LE(tight.leak_optimal->max_leak, margin.margin_optimal->max_leak);
-  EXPECT_GE(tight.leak_optimal->margin, 0.95 * t * (1 - 1e-12));
+  EXPECT_GE(tight.verification->lmi->margin, tight.min_margin);
 }
 
 TEST(LeakObjective, MinMarginAboveTheLargestIsInfeasibleAndWritesNothing) {
@@ -95,6 +115,53 @@ TEST(LeakObjective, MinMarginAboveTheLargestIsInfeasibleAndWritesNothing) {
   EXPECT_EQ(r.outcome, SynthesisOutcome::kInfeasible);
   EXPECT_NE(r.summary.find("min_margin"), std::string::npos) << r.summary;
   EXPECT_FALSE(writes_output(r.outcome));
+  // Below the search's largest t but above the largest certified margin: no record can keep it.
+  const SynthesisReport margin = synthesize(heading_with("objective = \"margin\"\n"));
+  const double between = (margin.margin_optimal->margin + margin.margin_optimal->certified_margin) / 2;
+  const SynthesisReport above =
+      synthesize(heading_with("objective = \"leak\"\nmin_margin = " + std::to_string(between) + "\n"), short_search());
+  EXPECT_EQ(above.outcome, SynthesisOutcome::kInfeasible) << above.summary;
+  EXPECT_NE(above.summary.find("above the largest certified margin"), std::string::npos) << above.summary;
+  EXPECT_FALSE(writes_output(above.outcome));
+}
+
+// Keys that would be silently ignored: one message naming the file and the key.
+TEST(LeakObjective, KeysThatWouldBeIgnoredAreInputErrors) {
+  const auto message = [](const std::string& table) {
+    try {
+      heading_with(table);
+    } catch (const models::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message("min_margin = 0.01\n").find("heading_variant.toml: synthesis.min_margin: expected only with "
+                                                "objective = \"leak\""),
+            std::string::npos)
+      << message("min_margin = 0.01\n");
+  EXPECT_NE(message("objective = \"margin\"\nmin_margin = 0.01\n").find("synthesis.min_margin: expected only with"),
+            std::string::npos);
+  const std::string dead = "dead_reckoning = [\"x\", \"y\", \"phi\"]\n";
+  EXPECT_NE(message(dead + "objective = \"leak\"\n")
+                .find("heading_variant.toml: synthesis.dead_reckoning: expected no objective = \"leak\" with it"),
+            std::string::npos)
+      << message(dead + "objective = \"leak\"\n");
+  EXPECT_NE(message(dead + "objective = \"leak\"\nmin_margin = 0.01\n").find("synthesis.dead_reckoning: expected no "
+                                                                                 "objective = \"leak\""),
+            std::string::npos);
+  EXPECT_NE(message(dead + "min_margin = 0.01\n").find("synthesis.min_margin: expected only with"), std::string::npos);
+  // --sweep-margin with dead reckoning: the option is named.
+  SynthesisOptions sweep;
+  sweep.sweep_margins = 2;
+  try {
+    synthesize(heading_with(dead), sweep);
+    FAIL() << "accepted";
+  } catch (const models::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "--sweep-margin: expected a model without [synthesis] dead_reckoning"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(LeakObjective, BadObjectiveIsAnInputErrorNamingTheKey) {
@@ -115,6 +182,9 @@ TEST(LeakObjective, SweepGivesCertifiedPointsFromSmallToLargestMargin) {
   ASSERT_EQ(r.tradeoff.size(), 3u);
   for (std::size_t i = 0; i < r.tradeoff.size(); ++i) {
     EXPECT_TRUE(r.tradeoff[i].certified) << i;
+    // The certified margin (nu = t/2 written) is positive and below the search's t.
+    EXPECT_GT(r.tradeoff[i].certified_margin, 0.0) << i;
+    EXPECT_LT(r.tradeoff[i].certified_margin, r.tradeoff[i].margin) << i;
     EXPECT_GE(r.tradeoff[i].margin, r.margin_optimal->margin * static_cast<double>(i + 1) / 3 * (1 - 1e-12)) << i;
     EXPECT_LE(r.tradeoff[i].max_leak, r.margin_optimal->max_leak) << i;
   }
@@ -146,6 +216,13 @@ TEST(DeadReckoning, IsInfeasibleForcedByC1AndLeaksNothing) {
   const verify::VerificationReport& v = *written.verification;
   EXPECT_EQ(v.lmi->verdict, verify::Verdict::kFail);
   for (double l : v.identifiability->simulated->leak) EXPECT_LE(l, 1e-12);
+  // The record's reason quotes the computed leak and the certificate's verdict, not fixed text.
+  std::ostringstream leak_text;
+  leak_text.precision(6);
+  leak_text << written.dead_reckoning->max_leak;
+  EXPECT_NE(written.emitted->record_text.find("cannot hold for them (forced c1 < 0), no solve; leak " + leak_text.str()),
+            std::string::npos)
+      << written.emitted->record_text;
 }
 
 TEST(DeadReckoning, PartialStructureAndUnknownStatesAreRefused) {

@@ -240,11 +240,17 @@ TEST(SynthTool, SweepMarginWritesTheTradeoffCsvAndFigure) {
   std::getline(lines, header);
   std::getline(lines, first);
   std::getline(lines, second);
-  EXPECT_EQ(header, "margin_t,certified,max_leak,leak_theta1,leak_theta2");
+  // x axis: the certified margin (verify's, nu = t/2 written); the search's t is the last column.
+  EXPECT_EQ(header, "certified_margin,certified,max_leak,leak_theta1,leak_theta2,margin_t");
   EXPECT_FALSE(std::getline(lines, extra));
   const double t_star = s.report.at("margin_optimal").at("margin").get<double>();
-  EXPECT_GE(std::stod(first), t_star / 2 * (1 - 1e-12));
-  EXPECT_EQ(std::stod(second), t_star);
+  const double certified_star = s.report.at("margin_optimal").at("certified_margin").get<double>();
+  EXPECT_LT(certified_star, t_star);  // the written nu costs margin
+  EXPECT_EQ(std::stod(second), certified_star);
+  EXPECT_EQ(std::stod(second.substr(second.rfind(',') + 1)), t_star);
+  EXPECT_GE(std::stod(first.substr(first.rfind(',') + 1)), t_star / 2 * (1 - 1e-12));
+  EXPECT_GT(std::stod(first), 0.0);
+  EXPECT_THAT(read(s.out / "tradeoff.gp"), HasSubstr("set xlabel 'certified margin"));
   EXPECT_THAT(first, HasSubstr(",1,"));
   EXPECT_THAT(second, HasSubstr(",1,"));
   EXPECT_GT(fs::file_size(s.out / "tradeoff.png"), 1000u);
@@ -265,6 +271,24 @@ TEST(SynthTool, DeadReckoningIsRefusedThenWrittenNotCertifiedWithConsent) {
   EXPECT_THAT(read(written.out / "car_like_heading_gains.hpp"), HasSubstr("NOT CERTIFIED"));
   EXPECT_EQ(written.report.at("outcome"), "not_certified");
   EXPECT_LE(written.report.at("dead_reckoning").at("max_leak").get<double>(), 1e-14);
+}
+
+// Options that would be silently dropped are bad input: one line naming the option, exit 2, nothing written.
+TEST(SynthTool, DeadReckoningWithSweepMarginIsBadInput) {
+  const fs::path work = scratch("synth_tool", "dead_reckoning_sweep_model");
+  const fs::path model = work / "car_like_heading.toml";
+  std::ofstream(model) << read(source("models/car_like_heading.toml"))
+                       << "\n[synthesis]\ndead_reckoning = [\"x\", \"y\", \"phi\"]\n";
+  expect_bad_input("dead_reckoning_sweep", shell_quoted(model) + " --emit-dead-reckoning --sweep-margin 2",
+                   "car_like_heading.toml: --sweep-margin: expected a model without [synthesis] dead_reckoning");
+}
+
+TEST(SynthTool, MinMarginWithoutTheLeakObjectiveIsBadInput) {
+  const fs::path work = scratch("synth_tool", "min_margin_model");
+  const fs::path model = work / "car_like_heading.toml";
+  std::ofstream(model) << read(source("models/car_like_heading.toml")) << "\n[synthesis]\nmin_margin = 0.01\n";
+  expect_bad_input("min_margin_without_leak", shell_quoted(model),
+                   "car_like_heading.toml: synthesis.min_margin: expected only with objective = \"leak\"");
 }
 
 }  // namespace

@@ -58,7 +58,8 @@ TEST(Identifiability, PaperGainsLeakNothingBecauseTheStateEstimateIsDeadReckonin
 
 TEST(Identifiability, NeutralDirectionIsAFixedPointOfTheRuntimeObserver) {
   // The report says "a 1 m attack on theta2 can end as a 1 m error in y^". Put the runtime observer
-  // exactly there (x^ = x - e_y, theta^ = theta + e_y) and check that it never leaves.
+  // on the reported direction (its state, filter and attack parts, as reported) while the car drives
+  // at the check's operating point u = (v_max/2, 0), and check that the joint error never leaves it.
   const models::Model model = heading_model();
   const models::ObserverMatrices om = matrices_of(model, "heading_hand_gains.json");
   const IdentifiabilityCheck c = check_identifiability(model, om.correction_gain, om.attack_gain);
@@ -68,6 +69,8 @@ TEST(Identifiability, NeutralDirectionIsAFixedPointOfTheRuntimeObserver) {
       << d.description;
   EXPECT_NEAR(d.state_part(1), 1.0, 1e-12);
   EXPECT_NEAR(d.attack_part(1), -1.0, 1e-12);
+  const Eigen::Vector2d u(model.vehicle.v_max / 2, 0.0);
+  ASSERT_EQ(c.point.u, u);
 
   runtime::Gains<double, 3, 3, 2> g{};
   g.dt = model.dt;
@@ -87,14 +90,32 @@ TEST(Identifiability, NeutralDirectionIsAFixedPointOfTheRuntimeObserver) {
   }
   g.vehicle = {model.vehicle.wheelbase, model.vehicle.v_max, model.vehicle.delta_max};
   runtime::Observer<double, 3, 3, 2> observer(g);
-  const std::array<double, 3> x{0, 0, 0};
-  const std::array<double, 2> theta{0.0, 0.7};  // some attack on y
-  ASSERT_EQ(observer.set_state({0, -1, 0}, {0, 0.7, 0}, {0, 0.7, 0}, {0, 1.7}), runtime::StepStatus::kOk);
+  // Joint error xi = (x - x^, w - w^, theta - theta^) = the reported direction.
+  VectorXd x = c.point.x;
+  const VectorXd theta = (VectorXd(2) << 0.0, 0.7).finished();  // some attack on y
+  const VectorXd w = model.C * x + model.Phi * theta;
+  VectorXd direction(8);
+  direction << d.state_part, d.filter_part, d.attack_part;
+  const VectorXd x_hat = x - d.state_part, w_hat = w - d.filter_part, theta_hat = theta - d.attack_part;
+  ASSERT_EQ(observer.set_state({x_hat(0), x_hat(1), x_hat(2)}, {w(0), w(1), w(2)}, {w_hat(0), w_hat(1), w_hat(2)},
+                               {theta_hat(0), theta_hat(1)}),
+            runtime::StepStatus::kOk);
+  double largest_gap = 0;
   for (int k = 0; k < 500; ++k) {
-    ASSERT_EQ(observer.step({x[0] + theta[0], x[1] + theta[1], x[2]}, {0.0, 0.0}), runtime::StepStatus::kOk);
+    const VectorXd y = model.C * x + model.Phi * theta;
+    ASSERT_EQ(observer.step({y(0), y(1), y(2)}, {u(0), u(1)}), runtime::StepStatus::kOk);
+    x = model.A * x + models::nonlinearity(model, x, u);
+    VectorXd error(8);
+    for (int i = 0; i < 3; ++i) {
+      error(i) = x(i) - observer.state_estimate()[static_cast<std::size_t>(i)];
+      error(3 + i) = observer.filter_state()[static_cast<std::size_t>(i)] -
+                     observer.filter_estimate()[static_cast<std::size_t>(i)];
+    }
+    for (int i = 0; i < 2; ++i) error(6 + i) = theta(i) - observer.attack_estimate()[static_cast<std::size_t>(i)];
+    largest_gap = std::max(largest_gap, (error - direction).norm());
   }
-  EXPECT_NEAR(observer.state_estimate()[1], -1.0, 1e-12);
-  EXPECT_NEAR(observer.attack_estimate()[1], 1.7, 1e-12);
+  EXPECT_GT(x(0), c.point.x(0) + 1.0);  // the car really drove
+  EXPECT_LT(largest_gap, 1e-9);          // rounding of positions that grow along the drive
 }
 
 TEST(Identifiability, CertifiedHeadingGainsLeakPartOfEveryAttack) {
@@ -240,24 +261,83 @@ TEST(Identifiability, VerdictFailsWhenTheLeakExceedsTheModelsBound) {
   EXPECT_THROW(models::parse_model(original + "\n[verify]\nleak = 1\n", "bad.toml"), models::InputError);
 }
 
+// The identifiability entry of the report's JSON (null when absent).
+nlohmann::json identifiability_json(const VerificationReport& r) {
+  const nlohmann::json doc = nlohmann::json::parse(report_json(r));
+  for (const auto& c : doc.at("checks")) {
+    if (c.at("name") == "identifiability") return c;
+  }
+  return nullptr;
+}
+
 TEST(Identifiability, ReportCarriesTheCheckAsJson) {
   const models::Model model = heading_model();
   const GainsRecord g = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", model);
   const VerificationReport r = verify_gains(model, g);
-  const nlohmann::json doc = nlohmann::json::parse(report_json(r));
-  const nlohmann::json* check = nullptr;
-  for (const auto& c : doc.at("checks")) {
-    if (c.at("name") == "identifiability") check = &c;
-  }
-  ASSERT_NE(check, nullptr);
+  const nlohmann::json json = identifiability_json(r);
+  ASSERT_FALSE(json.is_null());
+  const nlohmann::json* check = &json;
   EXPECT_EQ(check->at("verdict"), "pass");
   EXPECT_NEAR(check->at("rho_joint").get<double>(), 1.0, 1e-9);
   EXPECT_EQ(check->at("leak").size(), 2u);
   EXPECT_EQ(check->at("leak_simulated").size(), 2u);
   EXPECT_EQ(check->at("neutral_directions").size(), 2u);
   EXPECT_EQ(check->at("leak_bound").get<double>(), 1.0);
-  ASSERT_TRUE(r.identifiability.has_value());
-  EXPECT_EQ(check->at("leak").at(1).get<double>(), r.identifiability->projector.leak[1]);
+  // Against the closed form of CertifiedHeadingGainsLeakPartOfEveryAttack, 1 / (1 + 2g).
+  const models::ObserverMatrices om = models::derive_observer_matrices(model, g.K, g.L, g.Q);
+  for (int j = 0; j < 2; ++j) {
+    const double gain = om.attack_gain(j, 3 + j);
+    EXPECT_NEAR(check->at("leak").at(j).get<double>(), 1.0 / (1.0 + 2.0 * gain), 1e-12) << j;
+    EXPECT_NEAR(check->at("leak_simulated").at(j).get<double>(), 1.0 / (1.0 + 2.0 * gain), kLeakAgreementTolerance) << j;
+  }
+}
+
+// The LMI-feasible "deadbeat" gains of error_simulation_test.cpp (DivergingRealizableObserverFailsTheCheck):
+// the joint matrix of each attacked channel has the eigenvalue 1 and a pair with |l|^2 = 10/7.
+GainsRecord deadbeat_gains() {
+  GainsRecord g;
+  g.K = MatrixXd::Zero(6, 6);
+  g.L = MatrixXd::Zero(3, 6);
+  for (int i = 0; i < 3; ++i) {
+    g.K(i, i) = 2.25, g.K(i, 3 + i) = g.K(3 + i, i) = -2.5, g.K(3 + i, 3 + i) = 6.0;
+    g.L(i, i) = 0.75, g.L(i, 3 + i) = 4.0;
+  }
+  g.Q = 0.1 * MatrixXd::Identity(6, 6);
+  return g;
+}
+
+TEST(Identifiability, AnInfiniteLeakFailsAndIsNullInTheJson) {
+  const models::Model model = heading_model();
+  const GainsRecord g = deadbeat_gains();
+  const models::ObserverMatrices om = models::derive_observer_matrices(model, g.K, g.L, g.Q);
+  const IdentifiabilityCheck c = check_identifiability(model, om.correction_gain, om.attack_gain);
+  EXPECT_NEAR(c.rho_joint, std::sqrt(10.0 / 7.0), 1e-6);  // ~1.195
+  EXPECT_EQ(c.verdict, Verdict::kFail);
+  EXPECT_NE(c.reason.find("does not settle"), std::string::npos) << c.reason;
+  for (double l : c.projector.leak) EXPECT_TRUE(std::isinf(l)) << l;
+
+  const nlohmann::json json = identifiability_json(verify_gains(model, g));
+  ASSERT_FALSE(json.is_null());
+  const nlohmann::json* check = &json;
+  EXPECT_EQ(check->at("verdict"), "fail");
+  ASSERT_EQ(check->at("leak").size(), 2u);
+  for (const auto& l : check->at("leak")) EXPECT_TRUE(l.is_null()) << l;
+  for (const auto& l : check->at("leak_simulated")) EXPECT_TRUE(l.is_null()) << l;
+}
+
+TEST(Identifiability, AStepRunThatDoesNotSettleIsInconclusive) {
+  // Paper gains: x^ is dead reckoning, so the state error is 0 at every step and the projector and
+  // the simulated leak agree after any number of steps; but two steps do not settle theta~.
+  const models::Model model = paper_model();
+  const models::ObserverMatrices om = matrices_of(model, "paper_gains.json");
+  const IdentifiabilityCheck c = check_identifiability(model, om.correction_gain, om.attack_gain, 2);
+  ASSERT_TRUE(c.simulated.has_value());
+  EXPECT_FALSE(c.simulated->settled[0]);
+  EXPECT_LE(c.max_disagreement, c.agreement_tolerance);
+  EXPECT_EQ(c.verdict, Verdict::kInconclusive);
+  EXPECT_NE(c.reason.find("did not settle within 2 steps"), std::string::npos) << c.reason;
+  // With the default budget the same gains settle and pass.
+  EXPECT_EQ(check_identifiability(model, om.correction_gain, om.attack_gain).verdict, Verdict::kPass);
 }
 
 }  // namespace

@@ -94,6 +94,8 @@ TEST(VerifyTool, HelpAndVersionExitZero) {
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_THAT(help.stdout_text, HasSubstr("--scalar"));
   EXPECT_THAT(help.stdout_text, HasSubstr("Exit status"));
+  EXPECT_THAT(help.stdout_text, HasSubstr("seven checks"));
+  EXPECT_THAT(help.stdout_text, HasSubstr("identifiability"));
   const ToolRun version = verify("--version", work);
   EXPECT_EQ(version.exit_code, 0);
   EXPECT_THAT(version.stdout_text, HasSubstr("spoofguard-verify"));

@@ -282,8 +282,21 @@ SimulatedLeak simulated_leak(const models::Model& model, const Eigen::MatrixXd& 
   return out;
 }
 
+namespace {
+
+// The first attack channel whose simulated step run did not settle, or -1 (none, or not simulated).
+int unsettled_channel(const IdentifiabilityCheck& check) {
+  if (!check.simulated) return -1;
+  for (std::size_t j = 0; j < check.simulated->settled.size(); ++j) {
+    if (!check.simulated->settled[j]) return static_cast<int>(j);
+  }
+  return -1;
+}
+
+}  // namespace
+
 IdentifiabilityCheck check_identifiability(const models::Model& model, const Eigen::MatrixXd& correction_gain,
-                                           const Eigen::MatrixXd& attack_gain) {
+                                           const Eigen::MatrixXd& attack_gain, int simulation_steps) {
   IdentifiabilityCheck check;
   check.leak_bound = model.verify.leak_bound;
   check.agreement_tolerance = kLeakAgreementTolerance;
@@ -331,8 +344,9 @@ IdentifiabilityCheck check_identifiability(const models::Model& model, const Eig
 
   const bool runtime_sizes = model.m() <= 3 && model.q() <= 3;  // the runtime instantiations simulated_leak has
   if (model.kind == models::ModelKind::kCarLike && runtime_sizes) {
-    check.simulated = simulated_leak(model, correction_gain, attack_gain, check.point, kLeakStepAmplitude);
-    check.simulated_unit_step = simulated_leak(model, correction_gain, attack_gain, check.point, 1.0);
+    check.simulated =
+        simulated_leak(model, correction_gain, attack_gain, check.point, kLeakStepAmplitude, simulation_steps);
+    check.simulated_unit_step = simulated_leak(model, correction_gain, attack_gain, check.point, 1.0, simulation_steps);
     for (int j = 0; j < model.q(); ++j) {
       const double a = check.projector.leak[static_cast<std::size_t>(j)];
       const double b = check.simulated->leak[static_cast<std::size_t>(j)];
@@ -369,6 +383,11 @@ IdentifiabilityCheck check_identifiability(const models::Model& model, const Eig
     check.verdict = Verdict::kInconclusive;
     check.reason = worst_text + ", but the simulated leak differs by " + number_text(check.max_disagreement) +
                    " (tolerance " + number_text(check.agreement_tolerance) + "): J does not describe this observer";
+  } else if (unsettled_channel(check) >= 0) {
+    const auto j = static_cast<std::size_t>(unsettled_channel(check));
+    check.verdict = Verdict::kInconclusive;
+    check.reason = worst_text + ", but the simulated step run on " + check.attack_names[j] + " did not settle within " +
+                   std::to_string(check.simulated->steps[j]) + " steps: its last error is not the leak";
   } else {
     check.verdict = Verdict::kPass;
     check.reason = worst_text + (check.simulated ? "; the simulated leak agrees within " +

@@ -29,9 +29,10 @@ namespace sv = spoofguard::verify;
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "spoofguard-verify: checks candidate observer gains K, L, Q against a model: structure, LMI (27)\n"
-      "with a certificate that survives rounding, Assumption 3 (13)-(14) with witnesses, detectability\n"
-      "of (Aa, Ca), the alpha condition (32), and the error decay by simulation (docs/verify.md).",
+      "spoofguard-verify: checks candidate observer gains K, L, Q against a model, seven checks:\n"
+      "structure, LMI (27) with a certificate that survives rounding, Assumption 3 (13)-(14) with\n"
+      "witnesses, detectability of (Aa, Ca), the alpha condition (32), the error decay by simulation,\n"
+      "and identifiability (the leak of a step attack into the state estimate) (docs/verify.md).",
       "spoofguard-verify"};
   app.footer("Exit status: 0 every check passed; 1 a check failed or was inconclusive (the table says which\n"
              "and why); 2 bad input, usage or numerical trouble (one line on stderr naming the file, the key\n"

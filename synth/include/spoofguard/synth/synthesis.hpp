@@ -4,6 +4,7 @@
 // and the record rendered, and verify's checks run on exactly the record that would be written.
 #include <filesystem>
 #include <iosfwd>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -41,6 +42,9 @@ struct SynthesisOptions {
 /// and the leak of a unit step attack per channel into the state estimate (docs/identifiability.md).
 struct DesignPoint {
   double margin = 0;
+  /// -lambda_max(M) of (27) with the constants the record carries (nu = t/2 when free), as
+  /// verify::check_lmi (and so spoofguard-verify on the record) reports it; NaN when not checked.
+  double certified_margin = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> leak;
   double max_leak = 0;
   bool certified = false;  ///< (27) at this point (nu = t/2 when free) certified by verify::check_lmi
@@ -87,7 +91,9 @@ struct SynthesisReport {
 
   models::SynthesisObjective objective = models::SynthesisObjective::kMargin;
   /// Both numbers whatever the objective: the margin-optimal design, and (objective "leak") the
-  /// leak-optimal one at min_margin ([synthesis] min_margin, else half the largest margin).
+  /// leak-optimal one at min_margin ([synthesis] min_margin, else half the margin-optimal design's
+  /// certified margin). min_margin is a certified margin: the written record's (27) margin, as
+  /// spoofguard-verify reports it (nu = t/2 when free), not the margin problem's t (nu = 0).
   std::optional<DesignPoint> margin_optimal;
   std::optional<DesignPoint> leak_optimal;
   double min_margin = 0;

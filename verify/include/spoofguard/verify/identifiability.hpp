@@ -103,8 +103,10 @@ struct IdentifiabilityCheck {
   std::string reason;                 ///< the verdict in one sentence
 };
 
-/// Runs check 7 with the gains as held by the runtime (gains_as_held).
+/// Runs check 7 with the gains as held by the runtime (gains_as_held); each simulated step run
+/// (car_like models) has at most `simulation_steps` steps, and a run that does not settle within
+/// them makes the verdict inconclusive (its last error is not the leak).
 IdentifiabilityCheck check_identifiability(const models::Model& model, const Eigen::MatrixXd& correction_gain,
-                                           const Eigen::MatrixXd& attack_gain);
+                                           const Eigen::MatrixXd& attack_gain, int simulation_steps = 20000);
 
 }  // namespace spoofguard::verify
