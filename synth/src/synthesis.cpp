@@ -416,14 +416,17 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
     // below the search's t (nu = 0): the search target starts at min_margin and is raised until the
     // certificate at the leak-optimal point keeps min_margin (at most kLeakRounds solves, the last
     // at the margin optimum's t).
-    const double largest_certified = r.margin_optimal->certified ? r.margin_optimal->certified_margin : 0.0;
-    r.min_margin = model.synthesis.min_margin.value_or(largest_certified / 2);
-    if (!(r.min_margin > 0 && r.min_margin <= largest_certified)) {
+    // (A free nu = t/2 costs margin, so the margin optimum is not always the most certified point:
+    // the loop below decides any min_margin up to t.)
+    const double optimum_certified = r.margin_optimal->certified ? r.margin_optimal->certified_margin : 0.0;
+    r.min_margin = model.synthesis.min_margin.value_or(optimum_certified / 2);
+    if (!(r.min_margin > 0 && r.min_margin <= sol.margin)) {
       r.outcome = SynthesisOutcome::kInfeasible;
       r.summary = "objective leak: [synthesis] min_margin = " + number(r.min_margin) +
-                  " is above the largest certified margin of (27), " + number(largest_certified) +
-                  " (the margin optimum t = " + number(sol.margin) + " with nu = t/2 written)";
-      r.explanation = "Lower min_margin, or remove it (default: half the largest certified margin).";
+                  " is above the largest margin of (27), t = " + number(sol.margin) +
+                  " (a certified margin is at most t)";
+      r.explanation = "Lower min_margin, or remove it (default: half the margin-optimal record's certified margin, " +
+                      number(optimum_certified / 2) + ").";
       return finish(r);
     }
     constexpr int kLeakRounds = 6;

@@ -115,14 +115,17 @@ TEST(LeakObjective, MinMarginAboveTheLargestIsInfeasibleAndWritesNothing) {
   EXPECT_EQ(r.outcome, SynthesisOutcome::kInfeasible);
   EXPECT_NE(r.summary.find("min_margin"), std::string::npos) << r.summary;
   EXPECT_FALSE(writes_output(r.outcome));
-  // Below the search's largest t but above the largest certified margin: no record can keep it.
+  // Below the search's largest t but above any certified margin (nu = t/2 costs about a third of t
+  // here, docs/identifiability.md): no record can keep it, and none is written.
   const SynthesisReport margin = synthesize(heading_with("objective = \"margin\"\n"));
-  const double between = (margin.margin_optimal->margin + margin.margin_optimal->certified_margin) / 2;
+  const double asked = 0.9 * margin.margin_optimal->margin;
   const SynthesisReport above =
-      synthesize(heading_with("objective = \"leak\"\nmin_margin = " + std::to_string(between) + "\n"), short_search());
+      synthesize(heading_with("objective = \"leak\"\nmin_margin = " + std::to_string(asked) + "\n"), short_search());
   EXPECT_EQ(above.outcome, SynthesisOutcome::kInfeasible) << above.summary;
-  EXPECT_NE(above.summary.find("above the largest certified margin"), std::string::npos) << above.summary;
+  EXPECT_NE(above.summary.find("no leak-optimal gains keep the certified margin min_margin"), std::string::npos)
+      << above.summary;
   EXPECT_FALSE(writes_output(above.outcome));
+  EXPECT_FALSE(above.emitted.has_value());
 }
 
 // Keys that would be silently ignored: one message naming the file and the key.
