@@ -145,6 +145,26 @@ TEST(Identifiability, CertifiedHeadingGainsLeakPartOfEveryAttack) {
   }
 }
 
+// A stable mode at 0.99995 beside the eigenvalue 1 is not part of the eigenvalue-1 cluster. J on
+// (x~, w~, theta~), n = m = q = 1: x~' = x~ + c theta~, theta~' = lambda theta~, so a unit step ends
+// with x~ = sum_k c lambda^k = c / (1 - lambda) (geometric series, independent of the projector).
+TEST(Identifiability, ASlowStableModeIsNotLumpedIntoTheEigenvalueOneCluster) {
+  const double lambda = 0.99995, c = 2.5e-5;
+  MatrixXd J(3, 3);
+  J << 1, 0, c, 0, 0.5, 0, 0, 0, lambda;
+  const ProjectorLeak p = projector_leak(J, 1, 1, 1);
+  EXPECT_EQ(p.eigenvalue_one_multiplicity, 1);
+  EXPECT_TRUE(p.settles);
+  EXPECT_NEAR(p.leak[0], c / (1 - lambda), 1e-9);  // 0.5
+  // A Jordan block of size 2 at 1 is still one cluster of size 2 (split by rounding only), and the
+  // step it excites drifts: an infinite leak.
+  MatrixXd jordan(3, 3);
+  jordan << 1, 0, 1, 0, 0.5, 0, 0, 0, 1;
+  const ProjectorLeak q = projector_leak(jordan, 1, 1, 1);
+  EXPECT_EQ(q.eigenvalue_one_multiplicity, 2);
+  EXPECT_TRUE(std::isinf(q.leak[0]));
+}
+
 // Random gains: K = B B^T + I/2, L random, Q diagonal; kept when the joint error settles.
 struct RandomGains {
   MatrixXd K, L, Q;

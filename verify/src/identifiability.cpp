@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "runtime_gains.hpp"
 #include "spoofguard/runtime/observer.hpp"
@@ -16,9 +18,34 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-// Eigenvalues within this of 1 form the eigenvalue-1 cluster: a Jordan block of size k at 1 is split
-// by rounding into eigenvalues about eps^(1/k) away (k <= 3 here: 6e-6), well inside.
-constexpr double kClusterRadius = 1e-4;
+// The eigenvalue-1 cluster of J (ProjectorLeak::eigenvalue_one_multiplicity): rounding of the
+// eigensolver is a backward error delta = eps ||J||_F; a Jordan block of size k at 1 splits into k
+// eigenvalues about delta^(1/k) from 1 whose mean stays within O(delta) of 1 (the mean of a cluster
+// is as well conditioned as a simple eigenvalue). So the cluster is the k nearest eigenvalues for the
+// largest k with the k-th within 10 delta^(1/k) and the mean within sqrt(delta) of 1.
+struct UnitCluster {
+  int size = 0;
+  double radius = 0;
+};
+UnitCluster unit_cluster(const Eigen::VectorXcd& lambda, double j_norm) {
+  const double delta = std::numeric_limits<double>::epsilon() * std::max(j_norm, 1.0);
+  std::vector<std::complex<double>> nearest(lambda.data(), lambda.data() + lambda.size());
+  std::sort(nearest.begin(), nearest.end(), [](const std::complex<double>& a, const std::complex<double>& b) {
+    return std::abs(a - 1.0) < std::abs(b - 1.0);
+  });
+  UnitCluster cluster;
+  std::complex<double> sum = 0;
+  for (std::size_t k = 1; k <= nearest.size(); ++k) {
+    const double d = std::abs(nearest[k - 1] - 1.0);
+    sum += nearest[k - 1] - 1.0;
+    if (d <= 10 * std::pow(delta, 1.0 / static_cast<double>(k)) &&
+        std::abs(sum) / static_cast<double>(k) <= std::sqrt(delta)) {
+      cluster.size = static_cast<int>(k);
+      cluster.radius = d;
+    }
+  }
+  return cluster;
+}
 // |lambda| >= 1 - this counts as on or outside the unit circle (as check 4).
 constexpr double kUnitCircleTolerance = 1e-9;
 
@@ -218,12 +245,12 @@ ProjectorLeak projector_leak(const Eigen::MatrixXd& J, int n, int m, int q) {
   if (J.cols() != size || size != n + m + q) throw std::invalid_argument("projector_leak: J must be (n+m+q) square");
   ProjectorLeak out;
   const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
+  const UnitCluster cluster = unit_cluster(lambda, J.norm());
+  out.eigenvalue_one_multiplicity = cluster.size;
+  out.eigenvalue_one_radius = cluster.radius;
   for (Eigen::Index i = 0; i < lambda.size(); ++i) {
-    if (std::abs(lambda(i) - 1.0) <= kClusterRadius) {
-      ++out.eigenvalue_one_multiplicity;
-    } else if (std::abs(lambda(i)) >= 1.0 - kUnitCircleTolerance) {
-      out.settles = false;
-    }
+    const bool in_cluster = cluster.size > 0 && std::abs(lambda(i) - 1.0) <= cluster.radius;
+    if (!in_cluster && std::abs(lambda(i)) >= 1.0 - kUnitCircleTolerance) out.settles = false;
   }
   const int a = out.eigenvalue_one_multiplicity;
   MatrixXd projector = MatrixXd::Zero(size, size);
@@ -325,7 +352,10 @@ IdentifiabilityCheck check_identifiability(const models::Model& model, const Eig
   const Eigen::EigenSolver<MatrixXd> eig(J, true);
   for (Eigen::Index i = 0; i < eig.eigenvalues().size(); ++i) {
     const std::complex<double> l = eig.eigenvalues()(i);
-    if (std::abs(l - 1.0) <= kClusterRadius || std::abs(l) < 1.0 - kUnitCircleTolerance) continue;
+    const bool in_cluster =
+        check.projector.eigenvalue_one_multiplicity > 0 &&
+        std::abs(l - 1.0) <= 1.001 * check.projector.eigenvalue_one_radius + 1e-15;  // a second decomposition
+    if (in_cluster || std::abs(l) < 1.0 - kUnitCircleTolerance) continue;
     Eigen::VectorXcd v = eig.eigenvectors().col(i);
     Eigen::Index at = 0;
     v.cwiseAbs().maxCoeff(&at);

@@ -57,7 +57,12 @@ struct NeutralDirection {
 struct ProjectorLeak {
   std::vector<double> leak;           ///< per attack channel
   std::vector<Eigen::VectorXd> final_state_error;  ///< x-part of P1 xi0 per channel
-  int eigenvalue_one_multiplicity = 0;  ///< algebraic, of the cluster |lambda - 1| <= 1e-4
+  /// Algebraic, of the eigenvalue-1 cluster: the k eigenvalues nearest 1 for the largest k whose
+  /// farthest is within 10 (eps ||J||_F)^(1/k) of 1 (a Jordan block of size k splits that far under
+  /// rounding) and whose mean is within sqrt(eps ||J||_F) of 1 (a split block keeps its mean; a
+  /// genuinely stable mode, e.g. 0.99995 beside an exact 1, moves it).
+  int eigenvalue_one_multiplicity = 0;
+  double eigenvalue_one_radius = 0;   ///< the cluster's farthest |lambda - 1| (0 when empty)
   bool settles = true;                ///< every other eigenvalue strictly inside the unit circle
 };
 ProjectorLeak projector_leak(const Eigen::MatrixXd& J, int n, int m, int q);
