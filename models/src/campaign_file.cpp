@@ -42,7 +42,7 @@ Range optional_range(const TableReader& t, std::string_view key, double min, dou
 
 constexpr double kHuge = 1e6;
 
-AttackFamily read_family(const TableReader& f, double duration) {
+AttackFamily read_family(const TableReader& f, double duration, double dt) {
   AttackFamily family;
   family.name = f.string("name");
   if (family.name.empty() || family.name.find_first_of(",\"\n\r\\") != std::string::npos) {
@@ -71,7 +71,8 @@ AttackFamily read_family(const TableReader& f, double duration) {
   } else {
     f.fail("kind", "expected \"none\", \"drift\", \"step\", \"oscillation\" or \"replay\", got \"" + kind + "\"");
   }
-  if (family.kind != AttackFamily::Kind::kNone) family.start = read_range(f, "start", 0, duration, " [s] (within the run)");
+  if (family.kind != AttackFamily::Kind::kNone) family.start = read_range(f, "start", dt, duration,
+                                 " [s] (within the run, from model.dt on: the observer initializes from the attack-free y_0)");
   if (f.has("weight")) {
     family.weight = f.number("weight");
     if (!(family.weight > 0)) f.fail("weight", "expected a number > 0, got " + format_number(family.weight));
@@ -202,7 +203,7 @@ Campaign load_campaign(const std::filesystem::path& file) {
   const auto& array = *families->as_array();
   for (std::size_t i = 0; i < array.size(); ++i) {
     const TableReader f(*array[i].as_table(), label, "family[" + std::to_string(i) + "]");
-    AttackFamily family = read_family(f, c.base.duration);
+    AttackFamily family = read_family(f, c.base.duration, c.base.model.dt);
     for (const AttackFamily& other : c.families) {
       if (other.name == family.name) f.fail("name", "expected a name no other family has, got \"" + family.name + "\" twice");
     }

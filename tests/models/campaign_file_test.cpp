@@ -50,7 +50,10 @@ TEST(CampaignFile, TheDefaultCampaignIsTheIssuesOne) {
   EXPECT_EQ(c.runs, 1000);
   EXPECT_EQ(c.base.duration, 150.0);
   EXPECT_EQ(c.base.integration, sm::Integration::kRk4);
-  EXPECT_EQ(c.disturbances.noise_std.high, 0.1);                 // noise 0.1 m
+  EXPECT_EQ(c.disturbances.noise_std.low, 0.1);                  // noise 0.1 m in every run,
+  EXPECT_EQ(c.disturbances.noise_std.high, 0.1);                 // not a range up to it
+  EXPECT_TRUE(c.q_values.empty());                               // the gains record's Q only (the paper's),
+  EXPECT_EQ(c.base.gains_file.filename(), "paper_gains.json");   // the Q the calibrated alarm was chosen for
   EXPECT_EQ(c.disturbances.speed_scale_error.high, 0.01);        // odometry error 1 %
   EXPECT_EQ(c.disturbances.initial_error.high, 1.0);             // unknown start up to 1 m
   std::vector<sm::AttackFamily::Kind> kinds;
@@ -105,7 +108,10 @@ INSTANTIATE_TEST_SUITE_P(
                     "unknown table"},
         BadCampaign{"duplicate", "name = \"d\"", "name = \"none\"", "family[1].name: expected a name no other family has"},
         BadCampaign{"weight", "weight = 2", "weight = 0", "family[1].weight: expected a number > 0"},
-        BadCampaign{"start_after_end", "start = [5.0, 30.0]", "start = [5.0, 90.0]", "family[1].start: expected values in [0, "},
+        BadCampaign{"start_after_end", "start = [5.0, 30.0]", "start = [5.0, 90.0]", "family[1].start: expected values in [0.05, "},
+        // the observer initializes from y_0: an attack may not start before the first step (model.dt)
+        BadCampaign{"start_zero", "start = [5.0, 30.0]", "start = [0.0, 30.0]",
+                    "family[1].start: expected values in [0.05, 6e+01] [s] (within the run, from model.dt on"},
         BadCampaign{"missing_rate", "rate = [0.1, 0.2]\n", "", "family[1].rate: expected a value, got a missing key"},
         BadCampaign{"kind_key", "kind = \"none\"\n", "kind = \"none\"\nrate = 1.0\n", "family[0].rate: expected one of the keys name, kind, weight"},
         BadCampaign{"range_shape", "noise_std = [0.0, 0.1]", "noise_std = [0.0, 0.1, 0.2]", "disturbances.noise_std: expected a number or [low, high]"},

@@ -103,6 +103,48 @@ TEST(Campaign, ShardsMergedEqualTheWhole) {
   EXPECT_FALSE(fs::exists(work / "twice"));
 }
 
+// Shards are merged only when every resolved input agrees, not only the campaign file: a shard run
+// with another --model (here a copy of the scenario's model with one byte more) is refused, naming
+// the shard folder and the input, exit 2, nothing written.
+TEST(Campaign, ShardsOfDifferentInputsAreRefused) {
+  const fs::path work = scratch("shard_inputs");
+  const fs::path file = write(work, "small.toml", campaign_text(8, 3));
+  const fs::path model = write(work, "car_like_paper.toml", read(fs::path(SPOOFGUARD_SOURCE_DIR) / "models/car_like_paper.toml") + "\n");
+  const fs::path one = work / "shard1", two = work / "shard2", two_same = work / "shard2_same";
+  ASSERT_EQ(sim("--campaign '" + file.string() + "' --shard 1/2 --out '" + one.string() + "' --no-figures --quiet", work).exit_code, 0);
+  ASSERT_EQ(sim("--campaign '" + file.string() + "' --shard 2/2 --model '" + model.string() + "' --out '" + two.string() +
+                    "' --no-figures --quiet", work).exit_code, 0);
+  ASSERT_EQ(sim("--campaign '" + file.string() + "' --shard 2/2 --out '" + two_same.string() + "' --no-figures --quiet", work).exit_code, 0);
+  const nlohmann::json inputs = nlohmann::json::parse(read(one / "campaign.json"))["inputs_sha256"];
+  for (const char* name : {"campaign", "scenario", "model", "gains", "path", "tool"}) {
+    EXPECT_EQ(inputs[name].get<std::string>().size(), 64u) << name;
+  }
+  const ToolRun refused = sim("--merge '" + one.string() + "' '" + two.string() + "' --out '" + (work / "merged").string() + "'", work);
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_EQ(spoofguard::tool_test::lines(refused.stderr_text), 1) << refused.stderr_text;
+  EXPECT_THAT(refused.stderr_text, HasSubstr(two.string() + ": inputs_sha256.model: expected the shard to be run with the same model"));
+  EXPECT_FALSE(fs::exists(work / "merged"));
+  const ToolRun merged = sim("--merge '" + one.string() + "' '" + two_same.string() + "' --out '" + (work / "merged").string() +
+                                 "' --no-figures --quiet", work);
+  EXPECT_EQ(merged.exit_code, 0) << merged.stderr_text;
+}
+
+// A run that fails aborts the campaign with one error naming the run's index and seed.
+TEST(Campaign, AFailingRunIsNamedByIndexAndSeed) {
+  const fs::path work = scratch("failing_run");
+  sm::Campaign c = sm::load_campaign(write(work, "small.toml", campaign_text(8, 3)));
+  const sv::GainsRecord gains = sv::load_gains_record(c.base.gains_file, c.base.model);
+  // more waypoints than the simulator holds: every run is refused; one thread, run 5 only
+  c.base.path.waypoints.assign(40000, Eigen::Vector2d::Zero());
+  try {
+    sv::run_campaign(c, gains, {5}, 1, {});
+    ADD_FAILURE() << "no error";
+  } catch (const sm::InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("run 5 (seed " + std::to_string(sv::draw_run(c, 5).seed) + ")"));
+    EXPECT_THAT(e.what(), HasSubstr("waypoints"));
+  }
+}
+
 // summary.json recomputed here from runs.csv: counts, and type-7 percentiles by hand.
 TEST(Campaign, SummaryFollowsTheRows) {
   const fs::path work = scratch("summary");

@@ -185,3 +185,30 @@ TEST(ChiSquare, DetectsAStepAtOnceAndMissesASlowDrift) {
   EXPECT_FALSE(drifted.metrics.chi_square_delay_s.has_value());
   ASSERT_TRUE(drifted.metrics.alarm_delay_s.has_value());  // the attack estimator does see it (6 m by the end)
 }
+
+// Each disturbance has its own stream: switching odometry noise on must leave the measurement-noise
+// samples y - C x exactly as they were (a normal distribution shared by both streams hands its cached
+// second value of a pair from one stream to the other).
+TEST(OdometryError, OdometryNoiseLeavesTheMeasurementNoiseSamplesUnchanged) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.noise_std = Eigen::VectorXd::Constant(s.model.m(), 0.1);
+  s.noise_seed = 7;
+  auto noise_samples = [](const sv::SimulationResult& r) {
+    std::vector<double> samples;
+    for (std::size_t k = 0; k < r.rows(); ++k) {
+      samples.push_back(r.column("y1")[k] - r.column("x")[k]);
+      samples.push_back(r.column("y2")[k] - r.column("y")[k]);
+    }
+    return samples;
+  };
+  const std::vector<double> quiet = noise_samples(simulate(s));
+  s.odometry.speed_noise_std = 0.01;  // one odometry draw per step: an odd count shows the leak
+  const std::vector<double> with_odometry = noise_samples(simulate(s));
+  ASSERT_EQ(with_odometry.size(), quiet.size());
+  int differing = 0;
+  for (std::size_t i = 0; i < quiet.size(); ++i) differing += std::abs(with_odometry[i] - quiet[i]) > 1e-9;
+  EXPECT_EQ(differing, 0) << "of " << quiet.size() << " samples";
+  double sum = 0;
+  for (double value : quiet) sum += value * value;
+  EXPECT_NEAR(std::sqrt(sum / static_cast<double>(quiet.size())), 0.1, 0.01);  // the noise is there
+}

@@ -11,9 +11,11 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "spoofguard/models/input_error.hpp"
+#include "spoofguard/models/sha256.hpp"
 
 namespace spoofguard::verify {
 
@@ -79,8 +81,9 @@ RunSetup draw_run(const models::Campaign& campaign, int index) {
   RunGenerator g(campaign.seed, index);
   RunSetup s;
   s.run = index;
-  // The scenario seed is kept below 2^63 so that it fits a TOML integer (a run can be replayed
-  // from its row as a scenario file).
+  // The scenario seed is kept below 2^63 so that it fits a TOML integer ([noise] seed). A runs.csv
+  // row alone does not replay its run (the attack direction and the start error's direction are not
+  // in it): the run is replayed from the campaign file and its index (draw_run, or --runs).
   s.seed = g.bits() >> 1;
   double total = 0;
   for (const auto& family : campaign.families) total += family.weight;
@@ -200,8 +203,11 @@ std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const Gain
     for (;;) {
       const int slot = next.fetch_add(1);
       if (slot >= total || failed.load()) return;
+      const int index = indices[static_cast<std::size_t>(slot)];
+      std::optional<std::uint64_t> seed;
       try {
-        const RunSetup setup = draw_run(campaign, indices[static_cast<std::size_t>(slot)]);
+        const RunSetup setup = draw_run(campaign, index);
+        seed = setup.seed;
         const models::Scenario scenario = scenario_for(campaign, setup);
         const GainsRecord* run_gains = &gains_by_q.front().second;
         for (const auto& [q, record] : gains_by_q) {
@@ -227,8 +233,24 @@ std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const Gain
         r.steps = m.steps;
         if (traces) (*traces)[static_cast<std::size_t>(slot)] = std::move(result.trace);
       } catch (...) {
+        // The failing run, named so that it can be rerun alone (--runs, or its row's seed).
+        const std::string run = "run " + std::to_string(index) + (seed ? " (seed " + std::to_string(*seed) + ")" : "");
+        std::exception_ptr named;
+        try {
+          throw;
+        } catch (const models::InputError& e) {
+          named = std::make_exception_ptr(models::InputError(campaign.source.string(), run, e.what()));
+        } catch (const models::NumericalError& e) {
+          named = std::make_exception_ptr(models::NumericalError(campaign.source.string() + ": " + run + ": " + e.what()));
+        } catch (const std::bad_alloc&) {
+          named = std::current_exception();
+        } catch (const std::exception& e) {
+          named = std::make_exception_ptr(std::runtime_error(campaign.source.string() + ": " + run + ": " + e.what()));
+        } catch (...) {
+          named = std::make_exception_ptr(std::runtime_error(campaign.source.string() + ": " + run + ": unknown error"));
+        }
         std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
+        if (!error) error = named;
         failed = true;
       }
       done.fetch_add(1);
@@ -346,8 +368,29 @@ std::vector<RunRecord> parse_runs_csv(const std::string& text, const std::string
   return records;
 }
 
-CampaignIdentity identity_of(const models::Campaign& campaign) {
-  return {campaign.name, campaign.text_sha256, campaign.runs, campaign.base.duration};
+CampaignIdentity identity_of(const models::Campaign& campaign, const GainsRecord& gains, const std::string& tool) {
+  const models::Scenario& base = campaign.base;
+  std::string path = base.path.closed ? "closed\n" : "open\n";
+  for (const Eigen::Vector2d& w : base.path.waypoints) path += number(w.x()) + " " + number(w.y()) + "\n";
+  CampaignIdentity identity{campaign.name, campaign.text_sha256, campaign.runs, base.duration, {}};
+  identity.inputs = {{"campaign", campaign.text_sha256},
+                     {"scenario", models::sha256_file_hex(base.source)},
+                     {"model", base.model.source_sha256},
+                     {"gains", gains.source_sha256},
+                     {"path", models::sha256_hex(path)},
+                     {"tool", models::sha256_hex(tool)}};
+  return identity;
+}
+
+std::string differing_input(const CampaignIdentity& a, const CampaignIdentity& b) {
+  for (const auto& [name, hash] : a.inputs) {
+    const auto other = std::find_if(b.inputs.begin(), b.inputs.end(), [&](const auto& entry) { return entry.first == name; });
+    if (other == b.inputs.end() || other->second != hash) return name;
+  }
+  for (const auto& entry : b.inputs) {
+    if (std::none_of(a.inputs.begin(), a.inputs.end(), [&](const auto& mine) { return mine.first == entry.first; })) return entry.first;
+  }
+  return {};
 }
 
 std::string campaign_json(const CampaignIdentity& identity, int shard, int shards) {
@@ -356,6 +399,7 @@ std::string campaign_json(const CampaignIdentity& identity, int shard, int shard
   j["campaign_sha256"] = identity.campaign_sha256;
   j["runs"] = identity.runs;
   j["duration_s"] = identity.duration;
+  for (const auto& [name, hash] : identity.inputs) j["inputs_sha256"][name] = hash;
   j["shard"] = shard;
   j["shards"] = shards;
   return j.dump(2) + "\n";
@@ -369,6 +413,7 @@ CampaignIdentity parse_campaign_json(const std::string& text, const std::string&
     identity.campaign_sha256 = j.at("campaign_sha256").get<std::string>();
     identity.runs = j.at("runs").get<int>();
     identity.duration = j.at("duration_s").get<double>();
+    for (const auto& [name, hash] : j.at("inputs_sha256").items()) identity.inputs.emplace_back(name, hash.get<std::string>());
     return identity;
   } catch (const std::exception& e) {
     throw models::InputError(label, "campaign", std::string("expected the campaign.json of spoofguard-sim --campaign (") + e.what() + ")");

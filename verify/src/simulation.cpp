@@ -165,7 +165,7 @@ class Disturbances {
 
   void add_measurement_noise(Eigen::VectorXd& y) {
     for (Eigen::Index i = 0; i < y.size(); ++i) {
-      if (scenario_.noise_std(i) > 0) y(i) += scenario_.noise_std(i) * normal_(measurement_);
+      if (scenario_.noise_std(i) > 0) y(i) += scenario_.noise_std(i) * measurement_normal_(measurement_);
     }
   }
   /// True when the sample of this step is lost (a burst of dropouts started at this or an earlier step).
@@ -181,8 +181,8 @@ class Disturbances {
     const models::OdometryError& e = scenario_.odometry;
     if (!e.any()) return u;
     Eigen::Vector2d measured((1.0 + e.speed_scale_error) * u(0), u(1) + e.steering_bias);
-    if (e.speed_noise_std > 0) measured(0) += e.speed_noise_std * normal_(odometry_);
-    if (e.steering_noise_std > 0) measured(1) += e.steering_noise_std * normal_(odometry_);
+    if (e.speed_noise_std > 0) measured(0) += e.speed_noise_std * odometry_normal_(odometry_);
+    if (e.steering_noise_std > 0) measured(1) += e.steering_noise_std * odometry_normal_(odometry_);
     return measured;
   }
 
@@ -194,7 +194,9 @@ class Disturbances {
   }
   const models::Scenario& scenario_;
   std::mt19937_64 measurement_, dropout_, odometry_;
-  std::normal_distribution<double> normal_{0.0, 1.0};
+  // One distribution per stream: std::normal_distribution caches the second value of each pair it
+  // draws, so a shared one would hand a sample of one stream to the other.
+  std::normal_distribution<double> measurement_normal_{0.0, 1.0}, odometry_normal_{0.0, 1.0};
   std::uniform_real_distribution<double> uniform_{0.0, 1.0};
   int dropout_left_ = 0;
 };

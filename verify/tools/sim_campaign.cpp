@@ -126,7 +126,7 @@ int run_campaign_command(const std::string& campaign_file, const CampaignCommand
   if (!command.shard.empty()) std::tie(shard, shards) = parse_shard(command.shard, campaign.runs);
   const std::vector<int> indices = sv::shard_indices(campaign.runs, shard, shards);
   const std::vector<sv::RunRecord> records = sv::run_campaign(campaign, gains, indices, command.jobs, progress_bar(command.quiet));
-  write_campaign_output(command.out_dir, records, sv::identity_of(campaign), shard, shards, command);
+  write_campaign_output(command.out_dir, records, sv::identity_of(campaign, gains, kSimVersion), shard, shards, command);
   return 0;
 }
 
@@ -142,6 +142,14 @@ int merge_command(const std::vector<std::string>& shard_dirs, const CampaignComm
       throw sm::InputError(json_file.string(), "campaign_sha256",
                            "expected shards of one campaign (" + identity->name + ", " + identity->campaign_sha256.substr(0, 12) +
                                "...), got " + found.name + ", " + found.campaign_sha256.substr(0, 12) + "...");
+    }
+    if (identity) {
+      const std::string differs = sv::differing_input(*identity, found);
+      if (!differs.empty()) {
+        throw sm::InputError(dir, "inputs_sha256." + differs,
+                             "expected the shard to be run with the same " + differs + " as " + shard_dirs.front() +
+                                 " (its SHA-256 differs: another --model, an edited file or another tool version)");
+      }
     }
     identity = found;
     for (sv::RunRecord& r : sv::parse_runs_csv(sm::read_input_file(csv_file), csv_file.string())) {

@@ -6,6 +6,9 @@
 
 namespace spoofguard::tools {
 
+/// spoofguard-sim --version; also hashed into campaign.json (shards of different versions do not merge).
+constexpr const char* kSimVersion = "spoofguard-sim 0.1.0";
+
 struct CampaignCommand {
   std::string out_dir;
   std::string shard;   ///< "I/N", empty: the whole campaign

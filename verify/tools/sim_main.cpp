@@ -25,7 +25,7 @@
 
 namespace {
 
-constexpr const char* kVersion = "spoofguard-sim 0.1.0";
+constexpr const char* kVersion = spoofguard::tools::kSimVersion;
 using spoofguard::tools::kExitBadInput;
 using spoofguard::tools::one_line;
 using spoofguard::tools::OutputDirectory;

@@ -72,9 +72,16 @@ struct CampaignIdentity {
   std::string campaign_sha256;
   int runs = 0;
   double duration = 0;
+  /// SHA-256 of every resolved input, in this order: "campaign" (the file), "scenario" (the file),
+  /// "model" (the model actually run, --model included), "gains" (the record's bytes), "path" (the
+  /// expanded waypoints and closedness, 17 significant digits), "tool" (the tool's version string).
+  std::vector<std::pair<std::string, std::string>> inputs;
 };
-CampaignIdentity identity_of(const models::Campaign& campaign);
-/// campaign.json of an output folder: the identity and which runs the folder holds.
+/// `gains` is the record the runs use, `tool` the version string of the program that runs them.
+CampaignIdentity identity_of(const models::Campaign& campaign, const GainsRecord& gains, const std::string& tool);
+/// The first input of `b` whose hash differs from `a`'s (or that one of them lacks); empty when all agree.
+std::string differing_input(const CampaignIdentity& a, const CampaignIdentity& b);
+/// campaign.json of an output folder: the identity (with the input hashes) and which runs the folder holds.
 std::string campaign_json(const CampaignIdentity& identity, int shard, int shards);
 CampaignIdentity parse_campaign_json(const std::string& text, const std::string& label);
 
