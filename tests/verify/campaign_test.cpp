@@ -74,7 +74,7 @@ TEST(Campaign, SameSeedSameSummaryOtherSeedOtherRuns) {
 TEST(Campaign, ShardsMergedEqualTheWhole) {
   const fs::path work = scratch("shards");
   const fs::path file = write(work, "small.toml", campaign_text(31, 3));
-  ASSERT_EQ(sim("--campaign '" + file.string() + "' --out '" + (work / "whole").string() + "' --no-figures --quiet", work).exit_code, 0);
+  ASSERT_EQ(sim("--campaign '" + file.string() + "' --out '" + (work / "whole").string() + "' --quiet", work).exit_code, 0);
   std::string dirs;
   for (int shard = 1; shard <= 3; ++shard) {
     const fs::path dir = work / ("shard" + std::to_string(shard));
@@ -88,6 +88,9 @@ TEST(Campaign, ShardsMergedEqualTheWhole) {
   ASSERT_EQ(merged.exit_code, 0) << merged.stderr_text;
   EXPECT_EQ(read(work / "merged" / "summary.json"), read(work / "whole" / "summary.json"));
   EXPECT_EQ(read(work / "merged" / "runs.csv"), read(work / "whole" / "runs.csv"));
+  EXPECT_EQ(read(work / "merged" / "campaign.json"), read(work / "whole" / "campaign.json"));  // inputs, shard 1 of 1
+  ASSERT_TRUE(fs::exists(work / "whole" / "summary_histograms.dat"));
+  EXPECT_EQ(read(work / "merged" / "summary_histograms.dat"), read(work / "whole" / "summary_histograms.dat"));
   EXPECT_TRUE(fs::exists(work / "merged" / "summary.png"));
   EXPECT_TRUE(fs::exists(work / "merged" / "noise_sweep.png"));
 

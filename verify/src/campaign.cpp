@@ -407,7 +407,7 @@ std::string campaign_json(const CampaignIdentity& identity, int shard, int shard
 
 CampaignIdentity parse_campaign_json(const std::string& text, const std::string& label) {
   try {
-    const nlohmann::json j = nlohmann::json::parse(text);
+    const nlohmann::ordered_json j = nlohmann::ordered_json::parse(text);  // the inputs keep their order
     CampaignIdentity identity;
     identity.name = j.at("campaign").get<std::string>();
     identity.campaign_sha256 = j.at("campaign_sha256").get<std::string>();
