@@ -7,6 +7,7 @@
 #include <string>
 
 #include "spoofguard/synth/synthesis.hpp"
+#include "spoofguard/verify/gnuplot.hpp"
 
 namespace spoofguard::synth {
 namespace {
@@ -173,12 +174,7 @@ std::string tradeoff_csv(const SynthesisReport& r) {
 
 std::string tradeoff_gnuplot_script(const SynthesisReport& r, const std::filesystem::path& csv,
                                     const std::filesystem::path& png) {
-  // gnuplot single-quoted strings: a ' is written twice.
-  const auto quoted = [](const std::string& text) {
-    std::string out = "'";
-    for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
-    return out + "'";
-  };
+  const auto& quoted = verify::detail::gnuplot_quoted;
   std::ostringstream s;
   s << "set terminal pngcairo size 900,560 noenhanced\n"
     << "set output " << quoted(png.string()) << "\n"

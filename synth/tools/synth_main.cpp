@@ -18,7 +18,7 @@
 #include "spoofguard/synth/synthesis.hpp"
 #include "spoofguard/tools/command_line.hpp"
 #include "spoofguard/verify/atomic_write.hpp"
-#include "../../verify/src/gnuplot.hpp"  // run_gnuplot: no shell between a user path and gnuplot
+#include "spoofguard/verify/gnuplot.hpp"  // run_gnuplot: no shell between a user path and gnuplot
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <system_error>
 
-#include "gnuplot.hpp"
+#include "spoofguard/verify/gnuplot.hpp"
 #include "spoofguard/verify/atomic_write.hpp"
 
 namespace spoofguard::verify {

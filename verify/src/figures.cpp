@@ -10,7 +10,7 @@
 #include <system_error>
 #include <vector>
 
-#include "gnuplot.hpp"
+#include "spoofguard/verify/gnuplot.hpp"
 #include "spoofguard/verify/atomic_write.hpp"
 #include "spoofguard/verify/simulation_output.hpp"
 

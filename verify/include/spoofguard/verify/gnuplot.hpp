@@ -1,5 +1,6 @@
 #pragma once
-// Running gnuplot without a shell, shared by the figures of one run and of a campaign.
+// Running gnuplot without a shell, shared by the figures of one run, of a campaign and of
+// spoofguard-synth's trade-off sweep (public: synth uses it).
 #include <filesystem>
 #include <string>
 
