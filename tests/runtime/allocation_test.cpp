@@ -105,14 +105,21 @@ TYPED_TEST_SUITE(AllocationTest, Scalars);
 template <typename T>
 rt::Path<T, 2048> g_path(true);
 
-TYPED_TEST(AllocationTest, TenThousandStepsAllocateNothing) {
-  using T = TypeParam;
+// g_path filled with a closed ellipse of 2000 points, so 10,000 steps never reach an end.
+template <typename T>
+const rt::Path<T, 2048>& ellipse_path() {
   rt::Path<T, 2048>& path = g_path<T>;
   path.clear();
-  for (int i = 0; i < 2000; ++i) {  // closed loop of 2000 points (ellipse), so 10,000 steps never end
+  for (int i = 0; i < 2000; ++i) {
     const double a = 6.283185307179586 * i / 2000;
     path.push_back(static_cast<T>(60 * std::cos(a)), static_cast<T>(40 * std::sin(a)));
   }
+  return path;
+}
+
+TYPED_TEST(AllocationTest, TenThousandStepsAllocateNothing) {
+  using T = TypeParam;
+  const rt::Path<T, 2048>& path = ellipse_path<T>();
   const auto g = paper_gains_by_hand<T>();
 
   const long before = g_allocations.load();
@@ -182,12 +189,7 @@ TEST(AllocationCounterTest, CountsMallocCallocAndRealloc) {
 
 TYPED_TEST(AllocationTest, ControlLoopTicksAllocateNothing) {
   using T = TypeParam;
-  rt::Path<T, 2048>& path = g_path<T>;
-  path.clear();
-  for (int i = 0; i < 2000; ++i) {
-    const double a = 6.283185307179586 * i / 2000;
-    path.push_back(static_cast<T>(60 * std::cos(a)), static_cast<T>(40 * std::sin(a)));
-  }
+  const rt::Path<T, 2048>& path = ellipse_path<T>();
   const auto g = paper_gains_by_hand<T>();
   const long before = g_allocations.load();
   const long mallocs_before = g_malloc_calls.load();
