@@ -1,7 +1,9 @@
 cmake_minimum_required(VERSION 3.25)
 project(spoofguard VERSION 0.1.0 LANGUAGES CXX)
 
-# Layers (DESIGN.md): runtime <- models <- verify <- synth. Each folder owns its CMakeLists.
+# Layers (docs/design.md), each folder owning its CMakeLists, arrows only downward:
+# common, runtime <- models <- sim <- campaign; models, sim <- verify; models <- codegen;
+# verify, codegen <- synth; everything <- tools.
 # SPOOFGUARD_RUNTIME_ONLY: only the header-only runtime (spoofguard::runtime), for a firmware build
 # that adds this repository with add_subdirectory: no Ipopt, NLopt, SuiteSparse, Eigen or tools are
 # looked for (docs/firmware.md).
@@ -34,9 +36,14 @@ find_package(tomlplusplus REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 
+add_subdirectory(common)
 add_subdirectory(models)
+add_subdirectory(sim)
+add_subdirectory(campaign)
 add_subdirectory(verify)
+add_subdirectory(codegen)
 add_subdirectory(synth)
+add_subdirectory(tools)
 include(SpoofguardInstall)
 
 if(SPOOFGUARD_BUILD_FUZZERS)

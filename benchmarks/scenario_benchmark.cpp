@@ -2,20 +2,19 @@
 #include <benchmark/benchmark.h>
 
 #include "spoofguard/models/scenario.hpp"
-#include "spoofguard/verify/gains_record.hpp"
-#include "spoofguard/verify/simulation.hpp"
+#include "spoofguard/models/gains_record.hpp"
+#include "spoofguard/sim/simulation.hpp"
 
 namespace {
 
 void BM_PaperObserverFeedbackScenario(benchmark::State& state) {
   namespace sm = spoofguard::models;
-  namespace sv = spoofguard::verify;
   const sm::Scenario scenario =
       sm::load_scenario(SPOOFGUARD_SOURCE_DIR "/models/scenarios/paper_observer_feedback.toml");
-  const sv::GainsRecord gains = sv::load_gains_record(scenario.gains_file, scenario.model);
+  const spoofguard::models::GainsRecord gains = spoofguard::models::load_gains_record(scenario.gains_file, scenario.model);
   int steps = 0;
   for (auto _ : state) {
-    const sv::SimulationResult result = sv::simulate(scenario, gains);
+    const spoofguard::sim::SimulationResult result = spoofguard::sim::simulate(scenario, gains);
     steps = result.metrics.steps;
     benchmark::DoNotOptimize(result.metrics.rmse_d);
   }

@@ -4,7 +4,7 @@
 //   build/release/bin/synth_vs_csdp [--repetitions R] [--sizes 5,10,20,40] [--seeds S] [--no-paper]
 //                                   [--nlopt-max-n N] [--profile [--ipopt-log DIR]]
 //
-// A plain timing program, not Google Benchmark: CSDP runs as a process (tests/synth/csdp_runner.hpp).
+// A plain timing program, not Google Benchmark: CSDP runs as a process (tests/support/csdp_runner.hpp).
 // Not run by ctest. Per instance and repetition, in this order:
 //   synth ipopt  = MarginProblem (synth::margin_problem_for) + solve_margin(kIpopt) + the certificate
 //                  verify::check_lmi at the point found (a free nu takes half the margin, as
@@ -58,7 +58,7 @@ namespace fs = std::filesystem;
 namespace sm = spoofguard::models;
 namespace ss = spoofguard::synth;
 namespace sv = spoofguard::verify;
-using ss::test_support::CsdpResult;
+using spoofguard::test_support::CsdpResult;
 
 constexpr const char* kUsage = R"(usage: synth_vs_csdp [--repetitions R] [--sizes N1,N2,...] [--seeds S] [--no-paper]
                      [--nlopt-max-n N] [--profile [--ipopt-log DIR]] [--help]
@@ -202,7 +202,7 @@ class Random {
   std::mt19937_64 engine_;
 };
 
-// A generic model of n states with m = q = max(1, n/4) (tests/synth/random_generic_models.hpp draws
+// A generic model of n states with m = q = max(1, n/4) (tests/support/random_generic_models.hpp draws
 // m and q at random, so the benchmark makes its own): A = r G / rho(G) with G standard normal and
 // r uniform in [0.3, 0.95] (stable, as that generator's stable class), C m x n and Phi m x q
 // standard normal, A_f = a I with a uniform in [2, 15], declared rho in [0, 0.1], beta in [0, 0.02],
@@ -310,7 +310,7 @@ struct CsdpRun {
 CsdpRun run_csdp(const std::string& sdpa) {
   CsdpRun r;
   const double cpu0 = children_cpu_s();
-  r.result = ss::test_support::run_csdp_on_text(sdpa);
+  r.result = spoofguard::test_support::run_csdp_on_text(sdpa);
   r.cpu_s = children_cpu_s() - cpu0;
   r.wall_s = r.result.seconds;
   std::istringstream lines(r.result.output);

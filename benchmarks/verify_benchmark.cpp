@@ -57,7 +57,7 @@ BENCHMARK(BM_Assumption3Paper)->Unit(benchmark::kMillisecond);
 
 void BM_VerifyGains(benchmark::State& state, const char* model_file, const char* gains_file) {
   const sm::Model model = sm::load_model(model_file);
-  const sv::GainsRecord gains = sv::load_gains_record(gains_file, model);
+  const spoofguard::models::GainsRecord gains = spoofguard::models::load_gains_record(gains_file, model);
   for (auto _ : state) benchmark::DoNotOptimize(sv::verify_gains(model, gains).verdict);
 }
 BENCHMARK_CAPTURE(BM_VerifyGains, paper, SPOOFGUARD_SOURCE_DIR "/models/car_like_paper.toml",

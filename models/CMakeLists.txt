@@ -1,5 +1,5 @@
-find_package(OpenSSL REQUIRED)  # SHA-256 of model files for provenance
-
+# models: model, scenario and campaign files, gains records, the plant, the augmented system
+# (10)-(12), and the one Model -> runtime::Gains mapping.
 add_library(spoofguard_models
   src/toml_reader.cpp
   src/model_file.cpp
@@ -8,9 +8,9 @@ add_library(spoofguard_models
   src/scenario_file.cpp
   src/campaign_file.cpp
   src/plant.cpp
-  src/sha256.cpp
   src/model_name.cpp
-  src/input_file.cpp
+  src/gains_record.cpp
+  src/printed_attack_update.cpp
 )
 add_library(spoofguard::models ALIAS spoofguard_models)
 target_compile_features(spoofguard_models PUBLIC cxx_std_17)
@@ -18,6 +18,6 @@ target_include_directories(spoofguard_models PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(spoofguard_models
-  PUBLIC spoofguard::runtime Eigen3::Eigen
-  PRIVATE tomlplusplus::tomlplusplus OpenSSL::Crypto)
+  PUBLIC spoofguard::common spoofguard::runtime Eigen3::Eigen
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 spoofguard_warnings(spoofguard_models)

@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/model.hpp"
 
 namespace spoofguard::models {
@@ -14,11 +14,11 @@ void check_model_shapes(const Model& model) {
   const std::string file = model.source.empty() ? std::string("<model>") : model.source.string();
   const Eigen::Index n = model.A.rows();
   const Eigen::Index m = model.C.rows();
-  if (n == 0 || model.A.cols() != n) throw InputError(file, "linear.A", "expected a square n x n matrix with n >= 1");
-  if (m == 0 || model.C.cols() != n) throw InputError(file, "sensors.C", "expected m x n with m >= 1");
-  if (model.Phi.rows() != m || model.Phi.cols() == 0) throw InputError(file, "sensors.Phi", "expected m x q with q >= 1");
-  if (model.A_f.rows() != m || model.A_f.cols() != m) throw InputError(file, "sensors.A_f", "expected m x m");
-  if (!(model.dt > 0)) throw InputError(file, "model.dt", "expected a number > 0");
+  if (n == 0 || model.A.cols() != n) throw common::InputError(file, "linear.A", "expected a square n x n matrix with n >= 1");
+  if (m == 0 || model.C.cols() != n) throw common::InputError(file, "sensors.C", "expected m x n with m >= 1");
+  if (model.Phi.rows() != m || model.Phi.cols() == 0) throw common::InputError(file, "sensors.Phi", "expected m x q with q >= 1");
+  if (model.A_f.rows() != m || model.A_f.cols() != m) throw common::InputError(file, "sensors.A_f", "expected m x m");
+  if (!(model.dt > 0)) throw common::InputError(file, "model.dt", "expected a number > 0");
 }
 
 }  // namespace

@@ -3,9 +3,9 @@
 #include <string>
 
 #include "spoofguard/models/campaign.hpp"
-#include "spoofguard/models/input_error.hpp"
-#include "spoofguard/models/input_file.hpp"
-#include "spoofguard/models/sha256.hpp"
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/common/input_file.hpp"
+#include "spoofguard/common/sha256.hpp"
 #include "toml_reader.hpp"
 
 namespace spoofguard::models {
@@ -99,7 +99,7 @@ void replace_model(Campaign& campaign, const std::filesystem::path& model_file, 
   const Model& base = campaign.base.model;
   if (model.n() != base.n() || model.m() != base.m() || model.q() != base.q() || model.kind != base.kind ||
       model.name != base.name) {
-    throw InputError(file, key, "expected a model of the scenario's name, kind and sizes (n, m, q), got " + model_file.string());
+    throw common::InputError(file, key, "expected a model of the scenario's name, kind and sizes (n, m, q), got " + model_file.string());
   }
   campaign.base.model = std::move(model);
   campaign.base.model_file = model_file;
@@ -108,7 +108,7 @@ void replace_model(Campaign& campaign, const std::filesystem::path& model_file, 
 
 Campaign load_campaign(const std::filesystem::path& file) {
   const std::string label = file.string();
-  const std::string text = read_input_file(file);
+  const std::string text = common::read_input_file(file);
   const toml::table root = detail::parse_toml(text, label);
   {
     // [[family]] is an array of tables; every other top-level entry is a table.
@@ -118,11 +118,11 @@ Campaign load_campaign(const std::filesystem::path& file) {
   }
   Campaign c;
   c.source = file;
-  c.text_sha256 = sha256_hex(text);
+  c.text_sha256 = common::sha256_hex(text);
 
   const toml::node* campaign_node = root.get("campaign");
   if (campaign_node == nullptr || !campaign_node->is_table()) {
-    throw InputError(label, "campaign", "expected a table [campaign], got a missing table");
+    throw common::InputError(label, "campaign", "expected a table [campaign], got a missing table");
   }
   const TableReader t(*campaign_node->as_table(), label, "campaign");
   t.allow_only({"name", "description", "scenario", "model", "runs", "seed", "duration", "q_values", "integration", "substeps"});
@@ -198,7 +198,7 @@ Campaign load_campaign(const std::filesystem::path& file) {
 
   const toml::node* families = root.get("family");
   if (families == nullptr || !families->is_array_of_tables() || families->as_array()->empty()) {
-    throw InputError(label, "family", "expected at least one [[family]] table (an attack family, or kind = \"none\")");
+    throw common::InputError(label, "family", "expected at least one [[family]] table (an attack family, or kind = \"none\")");
   }
   const auto& array = *families->as_array();
   for (std::size_t i = 0; i < array.size(); ++i) {

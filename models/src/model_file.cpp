@@ -7,11 +7,11 @@
 #include <limits>
 #include <string>
 
-#include "spoofguard/models/input_error.hpp"
-#include "spoofguard/models/input_file.hpp"
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/common/input_file.hpp"
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/models/model_name.hpp"
-#include "spoofguard/models/sha256.hpp"
+#include "spoofguard/common/sha256.hpp"
 #include "toml_reader.hpp"
 
 namespace spoofguard::models {
@@ -37,7 +37,7 @@ TableReader required_table(const toml::table& root, const std::string& file,
                            std::string_view name, const std::string& why) {
   const toml::node* node = root.get(name);
   if (node == nullptr) {
-    throw InputError(file, std::string(name),
+    throw common::InputError(file, std::string(name),
                      "expected a table [" + std::string(name) + "]" + why + ", got a missing table");
   }
   return TableReader(*node->as_table(), file, std::string(name));  // allow_tables checked type
@@ -225,7 +225,7 @@ Model parse_model(std::string_view toml_text, const std::string& file_label) {
                         "synthesis", "verify"});
 
   Model model;
-  model.source_sha256 = sha256_hex(toml_text);
+  model.source_sha256 = common::sha256_hex(toml_text);
 
   read_model_table(required_table(root, file, "model", ""), model);
   const bool car_like = model.kind == ModelKind::kCarLike;
@@ -362,7 +362,7 @@ Model parse_model(std::string_view toml_text, const std::string& file_label) {
 }
 
 Model load_model(const std::filesystem::path& file) {
-  const std::string bytes = read_input_file(file);
+  const std::string bytes = common::read_input_file(file);
   Model model = parse_model(bytes, file.string());
   model.source = file;
   return model;

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/model.hpp"
 #include "toml_reader.hpp"
 
@@ -23,14 +23,14 @@ std::string shape(const Eigen::MatrixXd& m) {
 void require_shape(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols, const std::string& name,
                    const std::string& what) {
   if (m.rows() != rows || m.cols() != cols) {
-    throw InputError("gains", name,
+    throw common::InputError("gains", name,
                      "expected " + std::to_string(rows) + " x " + std::to_string(cols) + " (" + what +
                          "), got " + shape(m));
   }
 }
 
 void require_finite(const Eigen::MatrixXd& m, const std::string& name) {
-  if (!m.allFinite()) throw NumericalError(name + ": expected finite entries, got NaN or Inf");
+  if (!m.allFinite()) throw common::NumericalError(name + ": expected finite entries, got NaN or Inf");
 }
 
 /// Checks that S is symmetric positive definite and well conditioned; `name` names it in messages.
@@ -39,7 +39,7 @@ void require_spd(const Eigen::MatrixXd& S, const std::string& name, const std::s
   const double scale = std::max(1.0, S.cwiseAbs().maxCoeff());
   const double asym = (S - S.transpose()).cwiseAbs().maxCoeff();
   if (asym > kSymmetryTolerance * scale) {
-    throw NumericalError(name + ": expected a symmetric matrix (" + why + "), got max |" + name + " - " +
+    throw common::NumericalError(name + ": expected a symmetric matrix (" + why + "), got max |" + name + " - " +
                          name + "^T| = " + detail::format_number(asym));
   }
   const Eigen::VectorXd eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(
@@ -48,11 +48,11 @@ void require_spd(const Eigen::MatrixXd& S, const std::string& name, const std::s
   const double lo = eig.minCoeff();
   const double hi = eig.maxCoeff();
   if (!(lo > 0)) {
-    throw NumericalError(name + ": expected positive definite (" + why + "), got smallest eigenvalue " +
+    throw common::NumericalError(name + ": expected positive definite (" + why + "), got smallest eigenvalue " +
                          detail::format_number(lo) + (lo == 0 ? " (singular)" : ""));
   }
   if (hi / lo > kMaxCondition) {
-    throw NumericalError(name + ": expected condition number <= 1e12 (" + why + "), got " +
+    throw common::NumericalError(name + ": expected condition number <= 1e12 (" + why + "), got " +
                          detail::format_number(hi / lo) + " (ill-conditioned: eigenvalues in [" +
                          detail::format_number(lo) + ", " + detail::format_number(hi) + "])");
   }
@@ -61,10 +61,10 @@ void require_spd(const Eigen::MatrixXd& S, const std::string& name, const std::s
 Eigen::MatrixXd spd_solve(const Eigen::MatrixXd& S, const Eigen::MatrixXd& rhs, const std::string& name) {
   const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (S + S.transpose()));
   if (llt.info() != Eigen::Success) {
-    throw NumericalError(name + ": Cholesky factorization failed (not positive definite)");
+    throw common::NumericalError(name + ": Cholesky factorization failed (not positive definite)");
   }
   if (!(llt.rcond() > 1.0 / kMaxCondition)) {
-    throw NumericalError(name + ": expected reciprocal condition number >= 1e-12, got " +
+    throw common::NumericalError(name + ": expected reciprocal condition number >= 1e-12, got " +
                          detail::format_number(llt.rcond()));
   }
   return llt.solve(rhs);
@@ -101,7 +101,7 @@ ObserverMatrices derive_observer_matrices(const Model& model, const Eigen::Matri
   // Initialization x^_0 = x_prior + C^+ (y_0 - C x_prior): Moore-Penrose pseudo-inverse.
   out.initial_state_map = Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(model.C).pseudoInverse();
   if (out.initial_state_map.rows() != n || out.initial_state_map.cols() != m) {
-    throw NumericalError("C^+: unexpected shape " + shape(out.initial_state_map));
+    throw common::NumericalError("C^+: unexpected shape " + shape(out.initial_state_map));
   }
 
   require_finite(out.correction_gain, "K^-1 L^T");

@@ -4,8 +4,8 @@
 #include <limits>
 #include <string>
 
-#include "spoofguard/models/input_error.hpp"
-#include "spoofguard/models/input_file.hpp"
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/common/input_file.hpp"
 #include "spoofguard/models/scenario.hpp"
 #include "toml_reader.hpp"
 
@@ -235,7 +235,7 @@ std::vector<AttackChannel> read_attack_table(const TableReader& t, int q, double
       const auto* table = (*comps)[i].as_table();
       const std::string key = ch.key_name("components") + "[" + std::to_string(i) + "]";
       if (table == nullptr) {
-        throw InputError(t.file(), key, "expected an inline table {kind = ..., ...}, got " + detail::type_name((*comps)[i]));
+        throw common::InputError(t.file(), key, "expected an inline table {kind = ..., ...}, got " + detail::type_name((*comps)[i]));
       }
       out[j].components.push_back(read_component(TableReader(*table, t.file(), key)));
     }
@@ -286,7 +286,7 @@ Eigen::VectorXd Scenario::attack_at(double t) const {
 
 Scenario load_scenario(const std::filesystem::path& file) {
   const std::string label = file.string();
-  const toml::table root = detail::parse_toml(read_input_file(file), label);
+  const toml::table root = detail::parse_toml(common::read_input_file(file), label);
   detail::allow_tables(root, label, {"scenario", "plant", "observer", "noise", "odometry", "path", "attack"});
   auto table = [&](std::string_view name) -> const toml::table* {
     const toml::node* node = root.get(name);
@@ -295,7 +295,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
   auto required = [&](std::string_view name) {
     const toml::table* t = table(name);
     if (t == nullptr) {
-      throw InputError(label, std::string(name), "expected a table [" + std::string(name) + "], got a missing table");
+      throw common::InputError(label, std::string(name), "expected a table [" + std::string(name) + "], got a missing table");
     }
     return TableReader(*t, label, std::string(name));
   };
@@ -435,7 +435,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
     const TableReader o(*t, label, "odometry");
     o.allow_only({"speed_scale_error", "speed_noise_std", "steering_bias", "steering_noise_std"});
     if (model.kind != ModelKind::kCarLike) {
-      throw InputError(label, "odometry", "expected no [odometry] for a generic model (it has no inputs v, delta)");
+      throw common::InputError(label, "odometry", "expected no [odometry] for a generic model (it has no inputs v, delta)");
     }
     if (o.has("speed_scale_error")) {
       sc.odometry.speed_scale_error = o.number("speed_scale_error");
@@ -456,10 +456,10 @@ Scenario load_scenario(const std::filesystem::path& file) {
       p.allow_only({"file"});
       const std::filesystem::path path_file = existing_file(p, "file", file);
       const std::string path_label = path_file.string();
-      const toml::table path_root = detail::parse_toml(read_input_file(path_file), path_label);
+      const toml::table path_root = detail::parse_toml(common::read_input_file(path_file), path_label);
       detail::allow_tables(path_root, path_label, {"path"});
       const toml::node* node = path_root.get("path");
-      if (node == nullptr) throw InputError(path_label, "path", "expected a table [path], got a missing table");
+      if (node == nullptr) throw common::InputError(path_label, "path", "expected a table [path], got a missing table");
       const TableReader inner(*node->as_table(), path_label, "path");
       if (inner.has("file")) inner.fail("file", "expected the path itself (a path file cannot name another), got file");
       read_path_table(inner, sc.path);

@@ -39,7 +39,7 @@ toml::table parse_toml(std::string_view text, const std::string& label) {
     for (char& c : description) {
       if (c == '\n' || c == '\r') c = ' ';
     }
-    throw InputError(label,
+    throw common::InputError(label,
                      "line " + std::to_string(begin.line) + ", column " +
                          std::to_string(begin.column),
                      "expected valid TOML, got a syntax error: " + description);
@@ -89,10 +89,10 @@ double node_number(const toml::node& node, const std::string& file, const std::s
   } else if (const auto* f = node.as_floating_point()) {
     value = f->get();
   } else {
-    throw InputError(file, key, "expected a number, got " + type_name(node));
+    throw common::InputError(file, key, "expected a number, got " + type_name(node));
   }
   if (!std::isfinite(value)) {
-    throw InputError(file, key, "expected a finite number, got " + format_number(value));
+    throw common::InputError(file, key, "expected a finite number, got " + format_number(value));
   }
   return value;
 }
@@ -102,12 +102,12 @@ void allow_tables(const toml::table& root, const std::string& file,
   for (const auto& [key, node] : root) {
     const std::string name(key.str());
     if (!contains(allowed, name)) {
-      throw InputError(file, name,
+      throw common::InputError(file, name,
                        "expected one of the tables " + join(allowed) + ", got unknown " +
                            (node.is_table() ? "table" : "top-level key"));
     }
     if (!node.is_table()) {
-      throw InputError(file, name, "expected a table [" + name + "], got " + type_name(node));
+      throw common::InputError(file, name, "expected a table [" + name + "], got " + type_name(node));
     }
   }
 }
@@ -131,7 +131,7 @@ std::string TableReader::key_name(std::string_view key) const {
 }
 
 void TableReader::fail(std::string_view key, const std::string& expected) const {
-  throw InputError(file_, key_name(key), expected);
+  throw common::InputError(file_, key_name(key), expected);
 }
 
 const toml::node& TableReader::require(std::string_view key) const {

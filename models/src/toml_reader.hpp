@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 
 namespace spoofguard::models::detail {
 

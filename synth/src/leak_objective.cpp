@@ -8,7 +8,7 @@
 #include <nlopt.hpp>
 #include <stdexcept>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/synth/margin_solver.hpp"
 #include "spoofguard/verify/identifiability.hpp"
 
@@ -26,7 +26,7 @@ std::vector<double> leak_with_jacobian(const models::Model& model, const MarginP
   models::ObserverMatrices om;
   try {
     om = models::derive_observer_matrices(model, problem.K(x), problem.L(x), Q);
-  } catch (const models::NumericalError&) {
+  } catch (const common::NumericalError&) {
     return unsettled;
   }
   const Eigen::MatrixXd J = verify::joint_error_matrix(model, om.correction_gain, om.attack_gain, f_jacobian);

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 
 namespace spoofguard::synth {
 namespace {
@@ -66,7 +66,7 @@ double attack_contraction(const models::AugmentedSystem& system, const Eigen::Ma
   const Eigen::MatrixXd S = Phi_a * Phi_a.transpose() + 0.5 * (Q + Q.transpose());
   const Eigen::LLT<Eigen::MatrixXd> llt(S);
   if (llt.info() != Eigen::Success) {
-    throw models::NumericalError("attack contraction: Phi_a Phi_a^T + Q is not positive definite");
+    throw common::NumericalError("attack contraction: Phi_a Phi_a^T + Q is not positive definite");
   }
   const Eigen::Index q = Phi_a.cols();
   // I - Phi_a^T Xi Phi_a is symmetric: its spectral radius is its largest |eigenvalue|.

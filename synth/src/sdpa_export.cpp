@@ -4,7 +4,7 @@
 #include <charconv>
 #include <sstream>
 
-#include "spoofguard/verify/atomic_write.hpp"
+#include "spoofguard/common/atomic_write.hpp"
 
 namespace spoofguard::synth {
 namespace {
@@ -110,7 +110,7 @@ std::string sdpa_text(const MarginProblem& problem, const std::string& comment) 
 }
 
 void write_sdpa(const MarginProblem& problem, const std::filesystem::path& file, const std::string& comment) {
-  verify::StagedFile staged(file, sdpa_text(problem, comment), "--export-sdpa");
+  common::StagedFile staged(file, sdpa_text(problem, comment), "--export-sdpa");
   staged.commit();
 }
 

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/synth/sdpa_export.hpp"
-#include "spoofguard/verify/gains_record.hpp"
+#include "spoofguard/models/gains_record.hpp"
 
 namespace spoofguard::synth {
 namespace {
@@ -163,13 +163,13 @@ DesignPoint design_point(const models::Model& model, const MarginProblem& proble
 }
 
 // The numbers a record carries for verify: must read back identical from both renderings.
-bool same_numbers(const verify::GainsRecord& a, const verify::GainsRecord& b) {
+bool same_numbers(const models::GainsRecord& a, const models::GainsRecord& b) {
   return a.K == b.K && a.L == b.L && a.Q == b.Q && a.epsilon1 == b.epsilon1 && a.epsilon2 == b.epsilon2 &&
          a.nu == b.nu && a.rho == b.rho && a.beta == b.beta && a.eta == b.eta;
 }
 
 // The constants of (27) a synthesized record carries.
-void record_constants(SynthesisProvenance& provenance, const verify::LmiConstants& c) {
+void record_constants(codegen::SynthesisProvenance& provenance, const verify::LmiConstants& c) {
   provenance.epsilon1 = c.epsilon1;
   provenance.epsilon2 = c.epsilon2;
   provenance.nu = c.nu;
@@ -189,18 +189,18 @@ SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const Syn
   const std::string label = model.source.empty() ? model.name : model.source.string();
   const int n = model.n(), m = model.m(), p = model.p();
   if (options.sweep_margins > 0) {
-    throw models::InputError(label, "--sweep-margin",
+    throw common::InputError(label, "--sweep-margin",
                              "expected a model without [synthesis] dead_reckoning (dead-reckoning gains are fixed, "
                              "there is no margin to sweep)");
   }
   if (static_cast<int>(model.synthesis.dead_reckoning.size()) != n) {
-    throw models::InputError(label, "synthesis.dead_reckoning",
+    throw common::InputError(label, "synthesis.dead_reckoning",
                              "expected every state (the paper's structure: x^ is dead reckoning); a partial "
                              "dead-reckoning structure is not supported");
   }
   for (int i = 0; i < n; ++i) {
     if (!model.A.row(i).isApprox(Eigen::RowVectorXd::Unit(n, i), 0.0)) {
-      throw models::InputError(label, "synthesis.dead_reckoning",
+      throw common::InputError(label, "synthesis.dead_reckoning",
                                "expected rows of A equal to e_i^T for the dead-reckoned states (A = I), got row " +
                                    std::to_string(i) + " otherwise");
     }
@@ -247,7 +247,7 @@ SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const Syn
     r.explanation = why + "\nPass --emit-dead-reckoning to write them marked NOT CERTIFIED.";
     return r;
   }
-  SynthesisProvenance provenance;
+  codegen::SynthesisProvenance provenance;
   provenance.solver = to_string(options.solver);  // the emitter knows only the solvers; nothing was solved
   provenance.scalar = verify::to_string(options.scalar);
   provenance.certified = d.certified;
@@ -261,10 +261,10 @@ SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const Syn
   record_constants(provenance, r.constants);
   provenance.constant_sources = sources_text(r.constants, r.sources);
   provenance.normalization = "K = " + number(r.normalization.k_max) + " I";
-  GainsProvenance gains_provenance;
+  codegen::GainsProvenance gains_provenance;
   gains_provenance.synthesis = provenance;
-  EmittedGains output = render_gains(model, r.K, r.L, r.Q, gains_provenance);
-  const verify::GainsRecord record = verify::parse_gains_record(output.record_text, output.record_filename, model);
+  codegen::EmittedGains output = codegen::render_gains(model, r.K, r.L, r.Q, gains_provenance);
+  const models::GainsRecord record = models::parse_gains_record(output.record_text, output.record_filename, model);
   verify::VerifyOptions verify_options = options.verify;
   verify_options.scalar = options.scalar;
   r.verification = verify::verify_gains(model, record, verify_options);
@@ -326,7 +326,7 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
   r.trust_declared_constants = options.trust_declared_constants;
   const std::string label = model.source.empty() ? model.name : model.source.string();
   if (model.m() == 0 || model.q() == 0) {
-    throw models::InputError(label, "sensors", "expected at least one output and one attack channel");
+    throw common::InputError(label, "sensors", "expected at least one output and one attack channel");
   }
   const models::AugmentedSystem system = models::augment(model);
 
@@ -455,7 +455,7 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
   }
 
   // 4. Render, read the record back exactly as it would be written, and verify it.
-  SynthesisProvenance provenance;
+  codegen::SynthesisProvenance provenance;
   provenance.solver = to_string(options.solver);
   provenance.scalar = verify::to_string(options.scalar);
   provenance.certified = !trusted;
@@ -469,10 +469,10 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
                                    "satisfies the declared rho, beta, eta";
   }
   provenance.normalization = number(r.normalization.k_min) + " I <= K <= " + number(r.normalization.k_max) + " I";
-  GainsProvenance gains_provenance;
+  codegen::GainsProvenance gains_provenance;
   gains_provenance.synthesis = provenance;
-  const EmittedGains draft = render_gains(model, r.K, r.L, r.Q, gains_provenance);
-  const verify::GainsRecord record = verify::parse_gains_record(draft.record_text, draft.record_filename, model);
+  const codegen::EmittedGains draft = codegen::render_gains(model, r.K, r.L, r.Q, gains_provenance);
+  const models::GainsRecord record = models::parse_gains_record(draft.record_text, draft.record_filename, model);
   verify::VerifyOptions verify_options = options.verify;
   verify_options.scalar = options.scalar;
   r.verification = verify::verify_gains(model, record, verify_options);
@@ -508,8 +508,8 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
                 : "verify failed: " + failed_checks(v);
   }
   gains_provenance.synthesis = provenance;
-  EmittedGains final_output = render_gains(model, r.K, r.L, r.Q, gains_provenance);
-  if (!same_numbers(record, verify::parse_gains_record(final_output.record_text, final_output.record_filename, model))) {
+  codegen::EmittedGains final_output = codegen::render_gains(model, r.K, r.L, r.Q, gains_provenance);
+  if (!same_numbers(record, models::parse_gains_record(final_output.record_text, final_output.record_filename, model))) {
     throw std::logic_error("synthesize: the final record does not carry the verified numbers");
   }
   r.emitted = std::move(final_output);

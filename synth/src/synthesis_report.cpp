@@ -7,7 +7,7 @@
 #include <string>
 
 #include "spoofguard/synth/synthesis.hpp"
-#include "spoofguard/verify/gnuplot.hpp"
+#include "spoofguard/common/gnuplot.hpp"
 
 namespace spoofguard::synth {
 namespace {
@@ -49,7 +49,7 @@ json constant(double value, verify::ConstantSource source) {
 
 std::string synthesis_report_json(const SynthesisReport& r) {
   json d;
-  d["tool"] = synth_generator_string();
+  d["tool"] = codegen::synth_generator_string();
   d["model"] = {{"name", r.model_name}, {"file", r.model_file.string()}, {"sha256", r.model_sha256}};
   d["solver"] = to_string(r.solver);
   d["scalar"] = verify::to_string(r.scalar);
@@ -174,7 +174,7 @@ std::string tradeoff_csv(const SynthesisReport& r) {
 
 std::string tradeoff_gnuplot_script(const SynthesisReport& r, const std::filesystem::path& csv,
                                     const std::filesystem::path& png) {
-  const auto& quoted = verify::detail::gnuplot_quoted;
+  const auto& quoted = common::gnuplot_quoted;
   std::ostringstream s;
   s << "set terminal pngcairo size 900,560 noenhanced\n"
     << "set output " << quoted(png.string()) << "\n"

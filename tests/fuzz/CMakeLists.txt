@@ -6,7 +6,6 @@
 #   runs every seed and every kept crash input (regressions/<target>/) through the target.
 set(SPOOFGUARD_FUZZ_SECONDS 20 CACHE STRING "seconds each fuzz target runs in ctest (preset fuzz)")
 set(_fuzz_dir "${CMAKE_CURRENT_SOURCE_DIR}")
-set(_gains_record_sources "${PROJECT_SOURCE_DIR}/verify/src/gains_record.cpp")
 
 # target -> sources, libraries, seed folders
 set(_fuzz_model_file_seeds "${PROJECT_SOURCE_DIR}/models" "${PROJECT_SOURCE_DIR}/tests/models/bad_models")
@@ -15,9 +14,6 @@ set(_fuzz_runtime_step_seeds "${_fuzz_dir}/seeds/runtime_step")
 
 function(_spoofguard_fuzz_target name)
   set(sources "${_fuzz_dir}/fuzz_${name}.cpp")
-  if(name STREQUAL "gains_record")
-    list(APPEND sources ${_gains_record_sources})
-  endif()
   if(SPOOFGUARD_BUILD_FUZZERS)
     set(exe fuzz_${name})
   else()
@@ -30,7 +26,6 @@ function(_spoofguard_fuzz_target name)
     target_link_libraries(${exe} PRIVATE spoofguard::runtime)
   else()
     target_link_libraries(${exe} PRIVATE spoofguard::models nlohmann_json::nlohmann_json)
-    target_include_directories(${exe} PRIVATE "${PROJECT_SOURCE_DIR}/verify/include")
   endif()
   set(regressions "${_fuzz_dir}/regressions/${name}")
   if(SPOOFGUARD_BUILD_FUZZERS)

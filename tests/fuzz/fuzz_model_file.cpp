@@ -1,5 +1,5 @@
 // Fuzz target: the model-file parser (models::parse_model). Any input must either parse into a
-// model that passed validation or be refused with models::InputError naming the file (the
+// model that passed validation or be refused with common::InputError naming the file (the
 // documented contract of parse_model: model.hpp); any other exception, including NumericalError,
 // a crash, a leak or a sanitizer report is a bug.
 #include <cstddef>
@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/model.hpp"
 
 namespace {
@@ -35,7 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     require(model.alarm.on_steps >= 1 && model.alarm.off_steps >= 1 &&
                 model.alarm.clear_threshold <= model.alarm.threshold,
             "accepted an alarm the runtime cannot run");
-  } catch (const spoofguard::models::InputError& error) {
+  } catch (const spoofguard::common::InputError& error) {
     const std::string message = error.what();
     require(!message.empty() && message.find("fuzz.toml") != std::string::npos, "an error that does not name the file");
   }

@@ -5,3 +5,4 @@ spoofguard_add_test(models_observer_matrices_test SOURCES observer_matrices_test
 spoofguard_add_test(models_plant_test SOURCES plant_test.cpp LIBS spoofguard::models)
 spoofguard_add_test(models_scenario_file_test SOURCES scenario_file_test.cpp LIBS spoofguard::models)
 spoofguard_add_test(models_campaign_file_test SOURCES campaign_file_test.cpp LIBS spoofguard::models)
+spoofguard_add_test(models_gains_record_test SOURCES gains_record_test.cpp LIBS spoofguard::models)

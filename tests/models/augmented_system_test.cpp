@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/model.hpp"
 
 namespace sm = spoofguard::models;
@@ -65,7 +65,7 @@ TEST(Augment, GenericNonDiagonalBlocks) {
 TEST(Augment, WrongShapesAreRejected) {
   sm::Model m = sm::load_model(kSource / "models/car_like_paper.toml");
   m.Phi = Eigen::MatrixXd::Identity(3, 2);
-  EXPECT_THROW(sm::augment(m), sm::InputError);
+  EXPECT_THROW(sm::augment(m), spoofguard::common::InputError);
 }
 
 TEST(Nonlinearity, CarLikeIsEquations4To6MinusIdentity) {

@@ -7,7 +7,7 @@
 #include <fstream>
 
 #include "spoofguard/models/campaign.hpp"
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 
 namespace sm = spoofguard::models;
 using ::testing::HasSubstr;
@@ -30,7 +30,7 @@ std::string error_of(const std::string& name, const std::string& text) {
   std::ofstream(dir / name) << text;
   try {
     sm::load_campaign(dir / name);
-  } catch (const sm::InputError& e) {
+  } catch (const spoofguard::common::InputError& e) {
     return e.what();
   }
   return "NO ERROR";

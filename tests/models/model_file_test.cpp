@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <string>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/model.hpp"
-#include "spoofguard/models/sha256.hpp"
+#include "spoofguard/common/sha256.hpp"
 
 namespace sm = spoofguard::models;
 using ::testing::HasSubstr;
@@ -21,7 +21,7 @@ const std::filesystem::path kSource = SPOOFGUARD_SOURCE_DIR;
 std::string load_error(const std::filesystem::path& file) {
   try {
     sm::load_model(file);
-  } catch (const sm::InputError& e) {
+  } catch (const spoofguard::common::InputError& e) {
     return e.what();
   } catch (const std::exception& e) {
     return std::string("WRONG EXCEPTION TYPE: ") + e.what();
@@ -32,7 +32,7 @@ std::string load_error(const std::filesystem::path& file) {
 std::string parse_error(const std::string& text) {
   try {
     sm::parse_model(text, "inline.toml");
-  } catch (const sm::InputError& e) {
+  } catch (const spoofguard::common::InputError& e) {
     return e.what();
   }
   return "NO ERROR";
@@ -75,7 +75,7 @@ TEST(ModelFile, PaperModelMatchesPaperValues) {
   EXPECT_EQ(m.alarm.off_steps, 20);
   EXPECT_DOUBLE_EQ(m.envelope.max_state_error, 10.0);  // default
   EXPECT_EQ(m.source, kSource / "models/car_like_paper.toml");
-  EXPECT_EQ(m.source_sha256, sm::sha256_file_hex(kSource / "models/car_like_paper.toml"));
+  EXPECT_EQ(m.source_sha256, spoofguard::common::sha256_file_hex(kSource / "models/car_like_paper.toml"));
   EXPECT_EQ(m.source_sha256.size(), 64u);
 }
 
@@ -135,7 +135,7 @@ max_state_error = 2.5
   EXPECT_EQ(m.alarm.on_steps, 5);  // defaults of model.hpp
   EXPECT_EQ(m.alarm.off_steps, 20);
   EXPECT_TRUE(m.source.empty());
-  EXPECT_EQ(m.source_sha256, sm::sha256_hex(text));
+  EXPECT_EQ(m.source_sha256, spoofguard::common::sha256_hex(text));
 }
 
 TEST(ModelFile, GenericModel) {
@@ -237,9 +237,9 @@ TEST(ModelFile, MessagesAreOneLine) {
 
 TEST(Sha256, KnownVectors) {
   // FIPS 180-2 test vectors.
-  EXPECT_EQ(sm::sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-  EXPECT_EQ(sm::sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-  EXPECT_THROW(sm::sha256_file_hex(kSource / "no/such/file"), sm::InputError);
+  EXPECT_EQ(spoofguard::common::sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(spoofguard::common::sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_THROW(spoofguard::common::sha256_file_hex(kSource / "no/such/file"), spoofguard::common::InputError);
 }
 
 // ---- bad model files: one problem each, in tests/models/bad_models/ --------------------------
@@ -263,7 +263,7 @@ TEST_P(BadModelFile, IsRejectedWithFileAndKey) {
   EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
   try {
     sm::load_model(file);
-  } catch (const sm::InputError& e) {
+  } catch (const spoofguard::common::InputError& e) {
     EXPECT_EQ(e.file(), file.string());
     EXPECT_THAT(e.key(), HasSubstr(c.key));
   } catch (...) {

@@ -2,7 +2,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/model.hpp"
 
 namespace sm = spoofguard::models;
@@ -22,7 +22,7 @@ std::string numerical_error(const sm::Model& m, const Eigen::MatrixXd& K, const 
                             const Eigen::MatrixXd& Q) {
   try {
     sm::derive_observer_matrices(m, K, L, Q);
-  } catch (const sm::NumericalError& e) {
+  } catch (const spoofguard::common::NumericalError& e) {
     return e.what();
   }
   return "NO ERROR";
@@ -127,9 +127,9 @@ TEST(ObserverMatrices, WrongShapesAreInputErrors) {
   try {
     sm::derive_observer_matrices(m, Eigen::MatrixXd::Identity(4, 4), g.L, g.Q);
     FAIL() << "no error";
-  } catch (const sm::InputError& e) {
+  } catch (const spoofguard::common::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("K: expected 5 x 5"));
   }
-  EXPECT_THROW(sm::derive_observer_matrices(m, g.K, Eigen::MatrixXd::Zero(3, 5), g.Q), sm::InputError);
-  EXPECT_THROW(sm::derive_observer_matrices(m, g.K, g.L, Eigen::MatrixXd::Identity(5, 4)), sm::InputError);
+  EXPECT_THROW(sm::derive_observer_matrices(m, g.K, Eigen::MatrixXd::Zero(3, 5), g.Q), spoofguard::common::InputError);
+  EXPECT_THROW(sm::derive_observer_matrices(m, g.K, g.L, Eigen::MatrixXd::Identity(5, 4)), spoofguard::common::InputError);
 }

@@ -7,7 +7,7 @@
 #include <limits>
 #include <string>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/scenario.hpp"
 
 namespace sm = spoofguard::models;
@@ -51,7 +51,7 @@ std::string scenario_error(const std::string& name, const std::string& text) {
   const std::string file = write_temp(name, text);
   try {
     sm::load_scenario(file);
-  } catch (const sm::InputError& e) {
+  } catch (const spoofguard::common::InputError& e) {
     return e.what();
   } catch (const std::exception& e) {
     return std::string("WRONG EXCEPTION TYPE: ") + e.what();
@@ -365,7 +365,7 @@ TEST(Scenario, UnreadableScenario) {
   try {
     sm::load_scenario(kScenarios / "nope.toml");
     FAIL();
-  } catch (const sm::InputError& e) {
+  } catch (const spoofguard::common::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("nope.toml: file: expected a readable file"));
   }
 }

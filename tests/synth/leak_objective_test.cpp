@@ -9,7 +9,7 @@
 #include <iterator>
 #include <sstream>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/synth/synthesis.hpp"
 
 namespace spoofguard::synth {
@@ -133,7 +133,7 @@ TEST(LeakObjective, KeysThatWouldBeIgnoredAreInputErrors) {
   const auto message = [](const std::string& table) {
     try {
       heading_with(table);
-    } catch (const models::InputError& e) {
+    } catch (const common::InputError& e) {
       return std::string(e.what());
     }
     return std::string("accepted");
@@ -159,7 +159,7 @@ TEST(LeakObjective, KeysThatWouldBeIgnoredAreInputErrors) {
   try {
     synthesize(heading_with(dead), sweep);
     FAIL() << "accepted";
-  } catch (const models::InputError& e) {
+  } catch (const common::InputError& e) {
     EXPECT_NE(std::string(e.what()).find(
                   "--sweep-margin: expected a model without [synthesis] dead_reckoning"),
               std::string::npos)
@@ -171,11 +171,11 @@ TEST(LeakObjective, BadObjectiveIsAnInputErrorNamingTheKey) {
   try {
     heading_with("objective = \"fast\"\n");
     FAIL() << "accepted";
-  } catch (const models::InputError& e) {
+  } catch (const common::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("synthesis.objective"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("\"margin\" or \"leak\""), std::string::npos) << e.what();
   }
-  EXPECT_THROW(heading_with("min_margin = 0\n"), models::InputError);
+  EXPECT_THROW(heading_with("min_margin = 0\n"), common::InputError);
 }
 
 TEST(LeakObjective, SweepGivesCertifiedPointsFromSmallToLargestMargin) {
@@ -229,15 +229,15 @@ TEST(DeadReckoning, IsInfeasibleForcedByC1AndLeaksNothing) {
 }
 
 TEST(DeadReckoning, PartialStructureAndUnknownStatesAreRefused) {
-  EXPECT_THROW(synthesize(heading_with("dead_reckoning = [\"x\", \"y\"]\n")), models::InputError);
+  EXPECT_THROW(synthesize(heading_with("dead_reckoning = [\"x\", \"y\"]\n")), common::InputError);
   try {
     heading_with("dead_reckoning = [\"x\", \"z\"]\n");
     FAIL() << "accepted";
-  } catch (const models::InputError& e) {
+  } catch (const common::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("synthesis.dead_reckoning"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("x, y, phi"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(heading_with("dead_reckoning = [\"x\", \"x\"]\n"), models::InputError);
+  EXPECT_THROW(heading_with("dead_reckoning = [\"x\", \"x\"]\n"), common::InputError);
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/synth/q_search.hpp"
 
@@ -96,7 +96,7 @@ TEST(SearchQ, RejectsATargetOutsideZeroOne) {
 
 TEST(AttackContraction, RejectsASingularPhiPhiTPlusQ) {
   const AugmentedSystem s = system_with(0.5, 0.2);
-  EXPECT_THROW(attack_contraction(s, Eigen::MatrixXd::Zero(4, 4)), spoofguard::models::NumericalError);
+  EXPECT_THROW(attack_contraction(s, Eigen::MatrixXd::Zero(4, 4)), spoofguard::common::NumericalError);
 }
 
 }  // namespace

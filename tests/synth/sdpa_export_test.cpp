@@ -18,7 +18,7 @@
 
 #include "csdp_runner.hpp"
 #include "random_generic_models.hpp"
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/synth/margin_solver.hpp"
 #include "spoofguard/verify/lmi.hpp"
@@ -248,15 +248,15 @@ TEST(SdpaExport, WriteSdpaIsAtomic) {
     ::chmod(locked.c_str(), 0500);
     try {
       write_sdpa(problem, locked / "p.dat-s", "");
-      ADD_FAILURE() << "expected models::InputError";
-    } catch (const models::InputError& e) {
+      ADD_FAILURE() << "expected common::InputError";
+    } catch (const common::InputError& e) {
       EXPECT_THAT(e.what(), HasSubstr("p.dat-s"));
       EXPECT_THAT(e.what(), HasSubstr("--export-sdpa"));
     }
     ::chmod(locked.c_str(), 0700);
     EXPECT_TRUE(fs::is_empty(locked));
   }
-  EXPECT_THROW(write_sdpa(problem, dir / "missing" / "p.dat-s", ""), models::InputError);
+  EXPECT_THROW(write_sdpa(problem, dir / "missing" / "p.dat-s", ""), common::InputError);
 }
 
 // CSDP on the exported margin problem of the heading-trusted car-like model (docs/math.md 7.3:

@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "spoofguard/verify/gains_record.hpp"
+#include "spoofguard/models/gains_record.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -16,7 +16,7 @@ using ::testing::HasSubstr;
 
 TEST(AlphaCheck, PaperGainsMatchTheClosedForms) {
   const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_paper.toml");
-  const GainsRecord g = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", model);
+  const models::GainsRecord g = models::load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", model);
   const AlphaCheck a = check_alpha(models::augment(model), g.K, g.L, g.Q, 0.01, 0.1);
   EXPECT_NEAR(a.sigma_max_phi_a, 0.5, 1e-15);
   EXPECT_NEAR(a.q_min, 0.1, 1e-15);
@@ -44,7 +44,7 @@ TEST(AlphaCheck, PaperGainsMatchTheClosedForms) {
 
 TEST(AlphaCheck, HandBuiltHeadingGainsContract) {
   const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml");
-  const GainsRecord g = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", model);
+  const models::GainsRecord g = models::load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", model);
   const AlphaCheck a = check_alpha(models::augment(model), g.K, g.L, g.Q, 0.01, 0.1);
   EXPECT_EQ(a.verdict, Verdict::kPass) << a.reason;
   // G blocks [1 -0.5; 0.5 0]: double eigenvalue 0.5 (computed to about sqrt(u) for a defective pair).
@@ -60,7 +60,7 @@ TEST(AlphaCheck, HandBuiltHeadingGainsContract) {
 
 TEST(AlphaCheck, NonPositiveNuAndUnattackedPhiAreFailures) {
   const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_paper.toml");
-  const GainsRecord g = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", model);
+  const models::GainsRecord g = models::load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", model);
   const AlphaCheck a = check_alpha(models::augment(model), g.K, g.L, g.Q, 0.0, 0.1);
   EXPECT_EQ(a.verdict, Verdict::kFail);
   EXPECT_TRUE(std::isinf(a.alpha_min));

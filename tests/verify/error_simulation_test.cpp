@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "generic_model.hpp"
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -22,7 +22,7 @@ const ErrorDecay& find(const ErrorSimulationCheck& c, const std::string& traject
 
 TEST(ErrorSimulation, HeadingGainsDecayOnTheEnvelope) {
   const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml");
-  const GainsRecord g = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", model);
+  const models::GainsRecord g = models::load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", model);
   const ErrorSimulationCheck c = check_error_simulation(model, g, {});
   EXPECT_EQ(c.verdict, Verdict::kPass) << c.reason;
   const ErrorDecay& printed = find(c, "envelope", "printed (25)-(26)");
@@ -46,7 +46,7 @@ TEST(ErrorSimulation, DivergingRealizableObserverFailsTheCheck) {
   // realizable matrix of the attacked channels, [1 -2 0; 0.5 -1 0.5; -10/7 0 -3/7], has the
   // eigenvalues 1 and the roots of l^2 + (10/7) l + 10/7 (|l|^2 = 10/7 > 1): the runtime diverges.
   const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml");
-  GainsRecord g;
+  models::GainsRecord g;
   g.K = Eigen::MatrixXd::Zero(6, 6);
   g.L = Eigen::MatrixXd::Zero(3, 6);
   for (int i = 0; i < 3; ++i) {
@@ -65,7 +65,7 @@ TEST(ErrorSimulation, DivergingRealizableObserverFailsTheCheck) {
 
 TEST(ErrorSimulation, PaperGainsNeverCorrectTheHeading) {
   const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_paper.toml");
-  const GainsRecord g = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", model);
+  const models::GainsRecord g = models::load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", model);
   ErrorSimulationOptions options;
   options.envelope_steps = 400;
   const ErrorSimulationCheck c = check_error_simulation(model, g, {}, options);
@@ -80,7 +80,7 @@ TEST(ErrorSimulation, PaperGainsNeverCorrectTheHeading) {
 
 TEST(ErrorSimulation, SeededAndReproducible) {
   const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_paper.toml");
-  const GainsRecord g = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", model);
+  const models::GainsRecord g = models::load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", model);
   ErrorSimulationOptions options;
   options.envelope_steps = 200;
   options.runs = 20;
@@ -96,7 +96,7 @@ TEST(ErrorSimulation, SeededAndReproducible) {
 
 TEST(ErrorSimulation, RunsOnTheGivenScenarios) {
   const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_paper.toml");
-  const GainsRecord g = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", model);
+  const models::GainsRecord g = models::load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", model);
   ErrorSimulationOptions options;
   options.runs = 10;
   const auto c = check_error_simulation(
@@ -110,18 +110,18 @@ TEST(ErrorSimulation, RunsOnTheGivenScenarios) {
 
 TEST(ErrorSimulation, ScenarioOfAnotherModelIsBadInput) {
   const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml");
-  const GainsRecord g = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", model);
+  const models::GainsRecord g = models::load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", model);
   try {
     check_error_simulation(model, g, {models::load_scenario(SPOOFGUARD_SOURCE_DIR "/models/scenarios/paper_step_attack.toml")});
-    FAIL() << "no InputError";
-  } catch (const models::InputError& e) {
+    FAIL() << "no common::InputError";
+  } catch (const common::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("paper_step_attack.toml: scenario.model: expected a scenario of model \"car_like_heading\""));
   }
 }
 
 TEST(ErrorSimulation, GenericModelIsNotChecked) {
   const models::Model model = model_test::generic_model("[[0.5]]", "[[1]]", "[[1]]", "[[5]]");
-  GainsRecord g;
+  models::GainsRecord g;
   g.K = Eigen::MatrixXd::Identity(2, 2);
   g.L = Eigen::MatrixXd::Zero(1, 2);
   g.Q = Eigen::MatrixXd::Identity(2, 2);

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/runtime/observer.hpp"
 #include "spoofguard/verify/verification.hpp"
 
@@ -25,7 +25,7 @@ models::Model paper_model() { return models::load_model(SPOOFGUARD_SOURCE_DIR "/
 models::Model heading_model() { return models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml"); }
 
 models::ObserverMatrices matrices_of(const models::Model& model, const char* record) {
-  const GainsRecord g = load_gains_record(std::string(SPOOFGUARD_SOURCE_DIR "/models/gains/") + record, model);
+  const models::GainsRecord g = models::load_gains_record(std::string(SPOOFGUARD_SOURCE_DIR "/models/gains/") + record, model);
   return models::derive_observer_matrices(model, g.K, g.L, g.Q);
 }
 
@@ -275,10 +275,10 @@ TEST(Identifiability, VerdictFailsWhenTheLeakExceedsTheModelsBound) {
   try {
     models::parse_model(original + "\n[verify]\nleak_bound = -1\n", "bad.toml");
     FAIL() << "a negative leak_bound was accepted";
-  } catch (const models::InputError& e) {
+  } catch (const common::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("verify.leak_bound"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(models::parse_model(original + "\n[verify]\nleak = 1\n", "bad.toml"), models::InputError);
+  EXPECT_THROW(models::parse_model(original + "\n[verify]\nleak = 1\n", "bad.toml"), common::InputError);
 }
 
 // The identifiability entry of the report's JSON (null when absent).
@@ -292,7 +292,7 @@ nlohmann::json identifiability_json(const VerificationReport& r) {
 
 TEST(Identifiability, ReportCarriesTheCheckAsJson) {
   const models::Model model = heading_model();
-  const GainsRecord g = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", model);
+  const models::GainsRecord g = models::load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", model);
   const VerificationReport r = verify_gains(model, g);
   const nlohmann::json json = identifiability_json(r);
   ASSERT_FALSE(json.is_null());
@@ -314,8 +314,8 @@ TEST(Identifiability, ReportCarriesTheCheckAsJson) {
 
 // The LMI-feasible "deadbeat" gains of error_simulation_test.cpp (DivergingRealizableObserverFailsTheCheck):
 // the joint matrix of each attacked channel has the eigenvalue 1 and a pair with |l|^2 = 10/7.
-GainsRecord deadbeat_gains() {
-  GainsRecord g;
+models::GainsRecord deadbeat_gains() {
+  models::GainsRecord g;
   g.K = MatrixXd::Zero(6, 6);
   g.L = MatrixXd::Zero(3, 6);
   for (int i = 0; i < 3; ++i) {
@@ -328,7 +328,7 @@ GainsRecord deadbeat_gains() {
 
 TEST(Identifiability, AnInfiniteLeakFailsAndIsNullInTheJson) {
   const models::Model model = heading_model();
-  const GainsRecord g = deadbeat_gains();
+  const models::GainsRecord g = deadbeat_gains();
   const models::ObserverMatrices om = models::derive_observer_matrices(model, g.K, g.L, g.Q);
   const IdentifiabilityCheck c = check_identifiability(model, om.correction_gain, om.attack_gain);
   EXPECT_NEAR(c.rho_joint, std::sqrt(10.0 / 7.0), 1e-6);  // ~1.195

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <random>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/verify/lmi.hpp"
 
@@ -359,16 +359,16 @@ TEST(Lmi27, RejectsWrongSizesAndNonFiniteData) {
   K(2, 1) = std::nan("");
   try {
     assemble_lmi27(s, K, paper_L(), paper_constants());
-    FAIL() << "expected NumericalError";
-  } catch (const models::NumericalError& e) {
+    FAIL() << "expected common::NumericalError";
+  } catch (const common::NumericalError& e) {
     EXPECT_THAT(e.what(), HasSubstr("K(2, 1) is nan"));
   }
   LmiConstants bad = paper_constants();
   bad.epsilon2 = std::numeric_limits<double>::infinity();
   try {
     check_lmi(s, paper_K(), paper_L(), bad, {});
-    FAIL() << "expected NumericalError";
-  } catch (const models::NumericalError& e) {
+    FAIL() << "expected common::NumericalError";
+  } catch (const common::NumericalError& e) {
     EXPECT_THAT(e.what(), HasSubstr("epsilon2 is inf"));
   }
   // An asymmetric K makes (27) asymmetric: the certificate refuses it.
@@ -376,8 +376,8 @@ TEST(Lmi27, RejectsWrongSizesAndNonFiniteData) {
   Ka(0, 1) = 1.0;
   try {
     check_lmi(s, Ka, paper_L(), paper_constants(), {});
-    FAIL() << "expected NumericalError";
-  } catch (const models::NumericalError& e) {
+    FAIL() << "expected common::NumericalError";
+  } catch (const common::NumericalError& e) {
     EXPECT_THAT(e.what(), HasSubstr("not symmetric"));
   }
   // K not positive definite: (36) is undefined (NaN), (27) is violated through its -K block.
@@ -418,10 +418,10 @@ TEST(Lmi27, UnderflowingDataIsRefusedNotCertified) {
   try {
     certify_negative_definite(M, bound);
     FAIL() << "certified or decided an underflowing matrix";
-  } catch (const models::NumericalError& e) {
+  } catch (const common::NumericalError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("below 2^-900"));
   }
-  EXPECT_THROW(check_lmi(sys, K, L, c, {}), models::NumericalError);
+  EXPECT_THROW(check_lmi(sys, K, L, c, {}), common::NumericalError);
   // The same data scaled by 2^1000 (exact) is of normal size and is decided.
   const double s = std::ldexp(1.0, 1000);
   LmiConstants cs = c;

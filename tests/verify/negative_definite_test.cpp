@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "../../verify/src/cholmod_cholesky.hpp"  // private adapter, tested directly
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/verify/lmi.hpp"
 
@@ -291,19 +291,19 @@ TEST(NegativeDefinite, RejectsNonFiniteAsymmetricAndNonSquareInput) {
   M(1, 2) = std::nan("");
   try {
     certify_negative_definite(M, 0.0);
-    FAIL() << "expected NumericalError";
-  } catch (const models::NumericalError& e) {
+    FAIL() << "expected common::NumericalError";
+  } catch (const common::NumericalError& e) {
     EXPECT_THAT(e.what(), HasSubstr("M(1, 2) is nan"));
   }
   M(1, 2) = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(certify_negative_definite(M, 0.0), models::NumericalError);
+  EXPECT_THROW(certify_negative_definite(M, 0.0), common::NumericalError);
 
   Eigen::MatrixXd A = -Eigen::MatrixXd::Identity(3, 3);
   A(0, 2) = 1e-6;
   try {
     certify_negative_definite(A, 0.0);
-    FAIL() << "expected NumericalError";
-  } catch (const models::NumericalError& e) {
+    FAIL() << "expected common::NumericalError";
+  } catch (const common::NumericalError& e) {
     EXPECT_THAT(e.what(), HasSubstr("not symmetric"));
     EXPECT_THAT(e.what(), HasSubstr("M(2, 0)"));
   }
@@ -313,11 +313,11 @@ TEST(NegativeDefinite, RejectsNonFiniteAsymmetricAndNonSquareInput) {
 
   try {
     certify_negative_definite(Eigen::MatrixXd::Zero(2, 3), 0.0);
-    FAIL() << "expected NumericalError";
-  } catch (const models::NumericalError& e) {
+    FAIL() << "expected common::NumericalError";
+  } catch (const common::NumericalError& e) {
     EXPECT_THAT(e.what(), HasSubstr("M is 2 x 3, expected a non-empty square matrix"));
   }
-  EXPECT_THROW(certify_negative_definite(Eigen::MatrixXd(0, 0), 0.0), models::NumericalError);
+  EXPECT_THROW(certify_negative_definite(Eigen::MatrixXd(0, 0), 0.0), common::NumericalError);
   try {
     certify_negative_definite(-Eigen::MatrixXd::Identity(2, 2), -1.0);
     FAIL() << "expected invalid_argument";

@@ -19,17 +19,17 @@ using ::testing::HasSubstr;
 
 struct Fixture {
   models::Model model;
-  GainsRecord gains;
+  models::GainsRecord gains;
 };
 
 Fixture paper() {
   Fixture f{models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_paper.toml"), {}};
-  f.gains = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", f.model);
+  f.gains = models::load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", f.model);
   return f;
 }
 Fixture heading() {
   Fixture f{models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml"), {}};
-  f.gains = load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", f.model);
+  f.gains = models::load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", f.model);
   return f;
 }
 

@@ -1,13 +1,13 @@
 #include "spoofguard/verify/alpha_check.hpp"
 
-#include "text.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <vector>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -17,7 +17,7 @@ double spectral_radius(const Eigen::MatrixXd& m) {
   return Eigen::EigenSolver<Eigen::MatrixXd>(m, false).eigenvalues().cwiseAbs().maxCoeff();
 }
 
-using text::number;
+using common::text::number;
 
 }  // namespace
 
@@ -26,12 +26,12 @@ AlphaCheck check_alpha(const models::AugmentedSystem& system, const Eigen::Matri
                        const Eigen::MatrixXd& L, const Eigen::MatrixXd& Q, double nu,
                        double lipschitz_c) {
   const Eigen::FullPivLU<Eigen::MatrixXd> k_lu(K);
-  if (!k_lu.isInvertible()) throw models::NumericalError("alpha check: K is singular");
+  if (!k_lu.isInvertible()) throw common::NumericalError("alpha check: K is singular");
   // Xi = 2 (Phi_a Phi_a^T + Q)^-1 (24), attack gain Phi_a^T Xi.
   const Eigen::MatrixXd S_inner = system.Phi_a * system.Phi_a.transpose() + Q;
   const Eigen::LDLT<Eigen::MatrixXd> s_ldlt(0.5 * (S_inner + S_inner.transpose()));
   if (s_ldlt.info() != Eigen::Success || !s_ldlt.isPositive()) {
-    throw models::NumericalError("alpha check: Phi_a Phi_a^T + Q is not positive definite");
+    throw common::NumericalError("alpha check: Phi_a Phi_a^T + Q is not positive definite");
   }
   const Eigen::MatrixXd attack_gain = (2.0 * s_ldlt.solve(system.Phi_a)).transpose();
   return check_alpha(system, K, Q, k_lu.solve(L.transpose()), attack_gain, nu, lipschitz_c);
@@ -56,7 +56,7 @@ AlphaCheck check_alpha(const models::AugmentedSystem& system, const Eigen::Matri
   r.k_max = k_eig.eigenvalues().maxCoeff();
 
   const Eigen::MatrixXd G = system.Aa - correction_gain * system.Ca;  // (23)
-  if (!G.allFinite()) throw models::NumericalError("alpha check: G = Aa - K^-1 L^T Ca is not finite");
+  if (!G.allFinite()) throw common::NumericalError("alpha check: G = Aa - K^-1 L^T Ca is not finite");
   r.norm_G = Eigen::JacobiSVD<Eigen::MatrixXd>(G).singularValues()(0);
   r.mu = r.norm_G + lipschitz_c;
   r.mu_paper = Eigen::JacobiSVD<Eigen::MatrixXd>(G + lipschitz_c * Eigen::MatrixXd::Identity(p, p))

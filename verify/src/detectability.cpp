@@ -1,6 +1,6 @@
 #include "spoofguard/verify/detectability.hpp"
 
-#include "text.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 namespace spoofguard::verify {
 namespace {
 
-using text::number;
+using common::text::number;
 
 std::string eigenvalue_text(std::complex<double> lambda) {
   if (std::abs(lambda.imag()) <= 1e-12 * std::max(1.0, std::abs(lambda))) return number(lambda.real());

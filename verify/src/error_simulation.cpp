@@ -6,8 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "spoofguard/models/input_error.hpp"
-#include "spoofguard/verify/simulation.hpp"
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/sim/simulation.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -54,10 +54,10 @@ Trajectory envelope_trajectory(const models::Model& model, int steps) {
 }
 
 // The true closed-loop trajectory of a scenario run with these gains.
-Trajectory scenario_trajectory(const models::Model& model, const GainsRecord& gains,
+Trajectory scenario_trajectory(const models::Model& model, const models::GainsRecord& gains,
                                const models::Scenario& scenario) {
   require_scenario_of(model, scenario);
-  const SimulationResult run = simulate(scenario, gains);
+  const sim::SimulationResult run = sim::simulate(scenario, gains);
   Trajectory t;
   t.name = scenario.name;
   const std::size_t rows = run.rows();
@@ -206,18 +206,18 @@ ErrorDecay summarize(const std::string& trajectory, const std::string& system, i
 void require_scenario_of(const models::Model& model, const models::Scenario& scenario) {
   const std::string file = scenario.source.string();
   if (scenario.model.name != model.name) {
-    throw models::InputError(file, "scenario.model",
+    throw common::InputError(file, "scenario.model",
                              "expected a scenario of model \"" + model.name + "\" (the model verified), got \"" +
                                  scenario.model.name + "\"");
   }
   if (scenario.model.source_sha256 != model.source_sha256) {
-    throw models::InputError(file, "scenario.model",
+    throw common::InputError(file, "scenario.model",
                              "expected a scenario of the model file verified (" + model.source.string() + "), got " +
                                  scenario.model_file.string() + ", a different file of the same name");
   }
 }
 
-ErrorSimulationCheck check_error_simulation(const models::Model& model, const GainsRecord& gains,
+ErrorSimulationCheck check_error_simulation(const models::Model& model, const models::GainsRecord& gains,
                                             const std::vector<models::Scenario>& scenarios,
                                             const ErrorSimulationOptions& options) {
   if (model.kind != models::ModelKind::kCarLike) {
@@ -227,7 +227,7 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const Ga
   return check_error_simulation(model, gains, om.correction_gain, om.attack_gain, scenarios, options);
 }
 
-ErrorSimulationCheck check_error_simulation(const models::Model& model, const GainsRecord& gains,
+ErrorSimulationCheck check_error_simulation(const models::Model& model, const models::GainsRecord& gains,
                                             const Eigen::MatrixXd& correction_gain,
                                             const Eigen::MatrixXd& attack_gain,
                                             const std::vector<models::Scenario>& scenarios,

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "runtime_gains.hpp"
+#include "spoofguard/models/runtime_gains.hpp"
 #include "spoofguard/runtime/observer.hpp"
 #include "spoofguard/verify/detectability.hpp"
 
@@ -136,7 +136,7 @@ VectorXd run_step_attack(const models::Model& model, const models::ObserverMatri
                                       const IdentifiabilityOperatingPoint& point, int channel, double amplitude,
                                       int max_steps, int& steps_run, bool& settled) {
   constexpr int N = 3;
-  const auto gains = detail::make_runtime_gains<double, N, M, Q>(model, matrices);
+  const auto gains = models::make_runtime_gains<double, N, M, Q>(model, matrices);
   runtime::Observer<double, N, M, Q> observer(gains);
   using Obs = runtime::Observer<double, N, M, Q>;
   VectorXd x = point.x;

@@ -2,7 +2,7 @@
 // form (36) as a second route, and check 2 of spoofguard-verify (docs/verify.md, "LMI (27)";
 // docs/math.md 6).
 #include "spoofguard/verify/lmi.hpp"
-#include "text.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -13,7 +13,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -26,15 +26,15 @@ double gamma(double k) {
   return ku / (1.0 - ku);
 }
 
-using text::shape;
+using common::text::shape;
 
-std::string format(double x) { return text::number(x, 17); }
+std::string format(double x) { return common::text::number(x, 17); }
 
 void require_finite(const char* function, const char* name, const Eigen::MatrixXd& X) {
   for (Eigen::Index j = 0; j < X.cols(); ++j) {
     for (Eigen::Index i = 0; i < X.rows(); ++i) {
       if (!std::isfinite(X(i, j))) {
-        throw models::NumericalError(std::string(function) + ": " + name + "(" + std::to_string(i) +
+        throw common::NumericalError(std::string(function) + ": " + name + "(" + std::to_string(i) +
                                      ", " + std::to_string(j) + ") is " + format(X(i, j)) +
                                      ", expected a finite number");
       }
@@ -44,7 +44,7 @@ void require_finite(const char* function, const char* name, const Eigen::MatrixX
 
 void require_finite(const char* function, const char* name, double x) {
   if (!std::isfinite(x)) {
-    throw models::NumericalError(std::string(function) + ": " + name + " is " + format(x) +
+    throw common::NumericalError(std::string(function) + ": " + name + " is " + format(x) +
                                  ", expected a finite number");
   }
 }

@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "cholmod_cholesky.hpp"
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/verify/lmi.hpp"
-#include "text.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -32,7 +32,7 @@ double gamma(double k) {
   return ku / (1.0 - ku);
 }
 
-std::string format(double x) { return text::number(x, 17); }
+std::string format(double x) { return common::text::number(x, 17); }
 
 bool dense_llt_completes(const Eigen::MatrixXd& A) {
   const Eigen::LLT<Eigen::MatrixXd> llt(A);
@@ -57,7 +57,7 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
                                                       CholeskyBackend backend) {
   // --- validate before any work
   if (M.rows() != M.cols() || M.rows() == 0) {
-    throw models::NumericalError("certify_negative_definite: M is " + std::to_string(M.rows()) +
+    throw common::NumericalError("certify_negative_definite: M is " + std::to_string(M.rows()) +
                                  " x " + std::to_string(M.cols()) +
                                  ", expected a non-empty square matrix");
   }
@@ -65,7 +65,7 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = 0; i < n; ++i) {
       if (!std::isfinite(M(i, j))) {
-        throw models::NumericalError("certify_negative_definite: M(" + std::to_string(i) + ", " +
+        throw common::NumericalError("certify_negative_definite: M(" + std::to_string(i) + ", " +
                                      std::to_string(j) + ") is " + format(M(i, j)) +
                                      ", expected a finite number");
       }
@@ -79,7 +79,7 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
   const double N = static_cast<double>(n);
   const double frobenius = M.norm();
   if (!std::isfinite(frobenius)) {
-    throw models::NumericalError("certify_negative_definite: ||M||_F overflows");
+    throw common::NumericalError("certify_negative_definite: ||M||_F overflows");
   }
   // Every bound below assumes relative rounding (|delta| <= u), false below DBL_MIN: a product may
   // round to 0. With max |M_ij| >= 2^-900 the absolute underflow errors (at most a few N^2 2^-1074)
@@ -87,7 +87,7 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
   // certified. (27) is homogeneous: scaling K, L and the multipliers by a power of 2 fixes it.
   const double largest = M.cwiseAbs().maxCoeff();  // ||M||_F itself may underflow to 0 here
   if (largest > 0 && largest < 0x1.0p-900) {
-    throw models::NumericalError("certify_negative_definite: max |M_ij| = " + format(largest) +
+    throw common::NumericalError("certify_negative_definite: max |M_ij| = " + format(largest) +
                                  " is below 2^-900, where rounding underflows; expected a matrix of "
                                  "normal scale (scale K, L and the multipliers by a power of 2)");
   }
@@ -106,7 +106,7 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
     }
   }
   if (asymmetry > symmetry_tolerance) {
-    throw models::NumericalError(
+    throw common::NumericalError(
         "certify_negative_definite: M is not symmetric: |M(" + std::to_string(ai) + ", " +
         std::to_string(aj) + ") - M(" + std::to_string(aj) + ", " + std::to_string(ai) +
         ")| = " + format(asymmetry) + " exceeds the rounding tolerance " +
@@ -129,7 +129,7 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
   // --- largest eigenpair of S (dense symmetric solver)
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(S, Eigen::ComputeEigenvectors);
   if (eig.info() != Eigen::Success) {
-    throw models::NumericalError("certify_negative_definite: the symmetric eigensolver did not converge");
+    throw common::NumericalError("certify_negative_definite: the symmetric eigensolver did not converge");
   }
   const double lambda = eig.eigenvalues()(n - 1);
   const Eigen::VectorXd v = eig.eigenvectors().col(n - 1);

@@ -1,6 +1,6 @@
 #include "spoofguard/verify/structure_check.hpp"
 
-#include "text.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 #include <cmath>
 #include <limits>
@@ -9,8 +9,8 @@
 namespace spoofguard::verify {
 namespace {
 
-using text::number;
-std::string size_text(const Eigen::MatrixXd& m) { return text::shape(m); }
+using common::text::number;
+std::string size_text(const Eigen::MatrixXd& m) { return common::text::shape(m); }
 
 // Extreme eigenvalues of the symmetric part (what every quadratic form x^T K x sees).
 void extreme_eigenvalues(const Eigen::MatrixXd& m, double& lo, double& hi) {

@@ -3,7 +3,7 @@
 #include <chrono>
 #include <limits>
 
-#include "spoofguard/models/input_error.hpp"
+#include "spoofguard/common/error.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -16,7 +16,7 @@ bool blocks_pass(Verdict v) { return v == Verdict::kPass || v == Verdict::kNotCh
 
 std::string to_string(ScalarType scalar) { return scalar == ScalarType::kFloat ? "float" : "double"; }
 
-HeldGains gains_as_held(const models::Model& model, const GainsRecord& gains, ScalarType scalar) {
+HeldGains gains_as_held(const models::Model& model, const models::GainsRecord& gains, ScalarType scalar) {
   HeldGains held;
   held.K = 0.5 * (gains.K + gains.K.transpose());
   held.Q = 0.5 * (gains.Q + gains.Q.transpose());
@@ -26,7 +26,7 @@ HeldGains gains_as_held(const models::Model& model, const GainsRecord& gains, Sc
   if (scalar == ScalarType::kFloat) {
     const double float_max = static_cast<double>(std::numeric_limits<float>::max());
     if (held.correction_gain.cwiseAbs().maxCoeff() > float_max || held.attack_gain.cwiseAbs().maxCoeff() > float_max) {
-      throw models::NumericalError("the correction or attack gain overflows float");
+      throw common::NumericalError("the correction or attack gain overflows float");
     }
     held.correction_gain = round_to_float(held.correction_gain);
     held.attack_gain = round_to_float(held.attack_gain);
@@ -39,7 +39,7 @@ HeldGains gains_as_held(const models::Model& model, const GainsRecord& gains, Sc
   return held;
 }
 
-VerificationReport verify_gains(const models::Model& model, const GainsRecord& gains,
+VerificationReport verify_gains(const models::Model& model, const models::GainsRecord& gains,
                                 const VerifyOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   VerificationReport report;
@@ -65,7 +65,7 @@ VerificationReport verify_gains(const models::Model& model, const GainsRecord& g
   if (structure_ok) {
     try {
       held = gains_as_held(model, gains, options.scalar);
-    } catch (const models::NumericalError& e) {
+    } catch (const common::NumericalError& e) {
       report.structure.problems.push_back(std::string("the observer matrices cannot be formed: ") + e.what());
       report.structure.verdict = Verdict::kFail;
       structure_ok = false;

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "spoofguard/verify/verification.hpp"
-#include "text.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -252,7 +252,7 @@ json identifiability_json(const IdentifiabilityCheck& c, const std::vector<std::
               {"leak_bound", num(c.leak_bound)}};
 }
 
-std::string fmt(double x, int precision = 6) { return text::number(x, precision); }
+std::string fmt(double x, int precision = 6) { return common::text::number(x, precision); }
 
 }  // namespace
 

@@ -1,6 +1,6 @@
 #pragma once
 // One control tick of a car-like vehicle: the call sequence a firmware runs every dt
-// (docs/firmware.md), written once. The simulator (verify/src/simulation.cpp) runs the same
+// (docs/firmware.md), written once. The simulator (sim/src/simulation.cpp) runs the same
 // sequence step by step with its recording in between; the firmware examples and the ARM replay
 // use this class.
 #include <cstddef>

@@ -11,7 +11,7 @@
 
 namespace spoofguard::synth {
 
-/// rho(I - Phi_a^T Xi Phi_a), Xi = 2 (Phi_a Phi_a^T + Q)^-1 (26). Throws models::NumericalError when
+/// rho(I - Phi_a^T Xi Phi_a), Xi = 2 (Phi_a Phi_a^T + Q)^-1 (26). Throws common::NumericalError when
 /// Phi_a Phi_a^T + Q is not positive definite.
 double attack_contraction(const models::AugmentedSystem& system, const Eigen::MatrixXd& Q);
 /// (sigma_max(Phi_a)^2 + lambda_max(Q))^2 / (4 lambda_min(Q)): the part of alpha_min (32) Q sets.

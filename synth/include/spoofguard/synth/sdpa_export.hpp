@@ -34,7 +34,7 @@ namespace spoofguard::synth {
 std::string sdpa_text(const MarginProblem& problem, const std::string& comment);
 
 /// Writes sdpa_text(problem, comment) to `file` atomically (a temporary file beside it, then
-/// rename(2); verify::StagedFile). Throws models::InputError naming the file and "--export-sdpa"
+/// rename(2); common::StagedFile). Throws common::InputError naming the file and "--export-sdpa"
 /// when the directory is not writable.
 void write_sdpa(const MarginProblem& problem, const std::filesystem::path& file, const std::string& comment);
 

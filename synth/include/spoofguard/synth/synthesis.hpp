@@ -9,7 +9,7 @@
 #include <string>
 
 #include "spoofguard/models/model.hpp"
-#include "spoofguard/synth/emitter.hpp"
+#include "spoofguard/codegen/emitter.hpp"
 #include "spoofguard/synth/leak_objective.hpp"
 #include "spoofguard/synth/margin_problem.hpp"
 #include "spoofguard/synth/margin_solver.hpp"
@@ -106,7 +106,7 @@ struct SynthesisReport {
 
   /// verify_gains on the record text exactly as written (absent when the run stopped earlier).
   std::optional<verify::VerificationReport> verification;
-  std::optional<EmittedGains> emitted;     ///< rendered, written by the tool iff writes_output()
+  std::optional<codegen::EmittedGains> emitted;     ///< rendered, written by the tool iff writes_output()
   /// The margin problem in SDPA sparse format (SynthesisOptions::export_sdpa), with the declared
   /// constants even when they are invalid, so an SDP solver can cross-check any run.
   std::optional<std::string> sdpa;
@@ -117,8 +117,8 @@ struct SynthesisReport {
   double wall_time_s = 0;
 };
 
-/// Runs the whole synthesis. Throws models::InputError for a model synth cannot work on (no
-/// outputs, no attack channel, a generic model with "auto" constants) and models::NumericalError
+/// Runs the whole synthesis. Throws common::InputError for a model synth cannot work on (no
+/// outputs, no attack channel, a generic model with "auto" constants) and common::NumericalError
 /// for numerical trouble outside the solvers (e.g. a singular matrix while deriving the gains).
 SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& options = {});
 

@@ -9,7 +9,7 @@
 
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/models/scenario.hpp"
-#include "spoofguard/verify/gains_record.hpp"
+#include "spoofguard/models/gains_record.hpp"
 #include "spoofguard/verify/verdict.hpp"
 
 namespace spoofguard::verify {
@@ -40,19 +40,19 @@ struct ErrorSimulationCheck {
   std::vector<ErrorDecay> results;
 };
 
-/// Throws models::InputError (naming the scenario file) unless the scenario runs `model`: the same
+/// Throws common::InputError (naming the scenario file) unless the scenario runs `model`: the same
 /// name and the same model file contents (SHA-256), so its trajectory is of this very vehicle.
 void require_scenario_of(const models::Model& model, const models::Scenario& scenario);
 
 /// Runs `options.runs` seeded random initial errors on each trajectory: the built-in envelope drive
 /// when `scenarios` is empty, otherwise the true trajectory of each scenario (require_scenario_of
-/// holds for each, else models::InputError). kNotChecked for a model whose f is unknown (generic).
-ErrorSimulationCheck check_error_simulation(const models::Model& model, const GainsRecord& gains,
+/// holds for each, else common::InputError). kNotChecked for a model whose f is unknown (generic).
+ErrorSimulationCheck check_error_simulation(const models::Model& model, const models::GainsRecord& gains,
                                             const std::vector<models::Scenario>& scenarios,
                                             const ErrorSimulationOptions& options = {});
 /// The same with the correction gain K^-1 L^T (p x m) and the attack gain Phi_a^T Xi (q x p) as the
 /// runtime holds them (e.g. rounded to float); `gains` then only drives the scenarios' closed loops.
-ErrorSimulationCheck check_error_simulation(const models::Model& model, const GainsRecord& gains,
+ErrorSimulationCheck check_error_simulation(const models::Model& model, const models::GainsRecord& gains,
                                             const Eigen::MatrixXd& correction_gain,
                                             const Eigen::MatrixXd& attack_gain,
                                             const std::vector<models::Scenario>& scenarios,

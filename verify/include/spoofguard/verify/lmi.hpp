@@ -31,7 +31,7 @@ LmiCoefficients lmi_coefficients(const LmiConstants& constants);
 ///   [  P + c3 I   K + c4 I     0   ]
 ///   [  P          0           -K   ]
 /// K must be p x p, L m x p (sizes of `system`); throws std::invalid_argument otherwise, and
-/// models::NumericalError for a non-finite entry or constant. The result is exactly symmetric when K is.
+/// common::NumericalError for a non-finite entry or constant. The result is exactly symmetric when K is.
 Eigen::MatrixXd assemble_lmi27(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
                                const Eigen::MatrixXd& L, const LmiConstants& constants);
 
@@ -82,7 +82,7 @@ struct NegativeDefiniteCertificate {
 /// Decides M < 0 for a symmetric M in a way that survives rounding (docs/verify.md, "LMI (27)"):
 /// kCertified implies that M_exact is negative definite for every M_exact with
 /// ||M_exact - M||_2 <= formation_error_bound; kViolated implies lambda_max(M_exact) > 0.
-/// Throws models::NumericalError if M is empty, not square, not symmetric to rounding
+/// Throws common::NumericalError if M is empty, not square, not symmetric to rounding
 /// (|M_ij - M_ji| > 64 N u ||M||_F), or not finite; std::invalid_argument if formation_error_bound
 /// is negative or not finite.
 NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,

@@ -11,7 +11,7 @@
 #include "spoofguard/verify/assumption3.hpp"
 #include "spoofguard/verify/detectability.hpp"
 #include "spoofguard/verify/error_simulation.hpp"
-#include "spoofguard/verify/gains_record.hpp"
+#include "spoofguard/models/gains_record.hpp"
 #include "spoofguard/verify/identifiability.hpp"
 #include "spoofguard/verify/lmi.hpp"
 #include "spoofguard/verify/structure_check.hpp"
@@ -45,9 +45,9 @@ struct HeldGains {
   Eigen::MatrixXd correction_gain;  ///< M as held (p x m)
   Eigen::MatrixXd attack_gain;      ///< Phi_a^T Xi as held (q x p)
 };
-/// Throws models::NumericalError when the observer matrices cannot be derived (singular or
+/// Throws common::NumericalError when the observer matrices cannot be derived (singular or
 /// ill-conditioned K, Phi_a Phi_a^T + Q) or a held value overflows the scalar.
-HeldGains gains_as_held(const models::Model& model, const GainsRecord& gains, ScalarType scalar);
+HeldGains gains_as_held(const models::Model& model, const models::GainsRecord& gains, ScalarType scalar);
 
 /// A check that did not run (an earlier one failed, or it does not apply), with the reason.
 struct SkippedCheck {
@@ -87,9 +87,9 @@ struct VerificationReport {
 
 /// Runs checks 1-7. The constants of (27): rho, beta, eta as declared, or the tight values of the
 /// Assumption-3 search for "auto"; epsilon1, epsilon2, nu as declared, else from the gains record,
-/// else searched for these gains. Throws models::InputError for scenarios of another model
+/// else searched for these gains. Throws common::InputError for scenarios of another model
 /// (require_scenario_of), before any check runs.
-VerificationReport verify_gains(const models::Model& model, const GainsRecord& gains,
+VerificationReport verify_gains(const models::Model& model, const models::GainsRecord& gains,
                                 const VerifyOptions& options = {});
 
 /// The report as the JSON document of docs/verify.md (2-space indented, numbers to 17 digits).

@@ -1,0 +1,244 @@
+#include "spoofguard/campaign/calibration.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+
+#include "spoofguard/common/error.hpp"
+
+namespace spoofguard::campaign {
+
+std::optional<std::size_t> first_raise(const std::vector<double>& trace, double threshold, int persistence) {
+  int streak = 0;
+  for (std::size_t k = 0; k < trace.size(); ++k) {
+    streak = trace[k] > threshold ? streak + 1 : 0;  // NaN compares false
+    if (streak >= std::max(persistence, 1)) return k;
+  }
+  return std::nullopt;
+}
+
+double sustained_level(const std::vector<double>& trace, int persistence) {
+  const std::size_t p = static_cast<std::size_t>(std::max(persistence, 1));
+  double best = -std::numeric_limits<double>::infinity();
+  // O(n p) is fine here (p <= a few hundred); NaN ends a streak as in first_raise.
+  for (std::size_t k = p - 1; k < trace.size(); ++k) {
+    double low = std::numeric_limits<double>::infinity();
+    for (std::size_t i = k + 1 - p; i <= k; ++i) low = std::isnan(trace[i]) ? -std::numeric_limits<double>::infinity() : std::min(low, trace[i]);
+    best = std::max(best, low);
+  }
+  return best;
+}
+
+namespace {
+
+using TraceOf = const std::vector<double>& (*)(const sim::DetectorTrace&);
+const std::vector<double>& alarm_input(const sim::DetectorTrace& t) { return t.theta_hat_norm; }
+const std::vector<double>& chi_square_input(const sim::DetectorTrace& t) { return t.chi_square; }
+
+struct Split {
+  std::vector<std::size_t> calibration, held_out, attacked;  // positions in records
+};
+
+Split split(const std::vector<RunRecord>& records) {
+  Split s;
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    if (records[i].setup.attack_start) s.attacked.push_back(i);
+    else if (records[i].setup.run % 2 == 0) s.calibration.push_back(i);
+    else s.held_out.push_back(i);
+  }
+  return s;
+}
+
+/// The smallest threshold at which at most floor(target n) of the runs raise, times the margin.
+double threshold_for(const std::vector<sim::DetectorTrace>& traces, const std::vector<std::size_t>& runs, TraceOf input,
+                     int persistence, double target, double margin) {
+  std::vector<double> levels;
+  for (std::size_t i : runs) levels.push_back(sustained_level(input(traces[i]), persistence));
+  std::sort(levels.begin(), levels.end());
+  const auto allowed = static_cast<std::size_t>(std::floor(target * static_cast<double>(levels.size()) + 1e-9));
+  const double level = levels[levels.size() - 1 - std::min(allowed, levels.size() - 1)];
+  // The model file wants a threshold > 0 (a noise-free campaign has levels of 0).
+  return std::max(level * margin, 1e-9);
+}
+
+double raise_rate(const std::vector<sim::DetectorTrace>& traces, const std::vector<std::size_t>& runs, TraceOf input,
+                  double threshold, int persistence) {
+  if (runs.empty()) return 0;
+  int raised = 0;
+  for (std::size_t i : runs) raised += first_raise(input(traces[i]), threshold, persistence).has_value();
+  return static_cast<double>(raised) / static_cast<double>(runs.size());
+}
+
+DetectorEvaluation evaluate(const std::vector<RunRecord>& records, const std::vector<sim::DetectorTrace>& traces,
+                            const Split& s, TraceOf input, double threshold, int persistence, double dt) {
+  DetectorEvaluation e;
+  e.threshold = threshold;
+  e.persistence = persistence;
+  e.calibration_rate = raise_rate(traces, s.calibration, input, threshold, persistence);
+  e.held_out_rate = raise_rate(traces, s.held_out, input, threshold, persistence);
+  for (std::size_t i : s.attacked) {
+    const RunRecord& r = records[i];
+    auto found = std::find_if(e.families.begin(), e.families.end(), [&](const DetectorDelays& d) { return d.family == r.setup.family; });
+    if (found == e.families.end()) {
+      e.families.push_back(DetectorDelays{r.setup.family, 0, 0, 0, {}});
+      found = e.families.end() - 1;
+    }
+    ++found->runs;
+    const auto raised = first_raise(input(traces[i]), threshold, persistence);
+    if (!raised) continue;
+    const double t = static_cast<double>(*raised) * dt;
+    // The same rule as the simulator's metrics: a step at t >= onset is after the onset.
+    if (t < *r.setup.attack_start) {
+      ++found->false_alarm_before_onset;
+    } else {
+      ++found->detected;
+      found->delays.push_back(t - *r.setup.attack_start);
+    }
+  }
+  std::sort(e.families.begin(), e.families.end(), [](const DetectorDelays& a, const DetectorDelays& b) { return a.family < b.family; });
+  for (auto& f : e.families) std::sort(f.delays.begin(), f.delays.end());
+  return e;
+}
+
+/// Missed attacks (including those pre-empted by a false alarm), then the p95 delay over all families.
+std::pair<int, double> cost(const DetectorEvaluation& e) {
+  int missed = 0;
+  std::vector<double> all;
+  for (const auto& f : e.families) {
+    missed += f.runs - f.detected;
+    all.insert(all.end(), f.delays.begin(), f.delays.end());
+  }
+  std::sort(all.begin(), all.end());
+  return {missed, all.empty() ? 0.0 : percentile(all, 0.95)};
+}
+
+nlohmann::ordered_json evaluation_json(const DetectorEvaluation& e) {
+  nlohmann::ordered_json j;
+  j["threshold"] = e.threshold;
+  j["persistence_steps"] = e.persistence;
+  j["false_alarm_rate_calibration"] = e.calibration_rate;
+  j["false_alarm_rate_held_out"] = e.held_out_rate;
+  for (const auto& f : e.families) {
+    nlohmann::ordered_json d;
+    d["attacked_runs"] = f.runs;
+    d["detected_runs"] = f.detected;
+    d["false_alarm_before_onset"] = f.false_alarm_before_onset;
+    d["missed_runs"] = f.runs - f.detected - f.false_alarm_before_onset;
+    if (f.delays.empty()) {
+      d["delay_median_s"] = nullptr, d["delay_p95_s"] = nullptr, d["delay_max_s"] = nullptr;
+    } else {
+      d["delay_median_s"] = percentile(f.delays, 0.5);
+      d["delay_p95_s"] = percentile(f.delays, 0.95);
+      d["delay_max_s"] = f.delays.back();
+    }
+    j["families"][f.family] = d;
+  }
+  return j;
+}
+
+std::string number(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+}  // namespace
+
+CalibrationResult calibrate(const models::Campaign& campaign, const std::vector<RunRecord>& records,
+                            const std::vector<sim::DetectorTrace>& traces) {
+  const Split s = split(records);
+  if (s.calibration.empty() || s.held_out.empty()) {
+    throw common::InputError(campaign.source.string(), "family",
+                             "expected attack-free runs (a family of kind \"none\") with even and odd run indices to "
+                             "calibrate on and hold out, got " + std::to_string(s.calibration.size() + s.held_out.size()));
+  }
+  CalibrationResult result;
+  result.dt = campaign.base.model.dt;
+  result.target_false_alarm_rate = campaign.calibration.target_false_alarm_rate;
+  result.margin = campaign.calibration.margin;
+  result.calibration_runs = static_cast<int>(s.calibration.size());
+  result.held_out_runs = static_cast<int>(s.held_out.size());
+  result.attacked_runs = static_cast<int>(s.attacked.size());
+  const double target = result.target_false_alarm_rate;
+  for (int persistence : campaign.calibration.persistence) {
+    const double threshold = threshold_for(traces, s.calibration, alarm_input, persistence, target, campaign.calibration.margin);
+    result.candidates.push_back(evaluate(records, traces, s, alarm_input, threshold, persistence, result.dt));
+  }
+  result.alarm = *std::min_element(result.candidates.begin(), result.candidates.end(),
+                                   [](const DetectorEvaluation& a, const DetectorEvaluation& b) { return cost(a) < cost(b); });
+  const double nominal = traces.empty() ? 0.0 : traces.front().chi_square_threshold;
+  result.chi_square_nominal = evaluate(records, traces, s, chi_square_input, nominal, 1, result.dt);
+  const double calibrated = threshold_for(traces, s.calibration, chi_square_input, 1, target, campaign.calibration.margin);
+  result.chi_square_calibrated = evaluate(records, traces, s, chi_square_input, calibrated, 1, result.dt);
+  return result;
+}
+
+std::string calibration_json(const CalibrationResult& r) {
+  nlohmann::ordered_json j;
+  j["target_false_alarm_rate"] = r.target_false_alarm_rate;
+  j["margin"] = r.margin;
+  j["false_alarm_rate_means"] = "fraction of attack-free runs of the campaign's duration with at least one alarm";
+  j["calibration_runs"] = r.calibration_runs;
+  j["held_out_runs"] = r.held_out_runs;
+  j["attacked_runs"] = r.attacked_runs;
+  j["alarm"] = evaluation_json(r.alarm);
+  for (const auto& c : r.candidates) j["alarm_candidates"].push_back(evaluation_json(c));
+  j["chi_square_nominal"] = evaluation_json(r.chi_square_nominal);
+  j["chi_square_calibrated"] = evaluation_json(r.chi_square_calibrated);
+  return j.dump(2) + "\n";
+}
+
+std::string calibrated_model_text(const std::string& model_text, const std::string& label, const models::Model& model,
+                                  double threshold, int on_steps) {
+  const double ratio = model.alarm.threshold > 0 ? model.alarm.clear_threshold / model.alarm.threshold : 0.5;
+  const double clear = threshold * ratio;
+  const std::vector<std::pair<std::string, std::string>> values{
+      {"threshold", number(threshold)}, {"clear_threshold", number(clear)}, {"on_steps", std::to_string(on_steps)}};
+  std::istringstream in(model_text);
+  std::string line, out;
+  bool in_alarm = false, saw_alarm = false;
+  std::vector<bool> written(values.size(), false);
+  const std::regex table(R"(^\s*\[\s*([A-Za-z0-9_.]+)\s*\].*)");
+  auto flush_missing = [&] {
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      if (!written[i]) out += values[i].first + " = " + values[i].second + "  # spoofguard-sim --calibrate\n";
+      written[i] = true;
+    }
+  };
+  while (std::getline(in, line)) {
+    std::smatch match;
+    if (std::regex_match(line, match, table)) {
+      if (in_alarm) flush_missing();
+      in_alarm = match[1] == "alarm";
+      saw_alarm = saw_alarm || in_alarm;
+    } else if (in_alarm) {
+      bool replaced = false;
+      for (std::size_t i = 0; i < values.size() && !replaced; ++i) {
+        const std::regex key("^(\\s*" + values[i].first + "\\s*=\\s*)[^#]*(#.*)?$");
+        if (std::regex_match(line, match, key)) {
+          line = match[1].str() + values[i].second + "  # spoofguard-sim --calibrate" +
+                 (match[2].matched ? " (was: " + match[2].str().substr(1) + ")" : "");
+          written[i] = replaced = true;
+        }
+      }
+    }
+    out += line + "\n";
+  }
+  if (in_alarm) flush_missing();
+  if (!saw_alarm) {
+    out += "\n[alarm]\n";
+    flush_missing();
+    out += "off_steps = " + std::to_string(model.alarm.off_steps) + "\n";
+  }
+  const models::Model check = models::parse_model(out, label);
+  if (!(check.alarm.threshold == threshold && check.alarm.on_steps == on_steps && check.alarm.clear_threshold == clear)) {
+    throw common::InputError(label, "alarm", "expected a model file whose [alarm] table can be rewritten in place");
+  }
+  return out;
+}
+
+}  // namespace spoofguard::campaign

@@ -1,0 +1,496 @@
+#include "spoofguard/codegen/emitter.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <string_view>
+#include <vector>
+
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/models/model_name.hpp"
+#include "spoofguard/common/atomic_write.hpp"
+
+#ifndef SPOOFGUARD_VERSION
+#define SPOOFGUARD_VERSION "unknown"
+#endif
+
+namespace spoofguard::codegen {
+namespace {
+
+using common::InputError;
+using common::NumericalError;
+using common::StagedFile;
+using ordered_json = nlohmann::ordered_json;
+
+std::string shape(const Eigen::MatrixXd& m) {
+  return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
+}
+
+void check_name(const models::Model& model) {
+  if (const std::string problem = models::model_name_problem(model.name); !problem.empty()) {
+    throw common::InputError(model.source.string(), "model.name",
+                     "expected a C++ identifier usable as a namespace (" + problem + "), got \"" +
+                         model.name + "\"");
+  }
+}
+
+void check_shapes(const models::Model& model, const Eigen::MatrixXd& K, const Eigen::MatrixXd& L,
+                  const Eigen::MatrixXd& Q, const GainsProvenance& provenance) {
+  const std::string model_file = model.source.string();
+  const Eigen::Index n = model.A.rows(), m = model.C.rows(), q = model.Phi.cols(), p = n + m;
+  auto expect_shape = [&](const Eigen::MatrixXd& x, Eigen::Index rows, Eigen::Index cols,
+                          const std::string& file, const std::string& key) {
+    if (x.rows() != rows || x.cols() != cols) {
+      throw common::InputError(file, key,
+                       "expected " + std::to_string(rows) + " x " + std::to_string(cols) +
+                           ", got " + shape(x));
+    }
+  };
+  if (n < 1) throw common::InputError(model_file, "linear.A", "expected at least one state, got 0");
+  if (m < 1) throw common::InputError(model_file, "sensors.C", "expected at least one output, got 0");
+  if (q < 1) {
+    throw common::InputError(model_file, "sensors.Phi",
+                     "expected at least one attack channel (a C++ array cannot have size 0), got 0");
+  }
+  expect_shape(model.A, n, n, model_file, "linear.A");
+  expect_shape(model.C, m, n, model_file, "sensors.C");
+  expect_shape(model.Phi, m, q, model_file, "sensors.Phi");
+  expect_shape(model.A_f, m, m, model_file, "sensors.A_f");
+  const std::string gains_file = provenance.gains_file.string();
+  expect_shape(K, p, p, gains_file, "K");
+  expect_shape(L, m, p, gains_file, "L");
+  expect_shape(Q, p, p, gains_file, "Q");
+}
+
+// Every number the header carries must be finite and must convert to float without overflow
+// (the header is instantiated for float too: an out-of-range constant is ill-formed narrowing).
+void check_value(double v, const std::string& what) {
+  if (!std::isfinite(v)) {
+    throw common::NumericalError(what + ": expected a finite number, got " + std::to_string(v));
+  }
+  if (std::fabs(v) > static_cast<double>(std::numeric_limits<float>::max())) {
+    throw common::NumericalError(what + ": expected a value within the range of float (the header is "
+                                "also instantiated for float), got " + format_literal(v));
+  }
+}
+void check_matrix(const Eigen::MatrixXd& x, const std::string& name) {
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    for (Eigen::Index j = 0; j < x.cols(); ++j) {
+      check_value(x(i, j), name + "[" + std::to_string(i) + "][" + std::to_string(j) + "]");
+    }
+  }
+}
+void expect_derived_shape(const Eigen::MatrixXd& x, Eigen::Index rows, Eigen::Index cols,
+                          const std::string& name) {
+  if (x.rows() != rows || x.cols() != cols) {
+    throw common::NumericalError(name + ": expected " + std::to_string(rows) + " x " +
+                         std::to_string(cols) + " from derive_observer_matrices, got " + shape(x));
+  }
+}
+
+// One line of a comment may not carry a control character (a newline would end the comment).
+std::string comment_safe(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char c : s) {
+    out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+  }
+  return out;
+}
+
+// A number of kGains<Scalar>: the explicit conversion keeps the header clean under -Wconversion
+// (-Wfloat-conversion) for kGains<float>, where rounding each literal once is intended.
+std::string scalar_literal(double value) { return "Scalar(" + format_literal(value) + ")"; }
+
+std::string row_literal(const Eigen::MatrixXd& x, Eigen::Index i, bool as_scalar = false) {
+  std::string out = "{";
+  for (Eigen::Index j = 0; j < x.cols(); ++j) {
+    if (j > 0) out += ", ";
+    out += as_scalar ? scalar_literal(x(i, j)) : format_literal(x(i, j));
+  }
+  return out + "}";
+}
+
+// "{{a, b},\n     {c, d}}" aligned under the opening brace.
+std::string matrix_literal(const Eigen::MatrixXd& x, const std::string& indent) {
+  std::string out = "{";
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    if (i > 0) out += ",\n" + indent + " ";
+    out += row_literal(x, i, /*as_scalar=*/true);
+  }
+  return out + "}";
+}
+
+void comment_matrix(std::ostringstream& out, const std::string& label, const Eigen::MatrixXd& x) {
+  out << "//   " << label << " (" << shape(x) << "):\n";
+  for (Eigen::Index i = 0; i < x.rows(); ++i) out << "//     " << row_literal(x, i) << "\n";
+}
+
+ordered_json matrix_json(const Eigen::MatrixXd& x) {
+  ordered_json rows = ordered_json::array();
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    ordered_json row = ordered_json::array();
+    for (Eigen::Index j = 0; j < x.cols(); ++j) row.push_back(x(i, j));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+// JSON with two-space indentation in which an array of scalars (a matrix row) stays on one line.
+// Scalars are written by nlohmann (doubles as the shortest text that reads back to the same bits).
+void dump_compact_rows(const ordered_json& j, int depth, std::string& out) {
+  const std::string pad(static_cast<std::size_t>(2 * (depth + 1)), ' ');
+  const std::string close_pad(static_cast<std::size_t>(2 * depth), ' ');
+  if (j.is_object()) {
+    if (j.empty()) {
+      out += "{}";
+      return;
+    }
+    out += "{\n";
+    bool first = true;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (!first) out += ",\n";
+      first = false;
+      out += pad + ordered_json(it.key()).dump() + ": ";
+      dump_compact_rows(it.value(), depth + 1, out);
+    }
+    out += "\n" + close_pad + "}";
+  } else if (j.is_array()) {
+    bool scalars = true;
+    for (const auto& x : j) scalars = scalars && !x.is_structured();
+    if (scalars) {
+      out += "[";
+      for (std::size_t i = 0; i < j.size(); ++i) out += (i > 0 ? ", " : "") + j[i].dump();
+      out += "]";
+      return;
+    }
+    out += "[\n";
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (i > 0) out += ",\n";
+      out += pad;
+      dump_compact_rows(j[i], depth + 1, out);
+    }
+    out += "\n" + close_pad + "]";
+  } else {
+    out += j.dump();
+  }
+}
+
+std::string or_none(const std::string& s) { return s.empty() ? "(none)" : s; }
+
+// The synthesis provenance is rendered as code (`using Scalar = ...;`) and as numbers that must
+// read back through models::parse_gains_record: check it before anything is rendered.
+void check_synthesis(const SynthesisProvenance& s) {
+  if (s.solver != "ipopt" && s.solver != "nlopt") {
+    throw common::InputError("spoofguard-synth", "synthesis.solver",
+                     "expected \"ipopt\" or \"nlopt\", got \"" + comment_safe(s.solver) + "\"");
+  }
+  if (s.scalar != "double" && s.scalar != "float") {
+    throw common::InputError("spoofguard-synth", "synthesis.scalar",
+                     "expected \"double\" or \"float\", got \"" + comment_safe(s.scalar) + "\"");
+  }
+  auto finite = [](double v, const std::string& what, bool positive) {
+    if (!std::isfinite(v) || (positive && !(v > 0))) {
+      throw common::NumericalError("synthesis." + what + ": expected a finite number" +
+                           (positive ? std::string(" > 0") : std::string()) +
+                           " (the record must read back through models::parse_gains_record), got " +
+                           std::to_string(v));
+    }
+  };
+  finite(s.epsilon1, "epsilon1", false);  // >= 0 is checked below: 0 is a valid S-procedure multiplier
+  finite(s.epsilon2, "epsilon2", false);
+  for (const auto& [value, key] : {std::pair{s.epsilon1, "epsilon1"}, std::pair{s.epsilon2, "epsilon2"}}) {
+    if (!(value >= 0)) {
+      throw common::NumericalError(std::string("synthesis.") + key + ": expected a finite number >= 0, got " +
+                                   std::to_string(value));
+    }
+  }
+  finite(s.nu, "nu", true);
+  finite(s.rho, "rho", false);
+  finite(s.beta, "beta", false);
+  finite(s.eta, "eta", false);
+}
+
+// margin and alpha_min: 17 digits, or what they are when not finite (the record says null).
+std::string measured(double v) {
+  return std::isfinite(v) ? format_literal(v) : "not finite (" + std::to_string(v) + ")";
+}
+ordered_json measured_json(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(); }
+
+std::string not_certified_reason(const SynthesisProvenance& s) {
+  return comment_safe(s.not_certified_reason.empty() ? std::string("(no reason given)")
+                                                     : s.not_certified_reason);
+}
+
+}  // namespace
+
+std::string generator_string() { return std::string("spoofguard-emit ") + SPOOFGUARD_VERSION; }
+std::string synth_generator_string() {
+  return std::string("spoofguard-synth ") + SPOOFGUARD_VERSION;
+}
+
+std::string format_literal(double value) {
+  if (!std::isfinite(value)) {
+    throw common::NumericalError("format_literal: expected a finite number, got " + std::to_string(value));
+  }
+  std::array<char, 64> buffer{};
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value,
+                                    std::chars_format::general, 17);  // == "%.17g", any locale
+  std::string text(buffer.data(), result.ptr);
+  if (text.find_first_of(".e") == std::string::npos) text += ".0";
+  return text;
+}
+
+EmittedGains render_gains(const models::Model& model, const Eigen::MatrixXd& K,
+                          const Eigen::MatrixXd& L, const Eigen::MatrixXd& Q,
+                          const GainsProvenance& provenance) {
+  check_name(model);
+  check_shapes(model, K, L, Q, provenance);
+  const SynthesisProvenance* const synthesis =
+      provenance.synthesis ? &*provenance.synthesis : nullptr;
+  if (synthesis) check_synthesis(*synthesis);
+  const Eigen::Index n = model.A.rows(), m = model.C.rows(), q = model.Phi.cols(), p = n + m;
+
+  // (21), (22), (24): the same derivation spoofguard-verify and the simulator use.
+  const models::ObserverMatrices derived = models::derive_observer_matrices(model, K, L, Q);
+  const models::AugmentedSystem augmented = models::augment(model);
+  expect_derived_shape(derived.correction_gain, p, m, "correction_gain");
+  expect_derived_shape(derived.xi, p, p, "xi");
+  expect_derived_shape(derived.attack_gain, q, p, "attack_gain");
+  expect_derived_shape(derived.initial_state_map, n, m, "initial_state_map");
+  expect_derived_shape(augmented.A_ft, m, m, "A_ft");
+
+  check_value(model.dt, "dt");
+  check_matrix(model.A, "A");
+  check_matrix(model.C, "C");
+  check_matrix(model.Phi, "Phi");
+  check_matrix(augmented.A_ft, "A_ft");
+  check_matrix(derived.correction_gain, "correction_gain");
+  check_matrix(derived.xi, "xi");
+  check_matrix(derived.attack_gain, "attack_gain");
+  check_matrix(derived.initial_state_map, "initial_state_map");
+  check_matrix(K, "K");
+  check_matrix(L, "L");
+  check_matrix(Q, "Q");
+  const models::VehicleSection& v = model.vehicle;
+  const models::AlarmSection& a = model.alarm;
+  check_value(v.wheelbase, "vehicle.wheelbase");
+  check_value(v.v_max, "vehicle.v_max");
+  check_value(v.delta_max, "vehicle.delta_max");
+  check_value(v.k_d, "vehicle.k_d");
+  check_value(v.k_psi, "vehicle.k_psi");
+  check_value(a.threshold, "alarm.threshold");
+  check_value(a.clear_threshold, "alarm.clear_threshold");
+
+  EmittedGains out;
+  out.model_name = model.name;
+  out.header_filename = model.name + "_gains.hpp";
+  out.record_filename = model.name + "_gains.json";
+  const std::string model_file = model.source.string();
+  const std::string gains_file = provenance.gains_file.string();
+
+  // ---- header --------------------------------------------------------------------------------
+  std::ostringstream h;
+  if (!synthesis) {
+    h << "// Generated by " << generator_string() << ". Do not edit.\n"
+      << "// Gains of model \"" << model.name << "\" for spoofguard::runtime. spoofguard-emit does not\n"
+      << "// verify them (Theorem 2): run spoofguard-verify on the gains record.\n"
+      << "// provenance:\n"
+      << "//   model file:   \"" << comment_safe(or_none(model_file)) << "\"\n"
+      << "//   model sha256: " << comment_safe(or_none(model.source_sha256)) << "\n"
+      << "//   gains file:   \"" << comment_safe(or_none(gains_file)) << "\"\n"
+      << "//   gains sha256: " << comment_safe(or_none(provenance.gains_sha256)) << "\n"
+      << "//   record:       " << out.record_filename << " (the same numbers, and xi)\n";
+  } else {
+    const SynthesisProvenance& s = *synthesis;
+    h << "// Generated by " << synth_generator_string() << ". Do not edit.\n";
+    if (!s.certified) h << "// NOT CERTIFIED: " << not_certified_reason(s) << "\n";
+    h << "// Gains of model \"" << model.name << "\" for spoofguard::runtime, searched for LMI (27)\n"
+      << (s.certified ? "// and certified: every check of spoofguard-verify passed on the record.\n"
+                      : "// and NOT certified: spoofguard-verify does not accept them (see above).\n")
+      << "// provenance:\n"
+      << "//   tool:           " << synth_generator_string() << "\n"
+      << "//   model file:     \"" << comment_safe(or_none(model_file)) << "\"\n"
+      << "//   model sha256:   " << comment_safe(or_none(model.source_sha256)) << "\n";
+    if (!gains_file.empty() || !provenance.gains_sha256.empty()) {
+      h << "//   gains file:     \"" << comment_safe(or_none(gains_file)) << "\"\n"
+        << "//   gains sha256:   " << comment_safe(or_none(provenance.gains_sha256)) << "\n";
+    }
+    h << "//   solver:         " << s.solver << "\n"
+      << "//   scalar:         " << s.scalar << " (the scalar the gains were checked for)\n"
+      << "//   certified:      "
+      << (s.certified ? std::string("yes") : "NO (" + not_certified_reason(s) + ")") << "\n"
+      << "//   margin t:       " << measured(s.margin) << " (-lambda_max of (27))\n"
+      << "//   alpha_min:      " << measured(s.alpha_min) << " (32)\n"
+      << "//   epsilon1:       " << format_literal(s.epsilon1) << "\n"
+      << "//   epsilon2:       " << format_literal(s.epsilon2) << "\n"
+      << "//   nu:             " << format_literal(s.nu) << "\n"
+      << "//   rho:            " << format_literal(s.rho) << "\n"
+      << "//   beta:           " << format_literal(s.beta) << "\n"
+      << "//   eta:            " << format_literal(s.eta) << "\n"
+      << "//   constants:      " << comment_safe(or_none(s.constant_sources)) << "\n"
+      << "//   normalization:  " << comment_safe(or_none(s.normalization)) << "\n"
+      << "//   record:         " << out.record_filename
+      << " (the same numbers, the constants, and xi)\n";
+  }
+  comment_matrix(h, "K", K);
+  comment_matrix(h, "L", L);
+  comment_matrix(h, "Q", Q);
+  h << "#pragma once\n"
+    << "#include \"spoofguard/runtime/gains.hpp\"\n\n"
+    << "namespace spoofguard::gains::" << model.name << " {\n\n"
+    << "inline constexpr int kStates = " << n << ";\n"
+    << "inline constexpr int kOutputs = " << m << ";\n"
+    << "inline constexpr int kAttacks = " << q << ";\n\n";
+  if (synthesis) {
+    h << "// Whether every check of spoofguard-verify passed on the record, for Scalar below\n"
+      << "// (when not, the reason is at the top of this file).\n"
+      << "inline constexpr bool kCertified = " << (synthesis->certified ? "true" : "false")
+      << ";\n"
+      << "// The scalar the gains were checked for: use kGains<Scalar>.\n"
+      << "using Scalar = " << synthesis->scalar << ";\n\n";
+  }
+  h << "template <typename Scalar>\n"
+    << "using GainsType = runtime::Gains<Scalar, kStates, kOutputs, kAttacks>;\n\n"
+    << "// Fields in the order of runtime::Gains. Literals have 17 significant digits: the double\n"
+    << "// instantiation holds exactly the values of the record; float rounds them once.\n"
+    << "template <typename Scalar>\n"
+    << "inline constexpr GainsType<Scalar> kGains = {\n";
+  const std::string ind = "    ";
+  auto field = [&](const std::string& comment, const std::string& literal) {
+    h << ind << "// " << comment << "\n" << ind << literal << ",\n";
+  };
+  field("dt [s]", scalar_literal(model.dt));
+  field("A", matrix_literal(model.A, ind));
+  field("C", matrix_literal(model.C, ind));
+  field("Phi", matrix_literal(model.Phi, ind));
+  field("A_ft = dt A_f", matrix_literal(augmented.A_ft, ind));
+  field("correction_gain = K^-1 L^T", matrix_literal(derived.correction_gain, ind));
+  field("attack_gain = Phi_a^T Xi, Xi = 2 (Phi_a Phi_a^T + Q)^-1",
+        matrix_literal(derived.attack_gain, ind));
+  field("initial_state_map = C^+", matrix_literal(derived.initial_state_map, ind));
+  field("vehicle: wheelbase [m], v_max [m/s], delta_max [rad]",
+        "{" + scalar_literal(v.wheelbase) + ", " + scalar_literal(v.v_max) + ", " +
+            scalar_literal(v.delta_max) + "}");
+  field("controller: k_d, k_psi",
+        "{" + scalar_literal(v.k_d) + ", " + scalar_literal(v.k_psi) + "}");
+  h << ind << "// alarm: threshold [m], clear_threshold [m], on_steps, off_steps\n"
+    << ind << "{" << scalar_literal(a.threshold) << ", " << scalar_literal(a.clear_threshold)
+    << ", " << a.on_steps << ", " << a.off_steps << "},\n"
+    << "};\n\n"
+    << "}  // namespace spoofguard::gains::" << model.name << "\n";
+  out.header_text = h.str();
+
+  // ---- record --------------------------------------------------------------------------------
+  ordered_json r;
+  r["model"] = model.name;
+  if (synthesis) {
+    r["certified"] = synthesis->certified;
+    r["solver"] = synthesis->solver;
+    r["scalar"] = synthesis->scalar;
+  }
+  r["K"] = matrix_json(K);
+  r["L"] = matrix_json(L);
+  r["Q"] = matrix_json(Q);
+  if (synthesis) {
+    // The constants and multipliers (27) was checked with, its margin, and (32).
+    r["epsilon1"] = synthesis->epsilon1;
+    r["epsilon2"] = synthesis->epsilon2;
+    r["nu"] = synthesis->nu;
+    r["rho"] = synthesis->rho;
+    r["beta"] = synthesis->beta;
+    r["eta"] = synthesis->eta;
+    r["t"] = measured_json(synthesis->margin);
+    r["alpha_min"] = measured_json(synthesis->alpha_min);
+  }
+  ordered_json d;
+  d["dt"] = model.dt;
+  d["A"] = matrix_json(model.A);
+  d["C"] = matrix_json(model.C);
+  d["Phi"] = matrix_json(model.Phi);
+  d["A_ft"] = matrix_json(augmented.A_ft);
+  d["correction_gain"] = matrix_json(derived.correction_gain);
+  d["xi"] = matrix_json(derived.xi);
+  d["attack_gain"] = matrix_json(derived.attack_gain);
+  d["initial_state_map"] = matrix_json(derived.initial_state_map);
+  r["derived"] = std::move(d);
+  r["vehicle"] = {{"wheelbase", v.wheelbase}, {"v_max", v.v_max}, {"delta_max", v.delta_max}};
+  r["controller"] = {{"k_d", v.k_d}, {"k_psi", v.k_psi}};
+  r["alarm"] = {{"threshold", a.threshold},
+                {"clear_threshold", a.clear_threshold},
+                {"on_steps", a.on_steps},
+                {"off_steps", a.off_steps}};
+  if (!synthesis) {
+    r["provenance"] = {{"generator", generator_string()},
+                       {"model_file", model_file},
+                       {"model_sha256", model.source_sha256},
+                       {"gains_file", gains_file},
+                       {"gains_sha256", provenance.gains_sha256},
+                       {"verified", false}};
+  } else {
+    const SynthesisProvenance& s = *synthesis;
+    ordered_json prov;
+    prov["generator"] = synth_generator_string();
+    prov["model_file"] = model_file;
+    prov["model_sha256"] = model.source_sha256;
+    if (!gains_file.empty() || !provenance.gains_sha256.empty()) {
+      prov["gains_file"] = gains_file;
+      prov["gains_sha256"] = provenance.gains_sha256;
+    }
+    prov["certified"] = s.certified;
+    // verified == certified: every verify check passed on exactly this record.
+    prov["verified"] = s.certified;
+    if (!s.certified) prov["not_certified_reason"] = not_certified_reason(s);
+    prov["solver"] = s.solver;
+    prov["scalar"] = s.scalar;
+    prov["constant_sources"] = s.constant_sources;
+    prov["normalization"] = s.normalization;
+    r["provenance"] = std::move(prov);
+  }
+  // nlohmann writes doubles as the shortest text that reads back to the same double.
+  out.record_text.clear();
+  dump_compact_rows(r, 0, out.record_text);
+  out.record_text += "\n";
+  return out;
+}
+
+EmittedGains render_gains(const models::Model& model, const models::GainsRecord& record) {
+  return render_gains(model, record.K, record.L, record.Q,
+                      GainsProvenance{record.source, record.source_sha256});
+}
+
+WrittenFiles write_emitted(const EmittedGains& emitted, const std::filesystem::path& out_dir,
+                           bool header_only) {
+  std::error_code ec;
+  const bool existed = std::filesystem::exists(out_dir, ec);
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec || !std::filesystem::is_directory(out_dir)) {
+    throw common::InputError(out_dir.string(), "--out",
+                     "expected a directory that exists or can be created, got " +
+                         (ec ? ec.message() : std::string("not a directory")));
+  }
+  WrittenFiles written;
+  try {
+    written.header = out_dir / emitted.header_filename;
+    // Stage everything first: a failure here removes the temporaries and leaves the targets as
+    // they were.
+    common::StagedFile header(written.header, emitted.header_text);
+    std::optional<common::StagedFile> record;
+    if (!header_only) {
+      written.record = out_dir / emitted.record_filename;
+      record.emplace(written.record, emitted.record_text);
+    }
+    header.commit();
+    if (record) record->commit();
+  } catch (...) {
+    if (!existed) std::filesystem::remove(out_dir, ec);  // only if we created it and it is empty
+    throw;
+  }
+  return written;
+}
+
+}  // namespace spoofguard::codegen

@@ -1,0 +1,92 @@
+#include "spoofguard/sim/chi_square_detector.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace spoofguard::sim {
+
+namespace {
+
+/// z with P(Z > z) = p for a standard normal Z, by bisection on erfc (monotone; 200 halvings
+/// reach the double resolution on [-40, 40]).
+double normal_upper_quantile(double p) {
+  double lo = -40, hi = 40;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (0.5 * std::erfc(mid / std::sqrt(2.0)) > p) lo = mid; else hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+double chi_square_upper_quantile(int dof, double p) {
+  if (dof < 1 || !(p > 0 && p < 1)) throw std::invalid_argument("chi_square_upper_quantile: dof >= 1, 0 < p < 1");
+  // Wilson-Hilferty: (X / k)^(1/3) is close to normal with mean 1 - 2/(9k), variance 2/(9k).
+  const double k = dof;
+  const double c = 2.0 / (9.0 * k);
+  const double cube = 1.0 - c + normal_upper_quantile(p) * std::sqrt(c);
+  return k * cube * cube * cube;
+}
+
+ChiSquareDetector::ChiSquareDetector(const models::Model& model, const Eigen::VectorXd& noise_std,
+                                     const ChiSquareSettings& settings)
+    : model_(model), settings_(settings) {
+  if (model.n() != 3) throw std::invalid_argument("ChiSquareDetector: car_like model (3 states) only");
+  const Eigen::Index m = model.m();
+  R_ = Eigen::MatrixXd::Zero(m, m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const double s = std::max(noise_std(i), settings.measurement_noise_floor);
+    R_(i, i) = s * s;
+  }
+  const double qp = settings.process_noise_position, qh = settings.process_noise_heading;
+  process_noise_ = Eigen::Vector3d(qp * qp, qp * qp, qh * qh).asDiagonal();
+  threshold_ = chi_square_upper_quantile(settings.window * static_cast<int>(m), settings.false_alarm_probability);
+  x_.setZero();
+  P_.setZero();
+}
+
+void ChiSquareDetector::initialize(const Eigen::VectorXd& x0) {
+  x_ = x0;
+  // The start is known as well as the observer's (docs/robustness.md): the first measurement's noise.
+  P_ = process_noise_;
+  for (Eigen::Index i = 0; i < model_.m(); ++i) {
+    for (int j = 0; j < 3; ++j) {
+      if (model_.C(i, j) != 0) P_(j, j) = std::max(P_(j, j), R_(i, i));
+    }
+  }
+  window_.clear();
+  sum_ = 0;
+}
+
+double ChiSquareDetector::step(const Eigen::VectorXd& y, const Eigen::Vector2d& u) {
+  double statistic = std::numeric_limits<double>::quiet_NaN();
+  if (y.allFinite()) {
+    const Eigen::MatrixXd& C = model_.C;
+    const Eigen::VectorXd innovation = y - C * x_;
+    const Eigen::MatrixXd S = C * P_ * C.transpose() + R_;
+    const Eigen::LDLT<Eigen::MatrixXd> S_factor(S);
+    const double nis = innovation.dot(S_factor.solve(innovation));
+    const Eigen::MatrixXd gain = P_ * C.transpose() * S_factor.solve(Eigen::MatrixXd::Identity(S.rows(), S.cols()));
+    x_ += gain * innovation;
+    P_ = (Eigen::Matrix3d::Identity() - gain * C) * P_;
+    window_.push_back(nis);
+    sum_ += nis;
+    if (static_cast<int>(window_.size()) > settings_.window) {
+      sum_ -= window_.front();
+      window_.pop_front();
+    }
+    if (static_cast<int>(window_.size()) == settings_.window) statistic = sum_;
+  }
+  // Prediction with (4)-(6) (errata: v/l) and its Jacobian in the heading.
+  const double dt = model_.dt, v = u(0), phi = x_(2);
+  Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+  F(0, 2) = -dt * v * std::sin(phi);
+  F(1, 2) = dt * v * std::cos(phi);
+  x_ += Eigen::Vector3d(dt * v * std::cos(phi), dt * v * std::sin(phi), dt * v / model_.vehicle.wheelbase * std::tan(u(1)));
+  P_ = F * P_ * F.transpose() + process_noise_;
+  return statistic;
+}
+
+}  // namespace spoofguard::sim

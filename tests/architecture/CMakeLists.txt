@@ -1,0 +1,6 @@
+# The layer rule of docs/design.md: no area depends on one above it (includes and CMake links).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME architecture_layers
+  COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py" "${PROJECT_SOURCE_DIR}")
+add_test(NAME architecture_layers_check_catches_backward_arrows
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_layers_catches.sh" "${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py")

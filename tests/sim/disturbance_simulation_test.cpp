@@ -1,0 +1,213 @@
+// Disturbances in the closed loop (docs/scenarios.md): dropouts, odometry error, wheelbase mismatch,
+// unknown start, replay, and the chi-square anchor; each checked from the logged trajectory against
+// an independent computation here, not against numbers the simulator printed.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "spoofguard/models/scenario.hpp"
+#include "spoofguard/sim/chi_square_detector.hpp"
+#include "spoofguard/models/gains_record.hpp"
+#include "spoofguard/sim/simulation.hpp"
+
+namespace sm = spoofguard::models;
+
+namespace {
+
+sm::Scenario paper(const std::string& name) {
+  return sm::load_scenario(std::string(SPOOFGUARD_SOURCE_DIR) + "/models/scenarios/" + name + ".toml");
+}
+
+spoofguard::sim::SimulationResult simulate(const sm::Scenario& scenario) {
+  return spoofguard::sim::simulate(scenario, spoofguard::models::load_gains_record(scenario.gains_file, scenario.model));
+}
+
+/// Dead reckoning with (4)-(6) from x0 with the given inputs, as the paper-structure observer
+/// (M_x = 0) must compute x^ (notes.md); l is the wheelbase of the observer's model.
+std::vector<Eigen::Vector3d> dead_reckoning(const Eigen::Vector3d& x0, const std::vector<double>& v,
+                                            const std::vector<double>& delta, double dt, double l) {
+  std::vector<Eigen::Vector3d> out{x0};
+  for (std::size_t k = 0; k + 1 < v.size(); ++k) {
+    const Eigen::Vector3d& x = out.back();
+    out.emplace_back(x(0) + dt * v[k] * std::cos(x(2)), x(1) + dt * v[k] * std::sin(x(2)),
+                     x(2) + dt * v[k] / l * std::tan(delta[k]));
+  }
+  return out;
+}
+
+/// A step (size = amplitude [m]) or a drift (size = rate [m/s]) from t = 60 s.
+sm::AttackComponent component(sm::AttackComponent::Kind kind, double size) {
+  sm::AttackComponent c;
+  c.kind = kind;
+  c.start = 60.0;
+  (kind == sm::AttackComponent::Kind::kDrift ? c.rate : c.amplitude) = size;
+  return c;
+}
+
+}  // namespace
+
+TEST(Dropouts, AreNanBurstsOfTheDeclaredLengthAndSeeded) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.dropouts.rate = 0.01;
+  s.dropouts.burst_steps = 6;
+  const spoofguard::sim::SimulationResult r = simulate(s);
+  const auto& y1 = r.column("y1");
+  ASSERT_FALSE(std::isnan(y1.front()));  // the observer initializes from y_0
+  int nan_rows = 0, bursts = 0, run = 0;
+  for (std::size_t k = 0; k <= y1.size(); ++k) {
+    const bool nan = k < y1.size() && std::isnan(y1[k]);
+    if (nan) {
+      ++nan_rows, ++run;
+      EXPECT_TRUE(std::isnan(r.column("y2")[k]));
+    } else if (run > 0) {
+      ++bursts;
+      if (k < y1.size()) {
+        EXPECT_EQ(run % 6, 0) << "burst ending at row " << k;  // back-to-back bursts join
+      }
+      run = 0;
+    }
+  }
+  EXPECT_EQ(r.metrics.measurement_rejected_steps, nan_rows);
+  // about 3600 * 0.01 / (1 + 0.05) = 34 bursts expected; far from 0 and from every step
+  EXPECT_GT(bursts, 10);
+  EXPECT_LT(bursts, 80);
+  const spoofguard::sim::SimulationResult again = simulate(s);
+  EXPECT_EQ(again.metrics.measurement_rejected_steps, nan_rows);
+  s.noise_seed = 2;
+  EXPECT_NE(simulate(s).metrics.measurement_rejected_steps, nan_rows);
+}
+
+// The plant gets the applied inputs, the observer the measured ones: with the paper's gains x^ is
+// dead reckoning, so it must equal (4)-(6) driven by (1 + s) v and delta + b from the logged inputs.
+TEST(OdometryError, TheObserverDeadReckonsWithTheMeasuredInputs) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.odometry.speed_scale_error = 0.01;
+  s.odometry.steering_bias = 0.002;
+  const spoofguard::sim::SimulationResult r = simulate(s);
+  std::vector<double> v = r.column("v"), delta = r.column("delta");
+  for (auto& value : v) value *= 1.01;
+  for (auto& value : delta) value += 0.002;
+  const Eigen::Vector3d x0(r.column("x_hat")[0], r.column("y_hat")[0], r.column("phi_hat")[0]);
+  const auto expected = dead_reckoning(x0, v, delta, s.model.dt, s.model.vehicle.wheelbase);
+  double worst = 0;
+  for (std::size_t k = 0; k < r.rows(); ++k) {
+    worst = std::max(worst, std::abs(r.column("x_hat")[k] - expected[k](0)));
+    worst = std::max(worst, std::abs(r.column("phi_hat")[k] - expected[k](2)));
+  }
+  EXPECT_LT(worst, 1e-9);
+  // and the true state follows the applied inputs, so the estimate drifts away from it
+  const double drift = std::hypot(r.column("x").back() - r.column("x_hat").back(), r.column("y").back() - r.column("y_hat").back());
+  EXPECT_GT(drift, 0.5);
+}
+
+TEST(ModelMismatch, ThePlantTurnsWithItsOwnWheelbase) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.plant_wheelbase = 3.3;
+  const spoofguard::sim::SimulationResult r = simulate(s);
+  const auto truth = dead_reckoning(s.initial_state, r.column("v"), r.column("delta"), s.model.dt, 3.3);
+  for (std::size_t k = 0; k < r.rows(); k += 97) {
+    EXPECT_NEAR(r.column("phi")[k], truth[k](2), 1e-9) << k;
+    EXPECT_NEAR(r.column("x")[k], truth[k](0), 1e-9) << k;
+  }
+}
+
+TEST(UnknownStart, TheEstimateStartsOffByTheDeclaredErrorAndKeepsIt) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.initial_estimate_error = Eigen::Vector3d(0.6, -0.8, 0.0);
+  const spoofguard::sim::SimulationResult r = simulate(s);
+  EXPECT_NEAR(r.column("x_hat")[0] - r.column("x")[0], 0.6, 1e-12);
+  EXPECT_NEAR(r.column("y_hat")[0] - r.column("y")[0], -0.8, 1e-12);
+  // A position offset is indistinguishable from an attack (notes.md): the estimator reads it as
+  // theta^ = -Phi^+ C x~ = (0.6, -0.8) with the sign of y - C x^, i.e. |theta^| -> 1 m.
+  const double theta_norm = std::hypot(r.column("theta1_hat").back(), r.column("theta2_hat").back());
+  EXPECT_NEAR(theta_norm, 1.0, 0.05);
+  EXPECT_GT(r.metrics.false_alarm_steps, 0);  // 1 m > the 0.3 m threshold: an alarm with no attack
+}
+
+TEST(Replay, TheAttackedOutputsRepeatTheSampleAtTheStart) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.replay_start = 60.0;
+  const spoofguard::sim::SimulationResult r = simulate(s);
+  const std::size_t start = 1200;  // t = 60 s at dt = 0.05
+  ASSERT_DOUBLE_EQ(r.column("t")[start], 60.0);
+  for (std::size_t k = start; k < r.rows(); ++k) {
+    EXPECT_EQ(r.column("y1")[k], r.column("y1")[start]);
+    // theta is what the replay amounts to: y - C x
+    EXPECT_NEAR(r.column("theta1")[k], r.column("y1")[k] - r.column("x")[k], 1e-12);
+  }
+  EXPECT_NE(r.column("y1")[start - 1], r.column("y1")[start]);
+  ASSERT_TRUE(r.metrics.alarm_delay_s.has_value());  // the vehicle moves on, the frozen position does not
+}
+
+// Wilson-Hilferty against printed chi-square tables (e.g. NIST/SEMATECH e-Handbook 1.3.6.7.4).
+TEST(ChiSquare, UpperQuantileMatchesPrintedTables) {
+  EXPECT_NEAR(spoofguard::sim::chi_square_upper_quantile(20, 0.01), 37.566, 0.03);
+  EXPECT_NEAR(spoofguard::sim::chi_square_upper_quantile(40, 0.001), 73.402, 0.1);
+  EXPECT_NEAR(spoofguard::sim::chi_square_upper_quantile(10, 0.05), 18.307, 0.03);
+  EXPECT_NEAR(spoofguard::sim::chi_square_upper_quantile(100, 0.05), 124.342, 0.05);
+}
+
+// Under its own noise model (no attack, exact model, known start) the windowed NIS has mean W m.
+TEST(ChiSquare, WindowedNisHasItsChiSquareMeanWithoutAttack) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.noise_std = Eigen::Vector2d(0.1, 0.1);
+  spoofguard::sim::SimulationOptions options;
+  options.record_detector_trace = true;
+  options.run_chi_square = true;
+  const spoofguard::sim::SimulationResult r = spoofguard::sim::simulate(s, spoofguard::models::load_gains_record(s.gains_file, s.model), options);
+  double sum = 0;
+  int count = 0;
+  for (std::size_t k = 200; k < r.trace.chi_square.size(); ++k) sum += r.trace.chi_square[k], ++count;
+  const double dof = options.chi_square.window * 2;
+  EXPECT_NEAR(sum / count, dof, 0.15 * dof);
+  EXPECT_FALSE(r.metrics.chi_square_first_false_alarm_s.has_value());
+}
+
+// The anchor's known profile (docs/robustness.md): a step shows in the next innovations, a slow
+// drift is followed by the EKF as if it were motion and never shows.
+TEST(ChiSquare, DetectsAStepAtOnceAndMissesASlowDrift) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.noise_std = Eigen::Vector2d(0.1, 0.1);
+  spoofguard::sim::SimulationOptions options;
+  options.run_chi_square = true;
+  const spoofguard::models::GainsRecord gains = spoofguard::models::load_gains_record(s.gains_file, s.model);
+  s.attack[0].components = {component(sm::AttackComponent::Kind::kStep, 3.0)};
+  const spoofguard::sim::SimulationResult stepped = spoofguard::sim::simulate(s, gains, options);
+  ASSERT_TRUE(stepped.metrics.chi_square_delay_s.has_value());
+  EXPECT_LT(*stepped.metrics.chi_square_delay_s, 0.2);
+  EXPECT_FALSE(stepped.metrics.chi_square_first_false_alarm_s.has_value());
+
+  s.attack[0].components = {component(sm::AttackComponent::Kind::kDrift, 0.05)};
+  const spoofguard::sim::SimulationResult drifted = spoofguard::sim::simulate(s, gains, options);
+  EXPECT_FALSE(drifted.metrics.chi_square_delay_s.has_value());
+  ASSERT_TRUE(drifted.metrics.alarm_delay_s.has_value());  // the attack estimator does see it (6 m by the end)
+}
+
+// Each disturbance has its own stream: switching odometry noise on must leave the measurement-noise
+// samples y - C x exactly as they were (a normal distribution shared by both streams hands its cached
+// second value of a pair from one stream to the other).
+TEST(OdometryError, OdometryNoiseLeavesTheMeasurementNoiseSamplesUnchanged) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.noise_std = Eigen::VectorXd::Constant(s.model.m(), 0.1);
+  s.noise_seed = 7;
+  auto noise_samples = [](const spoofguard::sim::SimulationResult& r) {
+    std::vector<double> samples;
+    for (std::size_t k = 0; k < r.rows(); ++k) {
+      samples.push_back(r.column("y1")[k] - r.column("x")[k]);
+      samples.push_back(r.column("y2")[k] - r.column("y")[k]);
+    }
+    return samples;
+  };
+  const std::vector<double> quiet = noise_samples(simulate(s));
+  s.odometry.speed_noise_std = 0.01;  // one odometry draw per step: an odd count shows the leak
+  const std::vector<double> with_odometry = noise_samples(simulate(s));
+  ASSERT_EQ(with_odometry.size(), quiet.size());
+  int differing = 0;
+  for (std::size_t i = 0; i < quiet.size(); ++i) differing += std::abs(with_odometry[i] - quiet[i]) > 1e-9;
+  EXPECT_EQ(differing, 0) << "of " << quiet.size() << " samples";
+  double sum = 0;
+  for (double value : quiet) sum += value * value;
+  EXPECT_NEAR(std::sqrt(sum / static_cast<double>(quiet.size())), 0.1, 0.01);  // the noise is there
+}

@@ -1,0 +1,294 @@
+// spoofguard-synth as a user runs it (docs/synth.md): the heading-trusted model is certified with
+// both solvers and verify passes on what was written; the paper's model fails for the reasons
+// notes.md gives (invalid declared rho with a witness; with valid constants, the undetectable
+// heading); --trust-declared-constants writes gains marked NOT CERTIFIED; bad input exits 2 and
+// writes nothing. The written record is checked against (27) assembled independently here.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "tool_run.hpp"
+#include "dense_lmi27.hpp"
+#include "spoofguard/models/model.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using spoofguard::tool_test::read;
+using spoofguard::tool_test::run_tool;
+using spoofguard::tool_test::scratch;
+using testing::HasSubstr;
+using testing::Not;
+
+const std::string kSynth = SPOOFGUARD_SYNTH;
+const std::string kVerify = SPOOFGUARD_VERIFY;
+
+std::string source(const std::string& relative) { return std::string(SPOOFGUARD_SOURCE_DIR) + "/" + relative; }
+std::string shell_quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+
+bool empty_dir(const fs::path& dir) { return !fs::exists(dir) || fs::is_empty(dir); }
+
+Eigen::MatrixXd matrix(const nlohmann::json& rows) {
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(rows.at(0).size()));
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    for (Eigen::Index j = 0; j < X.cols(); ++j) X(i, j) = rows.at(i).at(j).get<double>();
+  }
+  return X;
+}
+
+// (27) from the record alone and the model file (dense_lmi27.hpp): returns lambda_max.
+double lambda_max_27(const spoofguard::models::Model& model, const nlohmann::json& record) {
+  spoofguard::verify::LmiConstants c;
+  c.epsilon1 = record.at("epsilon1");
+  c.epsilon2 = record.at("epsilon2");
+  c.nu = record.at("nu");
+  c.rho = record.at("rho");
+  c.beta = record.at("beta");
+  c.eta = record.at("eta");
+  using spoofguard::test_support::dense_lmi27;
+  using spoofguard::test_support::lambda_max;
+  return lambda_max(dense_lmi27(model, matrix(record.at("K")), matrix(record.at("L")), c));
+}
+
+struct Synthesized {
+  spoofguard::tool_test::ToolRun run;
+  fs::path out;
+  nlohmann::json report;
+};
+
+Synthesized synthesize(const std::string& name, const std::string& model, const std::string& options) {
+  const fs::path work = scratch("synth_tool", name);
+  Synthesized s;
+  s.out = work / "out";
+  const fs::path report = work / "report.json";
+  s.run = run_tool(kSynth, shell_quoted(model) + " --out " + shell_quoted(s.out) + " --json " + shell_quoted(report) + " " + options, work);
+  if (fs::exists(report)) s.report = nlohmann::json::parse(read(report));
+  return s;
+}
+
+void expect_certified_heading(const std::string& solver, const std::string& scalar) {
+  const std::string model_file = source("models/car_like_heading.toml");
+  const Synthesized s = synthesize("heading_" + solver + "_" + scalar, model_file, "--solver " + solver + " --scalar " + scalar);
+  ASSERT_EQ(s.run.exit_code, 0) << s.run.stdout_text << s.run.stderr_text;
+  EXPECT_THAT(s.run.stdout_text, HasSubstr("outcome        certified"));
+  const fs::path header = s.out / "car_like_heading_gains.hpp", record_file = s.out / "car_like_heading_gains.json";
+  ASSERT_TRUE(fs::exists(header));
+  ASSERT_TRUE(fs::exists(record_file));
+  const std::string header_text = read(header);
+  EXPECT_THAT(header_text, HasSubstr("#pragma once"));
+  EXPECT_THAT(header_text, Not(HasSubstr("NOT CERTIFIED")));
+  EXPECT_THAT(header_text, HasSubstr("using Scalar = " + scalar + ";"));
+  EXPECT_THAT(header_text, HasSubstr("kCertified = true"));
+
+  // The record alone satisfies (27), recomputed here, by at least the reported margin's order.
+  const auto model = spoofguard::models::load_model(model_file);
+  const nlohmann::json record = nlohmann::json::parse(read(record_file));
+  EXPECT_TRUE(record.at("certified").get<bool>());
+  EXPECT_EQ(record.at("solver").get<std::string>(), solver);
+  const double t = record.at("t");
+  EXPECT_GT(t, 1e-3);  // heading-trusted: a comfortable margin relative to k_max = 1 (notes.md)
+  EXPECT_LT(lambda_max_27(model, record), 0.0);
+  // "auto" constants are the tight ones for car_like (docs/math.md D19-D21): rho* = dt v_max / 2.
+  EXPECT_NEAR(record.at("rho").get<double>(), model.dt * model.vehicle.v_max / 2, 1e-9);
+  EXPECT_GT(record.at("alpha_min").get<double>(), 0.0);
+
+  // spoofguard-verify agrees on the written record.
+  const spoofguard::tool_test::ToolRun v =
+      run_tool(kVerify, shell_quoted(model_file) + " --gains " + shell_quoted(record_file) + " --scalar " + scalar + " --quiet",
+               s.out.parent_path());
+  EXPECT_EQ(v.exit_code, 0) << v.stdout_text << v.stderr_text;
+
+  EXPECT_EQ(s.report.at("outcome"), "certified");
+  EXPECT_EQ(s.report.at("verification").at("verdict"), "pass");
+  EXPECT_GT(s.report.at("solve").at("margin").get<double>(), 0.0);
+}
+
+TEST(SynthTool, HeadingModelIsCertifiedWithIpopt) { expect_certified_heading("ipopt", "double"); }
+TEST(SynthTool, HeadingModelIsCertifiedWithNlopt) { expect_certified_heading("nlopt", "double"); }
+TEST(SynthTool, HeadingModelIsCertifiedForFloat) { expect_certified_heading("ipopt", "float"); }
+
+TEST(SynthTool, PaperModelWithDeclaredConstantsFailsWithTheWitness) {
+  const Synthesized s = synthesize("paper_declared", source("models/car_like_paper.toml"), "");
+  EXPECT_EQ(s.run.exit_code, 1) << s.run.stdout_text << s.run.stderr_text;
+  EXPECT_THAT(s.run.stdout_text, HasSubstr("invalid_constants"));
+  EXPECT_THAT(s.run.stdout_text, HasSubstr("rho"));
+  EXPECT_TRUE(empty_dir(s.out));
+  EXPECT_EQ(s.report.at("outcome"), "invalid_constants");
+  EXPECT_EQ(s.report.at("assumption3").at("verdict"), "fail");
+}
+
+TEST(SynthTool, TrustedDeclaredConstantsWriteGainsMarkedNotCertified) {
+  const Synthesized s = synthesize("paper_trusted", source("models/car_like_paper.toml"), "--trust-declared-constants");
+  ASSERT_EQ(s.run.exit_code, 0) << s.run.stdout_text << s.run.stderr_text;
+  EXPECT_THAT(s.run.stdout_text, HasSubstr("NOT CERTIFIED"));
+  const std::string header_text = read(s.out / "car_like_paper_gains.hpp");
+  EXPECT_THAT(header_text, HasSubstr("NOT CERTIFIED"));
+  EXPECT_THAT(header_text, HasSubstr("kCertified = false"));
+  const nlohmann::json record = nlohmann::json::parse(read(s.out / "car_like_paper_gains.json"));
+  EXPECT_FALSE(record.at("certified").get<bool>());
+  EXPECT_EQ(record.at("rho").get<double>(), -10.0);  // the declared value, trusted
+  EXPECT_EQ(s.report.at("outcome"), "not_certified");
+}
+
+TEST(SynthTool, PaperSensorsWithValidConstantsNameTheUndetectableHeading) {
+  const fs::path work = scratch("synth_tool", "paper_auto_model");
+  std::string text = read(source("models/car_like_paper.toml"));
+  text = std::regex_replace(text, std::regex(R"(\nrho = [^\n]*)"), "\nrho = \"auto\"");
+  text = std::regex_replace(text, std::regex(R"(\nbeta = [^\n]*)"), "\nbeta = \"auto\"");
+  text = std::regex_replace(text, std::regex(R"(\neta = [^\n]*)"), "\neta = \"auto\"");
+  const fs::path model = work / "paper_auto.toml";
+  std::ofstream(model) << text;
+  const Synthesized s = synthesize("paper_auto", model.string(), "");
+  EXPECT_EQ(s.run.exit_code, 1) << s.run.stdout_text << s.run.stderr_text;
+  EXPECT_THAT(s.run.stdout_text, HasSubstr("undetectable"));
+  EXPECT_THAT(s.run.stdout_text, HasSubstr("phi"));
+  EXPECT_TRUE(empty_dir(s.out));
+  EXPECT_EQ(s.report.at("outcome"), "infeasible");
+  ASSERT_FALSE(s.report.at("detectability").at("modes").empty());
+  EXPECT_NEAR(s.report.at("detectability").at("modes").at(0).at("eigenvalue_real").get<double>(), 1.0, 1e-9);
+  // With the paper's sensors no K, L reach a positive margin.
+  EXPECT_LE(s.report.at("solve").at("margin").get<double>(), 0.0);
+}
+
+TEST(SynthTool, ExportsTheMarginProblemInSdpaFormat) {
+  const fs::path work = scratch("synth_tool", "sdpa");
+  const fs::path sdpa = work / "heading.dat-s";
+  const auto run = run_tool(kSynth, shell_quoted(source("models/car_like_heading.toml")) + " --out " + shell_quoted(work / "out") +
+                                        " --export-sdpa " + shell_quoted(sdpa),
+                            work);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  const std::string text = read(sdpa);
+  // p = 6: 21 entries of K, 18 of L, epsilon1, epsilon2 and t; blocks 18, 6, 6 and the multiplier box (4).
+  EXPECT_THAT(text, HasSubstr("\n42"));
+  EXPECT_THAT(text, HasSubstr("18 6 6 -4"));
+}
+
+void expect_bad_input(const std::string& name, const std::string& arguments, const std::string& message) {
+  const fs::path work = scratch("synth_tool", name);
+  const auto run = run_tool(kSynth, arguments + " --out " + shell_quoted(work / "out"), work);
+  EXPECT_EQ(run.exit_code, 2) << run.stdout_text << run.stderr_text;
+  EXPECT_EQ(spoofguard::tool_test::lines(run.stderr_text), 1) << run.stderr_text;
+  EXPECT_THAT(run.stderr_text, HasSubstr(message));
+  EXPECT_TRUE(empty_dir(work / "out"));
+}
+
+TEST(SynthTool, BadInputExitsTwoWithOneLineAndWritesNothing) {
+  expect_bad_input("missing", shell_quoted(source("models/no_such_model.toml")), "no_such_model.toml");
+  expect_bad_input("solver", shell_quoted(source("models/car_like_heading.toml")) + " --solver cvx", "--solver");
+  expect_bad_input("json_over_input",
+                   shell_quoted(source("models/car_like_heading.toml")) + " --json " + shell_quoted(source("models/car_like_heading.toml")),
+                   "--json");
+  expect_bad_input("sdpa_dir", shell_quoted(source("models/car_like_heading.toml")) + " --export-sdpa /tmp", "--export-sdpa");
+}
+
+TEST(SynthTool, OutMustBeADirectory) {
+  const fs::path work = scratch("synth_tool", "out_file");
+  const fs::path file = work / "a_file";
+  std::ofstream(file) << "x";
+  const auto run = run_tool(kSynth, shell_quoted(source("models/car_like_heading.toml")) + " --out " + shell_quoted(file), work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.stderr_text, HasSubstr("--out"));
+  EXPECT_EQ(read(file), "x");
+}
+
+}  // namespace
+
+namespace {
+
+// The LMI is homogeneous in the normalization: a model normalized at k_max = 1e9 is as solvable as
+// at 1 (the solvers work on x / k_max); it once stopped at the start point and said "infeasible".
+TEST(SynthTool, CertifiesAtALargeNormalization) {
+  const fs::path work = scratch("synth_tool", "k_max_1e9");
+  const fs::path model = work / "generic_k_max.toml";
+  std::ofstream(model) << read(source("models/generic_example.toml")) << "\n[synthesis]\nk_max = 1e9\nmultiplier_max = 1e12\n";
+  const auto run = run_tool(kSynth, shell_quoted(model) + " --out " + shell_quoted(work / "out"), work);
+  EXPECT_EQ(run.exit_code, 0) << run.stdout_text << run.stderr_text;
+  EXPECT_THAT(run.stdout_text, HasSubstr("outcome        certified"));
+}
+
+TEST(SynthTool, OutputsMayNotNameEachOther) {
+  const fs::path work = scratch("synth_tool", "collision");
+  const auto run = run_tool(kSynth, shell_quoted(source("models/car_like_heading.toml")) + " --out " +
+                                        shell_quoted(work / "out") + " --json " +
+                                        shell_quoted(work / "out" / "car_like_heading_gains.json"),
+                            work);
+  EXPECT_EQ(run.exit_code, 2) << run.stdout_text;
+  EXPECT_THAT(run.stderr_text, HasSubstr("--json"));
+  EXPECT_TRUE(empty_dir(work / "out"));
+}
+
+}  // namespace
+
+namespace {
+
+// --sweep-margin: the CSV has one row per margin, t*/N .. t*, every point certified, and the figure is
+// drawn (gnuplot is a dependency, scripts/install-deps).
+TEST(SynthTool, SweepMarginWritesTheTradeoffCsvAndFigure) {
+  const Synthesized s = synthesize("sweep", source("models/car_like_heading.toml"),
+                                   "--sweep-margin 2 --leak-evaluations 200");
+  ASSERT_EQ(s.run.exit_code, 0) << s.run.stdout_text << s.run.stderr_text;
+  const std::string csv = read(s.out / "tradeoff.csv");
+  std::istringstream lines(csv);
+  std::string header, first, second, extra;
+  std::getline(lines, header);
+  std::getline(lines, first);
+  std::getline(lines, second);
+  // x axis: the certified margin (verify's, nu = t/2 written); the search's t is the last column.
+  EXPECT_EQ(header, "certified_margin,certified,max_leak,leak_theta1,leak_theta2,margin_t");
+  EXPECT_FALSE(std::getline(lines, extra));
+  const double t_star = s.report.at("margin_optimal").at("margin").get<double>();
+  const double certified_star = s.report.at("margin_optimal").at("certified_margin").get<double>();
+  EXPECT_LT(certified_star, t_star);  // the written nu costs margin
+  EXPECT_EQ(std::stod(second), certified_star);
+  EXPECT_EQ(std::stod(second.substr(second.rfind(',') + 1)), t_star);
+  EXPECT_GE(std::stod(first.substr(first.rfind(',') + 1)), t_star / 2 * (1 - 1e-12));
+  EXPECT_GT(std::stod(first), 0.0);
+  EXPECT_THAT(read(s.out / "tradeoff.gp"), HasSubstr("set xlabel 'certified margin"));
+  EXPECT_THAT(first, HasSubstr(",1,"));
+  EXPECT_THAT(second, HasSubstr(",1,"));
+  EXPECT_GT(fs::file_size(s.out / "tradeoff.png"), 1000u);
+  EXPECT_EQ(s.report.at("tradeoff").size(), 2u);
+}
+
+TEST(SynthTool, DeadReckoningIsRefusedThenWrittenNotCertifiedWithConsent) {
+  const fs::path work = scratch("synth_tool", "dead_reckoning_model");
+  const fs::path model = work / "car_like_heading.toml";
+  std::ofstream(model) << read(source("models/car_like_heading.toml"))
+                       << "\n[synthesis]\ndead_reckoning = [\"x\", \"y\", \"phi\"]\n";
+  const Synthesized refused = synthesize("dead_reckoning_refused", model.string(), "");
+  EXPECT_EQ(refused.run.exit_code, 1) << refused.run.stdout_text << refused.run.stderr_text;
+  EXPECT_THAT(refused.run.stdout_text, HasSubstr("c1 = nu + epsilon1 rho + epsilon2 beta < 0"));
+  EXPECT_TRUE(empty_dir(refused.out));
+  const Synthesized written = synthesize("dead_reckoning_written", model.string(), "--emit-dead-reckoning");
+  ASSERT_EQ(written.run.exit_code, 0) << written.run.stdout_text << written.run.stderr_text;
+  EXPECT_THAT(read(written.out / "car_like_heading_gains.hpp"), HasSubstr("NOT CERTIFIED"));
+  EXPECT_EQ(written.report.at("outcome"), "not_certified");
+  EXPECT_LE(written.report.at("dead_reckoning").at("max_leak").get<double>(), 1e-14);
+}
+
+// Options that would be silently dropped are bad input: one line naming the option, exit 2, nothing written.
+TEST(SynthTool, DeadReckoningWithSweepMarginIsBadInput) {
+  const fs::path work = scratch("synth_tool", "dead_reckoning_sweep_model");
+  const fs::path model = work / "car_like_heading.toml";
+  std::ofstream(model) << read(source("models/car_like_heading.toml"))
+                       << "\n[synthesis]\ndead_reckoning = [\"x\", \"y\", \"phi\"]\n";
+  expect_bad_input("dead_reckoning_sweep", shell_quoted(model) + " --emit-dead-reckoning --sweep-margin 2",
+                   "car_like_heading.toml: --sweep-margin: expected a model without [synthesis] dead_reckoning");
+}
+
+TEST(SynthTool, MinMarginWithoutTheLeakObjectiveIsBadInput) {
+  const fs::path work = scratch("synth_tool", "min_margin_model");
+  const fs::path model = work / "car_like_heading.toml";
+  std::ofstream(model) << read(source("models/car_like_heading.toml")) << "\n[synthesis]\nmin_margin = 0.01\n";
+  expect_bad_input("min_margin_without_leak", shell_quoted(model),
+                   "car_like_heading.toml: synthesis.min_margin: expected only with objective = \"leak\"");
+}
+
+}  // namespace

@@ -1,0 +1,263 @@
+// spoofguard-sim: closed-loop simulation of a scenario file (docs/simulation.md).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <system_error>
+
+// Generated at build time (cmake/SpoofguardGenerateGains.cmake): the paper's gains as given
+// (spoofguard::paper_gains) and gains synthesized for the heading-trusted model (spoofguard::heading_gains).
+#include "car_like_heading_gains.hpp"
+#include "car_like_paper_gains.hpp"
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/tools/command_line.hpp"
+#include "spoofguard/tools/output_directory.hpp"
+#include "spoofguard/models/scenario.hpp"
+#include "spoofguard/common/atomic_write.hpp"
+#include "spoofguard/models/gains_record.hpp"
+#include "spoofguard/sim/simulation.hpp"
+#include "spoofguard/sim/simulation_output.hpp"
+#include "spoofguard/campaign/campaign.hpp"
+#include "sim_campaign.hpp"
+
+namespace sim = spoofguard::sim;
+
+namespace {
+
+constexpr const char* kVersion = spoofguard::tools::kSimVersion;
+using spoofguard::tools::kExitBadInput;
+using spoofguard::tools::one_line;
+using spoofguard::tools::OutputDirectory;
+
+namespace fs = std::filesystem;
+namespace sm = spoofguard::models;
+
+void print_metrics(const spoofguard::sim::SimulationResult& result, const std::string& name, const std::string& gains) {
+  const auto& m = result.metrics;
+  std::printf("%-28s %s\n", "scenario", name.c_str());
+  std::printf("%-28s %s\n", "gains", gains.c_str());
+  std::printf("%-28s %.4f m\n", "rmse_d", m.rmse_d);
+  std::printf("%-28s %.4f rad\n", "rmse_psi", m.rmse_psi);
+  for (std::size_t i = 0; i < m.rmse_theta.size(); ++i) {
+    std::printf("%-28s %.4f m\n", ("rmse_theta" + std::to_string(i + 1)).c_str(), m.rmse_theta[i]);
+  }
+  std::printf("%-28s %.3f m\n", "max_abs_d_after_onset", m.max_abs_d_after_onset);
+  if (m.alarm_delay_s) {
+    std::printf("%-28s %.2f s\n", "alarm_delay_s", *m.alarm_delay_s);
+  } else {
+    std::printf("%-28s %s\n", "alarm_delay_s", "never raised");
+  }
+  std::printf("%-28s %d\n", "false_alarm_steps", m.false_alarm_steps);
+  std::printf("%-28s %d%s\n", "steps", m.steps, m.path_end_reached ? " (path end reached)" : "");
+  std::printf("%-28s %.3f s\n", "sim_wall_s", m.sim_wall_s);
+  std::printf("%-28s %.0f ns\n", "mean_step_ns", m.mean_step_ns);
+}
+
+/// Gains compiled into this tool from a generated header, for --compiled-gains.
+struct CompiledGains {
+  const char* model_name;
+  const char* header;  ///< the generated header's file name, for messages
+  /// The gains record generated beside the header: its "provenance" names the SHA-256 of the model
+  /// file the header was generated from.
+  const char* record_file;
+  spoofguard::sim::SimulationResult (*simulate)(const sm::Scenario&);
+};
+
+const CompiledGains kCompiledGains[] = {
+    {"car_like_paper", "car_like_paper_gains.hpp", SPOOFGUARD_PAPER_GAINS_RECORD,
+     [](const sm::Scenario& s) { return spoofguard::sim::simulate(s, spoofguard::gains::car_like_paper::kGains<double>); }},
+    {"car_like_heading", "car_like_heading_gains.hpp", SPOOFGUARD_HEADING_GAINS_RECORD,
+     [](const sm::Scenario& s) { return spoofguard::sim::simulate(s, spoofguard::gains::car_like_heading::kGains<double>); }},
+};
+
+std::string compiled_model_names() {
+  std::string names;
+  for (const CompiledGains& compiled : kCompiledGains) names += std::string(names.empty() ? "" : ", ") + compiled.model_name;
+  return names;
+}
+
+/// The model SHA-256 the compiled header was generated from (its record's provenance.model_sha256).
+std::string compiled_model_sha256(const CompiledGains& compiled) {
+  std::ifstream stream(compiled.record_file);
+  nlohmann::json record;
+  try {
+    if (!stream) throw std::runtime_error("cannot be read");
+    record = nlohmann::json::parse(stream);
+    const std::string sha = record.at("provenance").at("model_sha256").get<std::string>();
+    if (sha.size() != 64) throw std::runtime_error("model_sha256 is not a SHA-256");
+    return sha;
+  } catch (const std::exception& error) {
+    throw spoofguard::common::InputError(compiled.record_file, "provenance.model_sha256",
+                         std::string("expected the gains record generated with ") + compiled.header +
+                             " when spoofguard-sim was built (" + one_line(error.what()) +
+                             "; rebuild spoofguard-sim)");
+  }
+}
+
+/// The compiled gains for the scenario's model, refused unless they were generated from exactly
+/// the scenario's model file.
+const CompiledGains& compiled_gains_for(const sm::Scenario& scenario, const std::string& scenario_file) {
+  for (const CompiledGains& compiled : kCompiledGains) {
+    if (scenario.model.name != compiled.model_name) continue;
+    const std::string expected = compiled_model_sha256(compiled);
+    if (scenario.model.source_sha256 != expected) {
+      throw spoofguard::common::InputError(scenario.model_file.string(), "(file contents)",
+                           std::string("expected the model file ") + compiled.header +
+                               " was generated from (SHA-256 " + expected + "), got SHA-256 " +
+                               scenario.model.source_sha256 +
+                               ": rebuild spoofguard-sim to regenerate the header, or run without --compiled-gains");
+    }
+    return compiled;
+  }
+  throw spoofguard::common::InputError(scenario_file, "scenario.model",
+                       "expected a model whose gains are compiled into spoofguard-sim (" + compiled_model_names() +
+                           ") with --compiled-gains, got \"" + scenario.model.name + "\" (" +
+                           scenario.model_file.string() + ")");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "spoofguard-sim: closed-loop simulation of the observer (21) with the realizable attack "
+      "update (22) and the path-following controller (15)-(16).\nWrites DIR/trajectory.csv, "
+      "DIR/metrics.json, DIR/path.png and DIR/attack.png (docs/simulation.md).\nWith --campaign, --merge or "
+      "--calibrate: robustness campaigns and the calibrated alarm (docs/robustness.md).",
+      "spoofguard-sim"};
+  app.footer("Exit status: 0 done; 2 bad input, usage or numerical trouble (one line on stderr naming\n"
+             "the file, the key and what was expected; nothing is written), also when --compiled-gains\n"
+             "has no header for the scenario's model or the header was generated from another model file.");
+  std::string scenario_file;
+  std::string gains_file;
+  std::string out_dir;
+  std::string json_file;
+  bool quiet = false;
+  bool no_figures = false;
+  bool compiled = false;
+  std::string campaign_file, calibrate_file, shard;
+  std::vector<std::string> merge_dirs;
+  int jobs = 0;
+  auto* scenario_option = app.add_option("scenario", scenario_file, "scenario file (TOML, docs/scenarios.md)");
+  auto* campaign_option = app.add_option("--campaign", campaign_file,
+                                         "run a robustness campaign (TOML, docs/robustness.md): DIR/runs.csv, "
+                                         "summary.json, summary.png, noise_sweep.png");
+  auto* calibrate_option = app.add_option("--calibrate", calibrate_file,
+                                          "calibrate the alarm on the campaign's attack-free runs: DIR/calibration.json "
+                                          "and the model file with the calibrated [alarm]");
+  auto* merge_option = app.add_option("--merge", merge_dirs, "merge the output folders of a campaign's shards into --out");
+  auto* shard_option = app.add_option("--shard", shard, "with --campaign: run the I-th of N disjoint slices (I/N)");
+  std::string campaign_model;
+  int reduced_runs = 0;
+  auto* runs_option = app.add_option("--runs", reduced_runs,
+                                     "with --campaign/--calibrate: only the first N runs (the same rows as the full "
+                                     "campaign's first N)")->check(CLI::PositiveNumber);
+  auto* model_option = app.add_option("--model", campaign_model,
+                 "with --campaign/--calibrate: this model file instead of the scenario's (same name, kind and sizes; "
+                 "e.g. the one --calibrate wrote)");
+  app.add_option("--jobs", jobs, "with --campaign/--calibrate: threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  shard_option->needs(campaign_option);
+  model_option->excludes(merge_option)->excludes(scenario_option);
+  runs_option->excludes(merge_option)->excludes(scenario_option);
+  scenario_option->excludes(campaign_option)->excludes(calibrate_option)->excludes(merge_option);
+  campaign_option->excludes(calibrate_option)->excludes(merge_option);
+  calibrate_option->excludes(merge_option);
+  auto* gains_option =
+      app.add_option("--gains", gains_file, "gains record (JSON); default: the one the scenario names");
+  app.add_flag("--compiled-gains", compiled,
+               "run with the gains compiled into spoofguard-sim from the generated headers (" +
+                   compiled_model_names() + "), refused unless generated from the scenario's very model file")
+      ->excludes(gains_option);
+  app.add_option("--out", out_dir, "output directory (created if missing)")->required();
+  app.add_option("--json", json_file, "also write the metrics (as in DIR/metrics.json) to this file");
+  app.add_flag("--quiet", quiet, "print only errors and warnings (no metrics table)");
+  app.add_flag("--no-figures", no_figures, "skip path.png and attack.png (a campaign's summary.png and noise_sweep.png)");
+  app.set_version_flag("--version", kVersion);
+  if (const auto exit_code = spoofguard::tools::parse_command_line(app, argc, argv, "spoofguard-sim")) {
+    return *exit_code;
+  }
+  if (scenario_file.empty() && campaign_file.empty() && calibrate_file.empty() && merge_dirs.empty()) {
+    std::fprintf(stderr, "spoofguard-sim: expected a SCENARIO, --campaign, --calibrate or --merge (see --help)\n");
+    return kExitBadInput;
+  }
+  if (scenario_file.empty() && (compiled || !gains_file.empty() || !json_file.empty())) {
+    std::fprintf(stderr, "spoofguard-sim: --gains, --compiled-gains and --json go with a SCENARIO (see --help)\n");
+    return kExitBadInput;
+  }
+
+  // What a message about an unexpected failure names: the input of the chosen mode.
+  const std::string input_label = !scenario_file.empty()   ? scenario_file
+                                  : !campaign_file.empty()  ? campaign_file
+                                  : !calibrate_file.empty() ? calibrate_file
+                                                            : merge_dirs.front();
+  try {
+    const spoofguard::tools::CampaignCommand command{out_dir, shard, jobs, quiet, no_figures, reduced_runs, campaign_model};
+    if (!campaign_file.empty()) return spoofguard::tools::run_campaign_command(campaign_file, command);
+    if (!calibrate_file.empty()) return spoofguard::tools::calibrate_command(calibrate_file, command);
+    if (!merge_dirs.empty()) return spoofguard::tools::merge_command(merge_dirs, command);
+    const sm::Scenario scenario = sm::load_scenario(scenario_file);
+    std::string gains_note;
+    spoofguard::sim::SimulationResult result;
+    if (compiled) {
+      const CompiledGains& gains = compiled_gains_for(scenario, scenario_file);
+      result = gains.simulate(scenario);
+      gains_note = std::string("compiled ") + gains.header;
+    } else {
+      const fs::path record_file = gains_file.empty() ? scenario.gains_file : fs::path(gains_file);
+      if (record_file.empty()) {
+        throw spoofguard::common::InputError(scenario_file, "scenario.gains",
+                             "expected a gains record (here or with --gains), or --compiled-gains");
+      }
+      const spoofguard::models::GainsRecord gains = spoofguard::models::load_gains_record(record_file, scenario.model);
+      result = spoofguard::sim::simulate(scenario, gains);
+      gains_note = record_file.string();
+    }
+    const std::string metrics = spoofguard::sim::metrics_json(result, scenario.name);
+
+    // Everything is validated and computed: only now touch the file system. Every file is staged
+    // complete before the first one is renamed into place; a failure removes a folder this run made.
+    const fs::path dir(out_dir);
+    OutputDirectory output(dir);
+    spoofguard::common::StagedFile trajectory(dir / "trajectory.csv", spoofguard::sim::trajectory_csv(result));
+    spoofguard::common::StagedFile metrics_file(dir / "metrics.json", metrics);
+    std::optional<spoofguard::common::StagedFile> json_copy;
+    if (!json_file.empty()) json_copy.emplace(fs::path(json_file), metrics, "--json");
+    trajectory.commit();
+    metrics_file.commit();
+    if (json_copy) json_copy->commit();
+    output.keep();
+
+    std::string figures_note;
+    if (no_figures) {
+      spoofguard::sim::remove_figures(dir);
+    } else {
+      const spoofguard::sim::FigureOutcome figures = spoofguard::sim::draw_figures(result, dir, scenario.name);
+      if (figures.drawn) {
+        figures_note = "; path.png, attack.png";
+      } else {
+        std::fprintf(stderr, "spoofguard-sim: warning: no figures: %s\n", figures.reason.c_str());
+      }
+    }
+    if (!quiet) {
+      print_metrics(result, scenario.name, gains_note);
+      std::printf("wrote %s: trajectory.csv, metrics.json%s\n", dir.string().c_str(), figures_note.c_str());
+    }
+    return 0;
+  } catch (const spoofguard::common::InputError& error) {
+    std::fprintf(stderr, "spoofguard-sim: %s\n", one_line(error.what()).c_str());
+  } catch (const spoofguard::common::NumericalError& error) {
+    std::fprintf(stderr, "spoofguard-sim: numerical error: %s\n", one_line(error.what()).c_str());
+  } catch (const fs::filesystem_error& error) {
+    std::fprintf(stderr, "spoofguard-sim: %s: --out: expected a writable directory (%s)\n", out_dir.c_str(),
+                 error.code().message().c_str());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "spoofguard-sim: %s: out of memory while reading or simulating the scenario\n",
+                 input_label.c_str());
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "spoofguard-sim: %s: %s\n", input_label.c_str(), one_line(error.what()).c_str());
+  }
+  return kExitBadInput;
+}
