@@ -6,6 +6,7 @@ add_library(spoofguard_common
   src/atomic_write.cpp
   src/gnuplot.cpp
   src/input_file.cpp
+  src/number_text.cpp
   src/sha256.cpp
 )
 add_library(spoofguard::common ALIAS spoofguard_common)

@@ -1,23 +1,22 @@
 #pragma once
-// How verify's messages and tables print numbers and shapes (private to verify/src).
-#include <Eigen/Core>
-#include <cmath>
-#include <sstream>
+// The one way spoofguard turns numbers into text: std::to_chars, so the bytes never depend on the
+// process locale (a comma-decimal LC_NUMERIC or a global std::locale changes nothing), and a
+// value written with exact() reads back to the same double.
 #include <string>
 
 namespace spoofguard::common::text {
 
-/// `digits` significant digits ("inf", "-inf", "nan" for non-finite values).
-inline std::string number(double x, int digits = 6) {
-  if (!std::isfinite(x)) return std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf");
-  std::ostringstream s;
-  s.precision(digits);
-  s << x;
-  return s.str();
-}
+/// `significant_digits` significant digits, as printf's "%.<digits>g" in the C locale;
+/// "inf", "-inf", "nan" for non-finite values.
+std::string number(double x, int significant_digits = 6);
 
-/// "R x C".
-inline std::string shape(const Eigen::MatrixXd& m) {
+/// 17 significant digits ("%.17g" in the C locale): reads back to the same double. For files
+/// (CSV, JSON, TOML) and for messages that must show the exact value.
+std::string exact(double x);
+
+/// "R x C" of anything with rows() and cols() (an Eigen matrix, say).
+template <typename Matrix>
+std::string shape(const Matrix& m) {
   return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
 }
 

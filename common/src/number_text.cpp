@@ -1,0 +1,27 @@
+#include "spoofguard/common/number_text.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <system_error>
+
+#include "spoofguard/common/error.hpp"
+
+namespace spoofguard::common::text {
+
+std::string number(double x, int significant_digits) {
+  if (!std::isfinite(x)) return std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf");
+  if (significant_digits < 1 || significant_digits > 17) {
+    throw InternalError("common/number_text: significant digits must be 1..17, got " +
+                        std::to_string(significant_digits));
+  }
+  // "-d.dddddddddddddddde-308": 17 digits, sign, point, exponent; 32 leaves room.
+  char buffer[32];
+  const std::to_chars_result written =
+      std::to_chars(buffer, buffer + sizeof buffer, x, std::chars_format::general, significant_digits);
+  if (written.ec != std::errc()) throw InternalError("common/number_text: std::to_chars overflowed its buffer");
+  return std::string(buffer, written.ptr);
+}
+
+std::string exact(double x) { return number(x, 17); }
+
+}  // namespace spoofguard::common::text
