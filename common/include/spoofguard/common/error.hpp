@@ -19,6 +19,21 @@ class InputError : public std::runtime_error {
   std::string key_;
 };
 
+/// An options struct that cannot be used, found by its validate() before any work. It names the
+/// field ("SynthesisOptions::sweep_points"), never a command-line flag: the tool that filled the
+/// struct translates the field into its flag and exits 2 like bad input.
+class InvalidOption : public std::invalid_argument {
+ public:
+  InvalidOption(const std::string& field, const std::string& what_expected)
+      : std::invalid_argument(field + ": " + what_expected), field_(field), expected_(what_expected) {}
+  const std::string& field() const noexcept { return field_; }
+  const std::string& expected() const noexcept { return expected_; }
+
+ private:
+  std::string field_;
+  std::string expected_;
+};
+
 /// A broken internal invariant: a bug in spoofguard, not a problem with the input. The message says
 /// where ("verify/lmi: the block sizes of (27) disagree"). Tools catch it once in main, print
 /// "internal error: <what>", exit 3.
