@@ -384,7 +384,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
   }
 
   // [observer]
-  sc.initial_prior = sc.initial_state;  // the scheme needs a known initial state (notes.md)
+  sc.initial_prior = sc.initial_state;  // the scheme needs a known initial state (docs/math.md 4.5)
   sc.initial_estimate_error = Eigen::VectorXd::Zero(n);
   if (const toml::table* t = table("observer")) {
     const TableReader o(*t, label, "observer");

@@ -35,7 +35,7 @@ using spoofguard::test_support::same_bits;
 constexpr double kTol = 1e-15;
 const auto& g = paper::kGains<double>;
 
-// Hand computation from the paper's numbers (notes.md, issue 2), not from the emitter:
+// Hand computation from the paper's numbers (docs/math.md 1.4, 3.5, 4.4), not from the emitter:
 // dt = 0.05, A = I_3, C = [I_2 0], Phi = I_2, A_f = 10 I_2 -> A_ft = 0.5 I_2, K = 10 I_5,
 // L = [0 0 0 1 0; 0 0 0 0 1], Q = 0.1 I_5.
 TEST(PaperHeader, ModelValues) {

@@ -44,7 +44,7 @@ TEST(ModelFile, PaperModelMatchesPaperValues) {
   const sm::Model m = sm::load_model(kSource / "models/car_like_paper.toml");
   EXPECT_EQ(m.name, "car_like_paper");
   EXPECT_EQ(m.kind, sm::ModelKind::kCarLike);
-  EXPECT_DOUBLE_EQ(m.dt, 0.05);                       // notes.md: authors' code
+  EXPECT_DOUBLE_EQ(m.dt, 0.05);                       // docs/math.md 3.5: authors' code
   EXPECT_DOUBLE_EQ(m.vehicle.wheelbase, 3.0);         // (38) l = 3 m
   EXPECT_DOUBLE_EQ(m.vehicle.v_max, 2.0);             // (38) v_max = 2 m/s
   EXPECT_DOUBLE_EQ(m.vehicle.k_d, 2.0);               // (38)
@@ -60,7 +60,7 @@ TEST(ModelFile, PaperModelMatchesPaperValues) {
   C << 1, 0, 0, 0, 1, 0;
   EXPECT_EQ(m.C, C);
   EXPECT_EQ(m.Phi, Eigen::Matrix2d::Identity());       // Phi = I_2
-  EXPECT_EQ(m.A_f, 10.0 * Eigen::Matrix2d::Identity()); // notes.md
+  EXPECT_EQ(m.A_f, 10.0 * Eigen::Matrix2d::Identity()); // docs/math.md 3.5
   ASSERT_TRUE(m.assumption3.rho && m.assumption3.beta && m.assumption3.eta);
   EXPECT_DOUBLE_EQ(*m.assumption3.rho, -10.0);  // the paper's declared (invalid) value
   EXPECT_DOUBLE_EQ(*m.assumption3.beta, 0.01);
@@ -90,7 +90,7 @@ TEST(ModelFile, HeadingModelHasAutoConstantsAndSearchedMultipliers) {
   Phi << 1, 0, 0, 1, 0, 0;
   EXPECT_EQ(m.Phi, Phi);
   EXPECT_EQ(m.A, Eigen::Matrix3d::Identity());  // default for car_like without [linear]
-  // "heading measured and trusted; constants auto; multipliers searched" (issue 4).
+  // "heading measured and trusted; constants auto; multipliers searched" (docs/math.md 7.3).
   EXPECT_FALSE(m.assumption3.rho.has_value());
   EXPECT_FALSE(m.assumption3.beta.has_value());
   EXPECT_FALSE(m.assumption3.eta.has_value());

@@ -35,7 +35,7 @@ TEST(ObserverMatrices, PaperGainsByHand) {
   const PaperGains g;
   const sm::ObserverMatrices o = sm::derive_observer_matrices(m, g.K, g.L, g.Q);
 
-  // K^-1 L^T = 0.1 L^T: rows 4 and 5 carry 0.1, the x-block is zero (dead reckoning, notes.md).
+  // K^-1 L^T = 0.1 L^T: rows 4 and 5 carry 0.1, the x-block is zero (dead reckoning, docs/math.md 4.4).
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(5, 2);
   M(3, 0) = 0.1;
   M(4, 1) = 0.1;

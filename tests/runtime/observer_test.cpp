@@ -155,7 +155,7 @@ struct Reference {
     const VectorXd xh = zh.head(N);
     const VectorXd zn = Aa * zh + fa(xh, u) + Phia * th + d->Mcorr * (w - Ca * zh);  // (21)
     const VectorXd w_next = (MatrixXd::Identity(M, M) - d->Aft) * w + d->Aft * y;   // (9) from y
-    // Realizable (22) by its definition in notes.md: the w-block residual of the filter,
+    // Realizable (22) by its definition (D11) in docs/math.md 4.3: the w-block residual of the filter,
     // r_k = w_{k+1} - (I - A_ft) w_k - A_ft (C x^_k + Phi theta^_k), not its simplified form.
     VectorXd res = VectorXd::Zero(p);
     res.tail(M) = w_next - (MatrixXd::Identity(M, M) - d->Aft) * w - d->Aft * (d->C * xh + d->Phi * th);
@@ -253,7 +253,7 @@ TEST(ObserverTest, TrajectoryMatchesDenseReferenceWithPaperGains) {
     ASSERT_TRUE(close_rel(vec(obs.attack_estimate()), th, 1e-12)) << k;
     ASSERT_TRUE(close_rel(vec(obs.filter_state()), w, 1e-12)) << k;
     if (k > 20) max_theta_err = std::max(max_theta_err, (vec(obs.attack_estimate()) - Scenario::theta(k + 1)).norm());
-    // x^ is dead reckoning with the paper's L (notes.md): exact model, known x_0 -> x^ = x
+    // x^ is dead reckoning with the paper's L (docs/math.md 4.4): exact model, known x_0 -> x^ = x
     ASSERT_LT((vec(obs.state_estimate()) - x).norm(), 1e-9) << k;
   }
   // theta~_{k+1} = (I - Gamma_w A_ft Phi) theta~_k + (theta_k - theta_{k+1}): contraction by
@@ -262,7 +262,7 @@ TEST(ObserverTest, TrajectoryMatchesDenseReferenceWithPaperGains) {
 }
 
 // Printed (22): theta^_{k+1} = theta^_k + Phi_a^T Xi (z~_{k+1} - G z~_k - Delta f_k), using the
-// simulated truth z = [x; w] (11). Equal to the realizable form iff C x~_k = 0 (notes.md).
+// simulated truth z = [x; w] (11). Equal to the realizable form iff C x~_k = 0 (docs/math.md (D13)).
 template <int M, int Q>
 void realizable_vs_printed(unsigned seed, bool cx_zero) {
   std::mt19937 gen(seed);
@@ -300,7 +300,7 @@ void realizable_vs_printed(unsigned seed, bool cx_zero) {
     if (cx_zero) {
       ASSERT_TRUE(close_rel(vec(obs.attack_estimate()), printed, 1e-11)) << "trial " << trial;
     } else {
-      // the realizable form adds Phi_a^T Xi [0; A_ft C x~] (the coupling of notes.md)
+      // the realizable form adds Phi_a^T Xi [0; A_ft C x~] (the coupling of docs/math.md (D13))
       VectorXd coupling = VectorXd::Zero(N + M);
       coupling.tail(M) = design.Aft * design.C * xt;
       const VectorXd extra = design.Gamma * coupling;

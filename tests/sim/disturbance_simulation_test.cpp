@@ -25,7 +25,7 @@ spoofguard::sim::SimulationResult simulate(const sm::Scenario& scenario) {
 }
 
 /// Dead reckoning with (4)-(6) from x0 with the given inputs, as the paper-structure observer
-/// (M_x = 0) must compute x^ (notes.md); l is the wheelbase of the observer's model.
+/// (M_x = 0) must compute x^ (docs/math.md 4.4); l is the wheelbase of the observer's model.
 std::vector<Eigen::Vector3d> dead_reckoning(const Eigen::Vector3d& x0, const std::vector<double>& v,
                                             const std::vector<double>& delta, double dt, double l) {
   std::vector<Eigen::Vector3d> out{x0};
@@ -119,7 +119,7 @@ TEST(UnknownStart, TheEstimateStartsOffByTheDeclaredErrorAndKeepsIt) {
   const spoofguard::sim::SimulationResult r = simulate(s);
   EXPECT_NEAR(r.column("x_hat")[0] - r.column("x")[0], 0.6, 1e-12);
   EXPECT_NEAR(r.column("y_hat")[0] - r.column("y")[0], -0.8, 1e-12);
-  // A position offset is indistinguishable from an attack (notes.md): the estimator reads it as
+  // A position offset is indistinguishable from an attack (docs/math.md 9.2): the estimator reads it as
   // theta^ = -Phi^+ C x~ = (0.6, -0.8) with the sign of y - C x^, i.e. |theta^| -> 1 m.
   const double theta_norm = std::hypot(r.column("theta1_hat").back(), r.column("theta2_hat").back());
   EXPECT_NEAR(theta_norm, 1.0, 0.05);

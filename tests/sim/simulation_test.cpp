@@ -197,7 +197,7 @@ TEST(SimulationReplay, MeasurementFeedbackUsesTheSpoofedPosition) {
   EXPECT_GT(differing, 100u);
 }
 
-// notes.md: the realizable (22) equals the printed (22) whenever C x~ = 0. With the paper's gains
+// docs/math.md 4.3: the realizable (22) equals the printed (22) whenever C x~ = 0. With the paper's gains
 // and an exact model x^ is exact dead reckoning, so the oracle run must reproduce the realizable run.
 TEST(OracleAttackUpdate, EqualsTheRealizableUpdateWhenTheStateEstimateIsExact) {
   sm::Scenario scenario = sm::load_scenario(scenario_path("paper_observer_feedback"));
@@ -228,7 +228,7 @@ TEST(OracleAttackUpdate, DiffersFromTheRealizableUpdateUnderModelMismatch) {
                                   std::abs(oracle.column("theta1_hat")[k] - realizable.column("theta1_hat")[k]));
   }
   EXPECT_GT(largest_difference, 1e-3);
-  // The realizable estimate reads the dead-reckoning drift as attack (notes.md): before the onset
+  // The realizable estimate reads the dead-reckoning drift as attack (docs/math.md 4.5): before the onset
   // its attack estimate is no longer zero.
   const auto& t = realizable.column("t");
   double before_onset = 0;

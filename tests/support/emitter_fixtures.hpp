@@ -10,7 +10,7 @@
 
 namespace spoofguard::test_support {
 
-// A car-like model whose heading is measured and trusted: C = I_3, Phi = [I_2; 0] (notes.md, the
+// A car-like model whose heading is measured and trusted: C = I_3, Phi = [I_2; 0] (docs/math.md 7.3, the
 // configuration Theorem 2 can certify). Built here, not read from a file; dt and A_f are not round.
 inline models::Model heading_model(std::mt19937_64& rng, const std::string& name = "heading_random") {
   std::uniform_real_distribution<double> u(0.5, 2.0);

@@ -60,7 +60,7 @@ TEST_F(Objectives, BothAreCertifiedAndReportBothNumbers) {
   EXPECT_FALSE(margin_->leak_optimal.has_value());
   EXPECT_TRUE(margin_->margin_optimal->certified);
   EXPECT_TRUE(leak_->leak_optimal->certified);
-  // The margin objective's design leaks: (27) forces a correction of x^ (notes.md).
+  // The margin objective's design leaks: (27) forces a correction of x^ (docs/math.md 9.3).
   EXPECT_GT(margin_->margin_optimal->max_leak, 0.05);
 }
 

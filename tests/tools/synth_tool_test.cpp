@@ -1,6 +1,6 @@
 // spoofguard-synth as a user runs it (docs/synth.md): the heading-trusted model is certified with
 // both solvers and verify passes on what was written; the paper's model fails for the reasons
-// notes.md gives (invalid declared rho with a witness; with valid constants, the undetectable
+// docs/math.md 5.2 and 7.1 give (invalid declared rho with a witness; with valid constants, the undetectable
 // heading); --trust-declared-constants writes gains marked NOT CERTIFIED; bad input exits 2 and
 // writes nothing. The written record is checked against (27) assembled independently here.
 #include <gmock/gmock.h>
@@ -93,7 +93,7 @@ void expect_certified_heading(const std::string& solver, const std::string& scal
   EXPECT_TRUE(record.at("certified").get<bool>());
   EXPECT_EQ(record.at("solver").get<std::string>(), solver);
   const double t = record.at("t");
-  EXPECT_GT(t, 1e-3);  // heading-trusted: a comfortable margin relative to k_max = 1 (notes.md)
+  EXPECT_GT(t, 1e-3);  // heading-trusted: a comfortable margin relative to k_max = 1 (docs/math.md 7.3)
   EXPECT_LT(lambda_max_27(model, record), 0.0);
   // "auto" constants are the tight ones for car_like (docs/math.md D19-D21): rho* = dt v_max / 2.
   EXPECT_NEAR(record.at("rho").get<double>(), model.dt * model.vehicle.v_max / 2, 1e-9);

@@ -1,5 +1,5 @@
 #pragma once
-// Atomic file output (DESIGN.md: a failed run never leaves a partial file behind).
+// Atomic file output (docs/design.md: a failed run never leaves a partial file behind).
 #include <filesystem>
 #include <string>
 #include <string_view>

@@ -1,6 +1,6 @@
 #pragma once
 // The attack update (22) exactly as printed: it reads the true estimation error, which only a
-// simulator knows (notes.md). Offered for comparison with the realizable form the runtime runs,
+// simulator knows (docs/math.md 4.2). Offered for comparison with the realizable form the runtime runs,
 // selected by `attack_update = "oracle"` in a scenario; never a runtime feature.
 #include <Eigen/Dense>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Path-following law (15)-(16) of Theorem 1 with the errata of notes.md (signed d, psi relative to
+// Path-following law (15)-(16) of Theorem 1 with the errata of docs/math.md 3 (signed d, psi relative to
 // the path heading) and the saturation of Assumption 2. follower.hpp feeds it from a PathTracker.
 
 #include <cmath>
@@ -11,7 +11,7 @@
 
 namespace spoofguard::runtime {
 
-/// sinc(x) = sin(x) / x with sinc(0) = 1 (notes.md). For |x| < 0.1 the Taylor series
+/// sinc(x) = sin(x) / x with sinc(0) = 1 (docs/math.md 2.2). For |x| < 0.1 the Taylor series
 /// 1 - x^2/3! + x^4/5! - x^6/7! + x^8/9! (truncation < x^10/11! < 3e-18) is used, so there is no
 /// division near 0; elsewhere sin(x) / x. Non-finite x gives NaN.
 template <typename Scalar>

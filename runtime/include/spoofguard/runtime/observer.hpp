@@ -1,7 +1,7 @@
 #pragma once
 // Attack-resilient observer: the augmented model (9)-(12), the observer (21) with the errata of
-// notes.md (+ sign, correction acts on h - Ca z^ = w - w^) and the REALIZABLE attack update (22)
-// derived in notes.md (it reads only data available on board, never the true state).
+// docs/math.md 3.2 (+ sign, correction acts on h - Ca z^ = w - w^) and the REALIZABLE attack update (22)
+// derived in docs/math.md 4.3 (it reads only data available on board, never the true state).
 
 #include <cmath>
 #include <cstddef>
@@ -32,7 +32,7 @@ namespace spoofguard::runtime {
 /// with z = [x; w], Aa = [A 0; A_ft C, I - A_ft], Phi_a = [0; A_ft Phi], fa = [f; 0] (11),
 /// K^-1 L^T = gains.correction_gain (p x M) and Gamma_w = the last M columns of
 /// gains.attack_gain = Phi_a^T Xi (Q x p); the first N columns multiply the x-block of the
-/// residual, which is identically 0 (notes.md), so they are not used.
+/// residual, which is identically 0 (docs/math.md 4.3), so they are not used.
 template <typename Scalar, int N, int M, int Q, typename Dynamics = CarLikeDynamics<Scalar>>
 class Observer {
   static_assert(N >= 1 && M >= 1 && Q >= 1, "sizes must be positive");

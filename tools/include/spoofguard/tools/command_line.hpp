@@ -1,5 +1,5 @@
 #pragma once
-// What every spoofguard tool does with its command line (DESIGN.md, command-line conventions):
+// What every spoofguard tool does with its command line (docs/design.md, command-line conventions):
 // --help and --version exit 0; any other parse error is one line on stderr and exit 2.
 #include <CLI/CLI.hpp>
 #include <unistd.h>
@@ -78,7 +78,7 @@ inline void check_output_file(const std::filesystem::path& file, const std::stri
   }
 }
 
-/// Runs a tool's work and turns what it throws into one line on stderr and exit 2 (DESIGN.md):
+/// Runs a tool's work and turns what it throws into one line on stderr and exit 2 (docs/design.md):
 /// input errors as they are, numerical trouble and other failures prefixed with `file`.
 template <typename Work>
 int run_reporting_errors(const char* tool, const std::string& file, Work&& work) {

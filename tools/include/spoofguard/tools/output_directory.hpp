@@ -1,5 +1,5 @@
 #pragma once
-// An output folder of a spoofguard tool (DESIGN.md: a failed run leaves nothing behind).
+// An output folder of a spoofguard tool (docs/design.md: a failed run leaves nothing behind).
 #include <filesystem>
 #include <system_error>
 

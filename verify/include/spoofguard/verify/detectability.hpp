@@ -23,7 +23,7 @@ struct DetectabilityCheck {
   double tolerance = 0;              ///< sigma_min <= tolerance counts as rank deficient
   double unit_circle_tolerance = 0;  ///< |lambda| >= 1 - this counts as on or outside the circle
   std::vector<UndetectableMode> modes;
-  std::string consequence;           ///< what an undetectable mode means for (27) (notes.md)
+  std::string consequence;           ///< what an undetectable mode means for (27) (docs/math.md 7.2)
 };
 
 /// The modes of A on the unobservable subspace of (A, C) (null space of the observability matrix,

@@ -1,6 +1,6 @@
 #pragma once
 // Check 7 of spoofguard-verify: attack identifiability of the REALIZABLE observer the runtime runs
-// (docs/identifiability.md, notes.md "Certified is not the same as useful"). Theorem 2 certifies the
+// (docs/identifiability.md; docs/math.md 9, "Certified is not the same as useful"). Theorem 2 certifies the
 // printed (22); the realizable (22) couples the state and attack errors, and when every position
 // channel is attacked a position offset and an attack of the same size are indistinguishable. This
 // check says where an attack can hide (neutral directions of the joint error matrix J) and how much
@@ -26,7 +26,7 @@ struct IdentifiabilityOperatingPoint {
 };
 IdentifiabilityOperatingPoint identifiability_operating_point(const models::Model& model);
 
-/// J of the joint realizable error xi = (x~, w~, theta~) (notes.md), (n + m + q) square:
+/// J of the joint realizable error xi = (x~, w~, theta~) (docs/math.md (D22)), (n + m + q) square:
 ///   x~'     = (A + Df) x~ - M_x w~
 ///   w~'     = A_ft C x~ + (I - A_ft - M_w) w~ + A_ft Phi theta~
 ///   theta~' = theta~ - Gamma_w A_ft (C x~ + Phi theta~)
