@@ -99,7 +99,7 @@ TEST_P(PaperScenario, MeetsTheDesignRequirements) {
   EXPECT_EQ(s.integration, sm::Integration::kDiscrete);
   EXPECT_EQ(s.attack_update, sm::AttackUpdate::kRealizable);
   ASSERT_EQ(s.initial_state.size(), 3);
-  EXPECT_TRUE(s.initial_prior.isApprox(s.initial_state));  // known initial state (notes.md)
+  EXPECT_TRUE(s.initial_prior.isApprox(s.initial_state));  // known initial state (docs/math.md 4.5)
   EXPECT_TRUE(s.noise_std.isZero());
   ASSERT_EQ(s.attack.size(), 2u);
 
