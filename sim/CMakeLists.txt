@@ -2,6 +2,7 @@
 # trajectory files and figures.
 add_library(spoofguard_sim
   src/simulation.cpp
+  src/disturbances.cpp
   src/chi_square_detector.cpp
   src/trajectory_writer.cpp
   src/figures.cpp

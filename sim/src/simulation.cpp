@@ -4,17 +4,17 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <memory>
-#include <random>
-#include <stdexcept>
+#include <utility>
 
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
+#include "spoofguard/models/plant.hpp"
 #include "spoofguard/models/printed_attack_update.hpp"
 #include "spoofguard/models/runtime_gains.hpp"
-#include "spoofguard/common/error.hpp"
-#include "spoofguard/models/plant.hpp"
 #include "spoofguard/runtime/runtime.hpp"
+#include "spoofguard/sim/disturbances.hpp"
 
 namespace spoofguard::sim {
 
@@ -22,7 +22,35 @@ const std::vector<double>& SimulationResult::column(const std::string& name) con
   for (std::size_t i = 0; i < column_names.size(); ++i) {
     if (column_names[i] == name) return columns[i];
   }
-  throw std::out_of_range("no trajectory column named " + name);
+  throw common::InternalError("sim/simulation: no trajectory column named " + name);
+}
+
+void SimulationOptions::validate() const {
+  if (record_detector_trace && !run_chi_square) {
+    throw common::InvalidOption("SimulationOptions::record_detector_trace",
+                                "false unless run_chi_square is true (the trace holds the anchor's statistic)");
+  }
+  const ChiSquareSettings& c = chi_square;
+  if (c.window < 1) {
+    throw common::InvalidOption("SimulationOptions::chi_square.window", "at least 1, got " + std::to_string(c.window));
+  }
+  if (!(c.false_alarm_probability > 0 && c.false_alarm_probability < 1)) {
+    throw common::InvalidOption("SimulationOptions::chi_square.false_alarm_probability",
+                                "a probability in (0, 1), got " + common::text::exact(c.false_alarm_probability));
+  }
+  const std::pair<const char*, double> process_noises[] = {
+      {"SimulationOptions::chi_square.process_noise_position", c.process_noise_position},
+      {"SimulationOptions::chi_square.process_noise_heading", c.process_noise_heading}};
+  for (const auto& [field, value] : process_noises) {
+    if (!(std::isfinite(value) && value >= 0)) {
+      throw common::InvalidOption(field, "a finite standard deviation >= 0, got " + common::text::exact(value));
+    }
+  }
+  // R > 0 even for a noise-free scenario: the innovation covariance must stay invertible.
+  if (!(std::isfinite(c.measurement_noise_floor) && c.measurement_noise_floor > 0)) {
+    throw common::InvalidOption("SimulationOptions::chi_square.measurement_noise_floor",
+                                "a finite standard deviation > 0, got " + common::text::exact(c.measurement_noise_floor));
+  }
 }
 
 namespace {
@@ -91,12 +119,6 @@ Eigen::MatrixXd to_eigen(const double (&from)[Rows][Cols]) {
   return result;
 }
 
-std::string number(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
-}
-
 /// The model data runtime gains carry must be the scenario's model, bit for bit (the emitter writes
 /// 17 significant digits, so a header generated from this very model round-trips exactly).
 class ModelComparison {
@@ -105,8 +127,8 @@ class ModelComparison {
   void value(const std::string& key, double in_gains, double in_model) const {
     if (!(in_gains == in_model)) {
       throw common::InputError(file_, key,
-                               "expected the model the gains were generated from (" + number(in_gains) +
-                                   " in the gains), got " + number(in_model));
+                               "expected the model the gains were generated from (" + common::text::exact(in_gains) +
+                                   " in the gains), got " + common::text::exact(in_model));
     }
   }
   template <int Rows, int Cols>
@@ -153,54 +175,6 @@ models::ObserverMatrices matrices_of(const runtime::Gains<double, kStates, M, Q>
   return matrices;  // xi is not carried by the runtime and not needed here
 }
 
-/// The random disturbances of a scenario, each from its own stream of the scenario seed, so that
-/// switching one on does not change the samples of another.
-class Disturbances {
- public:
-  explicit Disturbances(const models::Scenario& scenario)
-      : scenario_(scenario),
-        measurement_(scenario.noise_seed),
-        dropout_(stream(scenario.noise_seed, 1)),
-        odometry_(stream(scenario.noise_seed, 2)) {}
-
-  void add_measurement_noise(Eigen::VectorXd& y) {
-    for (Eigen::Index i = 0; i < y.size(); ++i) {
-      if (scenario_.noise_std(i) > 0) y(i) += scenario_.noise_std(i) * measurement_normal_(measurement_);
-    }
-  }
-  /// True when the sample of this step is lost (a burst of dropouts started at this or an earlier step).
-  bool dropped(int step) {
-    if (scenario_.dropouts.rate <= 0 || step == 0) return false;  // the observer initializes from y_0
-    if (dropout_left_ == 0 && uniform_(dropout_) < scenario_.dropouts.rate) dropout_left_ = scenario_.dropouts.burst_steps;
-    if (dropout_left_ == 0) return false;
-    --dropout_left_;
-    return true;
-  }
-  /// What the odometry reports for the applied input u = (v, delta).
-  Eigen::Vector2d measured_input(const Eigen::Vector2d& u) {
-    const models::OdometryError& e = scenario_.odometry;
-    if (!e.any()) return u;
-    Eigen::Vector2d measured((1.0 + e.speed_scale_error) * u(0), u(1) + e.steering_bias);
-    if (e.speed_noise_std > 0) measured(0) += e.speed_noise_std * odometry_normal_(odometry_);
-    if (e.steering_noise_std > 0) measured(1) += e.steering_noise_std * odometry_normal_(odometry_);
-    return measured;
-  }
-
- private:
-  static std::mt19937_64 stream(std::uint64_t seed, std::uint64_t kind) {
-    std::seed_seq sequence{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
-                           static_cast<std::uint32_t>(kind)};
-    return std::mt19937_64(sequence);
-  }
-  const models::Scenario& scenario_;
-  std::mt19937_64 measurement_, dropout_, odometry_;
-  // One distribution per stream: std::normal_distribution caches the second value of each pair it
-  // draws, so a shared one would hand a sample of one stream to the other.
-  std::normal_distribution<double> measurement_normal_{0.0, 1.0}, odometry_normal_{0.0, 1.0};
-  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
-  int dropout_left_ = 0;
-};
-
 /// Replay/freeze of the attacked outputs (rows of Phi that are not zero) from scenario.replay_start.
 class Replay {
  public:
@@ -231,12 +205,9 @@ class Replay {
   Eigen::VectorXd frozen_;
 };
 
-template <int M, int Q>
-SimulationResult run(const models::Scenario& scenario, const runtime::Gains<double, kStates, M, Q>& gains,
-                     const SimulationOptions& options) {
-  const models::Model& model = scenario.model;
-  const models::ObserverMatrices matrices = matrices_of(gains);
-
+/// The scenario's waypoints in a runtime path on the heap (kPathCapacity waypoints is too large for
+/// the stack); the control loop and the true-error tracker hold references to it.
+std::unique_ptr<runtime::Path<double, kPathCapacity>> make_path(const models::Scenario& scenario) {
   auto path = std::make_unique<runtime::Path<double, kPathCapacity>>();
   for (const auto& waypoint : scenario.path.waypoints) {
     if (!path->push_back(waypoint.x(), waypoint.y())) {
@@ -247,209 +218,327 @@ SimulationResult run(const models::Scenario& scenario, const runtime::Gains<doub
     }
   }
   path->set_closed(scenario.path.closed);
-  // The true errors d, psi are against the nearest point of the whole path: a full search every
-  // step (the runtime's tracker is local by design and follows the segment it locked on, which is
-  // what the controller wants but not what "distance to the path" means once the vehicle is far off).
-  runtime::PathTracker<double, kPathCapacity> true_tracker(*path);
-  runtime::PathFollower<double, kPathCapacity> follower(*path, gains.vehicle, gains.controller);
-  runtime::Observer<double, kStates, M, Q> observer(gains);
-  runtime::AttackAlarm<double> alarm(gains.alarm);
+  return path;
+}
 
-  const double dt = model.dt;
-  const int steps = static_cast<int>(std::floor(scenario.duration / dt + 1e-9)) + 1;
-  const double onset = scenario.attack_onset();
-  // The state fed back from the measurement: measured components from y, the others from the
-  // truth (an unattacked sensor, e.g. the heading of the paper's setup): x_fb = x + C^+ (y - C x).
-  const Eigen::MatrixXd& state_map = matrices.initial_state_map;
-
-  Disturbances disturbances(scenario);
-  Replay replay(scenario);
-  ChiSquareDetector chi_square(model, scenario.noise_std, options.chi_square);
-  const bool record = options.record_trajectory;
-
-  Recorder recorder(M, Q, record ? static_cast<std::size_t>(steps) : 0);
-  DetectorTrace& trace = recorder.result().trace;
-  if (options.record_detector_trace) {
-    trace.theta_hat_norm.reserve(static_cast<std::size_t>(steps));
-    trace.chi_square.reserve(static_cast<std::size_t>(steps));
-    trace.chi_square_threshold = chi_square.threshold();
+/// The whole-run figures of docs/simulation.md, summed one step at a time.
+class MetricsAccumulator {
+ public:
+  MetricsAccumulator(int attacks, double onset) : onset_(onset), sum_theta2_(static_cast<std::size_t>(attacks), 0.0) {
+    metrics_.rmse_theta.assign(static_cast<std::size_t>(attacks), 0.0);
   }
-  SimulationMetrics metrics;
-  metrics.rmse_theta.assign(Q, 0.0);
-  double sum_d2 = 0, sum_psi2 = 0;
-  std::vector<double> sum_theta2(Q, 0.0);
-  Clock::duration runtime_time{};
 
-  Eigen::VectorXd x = scenario.initial_state;
-  const bool oracle = scenario.attack_update == models::AttackUpdate::kOracle;
-  const models::PrintedAttackUpdate printed_update(model, matrices);
-  // The true w of (9) (noise-free), tracked for the oracle mode only: at rest, w_0 = C x_0 + Phi theta_0.
-  Eigen::VectorXd w_true = model.C * x + model.Phi * scenario.attack_at(0.0);
-  const auto loop_start = Clock::now();
-  int step = 0;
-  for (; step < steps; ++step) {
-    const double t = step * dt;
-    Eigen::VectorXd theta = scenario.attack_at(t);
-    const Eigen::VectorXd cx = model.C * x;
-    Eigen::VectorXd y = cx + model.Phi * theta;  // (8)
-    disturbances.add_measurement_noise(y);
-    replay.apply(t, cx, y, theta);
-    if (disturbances.dropped(step)) y.setConstant(std::numeric_limits<double>::quiet_NaN());
-    std::array<double, M> measurement{};
-    for (int i = 0; i < M; ++i) measurement[i] = y(i);
+  /// The true errors, the attack estimate and the alarm of step k.
+  template <typename AttackEstimate>
+  void add_step(double t, const runtime::PathProjection<double>& truth, const Eigen::VectorXd& theta,
+                const AttackEstimate& theta_hat, bool alarm) {
+    sum_d2_ += truth.d * truth.d;
+    sum_psi2_ += truth.psi * truth.psi;
+    for (std::size_t i = 0; i < sum_theta2_.size(); ++i) {
+      const double error = theta(static_cast<Eigen::Index>(i)) - theta_hat[i];
+      sum_theta2_[i] += error * error;
+    }
+    if (t >= onset_) {
+      metrics_.max_abs_d_after_onset = std::max(metrics_.max_abs_d_after_onset, std::abs(truth.d));
+      if (alarm && !metrics_.alarm_delay_s) metrics_.alarm_delay_s = t - onset_;
+    } else if (alarm) {
+      ++metrics_.false_alarm_steps;
+      if (!metrics_.first_false_alarm_s) metrics_.first_false_alarm_s = t;
+    }
+  }
+  /// The anchor's statistic after sample k (NaN while undefined or not run).
+  void add_anchor(double t, double statistic, double threshold) {
+    if (!(statistic > threshold)) return;
+    if (t >= onset_) {
+      if (!metrics_.chi_square_delay_s) metrics_.chi_square_delay_s = t - onset_;
+    } else if (!metrics_.chi_square_first_false_alarm_s) {
+      metrics_.chi_square_first_false_alarm_s = t;
+    }
+  }
+  void add_rejected_measurement() { ++metrics_.measurement_rejected_steps; }
+  void set_path_end_reached() { metrics_.path_end_reached = true; }
 
-    if (step == 0) {
-      std::array<double, kStates> prior{};
-      for (int i = 0; i < kStates; ++i) prior[i] = scenario.initial_prior(i);
-      if (observer.initialize(measurement, prior) != runtime::StepStatus::kOk) {
-        throw common::NumericalError("observer initialization rejected the first measurement");
+  SimulationMetrics finish(int steps, Clock::duration loop_time, Clock::duration runtime_time) {
+    metrics_.sim_wall_s = std::chrono::duration<double>(loop_time).count();
+    metrics_.steps = steps;
+    metrics_.mean_step_ns = std::chrono::duration<double, std::nano>(runtime_time).count() / steps;
+    metrics_.rmse_d = root_mean_square(sum_d2_, steps);
+    metrics_.rmse_psi = root_mean_square(sum_psi2_, steps);
+    for (std::size_t i = 0; i < sum_theta2_.size(); ++i) metrics_.rmse_theta[i] = root_mean_square(sum_theta2_[i], steps);
+    // Overflowing inputs (an attack of 1e308 m, a start at 1e300 m) must not end as a silent null.
+    bool finite = std::isfinite(metrics_.rmse_d) && std::isfinite(metrics_.rmse_psi) &&
+                  std::isfinite(metrics_.max_abs_d_after_onset);
+    for (double value : metrics_.rmse_theta) finite = finite && std::isfinite(value);
+    if (!finite) {
+      throw common::NumericalError("the run's metrics are not finite (overflow): check the scenario's "
+                                   "initial_state and attack amplitudes");
+    }
+    return metrics_;
+  }
+
+ private:
+  double onset_;
+  SimulationMetrics metrics_;
+  double sum_d2_ = 0, sum_psi2_ = 0;
+  std::vector<double> sum_theta2_;
+};
+
+/// One run of a scenario: the plant and its disturbances around runtime::ControlLoop, which makes
+/// every decision and every observer step (docs/simulation.md, "One step k"):
+///
+///   decide on x^_k (or the measured pose) -> record row k -> plant over [k, k+1]
+///   -> odometry measured over [k, k+1] -> observe(y_k, odometry) -> printed (22) override (oracle)
+///
+/// the numbers of the firmware's odometry tick (control_loop.hpp), which does the observe at k+1.
+template <int M, int Q>
+class ClosedLoop {
+ public:
+  using Loop = runtime::ControlLoop<double, kStates, M, Q, kPathCapacity>;
+
+  ClosedLoop(const models::Scenario& scenario, const runtime::Gains<double, kStates, M, Q>& gains,
+             const SimulationOptions& options)
+      : scenario_(scenario),
+        model_(scenario.model),
+        options_(options),
+        matrices_(matrices_of(gains)),
+        path_(make_path(scenario)),
+        true_tracker_(*path_),
+        loop_(gains, *path_),
+        steps_(static_cast<int>(std::floor(scenario.duration / scenario.model.dt + 1e-9)) + 1),
+        disturbances_(scenario),
+        replay_(scenario),
+        chi_square_(scenario.model, scenario.noise_std, options.chi_square),
+        oracle_(scenario.attack_update == models::AttackUpdate::kOracle),
+        printed_update_(scenario.model, matrices_),
+        recorder_(M, Q, options.record_trajectory ? static_cast<std::size_t>(steps_) : 0),
+        metrics_(Q, scenario.attack_onset()),
+        x_(scenario.initial_state),
+        // The true w of (9) (noise-free), tracked for the oracle mode only: at rest, w_0 = C x_0 + Phi theta_0.
+        w_true_(model_.C * x_ + model_.Phi * scenario.attack_at(0.0)) {
+    if (options_.record_detector_trace) {
+      DetectorTrace& trace = recorder_.result().trace;
+      trace.theta_hat_norm.reserve(static_cast<std::size_t>(steps_));
+      trace.chi_square.reserve(static_cast<std::size_t>(steps_));
+      trace.chi_square_threshold = chi_square_.threshold();
+    }
+  }
+
+  SimulationResult run() {
+    const auto loop_start = Clock::now();
+    const double dt = model_.dt;
+    int step = 0;
+    for (; step < steps_; ++step) {
+      const double t = step * dt;
+      Eigen::VectorXd theta = scenario_.attack_at(t);
+      const Eigen::VectorXd y = measure(step, t, theta);
+      const typename Loop::OutputVector measurement = to_output(y);
+      if (step == 0) start(measurement);
+
+      const runtime::TickResult<double> decision = timed([&] { return decide(y); });
+      const runtime::PathProjection<double> truth = true_projection(t);
+      const auto& theta_hat = loop_.observer().attack_estimate();
+      if (options_.record_trajectory) record(t, y, theta, truth, decision);
+      metrics_.add_step(t, truth, theta, theta_hat, decision.alarm);
+      if (options_.record_detector_trace) recorder_.result().trace.theta_hat_norm.push_back(norm(theta_hat));
+
+      const bool path_end = decision.follower == runtime::StepStatus::kPathEnd;
+      const Eigen::Vector2d applied(decision.command.v, decision.command.delta);
+      // The interval [k, k+1]: the plant moves with the applied input, the odometry measures it.
+      // At an open path's end the run stops here; the last observer step still counts its sample.
+      const Eigen::VectorXd x_next =
+          path_end ? x_
+                   : models::plant_step(model_, scenario_.integration, scenario_.rk4_substeps,
+                                        scenario_.plant_wheelbase, x_, applied);
+      const Eigen::Vector2d odometry = disturbances_.measured_input(applied);
+      run_anchor(t, y, odometry);
+
+      // The printed (22) needs z^_k and theta^_k from before the step; only the oracle mode pays for them.
+      Eigen::VectorXd z_hat, theta_hat_before;
+      if (oracle_) {
+        z_hat = augmented(loop_.observer().state_estimate(), loop_.observer().filter_estimate());
+        theta_hat_before = to_eigen(theta_hat);
       }
-      if (!scenario.initial_estimate_error.isZero(0)) {
-        // Unknown start: x^_0 off by the declared error, w^_0 = C x^_0 as initialize() keeps it.
-        std::array<double, kStates> start = observer.state_estimate();
-        for (int i = 0; i < kStates; ++i) start[i] += scenario.initial_estimate_error(i);
-        const Eigen::VectorXd c_start = model.C * to_eigen(start);
-        std::array<double, M> w_hat{};
-        for (int i = 0; i < M; ++i) w_hat[i] = c_start(i);
-        if (observer.set_state(start, observer.filter_state(), w_hat, observer.attack_estimate()) !=
-            runtime::StepStatus::kOk) {
-          throw common::NumericalError("the initial estimate error made the estimate non-finite");
-        }
+      observe(t, measurement, odometry);
+      if (path_end) {
+        metrics_.set_path_end_reached();
+        ++step;
+        break;
       }
-      chi_square.initialize(to_eigen(observer.state_estimate()));
+      if (oracle_) override_attack_estimate(t, theta, theta_hat_before, z_hat, x_next, applied);
+      x_ = x_next;
     }
-
-    const auto runtime_start = Clock::now();
-    std::array<double, kStates> feedback{};
-    if (scenario.feedback == models::Feedback::kObserver) {
-      feedback = observer.state_estimate();
-    } else {
-      const Eigen::VectorXd from_measurement = x + state_map * (y - model.C * x);
-      for (int i = 0; i < kStates; ++i) feedback[i] = from_measurement(i);
-    }
-    runtime::PathProjection<double> projected;
-    runtime::Command<double> command;
-    const runtime::StepStatus follow_status = follower.step(feedback, command, projected);
-    const std::array<double, 2> input{command.v, command.delta};
-    const auto& theta_hat = observer.attack_estimate();
-    const bool alarm_raised = alarm.update(theta_hat);
-    runtime_time += Clock::now() - runtime_start;
-
-    runtime::PathProjection<double> true_projection;
-    true_tracker.reset();
-    if (true_tracker.project(x(0), x(1), x(2), true_projection) != runtime::StepStatus::kOk) {
-      throw common::NumericalError("the true state left the finite range at t = " + std::to_string(t));
-    }
-    const auto& x_hat = observer.state_estimate();
-
-    if (record) {
-      recorder.push(t);
-      for (int i = 0; i < kStates; ++i) recorder.push(x(i));
-      for (int i = 0; i < M; ++i) recorder.push(y(i));
-      for (int i = 0; i < kStates; ++i) recorder.push(x_hat[i]);
-      for (int i = 0; i < M; ++i) recorder.push(observer.filter_state()[i]);
-      for (int i = 0; i < M; ++i) recorder.push(observer.filter_estimate()[i]);
-      for (int i = 0; i < Q; ++i) recorder.push(theta(i));
-      for (int i = 0; i < Q; ++i) recorder.push(theta_hat[i]);
-      recorder.push(true_projection.d);
-      recorder.push(true_projection.psi);
-      recorder.push(projected.d);
-      recorder.push(projected.psi);
-      recorder.push(input[0]);
-      recorder.push(input[1]);
-      recorder.push(alarm_raised ? 1.0 : 0.0);
-      recorder.end_row();
-    }
-
-    sum_d2 += true_projection.d * true_projection.d;
-    sum_psi2 += true_projection.psi * true_projection.psi;
-    for (int i = 0; i < Q; ++i) sum_theta2[i] += (theta(i) - theta_hat[i]) * (theta(i) - theta_hat[i]);
-    if (t >= onset) {
-      metrics.max_abs_d_after_onset = std::max(metrics.max_abs_d_after_onset, std::abs(true_projection.d));
-      if (alarm_raised && !metrics.alarm_delay_s) metrics.alarm_delay_s = t - onset;
-    } else if (alarm_raised) {
-      ++metrics.false_alarm_steps;
-      if (!metrics.first_false_alarm_s) metrics.first_false_alarm_s = t;
-    }
-    const Eigen::Vector2d applied(input[0], input[1]);
-    const Eigen::Vector2d odometry = disturbances.measured_input(applied);
-    const double chi_square_statistic =
-        options.run_chi_square ? chi_square.step(y, odometry) : std::numeric_limits<double>::quiet_NaN();
-    if (chi_square_statistic > chi_square.threshold()) {
-      if (t >= onset) {
-        if (!metrics.chi_square_delay_s) metrics.chi_square_delay_s = t - onset;
-      } else if (!metrics.chi_square_first_false_alarm_s) {
-        metrics.chi_square_first_false_alarm_s = t;
+    SimulationResult& result = recorder_.result();
+    result.metrics = metrics_.finish(step, Clock::now() - loop_start, runtime_time_);
+    if (options_.record_trajectory) {
+      for (const auto& waypoint : scenario_.path.waypoints) {
+        result.path_x.push_back(waypoint.x());
+        result.path_y.push_back(waypoint.y());
       }
     }
-    if (options.record_detector_trace) {
-      double norm2 = 0;
-      for (int i = 0; i < Q; ++i) norm2 += theta_hat[i] * theta_hat[i];
-      trace.theta_hat_norm.push_back(std::sqrt(norm2));
-      trace.chi_square.push_back(chi_square_statistic);
-    }
+    return std::move(result);
+  }
 
-    // The printed (22) needs z^_k and theta^_k from before the step; only the oracle mode pays for them.
-    Eigen::VectorXd z_hat, theta_hat_before;
-    if (oracle) {
-      z_hat = augmented(observer.state_estimate(), observer.filter_estimate());
-      theta_hat_before = to_eigen(theta_hat);
+ private:
+  /// One step's disturbances: y_k = C x_k + Phi theta_k (8), noise, replay of the attacked outputs
+  /// (theta becomes the attack this amounts to), a dropout (all NaN).
+  Eigen::VectorXd measure(int step, double t, Eigen::VectorXd& theta) {
+    const Eigen::VectorXd cx = model_.C * x_;
+    Eigen::VectorXd y = cx + model_.Phi * theta;  // (8)
+    disturbances_.add_measurement_noise(y);
+    replay_.apply(t, cx, y, theta);
+    if (disturbances_.dropped(step)) y.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return y;
+  }
+
+  /// k = 0: the loop starts from y_0 and the scenario's prior; an unknown start moves x^_0 by the
+  /// declared error (w^_0 = C x^_0, as start() keeps it); the anchor starts from the same x^_0.
+  void start(const typename Loop::OutputVector& y0) {
+    std::array<double, kStates> prior{};
+    for (int i = 0; i < kStates; ++i) prior[i] = scenario_.initial_prior(i);
+    if (loop_.start(y0, prior) != runtime::StepStatus::kOk) {
+      throw common::NumericalError("observer initialization rejected the first measurement");
     }
-    const auto observer_start = Clock::now();
-    // Odometry error: the observer is told the measured inputs; the plant moves with the applied ones.
-    const runtime::StepStatus status = observer.step(measurement, {odometry(0), odometry(1)});
-    runtime_time += Clock::now() - observer_start;
-    if (status == runtime::StepStatus::kMeasurementNotFinite) ++metrics.measurement_rejected_steps;
-    else if (status != runtime::StepStatus::kOk) {
+    auto& observer = loop_.observer();
+    if (!scenario_.initial_estimate_error.isZero(0)) {
+      std::array<double, kStates> start = observer.state_estimate();
+      for (int i = 0; i < kStates; ++i) start[i] += scenario_.initial_estimate_error(i);
+      const Eigen::VectorXd c_start = model_.C * to_eigen(start);
+      std::array<double, M> w_hat{};
+      for (int i = 0; i < M; ++i) w_hat[i] = c_start(i);
+      if (observer.set_state(start, observer.filter_state(), w_hat, observer.attack_estimate()) !=
+          runtime::StepStatus::kOk) {
+        throw common::NumericalError("the initial estimate error made the estimate non-finite");
+      }
+    }
+    chi_square_.initialize(to_eigen(observer.state_estimate()));
+  }
+
+  /// The loop's decision: on x^_k (observer feedback), or on the state fed back from the
+  /// measurement: measured components from y, the others from the truth (an unattacked sensor, e.g.
+  /// the heading of the paper's setup): x_fb = x + C^+ (y - C x).
+  runtime::TickResult<double> decide(const Eigen::VectorXd& y) {
+    if (scenario_.feedback == models::Feedback::kObserver) return loop_.decide();
+    const Eigen::VectorXd from_measurement = x_ + matrices_.initial_state_map * (y - model_.C * x_);
+    std::array<double, kStates> pose{};
+    for (int i = 0; i < kStates; ++i) pose[i] = from_measurement(i);
+    return loop_.decide(pose);
+  }
+
+  /// observe(y_k, odometry over [k, k+1]): a dropped sample predicts only and is counted.
+  void observe(double t, const typename Loop::OutputVector& y, const Eigen::Vector2d& odometry) {
+    const runtime::StepStatus status = timed([&] { return loop_.observe(y, {odometry(0), odometry(1)}); });
+    if (status == runtime::StepStatus::kMeasurementNotFinite) {
+      metrics_.add_rejected_measurement();
+    } else if (status != runtime::StepStatus::kOk) {
       throw common::NumericalError("observer step failed at t = " + std::to_string(t));
     }
-    if (follow_status == runtime::StepStatus::kPathEnd) {
-      metrics.path_end_reached = true;
-      ++step;
-      break;
-    }
-    const Eigen::Vector2d& u = applied;
-    const Eigen::VectorXd x_next =
-        models::plant_step(model, scenario.integration, scenario.rk4_substeps, scenario.plant_wheelbase, x, u);
-    if (oracle) {
-      const Eigen::VectorXd w_true_next = printed_update.next_filter_state(w_true, x, theta);
-      // Printed (22): replace the realizable theta^_{k+1} by the one computed from the truth.
-      const Eigen::VectorXd theta_next = printed_update.next(
-          theta_hat_before, augmented(x, w_true), z_hat, augmented(x_next, w_true_next),
-          augmented(observer.state_estimate(), observer.filter_estimate()), u);
-      std::array<double, Q> theta_override{};
-      for (int i = 0; i < Q; ++i) theta_override[i] = theta_next(i);
-      if (observer.set_state(observer.state_estimate(), observer.filter_state(), observer.filter_estimate(),
-                             theta_override) != runtime::StepStatus::kOk) {
-        throw common::NumericalError("printed (22) gave a non-finite attack estimate at t = " + std::to_string(t));
-      }
-      w_true = w_true_next;
-    }
-    x = x_next;
-  }
-  metrics.sim_wall_s = std::chrono::duration<double>(Clock::now() - loop_start).count();
-  metrics.steps = step;
-  metrics.mean_step_ns = std::chrono::duration<double, std::nano>(runtime_time).count() / step;
-  metrics.rmse_d = root_mean_square(sum_d2, step);
-  metrics.rmse_psi = root_mean_square(sum_psi2, step);
-  for (int i = 0; i < Q; ++i) metrics.rmse_theta[i] = root_mean_square(sum_theta2[i], step);
-  // Overflowing inputs (an attack of 1e308 m, a start at 1e300 m) must not end as a silent null.
-  bool finite = std::isfinite(metrics.rmse_d) && std::isfinite(metrics.rmse_psi) &&
-                std::isfinite(metrics.max_abs_d_after_onset);
-  for (double value : metrics.rmse_theta) finite = finite && std::isfinite(value);
-  if (!finite) {
-    throw common::NumericalError("the run's metrics are not finite (overflow): check the scenario's "
-                                 "initial_state and attack amplitudes");
   }
 
-  SimulationResult& result = recorder.result();
-  result.metrics = metrics;
-  for (const auto& waypoint : scenario.path.waypoints) {
-    if (!record) break;
-    result.path_x.push_back(waypoint.x());
-    result.path_y.push_back(waypoint.y());
+  /// The true errors d, psi against the nearest point of the whole path: a full search every step
+  /// (the runtime's tracker is local by design and follows the segment it locked on, which is what
+  /// the controller wants but not what "distance to the path" means once the vehicle is far off).
+  runtime::PathProjection<double> true_projection(double t) {
+    runtime::PathProjection<double> truth;
+    true_tracker_.reset();
+    if (true_tracker_.project(x_(0), x_(1), x_(2), truth) != runtime::StepStatus::kOk) {
+      throw common::NumericalError("the true state left the finite range at t = " + std::to_string(t));
+    }
+    return truth;
   }
-  return std::move(result);
+
+  /// The chi-square anchor on y_k and the odometry of [k, k+1] (its prediction to k+1).
+  void run_anchor(double t, const Eigen::VectorXd& y, const Eigen::Vector2d& odometry) {
+    const double statistic =
+        options_.run_chi_square ? chi_square_.step(y, odometry) : std::numeric_limits<double>::quiet_NaN();
+    metrics_.add_anchor(t, statistic, chi_square_.threshold());
+    if (options_.record_detector_trace) recorder_.result().trace.chi_square.push_back(statistic);
+  }
+
+  /// Printed (22): replace the realizable theta^_{k+1} of the observer step by the one computed from
+  /// the truth (the oracle mode of docs/scenarios.md).
+  void override_attack_estimate(double t, const Eigen::VectorXd& theta, const Eigen::VectorXd& theta_hat_before,
+                                const Eigen::VectorXd& z_hat, const Eigen::VectorXd& x_next, const Eigen::Vector2d& u) {
+    auto& observer = loop_.observer();
+    const Eigen::VectorXd w_true_next = printed_update_.next_filter_state(w_true_, x_, theta);
+    const Eigen::VectorXd theta_next =
+        printed_update_.next(theta_hat_before, augmented(x_, w_true_), z_hat, augmented(x_next, w_true_next),
+                             augmented(observer.state_estimate(), observer.filter_estimate()), u);
+    std::array<double, Q> theta_override{};
+    for (int i = 0; i < Q; ++i) theta_override[i] = theta_next(i);
+    if (observer.set_state(observer.state_estimate(), observer.filter_state(), observer.filter_estimate(),
+                           theta_override) != runtime::StepStatus::kOk) {
+      throw common::NumericalError("printed (22) gave a non-finite attack estimate at t = " + std::to_string(t));
+    }
+    w_true_ = w_true_next;
+  }
+
+  /// Row k of trajectory.csv, in the column order of the Recorder.
+  void record(double t, const Eigen::VectorXd& y, const Eigen::VectorXd& theta,
+              const runtime::PathProjection<double>& truth, const runtime::TickResult<double>& decision) {
+    const auto& observer = loop_.observer();
+    recorder_.push(t);
+    for (int i = 0; i < kStates; ++i) recorder_.push(x_(i));
+    for (int i = 0; i < M; ++i) recorder_.push(y(i));
+    for (int i = 0; i < kStates; ++i) recorder_.push(observer.state_estimate()[i]);
+    for (int i = 0; i < M; ++i) recorder_.push(observer.filter_state()[i]);
+    for (int i = 0; i < M; ++i) recorder_.push(observer.filter_estimate()[i]);
+    for (int i = 0; i < Q; ++i) recorder_.push(theta(i));
+    for (int i = 0; i < Q; ++i) recorder_.push(observer.attack_estimate()[i]);
+    recorder_.push(truth.d);
+    recorder_.push(truth.psi);
+    recorder_.push(decision.projection.d);
+    recorder_.push(decision.projection.psi);
+    recorder_.push(decision.command.v);
+    recorder_.push(decision.command.delta);
+    recorder_.push(decision.alarm ? 1.0 : 0.0);
+    recorder_.end_row();
+  }
+
+  /// Runs f and adds its wall time to the runtime's share (mean_step_ns).
+  template <typename F>
+  auto timed(F&& f) {
+    const auto start = Clock::now();
+    auto value = f();
+    runtime_time_ += Clock::now() - start;
+    return value;
+  }
+
+  static typename Loop::OutputVector to_output(const Eigen::VectorXd& y) {
+    typename Loop::OutputVector out{};
+    for (int i = 0; i < M; ++i) out[static_cast<std::size_t>(i)] = y(i);
+    return out;
+  }
+  template <typename AttackEstimate>
+  static double norm(const AttackEstimate& theta_hat) {
+    double norm2 = 0;
+    for (int i = 0; i < Q; ++i) norm2 += theta_hat[i] * theta_hat[i];
+    return std::sqrt(norm2);
+  }
+
+  const models::Scenario& scenario_;
+  const models::Model& model_;
+  const SimulationOptions& options_;
+  const models::ObserverMatrices matrices_;
+  const std::unique_ptr<runtime::Path<double, kPathCapacity>> path_;
+  runtime::PathTracker<double, kPathCapacity> true_tracker_;
+  Loop loop_;
+  const int steps_;
+  Disturbances disturbances_;
+  Replay replay_;
+  ChiSquareDetector chi_square_;
+  const bool oracle_;
+  const models::PrintedAttackUpdate printed_update_;
+  Recorder recorder_;
+  MetricsAccumulator metrics_;
+  Eigen::VectorXd x_;
+  Eigen::VectorXd w_true_;
+  Clock::duration runtime_time_{};
+};
+
+template <int M, int Q>
+SimulationResult run(const models::Scenario& scenario, const runtime::Gains<double, kStates, M, Q>& gains,
+                     const SimulationOptions& options) {
+  return ClosedLoop<M, Q>(scenario, gains, options).run();
 }
 
 template <int M, int Q>
@@ -484,6 +573,7 @@ void require_car_like(const models::Scenario& scenario) {
 template <int M, int Q>
 SimulationResult simulate(const models::Scenario& scenario, const runtime::Gains<double, 3, M, Q>& gains,
                           const SimulationOptions& options) {
+  options.validate();
   require_car_like(scenario);
   const models::Model& model = scenario.model;
   if (model.n() != kStates) {
@@ -521,6 +611,7 @@ SPOOFGUARD_SIMULATE_INSTANCE(3, 3)
 
 SimulationResult simulate(const models::Scenario& scenario, const models::GainsRecord& gains,
                           const SimulationOptions& options) {
+  options.validate();
   require_car_like(scenario);
   const models::Model& model = scenario.model;
   const models::ObserverMatrices matrices = models::derive_observer_matrices(model, gains.K, gains.L, gains.Q);

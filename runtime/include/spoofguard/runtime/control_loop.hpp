@@ -1,8 +1,8 @@
 #pragma once
 // One control tick of a car-like vehicle: the call sequence a firmware runs every dt
-// (docs/firmware.md), written once. The simulator (sim/src/simulation.cpp) runs the same
-// sequence step by step with its recording in between; the firmware examples and the ARM replay
-// use this class.
+// (docs/firmware.md), written once. The simulator (sim/src/simulation.cpp), the firmware examples
+// and the ARM replay all call this class: decide() and observe() are the two halves of a tick, with
+// the simulator's recording and plant step in between.
 #include <cstddef>
 
 #include "spoofguard/runtime/alarm.hpp"
@@ -19,22 +19,35 @@ namespace spoofguard::runtime {
 template <typename Scalar>
 struct TickResult {
   Command<Scalar> command;            ///< to apply now, until the next tick: u_k = [v, delta]
-  PathProjection<Scalar> projection;  ///< the estimated pose x^_k projected on the path (d, psi of (2))
+  PathProjection<Scalar> projection;  ///< the steered pose (x^_k, or decide's argument) projected on the path (d, psi of (2))
   StepStatus follower = StepStatus::kOk;  ///< PathFollower::step: kOk, kPathEnd (stop), or a safe command
-  StepStatus observer = StepStatus::kOk;  ///< Observer::step: kOk, kMeasurementNotFinite (y_k skipped), ...
+  StepStatus observer = StepStatus::kOk;  ///< Observer::step of this tick: kOk, kMeasurementNotFinite (predicted only), ...
   bool alarm = false;                 ///< AttackAlarm on theta^_k
 };
 
-/// Observer (21)/(22) + path follower (2), (15)-(16) + attack alarm, fed back through the estimate:
+/// Observer (21)/(22) + path follower (2), (15)-(16) + attack alarm, fed back through the estimate.
+/// A tick is two halves:
 ///
-///   tick(y_k):  u_k = follower(x^_k)          the command from the estimate held for step k
-///               alarm.update(theta^_k)
-///               observer.step(y_k, u_k)       x^_{k+1}, theta^_{k+1}
+///   decide():        u_k = follower(x^_k)          the command from the estimate held for step k
+///                    alarm.update(theta^_k)
+///   observe(y_k, u): observer.step(y_k, u)         x^_{k+1}, theta^_{k+1}; u = the input over [k, k+1]
 ///
-/// The observer's input is the command applied, so odometry is the commanded (v, delta). A vehicle
-/// with measured wheel speed and steering angle calls tick(y_k, u_measured) after applying the
-/// command of the previous tick (see tick below). Gains and path must outlive the loop. No heap,
-/// no exceptions: every failure is a StepStatus in the TickResult.
+/// and the firmware calls one of two ticks every dt (docs/firmware.md):
+///
+///   tick(y_k)                      commanded input as odometry: decide(), then observe(y_k, u_k).
+///   tick(y_k, u^meas_[k-1,k])      measured odometry (wheel speed, steering angle) over the interval
+///                                  that just elapsed: observe(y_{k-1}, u^meas_[k-1,k]) with the
+///                                  measurement kept from the previous tick, then decide(), then keep
+///                                  y_k. The observer's step from k-1 to k needs the input over
+///                                  [k-1, k], which is measured only at k: deferring the step by one
+///                                  tick makes it causal without lagging the input, so the estimates
+///                                  are those of observe(y_{k-1}, u^meas_[k-1,k]) at k-1, one tick later
+///                                  in where the step happens. The first tick after start() has no
+///                                  elapsed interval (decide only).
+///
+/// A simulator calls decide(), moves the plant over [k, k+1], measures the odometry of that interval
+/// and calls observe(y_k, odometry): the numbers of the odometry tick. Gains and path must outlive
+/// the loop. No heap, no exceptions: every failure is a StepStatus in the TickResult.
 template <typename Scalar, int N, int M, int Q, std::size_t PathCapacity>
 class ControlLoop {
  public:
@@ -51,33 +64,55 @@ class ControlLoop {
   ControlLoop(const GainsType& gains, const PathType&& path) = delete;
 
   /// Observer::initialize from the first (unattacked) measurement and a prior pose; on success the
-  /// alarm and the follower start afresh, on failure nothing changes (the status says why).
+  /// alarm and the follower start afresh and no measurement is kept (the next odometry tick has no
+  /// elapsed interval); on failure nothing changes (the status says why).
   StepStatus start(const OutputVector& y0, const StateVector& prior) noexcept {
     const StepStatus status = observer_.initialize(y0, prior);
     if (status == StepStatus::kOk) {
       alarm_.reset();
       follower_.reset();
+      has_kept_measurement_ = false;
     }
     return status;
   }
 
-  /// One tick with the commanded input as odometry (the class comment). y_k may hold NaN for a
-  /// dropped sample: the observer then predicts (kMeasurementNotFinite) and the command still comes.
+  /// The first half of a tick: the follower on the estimate x^_k, then the alarm on theta^_k.
   /// Before a successful start() there is no estimate to steer by: the command is a stop
-  /// (v = 0, delta = 0) and both statuses are kNotInitialized.
+  /// (v = 0, delta = 0) and both statuses are kNotInitialized. The observer status is kOk otherwise
+  /// (decide does not step the observer).
+  TickResult<Scalar> decide() noexcept { return decide_on(observer_.state_estimate()); }
+
+  /// decide() steering by a pose the caller gives (measurement feedback: the controller is fed a
+  /// measured pose, the alarm still reads theta^_k). Not initialized: a stop, as decide().
+  TickResult<Scalar> decide(const StateVector& steering_pose) noexcept { return decide_on(steering_pose); }
+
+  /// The second half: observer.step(y_k, input), input = what moved the vehicle over [k, k+1]
+  /// (the command, or the odometry of that interval). y_k may hold NaN for a dropped sample: the
+  /// observer then predicts only (kMeasurementNotFinite).
+  StepStatus observe(const OutputVector& y, const Input& input) noexcept { return observer_.step(y, input); }
+
+  /// One tick with the commanded input as odometry: decide(), then observe(y_k, u_k). y_k may hold
+  /// NaN for a dropped sample: the observer then predicts and the command still comes.
   TickResult<Scalar> tick(const OutputVector& y) noexcept {
-    TickResult<Scalar> result = command_from_estimate();
+    TickResult<Scalar> result = decide();
     if (result.follower == StepStatus::kNotInitialized) return result;
-    const Input u{result.command.v, result.command.delta};
-    result.observer = observer_.step(y, u);
+    result.observer = observe(y, Input{result.command.v, result.command.delta});
     return result;
   }
 
-  /// One tick with a measured input (odometry) in place of the command for the observer.
-  TickResult<Scalar> tick(const OutputVector& y, const Input& odometry) noexcept {
-    TickResult<Scalar> result = command_from_estimate();
+  /// One tick with measured odometry over the interval that just elapsed (the class comment): the
+  /// deferred observer step with the kept measurement, decide(), keep y. result.observer is the
+  /// deferred step's status (kOk on the first tick after start(), which has no step).
+  TickResult<Scalar> tick(const OutputVector& y, const Input& odometry_over_elapsed_interval) noexcept {
+    StepStatus stepped = StepStatus::kOk;
+    if (observer_.initialized() && has_kept_measurement_) {
+      stepped = observe(kept_measurement_, odometry_over_elapsed_interval);
+    }
+    TickResult<Scalar> result = decide();
     if (result.follower == StepStatus::kNotInitialized) return result;
-    result.observer = observer_.step(y, odometry);
+    result.observer = stepped;
+    kept_measurement_ = y;
+    has_kept_measurement_ = true;
     return result;
   }
 
@@ -87,7 +122,7 @@ class ControlLoop {
   const AttackAlarm<Scalar>& alarm() const noexcept { return alarm_; }
 
  private:
-  TickResult<Scalar> command_from_estimate() noexcept {
+  TickResult<Scalar> decide_on(const StateVector& steering_pose) noexcept {
     TickResult<Scalar> result;
     if (!observer_.initialized()) {
       result.command = Command<Scalar>{Scalar(0), Scalar(0), false};
@@ -95,7 +130,7 @@ class ControlLoop {
       result.observer = StepStatus::kNotInitialized;
       return result;
     }
-    result.follower = follower_.step(observer_.state_estimate(), result.command, result.projection);
+    result.follower = follower_.step(steering_pose, result.command, result.projection);
     result.alarm = alarm_.update(observer_.attack_estimate());
     return result;
   }
@@ -103,6 +138,8 @@ class ControlLoop {
   ObserverType observer_;
   PathFollower<Scalar, PathCapacity> follower_;
   AttackAlarm<Scalar> alarm_;
+  OutputVector kept_measurement_{};  ///< y_{k-1} for the deferred step of the odometry tick (NaN: dropped)
+  bool has_kept_measurement_ = false;
 };
 
 }  // namespace spoofguard::runtime

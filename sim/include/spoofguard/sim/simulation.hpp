@@ -36,6 +36,12 @@ struct SimulationOptions {
   bool record_detector_trace = false;   ///< per-step |theta^| and the anchor's statistic (calibration; needs the anchor)
   bool run_chi_square = false;          ///< run the chi-square anchor beside the observer (campaigns; an EKF per step)
   ChiSquareSettings chi_square;         ///< its settings
+
+  /// Throws common::InvalidOption naming the field: a detector trace without the anchor, a
+  /// chi_square window < 1, a false-alarm probability outside (0, 1), a negative or
+  /// non-finite process noise, a measurement noise floor not > 0.
+  /// simulate() calls it before any work.
+  void validate() const;
 };
 
 /// Per-step detector inputs, for choosing thresholds after the fact (spoofguard-sim --calibrate).
@@ -57,7 +63,8 @@ struct SimulationResult {
   std::size_t rows() const { return columns.empty() ? 0 : columns.front().size(); }
 };
 
-/// Runs the scenario with the given candidate gains. Throws common::InputError for what the
+/// Runs the scenario with the given candidate gains. Throws common::InvalidOption for options that
+/// fail SimulationOptions::validate(), common::InputError for what the
 /// simulator cannot run (a model kind other than car_like, unsupported sizes) and
 /// common::NumericalError when the gains cannot be turned into observer matrices.
 SimulationResult simulate(const models::Scenario& scenario, const models::GainsRecord& gains,

@@ -1,0 +1,41 @@
+#pragma once
+// The random disturbances of a scenario (docs/scenarios.md): measurement noise, dropouts and the
+// odometry error, each from its own stream of the scenario seed. Public so that a second route (a
+// test's own loop over runtime::ControlLoop) draws the very samples the simulator draws.
+#include <Eigen/Dense>
+#include <cstdint>
+#include <random>
+
+#include "spoofguard/models/scenario.hpp"
+
+namespace spoofguard::sim {
+
+/// One object per run, called once per step in the simulator's order: add_measurement_noise(y_k),
+/// dropped(k), then measured_input(u_k) for the odometry of the interval [k, k+1]. Switching one
+/// disturbance on does not change the samples of another (separate streams and distributions).
+class Disturbances {
+ public:
+  /// Keeps a reference to the scenario: it must outlive this object.
+  explicit Disturbances(const models::Scenario& scenario);
+  Disturbances(const models::Scenario&& scenario) = delete;
+
+  /// y += noise_std .* N(0, 1) per output whose std is positive.
+  void add_measurement_noise(Eigen::VectorXd& y);
+  /// True when the sample of this step is lost (a burst of dropouts started at this or an earlier
+  /// step). Never at step 0: the observer initializes from y_0.
+  bool dropped(int step);
+  /// What the odometry reports for the applied input u = (v, delta) over one interval: speed scale
+  /// error and noise, steering bias and noise ([odometry]); u itself without odometry error.
+  Eigen::Vector2d measured_input(const Eigen::Vector2d& u);
+
+ private:
+  const models::Scenario& scenario_;
+  std::mt19937_64 measurement_, dropout_, odometry_;
+  // One distribution per stream: std::normal_distribution caches the second value of each pair it
+  // draws, so a shared one would hand a sample of one stream to the other.
+  std::normal_distribution<double> measurement_normal_{0.0, 1.0}, odometry_normal_{0.0, 1.0};
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  int dropout_left_ = 0;
+};
+
+}  // namespace spoofguard::sim
