@@ -1,5 +1,7 @@
 // ControlLoop: one tick is the follower on x^_k, the alarm on theta^_k, then the observer step
-// with y_k and the command, the same as composing the three units by hand (the simulator's order).
+// with y_k and the command, the same as composing the three units by hand; decide() and observe()
+// are its halves; the odometry tick defers the observer step until the interval's odometry is
+// measured, and with perfect odometry gives the commanded tick's estimates one tick later.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -79,29 +81,187 @@ TEST(ControlLoop, DroppedSampleStillCommandsAndPredicts) {
   EXPECT_NEAR(loop.observer().state_estimate()[0], x[0] + gains.dt * tick.command.v * std::cos(x[2]), 1e-12);
 }
 
-TEST(ControlLoop, OdometryOverloadFeedsTheMeasuredInputToTheObserver) {
+TEST(ControlLoop, DecideThenObserveIsATick) {
+  const auto gains = paper_gains_by_hand<double>();
+  const auto path = square_path();
+  rt::ControlLoop<double, 3, 2, 2, kCapacity> whole(gains, path), halves(gains, path);
+  const rt::CarLikeDynamics<double> car(gains.dt, gains.vehicle.wheelbase);
+  std::array<double, 3> x{1.0, -2.0, 0.2};
+  ASSERT_EQ(whole.start(measure(x, 0), x), rt::StepStatus::kOk);
+  ASSERT_EQ(halves.start(measure(x, 0), x), rt::StepStatus::kOk);
+  int alarms = 0;
+  for (int k = 0; k < 1500; ++k) {
+    const auto y = measure(x, k);
+    const rt::TickResult<double> tick = whole.tick(y);
+    rt::TickResult<double> decided = halves.decide();
+    decided.observer = halves.observe(y, {decided.command.v, decided.command.delta});
+    ASSERT_EQ(decided.command.v, tick.command.v) << "step " << k;
+    ASSERT_EQ(decided.command.delta, tick.command.delta) << "step " << k;
+    ASSERT_EQ(decided.projection.d, tick.projection.d) << "step " << k;
+    ASSERT_EQ(decided.follower, tick.follower);
+    ASSERT_EQ(decided.observer, tick.observer);
+    ASSERT_EQ(decided.alarm, tick.alarm);
+    ASSERT_EQ(halves.observer().state_estimate(), whole.observer().state_estimate());
+    ASSERT_EQ(halves.observer().attack_estimate(), whole.observer().attack_estimate());
+    alarms += tick.alarm ? 1 : 0;
+    x = car.step(x, {tick.command.v, tick.command.delta});
+  }
+  EXPECT_GT(alarms, 0);
+}
+
+// Perfect odometry (the measured input of [k-1, k] is the command u_{k-1}): the deferred step of
+// tick(y_k, u_{k-1}) is the commanded tick's observer.step(y_{k-1}, u_{k-1}), one tick later. Same
+// commands, same alarms, and after tick k the odometry loop holds what the commanded one held
+// after tick k - 1 (x^_k), bit for bit.
+TEST(ControlLoop, PerfectOdometryTickEqualsTheCommandedTickOneTickLater) {
+  const auto gains = paper_gains_by_hand<double>();
+  const auto path = square_path();
+  rt::ControlLoop<double, 3, 2, 2, kCapacity> commanded(gains, path), odometry(gains, path);
+  const rt::CarLikeDynamics<double> car(gains.dt, gains.vehicle.wheelbase);
+  std::array<double, 3> x{1.0, -2.0, 0.2};
+  ASSERT_EQ(commanded.start(measure(x, 0), x), rt::StepStatus::kOk);
+  ASSERT_EQ(odometry.start(measure(x, 0), x), rt::StepStatus::kOk);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::array<double, 2> previous_command{nan, nan};  // the first tick has no elapsed interval
+  int alarms = 0;
+  for (int k = 0; k < 1500; ++k) {
+    const auto y = measure(x, k);
+    const auto x_hat_k = commanded.observer().state_estimate();
+    const auto theta_hat_k = commanded.observer().attack_estimate();
+    const rt::TickResult<double> a = commanded.tick(y);
+    const rt::TickResult<double> b = odometry.tick(y, previous_command);
+    ASSERT_EQ(b.command.v, a.command.v) << "step " << k;
+    ASSERT_EQ(b.command.delta, a.command.delta) << "step " << k;
+    ASSERT_EQ(b.projection.d, a.projection.d) << "step " << k;
+    ASSERT_EQ(b.alarm, a.alarm) << "step " << k;
+    ASSERT_EQ(odometry.observer().state_estimate(), x_hat_k) << "step " << k;
+    ASSERT_EQ(odometry.observer().attack_estimate(), theta_hat_k) << "step " << k;
+    ASSERT_EQ(b.observer, rt::StepStatus::kOk);
+    alarms += b.alarm ? 1 : 0;
+    previous_command = {a.command.v, a.command.delta};
+    x = car.step(x, {a.command.v, a.command.delta});
+  }
+  EXPECT_GT(alarms, 0) << "the ramp attack must raise the alarm, or the comparison saw no alarm";
+}
+
+TEST(ControlLoop, FirstOdometryTickAfterStartOnlyDecides) {
   const auto gains = paper_gains_by_hand<double>();
   const auto path = square_path();
   rt::ControlLoop<double, 3, 2, 2, kCapacity> loop(gains, path);
   const std::array<double, 3> x{1.0, -2.0, 0.0};
   ASSERT_EQ(loop.start(measure(x, 0), x), rt::StepStatus::kOk);
-  // Wheels report 1.5 m/s straight ahead, whatever was commanded: x^ advances by dt * 1.5.
-  const rt::TickResult<double> tick = loop.tick(measure(x, 0), {1.5, 0.0});
+  const auto estimate = loop.observer().state_estimate();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // No interval has elapsed: the odometry argument is not read (a NaN would be kInputNotFinite).
+  const rt::TickResult<double> tick = loop.tick(measure(x, 0), {nan, nan});
+  EXPECT_EQ(tick.observer, rt::StepStatus::kOk);
+  EXPECT_EQ(tick.follower, rt::StepStatus::kOk);
+  EXPECT_GT(tick.command.v, 0.0);
+  EXPECT_EQ(loop.observer().state_estimate(), estimate);
+}
+
+TEST(ControlLoop, OdometryTickStepsWithTheKeptMeasurementAndTheMeasuredInput) {
+  const auto gains = paper_gains_by_hand<double>();
+  const auto path = square_path();
+  rt::ControlLoop<double, 3, 2, 2, kCapacity> loop(gains, path);
+  rt::Observer<double, 3, 2, 2> observer(gains);
+  const std::array<double, 3> x{1.0, -2.0, 0.0};
+  ASSERT_EQ(loop.start(measure(x, 0), x), rt::StepStatus::kOk);
+  ASSERT_EQ(observer.initialize(measure(x, 0), x), rt::StepStatus::kOk);
+  const std::array<double, 2> y0{1.25, -2.5}, y1{1.5, -2.0};
+  loop.tick(y0, {0.0, 0.0});
+  // Wheels report 1.5 m/s straight ahead over [0, 1], whatever was commanded: the step is
+  // observer.step(y_0, (1.5, 0)), and x^ advances by dt * 1.5 (the paper's gains do not correct x^).
+  const rt::TickResult<double> tick = loop.tick(y1, {1.5, 0.0});
   EXPECT_EQ(tick.observer, rt::StepStatus::kOk);
   EXPECT_NE(tick.command.v, 1.5);
+  ASSERT_EQ(observer.step(y0, {1.5, 0.0}), rt::StepStatus::kOk);
+  EXPECT_EQ(loop.observer().state_estimate(), observer.state_estimate());
+  EXPECT_EQ(loop.observer().attack_estimate(), observer.attack_estimate());
   EXPECT_NEAR(loop.observer().state_estimate()[0], x[0] + gains.dt * 1.5, 1e-12);
+}
+
+TEST(ControlLoop, DroppedKeptSamplePredictsOnly) {
+  const auto gains = paper_gains_by_hand<double>();
+  const auto path = square_path();
+  rt::ControlLoop<double, 3, 2, 2, kCapacity> loop(gains, path);
+  const std::array<double, 3> x{1.0, -2.0, 0.3};
+  ASSERT_EQ(loop.start(measure(x, 0), x), rt::StepStatus::kOk);
+  rt::Observer<double, 3, 2, 2> observer(gains);
+  ASSERT_EQ(observer.initialize(measure(x, 0), x), rt::StepStatus::kOk);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const rt::TickResult<double> dropped = loop.tick({nan, 0.0}, {0.0, 0.0});
+  EXPECT_EQ(dropped.observer, rt::StepStatus::kOk) << "the dropped sample is only kept at this tick";
+  const auto theta_hat = loop.observer().attack_estimate();
+  const rt::TickResult<double> next = loop.tick(measure(x, 1), {2.0, 0.0});
+  EXPECT_EQ(next.observer, rt::StepStatus::kMeasurementNotFinite);
+  EXPECT_EQ(next.follower, rt::StepStatus::kOk);
+  EXPECT_EQ(loop.observer().attack_estimate(), theta_hat);
+  ASSERT_EQ(observer.step({nan, 0.0}, {2.0, 0.0}), rt::StepStatus::kMeasurementNotFinite);
+  EXPECT_EQ(loop.observer().state_estimate(), observer.state_estimate());
+  EXPECT_EQ(loop.observer().filter_state(), observer.filter_state());
+  // Dead reckoning (4)-(6) with the odometry: x^ moved by dt v cos(phi^), y^ by dt v sin(phi^).
+  EXPECT_NEAR(loop.observer().state_estimate()[0], x[0] + gains.dt * 2.0 * std::cos(x[2]), 1e-12);
+  EXPECT_NEAR(loop.observer().state_estimate()[1], x[1] + gains.dt * 2.0 * std::sin(x[2]), 1e-12);
+}
+
+TEST(ControlLoop, StartForgetsTheKeptMeasurement) {
+  const auto gains = paper_gains_by_hand<double>();
+  const auto path = square_path();
+  rt::ControlLoop<double, 3, 2, 2, kCapacity> loop(gains, path);
+  const std::array<double, 3> x{1.0, -2.0, 0.0};
+  ASSERT_EQ(loop.start(measure(x, 0), x), rt::StepStatus::kOk);
+  loop.tick(measure(x, 0), {0.0, 0.0});
+  loop.tick(measure(x, 1), {1.0, 0.0});
+  ASSERT_EQ(loop.start(measure(x, 0), x), rt::StepStatus::kOk);
+  const auto estimate = loop.observer().state_estimate();
+  loop.tick(measure(x, 0), {3.0, 0.0});
+  EXPECT_EQ(loop.observer().state_estimate(), estimate) << "a restart has no elapsed interval to step over";
+}
+
+TEST(ControlLoop, DecideOnAPoseSteersByItAndAlarmsOnTheEstimate) {
+  const auto gains = paper_gains_by_hand<double>();
+  const auto path = square_path();
+  rt::ControlLoop<double, 3, 2, 2, kCapacity> loop(gains, path);
+  rt::PathFollower<double, kCapacity> follower(path, gains.vehicle, gains.controller);
+  rt::AttackAlarm<double> alarm(gains.alarm);
+  const std::array<double, 3> x{1.0, -2.0, 0.2};
+  ASSERT_EQ(loop.start(measure(x, 0), x), rt::StepStatus::kOk);
+  // theta^ far above the threshold: the alarm reads the estimate, not the steered pose.
+  const auto& observer = loop.observer();
+  ASSERT_EQ(loop.observer().set_state(observer.state_estimate(), observer.filter_state(), observer.filter_estimate(),
+                                      {5.0, 0.0}),
+            rt::StepStatus::kOk);
+  const std::array<double, 3> pose{20.0, 3.0, -0.4};  // far from x^
+  for (int k = 0; k < 2 * gains.alarm.on_steps + 2; ++k) {
+    const rt::TickResult<double> tick = loop.decide(pose);
+    rt::Command<double> command;
+    rt::PathProjection<double> projection;
+    ASSERT_EQ(tick.follower, follower.step(pose, command, projection));
+    ASSERT_EQ(tick.command.v, command.v);
+    ASSERT_EQ(tick.command.delta, command.delta);
+    ASSERT_EQ(tick.projection.d, projection.d);
+    ASSERT_EQ(tick.alarm, alarm.update(loop.observer().attack_estimate()));
+    ASSERT_EQ(tick.observer, rt::StepStatus::kOk);
+  }
+  EXPECT_TRUE(loop.alarm().raised());
+  EXPECT_NEAR(loop.decide(pose).projection.d, 3.0, 1e-9) << "the pose is 3 m left of the first side";
 }
 
 TEST(ControlLoop, BeforeStartItStopsAndSaysWhy) {
   const auto gains = paper_gains_by_hand<double>();
   const auto path = square_path();
   rt::ControlLoop<double, 3, 2, 2, kCapacity> loop(gains, path);
-  for (const rt::TickResult<double>& tick : {loop.tick({0.0, 0.0}), loop.tick({0.0, 0.0}, {1.0, 0.1})}) {
+  for (const rt::TickResult<double>& tick : {loop.tick({0.0, 0.0}), loop.tick({0.0, 0.0}, {1.0, 0.1}),
+                                             loop.tick({0.0, 0.0}, {1.0, 0.1}), loop.decide(),
+                                             loop.decide({1.0, 2.0, 0.0})}) {
     EXPECT_EQ(tick.observer, rt::StepStatus::kNotInitialized);
     EXPECT_EQ(tick.follower, rt::StepStatus::kNotInitialized);
     EXPECT_EQ(tick.command.v, 0.0);
     EXPECT_EQ(tick.command.delta, 0.0);
+    EXPECT_FALSE(tick.alarm);
   }
+  EXPECT_EQ(loop.observe({0.0, 0.0}, {1.0, 0.1}), rt::StepStatus::kNotInitialized);
   EXPECT_FALSE(loop.observer().initialized());
 }
 
