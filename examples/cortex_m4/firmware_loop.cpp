@@ -47,8 +47,8 @@ extern "C" uint8_t spoofguard_start(const float y0[SPOOFGUARD_OUTPUTS], const fl
   return static_cast<uint8_t>(firmware::g_spoofguard_loop.start(to_vector(y0), prior_pose));
 }
 
-extern "C" spoofguard_tick_result spoofguard_tick(const float y[SPOOFGUARD_OUTPUTS]) {
-  const rt::TickResult<float> tick = firmware::g_spoofguard_loop.tick(to_vector(y));
+extern "C" spoofguard_tick_result spoofguard_tick(const float y[SPOOFGUARD_OUTPUTS], const float odometry[2]) {
+  const rt::TickResult<float> tick = firmware::g_spoofguard_loop.tick(to_vector(y), {odometry[0], odometry[1]});
   return spoofguard_tick_result{tick.command.v, tick.command.delta, static_cast<uint8_t>(tick.follower),
                                 static_cast<uint8_t>(tick.observer), static_cast<uint8_t>(tick.alarm ? 1 : 0)};
 }

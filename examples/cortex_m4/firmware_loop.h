@@ -23,9 +23,12 @@ typedef struct {
    [x, y, heading]. Returns a runtime::StepStatus (0 ok). */
 uint8_t spoofguard_start(const float y0[SPOOFGUARD_OUTPUTS], const float prior[3]);
 
-/* One control tick (every dt of the gains): the command from the estimate, the alarm, then the
-   observer step with this measurement. A NaN in y marks a dropped sample. */
-spoofguard_tick_result spoofguard_tick(const float y[SPOOFGUARD_OUTPUTS]);
+/* One control tick (every dt of the gains), called after the sensors are read: odometry is the
+   wheel speed [m/s] and steering angle [rad] measured over the interval since the previous tick.
+   The observer first steps over that interval with the measurement kept from the previous tick,
+   then the command comes from the estimate, then the alarm; y is kept for the next tick
+   (observer_status is that step's). A NaN in y marks a dropped sample. */
+spoofguard_tick_result spoofguard_tick(const float y[SPOOFGUARD_OUTPUTS], const float odometry[2]);
 
 #ifdef __cplusplus
 }

@@ -1,6 +1,7 @@
 // The firmware's main loop: SysTick every dt of the gains; each interrupt wakes the loop, which
-// reads the pose sensors, runs one spoofguard tick and writes the actuators. The sensors and
-// actuators are volatile globals standing in for a board's drivers.
+// reads the pose sensors and the wheel odometry of the interval since the previous tick, runs one
+// spoofguard tick and writes the actuators. The sensors and actuators are volatile globals
+// standing in for a board's drivers.
 #include <cstdint>
 
 #include "car_like_heading_gains.hpp"
@@ -16,6 +17,7 @@ volatile std::uint32_t& reg(std::uintptr_t address) { return *reinterpret_cast<v
 }  // namespace
 
 volatile float g_sensor_pose[SPOOFGUARD_OUTPUTS];  // written by the sensor drivers
+volatile float g_odometry[2];                      // wheel speed, steering angle over the last interval
 volatile float g_actuator_command[2];              // read by the motor and steering drivers
 volatile std::uint8_t g_status[3];                 // follower, observer, alarm of the last tick
 volatile std::uint32_t g_systicks;
@@ -41,7 +43,8 @@ int main() {
     g_overruns = g_overruns + (now - seen - 1u);
     seen = now;
     for (int i = 0; i < SPOOFGUARD_OUTPUTS; ++i) y[i] = g_sensor_pose[i];
-    const spoofguard_tick_result result = spoofguard_tick(y);
+    const float odometry[2] = {g_odometry[0], g_odometry[1]};
+    const spoofguard_tick_result result = spoofguard_tick(y, odometry);
     g_actuator_command[0] = result.v;
     g_actuator_command[1] = result.delta;
     g_status[0] = result.follower_status;

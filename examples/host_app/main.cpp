@@ -1,6 +1,8 @@
 // A short closed loop on the host with the generated gains: a car-like plant (4)-(6), measured
-// pose y = C x (the heading model measures x, y and phi), and spoofguard's control loop fed back
-// through the observer. It starts 1 m beside a circle of radius 20 m and must settle on it.
+// pose y = C x (the heading model measures x, y and phi), wheel odometry, and spoofguard's control
+// loop fed back through the observer: every dt the firmware's odometry tick tick(y_k, odometry),
+// the odometry measured over the interval since the previous tick (docs/firmware.md, "One tick").
+// It starts 1 m beside a circle of radius 20 m and must settle on it.
 // Exit 0 when the vehicle ends within 0.2 m of the path with every tick reporting ok, else 1.
 #include <cmath>
 #include <cstdio>
@@ -43,12 +45,14 @@ int main() {
   const int steps = static_cast<int>(30.0 / gains.dt);
   int faulty_ticks = 0;
   double d_first = 0.0, d_last = 0.0;
+  rt::Vector<double, 2> odometry{};  // the wheels over the elapsed interval (none before the first tick)
   for (int k = 0; k < steps; ++k) {
-    const rt::TickResult<double> tick = loop.tick(measure(x));
+    const rt::TickResult<double> tick = loop.tick(measure(x), odometry);
     if (tick.follower != rt::StepStatus::kOk || tick.observer != rt::StepStatus::kOk) ++faulty_ticks;
     if (k == 0) d_first = tick.projection.d;
     d_last = tick.projection.d;
     x = plant.step(x, {tick.command.v, tick.command.delta});
+    odometry = {tick.command.v, tick.command.delta};  // this plant's wheels turn as commanded
   }
   const double distance = std::hypot(x[0], x[1]) - kRadius;
   std::printf("host_app: %d ticks of %.3f s; estimated path error %.3f m -> %.3f m; "

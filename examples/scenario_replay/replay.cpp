@@ -2,7 +2,10 @@
 // SPOOFGUARD_REPLAY_SCALAR (float or double), on whatever CPU this is built for: the plant (4)-(6)
 // and the attack theta_k are replayed in double from the run's trajectory.csv, the control loop
 // (observer + follower + alarm) runs in the chosen scalar, exactly as firmware would
-// (docs/firmware.md, "Float on a real ARM instruction set").
+// (docs/firmware.md, "Float on a real ARM instruction set"): every tick is the odometry tick
+// tick(y_k, odometry over [k-1, k]), the call sequence the simulator's numbers are those of, with the
+// wheels reporting the command applied over that interval (the replayed scenarios have no odometry
+// error).
 //
 //   scenario_replay TRAJECTORY.csv PATH.csv open|closed OUT.csv
 //
@@ -193,6 +196,7 @@ int main(int argc, char** argv) {
   std::fprintf(out, ",d,d_fb,v,delta,alarm\n");
 
   const int t_column = run.column("t");
+  rt::Vector<Scalar, 2> odometry{};  // over the interval that just elapsed; none before the first tick
   for (std::size_t k = 0; k < run.rows.size(); ++k) {
     const std::vector<double>& row = run.rows[k];
     const rt::Vector<double, M> clean = noise_free(x, row);
@@ -205,9 +209,10 @@ int main(int argc, char** argv) {
       const double noise = row[static_cast<std::size_t>(c_y[i])] - recorded_clean[static_cast<std::size_t>(i)];
       y[static_cast<std::size_t>(i)] = static_cast<Scalar>(clean[static_cast<std::size_t>(i)] + noise);
     }
+    // The deferred observer step over [k-1, k] with y_{k-1} and the odometry, then the decision on x^_k.
+    const rt::TickResult<Scalar> tick = loop.tick(y, odometry);
     const rt::Vector<Scalar, N> x_hat = loop.observer().state_estimate();
     const auto theta_hat = loop.observer().attack_estimate();
-    const rt::TickResult<Scalar> tick = loop.tick(y);
     if (tick.observer != rt::StepStatus::kOk && tick.observer != rt::StepStatus::kMeasurementNotFinite) {
       std::fclose(out);
       return fail("the observer failed at row " + std::to_string(k + 1) + ": " + rt::to_string(tick.observer));
@@ -225,6 +230,7 @@ int main(int argc, char** argv) {
                  static_cast<double>(tick.command.v), static_cast<double>(tick.command.delta), tick.alarm ? 1 : 0);
     if (tick.follower == rt::StepStatus::kPathEnd) break;
     x = plant.step(x, {static_cast<double>(tick.command.v), static_cast<double>(tick.command.delta)});
+    odometry = {tick.command.v, tick.command.delta};
   }
   if (std::fclose(out) != 0) return fail(std::string(out_file) + ": write failed");
   return 0;

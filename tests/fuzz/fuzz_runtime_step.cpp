@@ -2,7 +2,9 @@
 // picks the scalar (bit 0: float or double) and the path (bit 1: a closed square or an open L, whose
 // end stops the vehicle). Then records of 5 numbers, raw 8-byte patterns (NaN, Inf, subnormals and
 // 1e308 all come): the first is y_0 (2) and the prior pose (3); every later one is y (2), odometry
-// (v, delta) and a number whose sign says whether the odometry overload is used.
+// (v, delta) and a number that picks the call: its sign bit set, the odometry tick
+// tick(y, odometry) (the observer step deferred to the kept measurement); else its lowest bit set,
+// the halves decide() then observe(y, odometry); else tick(y) with the command as odometry.
 //
 // After every tick the control loop must keep the promises of status.hpp, observer.hpp and
 // control_loop.hpp:
@@ -109,9 +111,25 @@ void run(Bytes bytes, bool open_path) {
   for (int tick = 0; tick < 4096 && bytes.has(kRecord); ++tick) {
     const std::array<T, 2> y{static_cast<T>(bytes.number()), static_cast<T>(bytes.number())};
     const std::array<T, 2> odometry{static_cast<T>(bytes.number()), static_cast<T>(bytes.number())};
-    const bool use_odometry = std::signbit(bytes.number());
+    const double pick = bytes.number();
+    std::uint64_t pick_bits = 0;
+    std::memcpy(&pick_bits, &pick, sizeof pick_bits);
     const auto before = snapshot<T>(loop.observer());
-    const rt::TickResult<T> result = use_odometry ? loop.tick(y, odometry) : loop.tick(y);
+    rt::TickResult<T> result;
+    if (std::signbit(pick)) {
+      result = loop.tick(y, odometry);
+    } else if (pick_bits & 1u) {
+      result = loop.decide();
+      require(snapshot<T>(loop.observer()) == before, "decide() changed the observer's state");
+      const rt::StepStatus observed = loop.observe(y, odometry);
+      if (result.follower != rt::StepStatus::kNotInitialized) {
+        result.observer = observed;
+      } else {
+        require(observed == rt::StepStatus::kNotInitialized, "observe() before start did not say so");
+      }
+    } else {
+      result = loop.tick(y);
+    }
     const auto after = snapshot<T>(loop.observer());
 
     require(finite(after.x_hat) && finite(after.w) && finite(after.w_hat) && finite(after.theta_hat),

@@ -1,6 +1,8 @@
 // Zero heap allocations in the step functions: global operator new/delete are replaced in this
 // executable and count every allocation, and (outside sanitizer builds, whose runtime owns malloc)
-// so are malloc, calloc and realloc; the counter tests show both hooks see what they should.
+// so are malloc, calloc and realloc; the counter tests show both hooks see what they should. Where
+// the malloc hook cannot count (a control malloc is not counted), the malloc half of a test says
+// "not checked" (skipped) after the operator new half has been checked, never a pass.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -96,6 +98,30 @@ void* volatile g_sink = nullptr;  // makes an allocation observable, so it canno
 
 using spoofguard::test_support::paper_gains_by_hand;
 
+/// Whether a control malloc moves the malloc counter (it cannot in a sanitizer build, whose
+/// runtime owns malloc).
+bool malloc_counter_counts() {
+  const long before = g_malloc_calls.load();
+  void* p = std::malloc(24);
+  g_sink = p;
+  std::free(p);
+  return g_malloc_calls.load() - before == 1;
+}
+
+/// The malloc half of an allocation proof: zero calls, or "not checked" (a skip with the reason)
+/// when the counter provably cannot count. In a build that hooks malloc a counter that misses the
+/// control malloc is a failure, not a skip. Call it last: a skip ends the test, and any failure
+/// recorded before it still fails the test (GoogleTest reports a failed test that also skipped as
+/// failed).
+void expect_no_malloc_calls(long calls) {
+  if (!kMallocHooked && !malloc_counter_counts()) {
+    GTEST_SKIP() << "malloc/calloc/realloc not checked: the sanitizer runtime owns malloc and a control "
+                    "malloc was not counted (operator new/delete were checked: zero)";
+  }
+  ASSERT_TRUE(malloc_counter_counts()) << "the malloc hook missed a control malloc";
+  EXPECT_EQ(calls, 0);
+}
+
 template <typename T>
 class AllocationTest : public ::testing::Test {};
 using Scalars = ::testing::Types<float, double>;
@@ -149,11 +175,11 @@ TYPED_TEST(AllocationTest, TenThousandStepsAllocateNothing) {
   const long after = g_allocations.load();
   const long mallocs_after = g_malloc_calls.load();
   EXPECT_EQ(after - before, 0);
-  EXPECT_EQ(mallocs_after - mallocs_before, 0);
   // the loop did real work (and the optimizer could not drop it)
   EXPECT_EQ(ok_steps, 10000);
   EXPECT_GT(alarms, 1000);
   EXPECT_LT(sum_d / T(10000), T(1));
+  expect_no_malloc_calls(mallocs_after - mallocs_before);
 }
 
 TEST(AllocationCounterTest, CountsAVectorAllocation) {
@@ -172,7 +198,9 @@ TEST(AllocationCounterTest, CountsAVectorAllocation) {
 }
 
 TEST(AllocationCounterTest, CountsMallocCallocAndRealloc) {
-  if (!kMallocHooked) GTEST_SKIP() << "sanitizer build: malloc belongs to the sanitizer runtime";
+  if (!kMallocHooked && !malloc_counter_counts()) {
+    GTEST_SKIP() << "not checked: the sanitizer runtime owns malloc and a control malloc was not counted";
+  }
   const long before = g_malloc_calls.load();
   void* p = std::malloc(16);
   g_sink = p;
@@ -196,14 +224,31 @@ TYPED_TEST(AllocationTest, ControlLoopTicksAllocateNothing) {
   rt::ControlLoop<T, 3, 2, 2, 2048> loop(g, path);
   const rt::CarLikeDynamics<T> car(g.dt, g.vehicle.wheelbase);
   std::array<T, 3> x{T(60), T(1), T(1.6)};
+  std::array<T, 2> odometry{T(0), T(0)};
   int ok_ticks = 0;
   loop.start({x[0], x[1]}, x);
+  // The three ways to run a tick, a third of the run each: tick(y), the odometry tick
+  // tick(y, odometry of the elapsed interval), decide() + observe().
   for (int k = 0; k < 10000; ++k) {
-    const rt::TickResult<T> tick = loop.tick({x[0], x[1]});
+    const std::array<T, 2> y{x[0], x[1]};
+    rt::TickResult<T> tick;
+    if (k < 3333) {
+      tick = loop.tick(y);
+    } else if (k < 6666) {
+      tick = loop.tick(y, odometry);
+    } else {
+      tick = loop.decide();
+      tick.observer = loop.observe(y, {tick.command.v, tick.command.delta});
+    }
     if (tick.follower == rt::StepStatus::kOk && tick.observer == rt::StepStatus::kOk) ++ok_ticks;
-    x = car.step(x, {tick.command.v, tick.command.delta});
+    odometry = {tick.command.v, tick.command.delta};
+    x = car.step(x, odometry);
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
-  EXPECT_EQ(g_malloc_calls.load() - mallocs_before, 0);
+  const rt::TickResult<T> steered = loop.decide(x);  // the measurement-feedback half
+  const long allocations = g_allocations.load() - before;
+  const long mallocs = g_malloc_calls.load() - mallocs_before;
+  EXPECT_EQ(allocations, 0);
   EXPECT_EQ(ok_ticks, 10000);
+  EXPECT_EQ(steered.follower, rt::StepStatus::kOk);
+  expect_no_malloc_calls(mallocs);
 }

@@ -7,3 +7,16 @@ spoofguard_add_test(sim_control_loop_equivalence_test SOURCES control_loop_equiv
   LIBS spoofguard::sim spoofguard::heading_gains)
 target_compile_definitions(sim_control_loop_equivalence_test PRIVATE
   SPOOFGUARD_HEADING_GAINS_RECORD="$<TARGET_PROPERTY:spoofguard_heading_gains,SPOOFGUARD_GAINS_RECORD>")
+
+# The measurement of docs/robustness.md, "Causal odometry: what changed": the old, lagged firmware
+# sequence against the odometry tick, on a campaign or the shipped scenarios. The test runs a few
+# campaign runs: the odometry tick must equal spoofguard-sim bit for bit on each (exit 1 otherwise).
+add_executable(sim_lagged_odometry_measurement lagged_odometry_measurement.cpp)
+target_link_libraries(sim_lagged_odometry_measurement PRIVATE spoofguard::campaign spoofguard::heading_gains)
+target_include_directories(sim_lagged_odometry_measurement PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
+target_compile_definitions(sim_lagged_odometry_measurement PRIVATE
+  SPOOFGUARD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SPOOFGUARD_HEADING_GAINS_RECORD="$<TARGET_PROPERTY:spoofguard_heading_gains,SPOOFGUARD_GAINS_RECORD>")
+spoofguard_warnings(sim_lagged_odometry_measurement)
+add_test(NAME sim_lagged_odometry_measurement
+         COMMAND sim_lagged_odometry_measurement --campaign "${PROJECT_SOURCE_DIR}/models/campaigns/odometry.toml" --runs 3)
