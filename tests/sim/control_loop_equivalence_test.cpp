@@ -28,22 +28,8 @@ namespace ss = spoofguard::sim;
 using spoofguard::test_support::firmware_loop;
 using spoofguard::test_support::FirmwareLog;
 using spoofguard::test_support::OdometryTiming;
-
-std::vector<fs::path> shipped_scenarios() {
-  std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(fs::path(SPOOFGUARD_SOURCE_DIR) / "models" / "scenarios")) {
-    if (entry.path().extension() == ".toml") files.push_back(entry.path());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
-/// The scenario's gains record; a scenario that names none (the heading model's) runs with the
-/// record synthesized at build time beside the compiled header.
-sm::GainsRecord gains_of(const sm::Scenario& scenario) {
-  const fs::path file = scenario.gains_file.empty() ? fs::path(SPOOFGUARD_HEADING_GAINS_RECORD) : scenario.gains_file;
-  return sm::load_gains_record(file, scenario.model);
-}
+using spoofguard::test_support::shipped_scenarios;
+using spoofguard::test_support::scenario_gains;
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
@@ -52,7 +38,7 @@ void expect_simulator_runs_the_firmware_loop(const sm::Scenario& s, const std::s
   SCOPED_TRACE(s.name + " (" + variant + ")");
   ASSERT_TRUE(std::isinf(s.replay_start)) << "the loop here does not replay outputs";
   ASSERT_EQ(s.attack_update, sm::AttackUpdate::kRealizable) << "the loop here runs the realizable (22)";
-  const sm::GainsRecord gains = gains_of(s);
+  const sm::GainsRecord gains = scenario_gains(s);
   const ss::SimulationResult sim = ss::simulate(s, gains);
   const FirmwareLog firmware = firmware_loop(s, gains, OdometryTiming::kInterval);
   ASSERT_EQ(firmware.names, sim.column_names);
@@ -134,8 +120,8 @@ TEST(ControlLoopEquivalence, TheLaggedSequenceIsNotTheSimulator) {
     sm::Scenario s = sm::load_scenario(file);
     add_odometry_error(s);
     s.duration = 20.0;
-    const ss::SimulationResult sim = ss::simulate(s, gains_of(s));
-    const FirmwareLog lagged = firmware_loop(s, gains_of(s), OdometryTiming::kLagged);
+    const ss::SimulationResult sim = ss::simulate(s, scenario_gains(s));
+    const FirmwareLog lagged = firmware_loop(s, scenario_gains(s), OdometryTiming::kLagged);
     ASSERT_EQ(lagged.rows(), sim.rows()) << s.name;
     double largest = 0;
     for (const char* name : {"x_hat", "y_hat"}) {

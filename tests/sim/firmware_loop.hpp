@@ -155,6 +155,25 @@ FirmwareLog firmware_loop(const models::Scenario& s, const models::GainsRecord& 
   return log;
 }
 
+/// models/scenarios/*.toml of this source tree, sorted (a test globs the folder, never lists names).
+inline std::vector<std::filesystem::path> shipped_scenarios() {
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::filesystem::path(SPOOFGUARD_SOURCE_DIR) / "models" / "scenarios")) {
+    if (entry.path().extension() == ".toml") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+/// The scenario's gains record; a scenario that names none (the heading model's) runs with the
+/// record synthesized at build time beside the compiled header (SPOOFGUARD_HEADING_GAINS_RECORD).
+inline models::GainsRecord scenario_gains(const models::Scenario& scenario) {
+  const std::filesystem::path file =
+      scenario.gains_file.empty() ? std::filesystem::path(SPOOFGUARD_HEADING_GAINS_RECORD) : scenario.gains_file;
+  return models::load_gains_record(file, scenario.model);
+}
+
 /// firmware_loop for the simulator's sizes of the shipped models (m = 2 or 3 outputs, q = 2).
 inline FirmwareLog firmware_loop(const models::Scenario& s, const models::GainsRecord& record, OdometryTiming timing) {
   if (s.model.m() == 2 && s.model.q() == 2) return firmware_loop<2, 2>(s, record, timing);

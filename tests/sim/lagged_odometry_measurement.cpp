@@ -146,11 +146,7 @@ int run_campaign(const fs::path& file, int runs) {
 }
 
 int run_scenarios() {
-  std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(fs::path(SPOOFGUARD_SOURCE_DIR) / "models" / "scenarios")) {
-    if (entry.path().extension() == ".toml") files.push_back(entry.path());
-  }
-  std::sort(files.begin(), files.end());
+  const std::vector<fs::path> files = ts::shipped_scenarios();
   bool equal = true;
   std::printf("| scenario + 1 %% odometry error | observer step | rmse d [m] | rmse theta [m] | alarm delay [s] | first false alarm [s] |\n"
               "|---|---|---|---|---|---|\n");
@@ -160,9 +156,8 @@ int run_scenarios() {
     s.odometry.speed_noise_std = 0.01;
     s.odometry.steering_bias = 0.001;
     s.odometry.steering_noise_std = 0.002;
-    const fs::path gains_file = s.gains_file.empty() ? fs::path(SPOOFGUARD_HEADING_GAINS_RECORD) : s.gains_file;
     Summary shipping, lagged;
-    equal = measure(s, sm::load_gains_record(gains_file, s.model), shipping, lagged) && equal;
+    equal = measure(s, ts::scenario_gains(s), shipping, lagged) && equal;
     auto cell = [](const std::optional<double>& value) { return value ? std::to_string(*value).substr(0, 6) : std::string("none"); };
     for (const auto& [label, summary] : {std::pair{"odometry tick", &shipping}, std::pair{"old, lagged", &lagged}}) {
       const RunFigures& f = summary->runs.front();

@@ -11,6 +11,7 @@
 #include <map>
 
 #include "spoofguard/models/scenario.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/gains_record.hpp"
 
 namespace sm = spoofguard::models;
@@ -293,4 +294,45 @@ TEST(SimulationReplay, TrueCrossTrackErrorIsTheDistanceToTheWholePath) {
     largest = std::max(largest, nearest);
   }
   EXPECT_GE(largest, 5.0);  // the spoofed run does leave the path
+}
+
+TEST(SimulationOptions, ValidateNamesTheFieldBeforeAnyWork) {
+  const sm::Scenario scenario = sm::load_scenario(scenario_path("paper_no_attack"));
+  const sm::GainsRecord gains = sm::load_gains_record(scenario.gains_file, scenario.model);
+  struct Case {
+    const char* field;
+    void (*spoil)(spoofguard::sim::SimulationOptions&);
+  };
+  const Case cases[] = {
+      {"SimulationOptions::record_detector_trace", [](spoofguard::sim::SimulationOptions& o) { o.record_detector_trace = true; }},
+      {"SimulationOptions::chi_square.window", [](spoofguard::sim::SimulationOptions& o) { o.chi_square.window = 0; }},
+      {"SimulationOptions::chi_square.false_alarm_probability",
+       [](spoofguard::sim::SimulationOptions& o) { o.chi_square.false_alarm_probability = 1.0; }},
+      {"SimulationOptions::chi_square.process_noise_heading",
+       [](spoofguard::sim::SimulationOptions& o) { o.chi_square.process_noise_heading = -0.1; }},
+      {"SimulationOptions::chi_square.measurement_noise_floor",
+       [](spoofguard::sim::SimulationOptions& o) { o.chi_square.measurement_noise_floor = 0.0; }},
+  };
+  for (const Case& c : cases) {
+    spoofguard::sim::SimulationOptions options;
+    c.spoil(options);
+    try {
+      spoofguard::sim::simulate(scenario, gains, options);
+      ADD_FAILURE() << c.field << ": accepted";
+    } catch (const spoofguard::common::InvalidOption& e) {
+      EXPECT_EQ(e.field(), c.field);
+      EXPECT_THAT(e.what(), ::testing::Not(::testing::HasSubstr("--")));  // a field, never a flag
+    }
+  }
+  spoofguard::sim::SimulationOptions anchored;
+  anchored.record_detector_trace = true;
+  anchored.run_chi_square = true;
+  EXPECT_NO_THROW(anchored.validate());
+  EXPECT_NO_THROW(spoofguard::sim::SimulationOptions{}.validate());
+}
+
+TEST(SimulationResult, AnUnknownColumnIsAnInternalError) {
+  const auto& result = run("paper_no_attack");
+  EXPECT_THROW(result.column("no_such_column"), spoofguard::common::InternalError);
+  EXPECT_EQ(result.column("t").size(), result.rows());
 }
