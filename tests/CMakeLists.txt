@@ -14,6 +14,7 @@ function(spoofguard_add_test name)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 endfunction()
 
+add_subdirectory(common)
 add_subdirectory(runtime)
 add_subdirectory(models)
 add_subdirectory(sim)

@@ -24,4 +24,12 @@ std::string number(double x, int significant_digits) {
 
 std::string exact(double x) { return number(x, 17); }
 
+std::optional<double> parse(std::string_view text) {
+  double value = 0;
+  const char* const end = text.data() + text.size();
+  const std::from_chars_result read = std::from_chars(text.data(), end, value);
+  if (read.ec != std::errc() || read.ptr != end || text.empty()) return std::nullopt;
+  return value;
+}
+
 }  // namespace spoofguard::common::text

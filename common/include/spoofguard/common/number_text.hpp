@@ -2,7 +2,9 @@
 // The one way spoofguard turns numbers into text: std::to_chars, so the bytes never depend on the
 // process locale (a comma-decimal LC_NUMERIC or a global std::locale changes nothing), and a
 // value written with exact() reads back to the same double.
+#include <optional>
 #include <string>
+#include <string_view>
 
 namespace spoofguard::common::text {
 
@@ -13,6 +15,12 @@ std::string number(double x, int significant_digits = 6);
 /// 17 significant digits ("%.17g" in the C locale): reads back to the same double. For files
 /// (CSV, JSON, TOML) and for messages that must show the exact value.
 std::string exact(double x);
+
+/// The whole of `text` read as a decimal number ("0.25", "-1e-300", "17"), std::from_chars, so
+/// a comma-decimal locale changes nothing (std::strtod would stop at the '.'); the double nearest
+/// the text, as strtod in the C locale gives. Nothing for empty text, trailing characters, or a
+/// value out of the range of double.
+std::optional<double> parse(std::string_view text);
 
 /// "R x C" of anything with rows() and cols() (an Eigen matrix, say).
 template <typename Matrix>
