@@ -6,6 +6,8 @@ add_library(spoofguard_tool_support INTERFACE)
 add_library(spoofguard::tool_support ALIAS spoofguard_tool_support)
 target_include_directories(spoofguard_tool_support INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(spoofguard_tool_support INTERFACE spoofguard::common CLI11::CLI11)
+# --version of every tool (and the version campaign.json hashes): the project's version, as codegen's.
+target_compile_definitions(spoofguard_tool_support INTERFACE SPOOFGUARD_VERSION="${PROJECT_VERSION}")
 
 add_executable(spoofguard-emit src/emit_main.cpp)
 target_link_libraries(spoofguard-emit PRIVATE spoofguard::codegen spoofguard::tool_support)

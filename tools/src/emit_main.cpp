@@ -1,30 +1,33 @@
 // spoofguard-emit MODEL.toml --gains RECORD.json --out DIR [--header-only-path]
 // Renders the given gains into a C++ header and a JSON gains record, without verifying them.
-// Exit 0: written; 2: bad input, usage or numerical trouble (one line on stderr, nothing written).
+// Exit 0: written; 2: bad input, usage or numerical trouble (one line on stderr, nothing written);
+// 3: internal error.
 #include <CLI/CLI.hpp>
-#include <exception>
 #include <iostream>
 #include <string>
 
-#include "spoofguard/common/error.hpp"
-#include "spoofguard/tools/command_line.hpp"
-#include "spoofguard/models/model.hpp"
 #include "spoofguard/codegen/emitter.hpp"
 #include "spoofguard/models/gains_record.hpp"
+#include "spoofguard/models/model.hpp"
+#include "spoofguard/tools/command_line.hpp"
 
-namespace common = spoofguard::common;
 namespace codegen = spoofguard::codegen;
 namespace models = spoofguard::models;
 
 namespace {
 
-using spoofguard::tools::kExitBadInput;
 using spoofguard::tools::kExitOk;
-using spoofguard::tools::one_line;
+
+/// The fields of the options codegen checks, and the flags that fill them: the output folder.
+const spoofguard::tools::OptionFlags kOptionFlags{
+    {"out_dir", "--out"},
+    {"EmitOptions::out_dir", "--out"},
+};
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  spoofguard::tools::adopt_environment_locale();
   CLI::App app{
       "spoofguard-emit: write the C++ gains header <name>_gains.hpp and the JSON gains record\n"
       "<name>_gains.json for a model file and GIVEN candidate gains K, L, Q.",
@@ -35,7 +38,7 @@ int main(int argc, char** argv) {
       "docs/math.md). Check a record with spoofguard-verify; spoofguard-synth\n"
       "searches for gains and verifies them.\n"
       "Exit status: 0 written; 2 bad input, usage or numerical trouble (one line on stderr\n"
-      "naming the file, the key and what was expected; nothing is written).");
+      "naming the file, the key and what was expected; nothing is written); 3 internal error.");
   app.set_version_flag("--version", codegen::generator_string());
 
   std::string model_file;
@@ -54,11 +57,10 @@ int main(int argc, char** argv) {
     return *exit_code;
   }
 
-  try {
+  return spoofguard::tools::run_main("spoofguard-emit", gains_file, kOptionFlags, [&]() -> int {
     // Validate and compute everything before the first byte is written.
     const models::Model model = models::load_model(model_file);
-    const spoofguard::models::GainsRecord record =
-        spoofguard::models::load_gains_record(gains_file, model);
+    const models::GainsRecord record = models::load_gains_record(gains_file, model);
     const codegen::EmittedGains emitted = codegen::render_gains(model, record);
     const codegen::WrittenFiles written = codegen::write_emitted(emitted, out_dir);
     if (header_only_path) {
@@ -70,13 +72,5 @@ int main(int argc, char** argv) {
                    "(run spoofguard-verify on the record)\n";
     }
     return kExitOk;
-  } catch (const common::InputError& e) {
-    std::cerr << "spoofguard-emit: " << one_line(e.what()) << "\n";
-  } catch (const common::NumericalError& e) {
-    std::cerr << "spoofguard-emit: " << gains_file << ": numerical trouble: " << one_line(e.what())
-              << "\n";
-  } catch (const std::exception& e) {
-    std::cerr << "spoofguard-emit: " << one_line(e.what()) << "\n";
-  }
-  return kExitBadInput;
+  });
 }

@@ -128,7 +128,7 @@ int run_campaign_command(const std::string& campaign_file, const CampaignCommand
   if (!command.shard.empty()) std::tie(shard, shards) = parse_shard(command.shard, campaign.runs);
   const std::vector<int> indices = spoofguard::campaign::shard_indices(campaign.runs, shard, shards);
   const std::vector<spoofguard::campaign::RunRecord> records = spoofguard::campaign::run_campaign(campaign, gains, indices, command.jobs, progress_bar(command.quiet));
-  write_campaign_output(command.out_dir, records, spoofguard::campaign::identity_of(campaign, gains, kSimVersion), shard, shards, command);
+  write_campaign_output(command.out_dir, records, spoofguard::campaign::identity_of(campaign, gains, sim_version()), shard, shards, command);
   return 0;
 }
 

@@ -4,10 +4,13 @@
 #include <string>
 #include <vector>
 
+#include "spoofguard/tools/command_line.hpp"
+
 namespace spoofguard::tools {
 
-/// spoofguard-sim --version; also hashed into campaign.json (shards of different versions do not merge).
-constexpr const char* kSimVersion = "spoofguard-sim 0.1.0";
+/// spoofguard-sim --version ("spoofguard-sim <project version>"); also hashed into campaign.json
+/// (shards of different versions do not merge).
+inline std::string sim_version() { return version_string("spoofguard-sim"); }
 
 struct CampaignCommand {
   std::string out_dir;

@@ -7,34 +7,48 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-#include <system_error>
+#include <vector>
 
 // Generated at build time (cmake/SpoofguardGenerateGains.cmake): the paper's gains as given
 // (spoofguard::paper_gains) and gains synthesized for the heading-trusted model (spoofguard::heading_gains).
 #include "car_like_heading_gains.hpp"
 #include "car_like_paper_gains.hpp"
-#include "spoofguard/common/error.hpp"
-#include "spoofguard/tools/command_line.hpp"
-#include "spoofguard/tools/output_directory.hpp"
-#include "spoofguard/models/scenario.hpp"
+#include "sim_campaign.hpp"
 #include "spoofguard/common/atomic_write.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/gains_record.hpp"
+#include "spoofguard/models/scenario.hpp"
 #include "spoofguard/sim/simulation.hpp"
 #include "spoofguard/sim/simulation_output.hpp"
-#include "spoofguard/campaign/campaign.hpp"
-#include "sim_campaign.hpp"
+#include "spoofguard/tools/command_line.hpp"
+#include "spoofguard/tools/output_directory.hpp"
 
 namespace sim = spoofguard::sim;
 
 namespace {
 
-constexpr const char* kVersion = spoofguard::tools::kSimVersion;
 using spoofguard::tools::kExitBadInput;
+using spoofguard::tools::kExitOk;
 using spoofguard::tools::one_line;
 using spoofguard::tools::OutputDirectory;
 
 namespace fs = std::filesystem;
 namespace sm = spoofguard::models;
+
+/// The fields of the options structs spoofguard-sim fills, and the flags that fill them.
+const spoofguard::tools::OptionFlags kOptionFlags{
+    {"CampaignRunOptions::jobs", "--jobs"},
+    {"CampaignRunOptions::indices", "--shard"},
+};
+
+/// What the command line asked for.
+struct SimCommand {
+  std::string scenario_file, gains_file, out_dir, json_file;
+  bool quiet = false, no_figures = false, compiled = false;
+  std::string campaign_file, calibrate_file, shard, campaign_model;
+  std::vector<std::string> merge_dirs;
+  int jobs = 0, reduced_runs = 0;
+};
 
 void print_metrics(const spoofguard::sim::SimulationResult& result, const std::string& name, const std::string& gains) {
   const auto& m = result.metrics;
@@ -119,46 +133,27 @@ const CompiledGains& compiled_gains_for(const sm::Scenario& scenario, const std:
                            scenario.model_file.string() + ")");
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{
-      "spoofguard-sim: closed-loop simulation of the observer (21) with the realizable attack "
-      "update (22) and the path-following controller (15)-(16).\nWrites DIR/trajectory.csv, "
-      "DIR/metrics.json, DIR/path.png and DIR/attack.png (docs/simulation.md).\nWith --campaign, --merge or "
-      "--calibrate: robustness campaigns and the calibrated alarm (docs/robustness.md).",
-      "spoofguard-sim"};
+void add_options(CLI::App& app, SimCommand& c) {
   app.footer("Exit status: 0 done; 2 bad input, usage or numerical trouble (one line on stderr naming\n"
              "the file, the key and what was expected; nothing is written), also when --compiled-gains\n"
-             "has no header for the scenario's model or the header was generated from another model file.");
-  std::string scenario_file;
-  std::string gains_file;
-  std::string out_dir;
-  std::string json_file;
-  bool quiet = false;
-  bool no_figures = false;
-  bool compiled = false;
-  std::string campaign_file, calibrate_file, shard;
-  std::vector<std::string> merge_dirs;
-  int jobs = 0;
-  auto* scenario_option = app.add_option("scenario", scenario_file, "scenario file (TOML, docs/scenarios.md)");
-  auto* campaign_option = app.add_option("--campaign", campaign_file,
+             "has no header for the scenario's model or the header was generated from another model file;\n"
+             "3 internal error.");
+  auto* scenario_option = app.add_option("scenario", c.scenario_file, "scenario file (TOML, docs/scenarios.md)");
+  auto* campaign_option = app.add_option("--campaign", c.campaign_file,
                                          "run a robustness campaign (TOML, docs/robustness.md): DIR/runs.csv, "
                                          "summary.json, summary.png, noise_sweep.png");
-  auto* calibrate_option = app.add_option("--calibrate", calibrate_file,
+  auto* calibrate_option = app.add_option("--calibrate", c.calibrate_file,
                                           "calibrate the alarm on the campaign's attack-free runs: DIR/calibration.json "
                                           "and the model file with the calibrated [alarm]");
-  auto* merge_option = app.add_option("--merge", merge_dirs, "merge the output folders of a campaign's shards into --out");
-  auto* shard_option = app.add_option("--shard", shard, "with --campaign: run the I-th of N disjoint slices (I/N)");
-  std::string campaign_model;
-  int reduced_runs = 0;
-  auto* runs_option = app.add_option("--runs", reduced_runs,
+  auto* merge_option = app.add_option("--merge", c.merge_dirs, "merge the output folders of a campaign's shards into --out");
+  auto* shard_option = app.add_option("--shard", c.shard, "with --campaign: run the I-th of N disjoint slices (I/N)");
+  auto* runs_option = app.add_option("--runs", c.reduced_runs,
                                      "with --campaign/--calibrate: only the first N runs (the same rows as the full "
                                      "campaign's first N)")->check(CLI::PositiveNumber);
-  auto* model_option = app.add_option("--model", campaign_model,
+  auto* model_option = app.add_option("--model", c.campaign_model,
                  "with --campaign/--calibrate: this model file instead of the scenario's (same name, kind and sizes; "
                  "e.g. the one --calibrate wrote)");
-  app.add_option("--jobs", jobs, "with --campaign/--calibrate: threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--jobs", c.jobs, "with --campaign/--calibrate: threads (default: all cores)")->check(CLI::NonNegativeNumber);
   shard_option->needs(campaign_option);
   model_option->excludes(merge_option)->excludes(scenario_option);
   runs_option->excludes(merge_option)->excludes(scenario_option);
@@ -166,98 +161,115 @@ int main(int argc, char** argv) {
   campaign_option->excludes(calibrate_option)->excludes(merge_option);
   calibrate_option->excludes(merge_option);
   auto* gains_option =
-      app.add_option("--gains", gains_file, "gains record (JSON); default: the one the scenario names");
-  app.add_flag("--compiled-gains", compiled,
+      app.add_option("--gains", c.gains_file, "gains record (JSON); default: the one the scenario names");
+  app.add_flag("--compiled-gains", c.compiled,
                "run with the gains compiled into spoofguard-sim from the generated headers (" +
                    compiled_model_names() + "), refused unless generated from the scenario's very model file")
       ->excludes(gains_option);
-  app.add_option("--out", out_dir, "output directory (created if missing)")->required();
-  app.add_option("--json", json_file, "also write the metrics (as in DIR/metrics.json) to this file");
-  app.add_flag("--quiet", quiet, "print only errors and warnings (no metrics table)");
-  app.add_flag("--no-figures", no_figures, "skip path.png and attack.png (a campaign's summary.png and noise_sweep.png)");
-  app.set_version_flag("--version", kVersion);
+  app.add_option("--out", c.out_dir, "output directory (created if missing)")->required();
+  app.add_option("--json", c.json_file, "also write the metrics (as in DIR/metrics.json) to this file");
+  app.add_flag("--quiet", c.quiet, "print only errors and warnings (no metrics table)");
+  app.add_flag("--no-figures", c.no_figures, "skip path.png and attack.png (a campaign's summary.png and noise_sweep.png)");
+  app.set_version_flag("--version", spoofguard::tools::sim_version());
+}
+
+/// The combinations CLI11 cannot express; one line and exit 2 when the command line has none of them.
+bool usage_is_valid(const SimCommand& c) {
+  if (c.scenario_file.empty() && c.campaign_file.empty() && c.calibrate_file.empty() && c.merge_dirs.empty()) {
+    std::fprintf(stderr, "spoofguard-sim: expected a SCENARIO, --campaign, --calibrate or --merge (see --help)\n");
+    return false;
+  }
+  if (c.scenario_file.empty() && (c.compiled || !c.gains_file.empty() || !c.json_file.empty())) {
+    std::fprintf(stderr, "spoofguard-sim: --gains, --compiled-gains and --json go with a SCENARIO (see --help)\n");
+    return false;
+  }
+  return true;
+}
+
+/// The scenario simulated with the gains the command line chose; `gains_note` says which.
+spoofguard::sim::SimulationResult simulate_scenario(const SimCommand& c, const sm::Scenario& scenario,
+                                                    std::string& gains_note) {
+  if (c.compiled) {
+    const CompiledGains& gains = compiled_gains_for(scenario, c.scenario_file);
+    gains_note = std::string("compiled ") + gains.header;
+    return gains.simulate(scenario);
+  }
+  const fs::path record_file = c.gains_file.empty() ? scenario.gains_file : fs::path(c.gains_file);
+  if (record_file.empty()) {
+    throw spoofguard::common::InputError(c.scenario_file, "scenario.gains",
+                                         "expected a gains record (here or with --gains), or --compiled-gains");
+  }
+  const spoofguard::models::GainsRecord gains = spoofguard::models::load_gains_record(record_file, scenario.model);
+  gains_note = record_file.string();
+  return spoofguard::sim::simulate(scenario, gains);
+}
+
+/// One scenario: trajectory.csv, metrics.json (and --json), figures, the metrics table.
+int scenario_command(const SimCommand& c) {
+  const sm::Scenario scenario = sm::load_scenario(c.scenario_file);
+  std::string gains_note;
+  const spoofguard::sim::SimulationResult result = simulate_scenario(c, scenario, gains_note);
+  const std::string metrics = spoofguard::sim::metrics_json(result, scenario.name);
+
+  // Everything is validated and computed: only now touch the file system. Every file is staged
+  // complete before the first one is renamed into place; a failure removes a folder this run made.
+  const fs::path dir(c.out_dir);
+  OutputDirectory output(dir);
+  spoofguard::common::StagedFile trajectory(dir / "trajectory.csv", spoofguard::sim::trajectory_csv(result));
+  spoofguard::common::StagedFile metrics_file(dir / "metrics.json", metrics);
+  std::optional<spoofguard::common::StagedFile> json_copy;
+  if (!c.json_file.empty()) json_copy.emplace(fs::path(c.json_file), metrics, "--json");
+  trajectory.commit();
+  metrics_file.commit();
+  if (json_copy) json_copy->commit();
+  output.keep();
+
+  std::string figures_note;
+  if (c.no_figures) {
+    spoofguard::sim::remove_figures(dir);
+  } else {
+    const spoofguard::sim::FigureOutcome figures = spoofguard::sim::draw_figures(result, dir, scenario.name);
+    if (figures.drawn) {
+      figures_note = "; path.png, attack.png";
+    } else {
+      std::fprintf(stderr, "spoofguard-sim: warning: no figures: %s\n", figures.reason.c_str());
+    }
+  }
+  if (!c.quiet) {
+    print_metrics(result, scenario.name, gains_note);
+    std::printf("wrote %s: trajectory.csv, metrics.json%s\n", dir.string().c_str(), figures_note.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spoofguard::tools::adopt_environment_locale();
+  CLI::App app{
+      "spoofguard-sim: closed-loop simulation of the observer (21) with the realizable attack "
+      "update (22) and the path-following controller (15)-(16).\nWrites DIR/trajectory.csv, "
+      "DIR/metrics.json, DIR/path.png and DIR/attack.png (docs/simulation.md).\nWith --campaign, --merge or "
+      "--calibrate: robustness campaigns and the calibrated alarm (docs/robustness.md).",
+      "spoofguard-sim"};
+  SimCommand c;
+  add_options(app, c);
   if (const auto exit_code = spoofguard::tools::parse_command_line(app, argc, argv, "spoofguard-sim")) {
     return *exit_code;
   }
-  if (scenario_file.empty() && campaign_file.empty() && calibrate_file.empty() && merge_dirs.empty()) {
-    std::fprintf(stderr, "spoofguard-sim: expected a SCENARIO, --campaign, --calibrate or --merge (see --help)\n");
-    return kExitBadInput;
-  }
-  if (scenario_file.empty() && (compiled || !gains_file.empty() || !json_file.empty())) {
-    std::fprintf(stderr, "spoofguard-sim: --gains, --compiled-gains and --json go with a SCENARIO (see --help)\n");
-    return kExitBadInput;
-  }
+  if (!usage_is_valid(c)) return kExitBadInput;
 
-  // What a message about an unexpected failure names: the input of the chosen mode.
-  const std::string input_label = !scenario_file.empty()   ? scenario_file
-                                  : !campaign_file.empty()  ? campaign_file
-                                  : !calibrate_file.empty() ? calibrate_file
-                                                            : merge_dirs.front();
-  try {
-    const spoofguard::tools::CampaignCommand command{out_dir, shard, jobs, quiet, no_figures, reduced_runs, campaign_model};
-    if (!campaign_file.empty()) return spoofguard::tools::run_campaign_command(campaign_file, command);
-    if (!calibrate_file.empty()) return spoofguard::tools::calibrate_command(calibrate_file, command);
-    if (!merge_dirs.empty()) return spoofguard::tools::merge_command(merge_dirs, command);
-    const sm::Scenario scenario = sm::load_scenario(scenario_file);
-    std::string gains_note;
-    spoofguard::sim::SimulationResult result;
-    if (compiled) {
-      const CompiledGains& gains = compiled_gains_for(scenario, scenario_file);
-      result = gains.simulate(scenario);
-      gains_note = std::string("compiled ") + gains.header;
-    } else {
-      const fs::path record_file = gains_file.empty() ? scenario.gains_file : fs::path(gains_file);
-      if (record_file.empty()) {
-        throw spoofguard::common::InputError(scenario_file, "scenario.gains",
-                             "expected a gains record (here or with --gains), or --compiled-gains");
-      }
-      const spoofguard::models::GainsRecord gains = spoofguard::models::load_gains_record(record_file, scenario.model);
-      result = spoofguard::sim::simulate(scenario, gains);
-      gains_note = record_file.string();
-    }
-    const std::string metrics = spoofguard::sim::metrics_json(result, scenario.name);
-
-    // Everything is validated and computed: only now touch the file system. Every file is staged
-    // complete before the first one is renamed into place; a failure removes a folder this run made.
-    const fs::path dir(out_dir);
-    OutputDirectory output(dir);
-    spoofguard::common::StagedFile trajectory(dir / "trajectory.csv", spoofguard::sim::trajectory_csv(result));
-    spoofguard::common::StagedFile metrics_file(dir / "metrics.json", metrics);
-    std::optional<spoofguard::common::StagedFile> json_copy;
-    if (!json_file.empty()) json_copy.emplace(fs::path(json_file), metrics, "--json");
-    trajectory.commit();
-    metrics_file.commit();
-    if (json_copy) json_copy->commit();
-    output.keep();
-
-    std::string figures_note;
-    if (no_figures) {
-      spoofguard::sim::remove_figures(dir);
-    } else {
-      const spoofguard::sim::FigureOutcome figures = spoofguard::sim::draw_figures(result, dir, scenario.name);
-      if (figures.drawn) {
-        figures_note = "; path.png, attack.png";
-      } else {
-        std::fprintf(stderr, "spoofguard-sim: warning: no figures: %s\n", figures.reason.c_str());
-      }
-    }
-    if (!quiet) {
-      print_metrics(result, scenario.name, gains_note);
-      std::printf("wrote %s: trajectory.csv, metrics.json%s\n", dir.string().c_str(), figures_note.c_str());
-    }
-    return 0;
-  } catch (const spoofguard::common::InputError& error) {
-    std::fprintf(stderr, "spoofguard-sim: %s\n", one_line(error.what()).c_str());
-  } catch (const spoofguard::common::NumericalError& error) {
-    std::fprintf(stderr, "spoofguard-sim: numerical error: %s\n", one_line(error.what()).c_str());
-  } catch (const fs::filesystem_error& error) {
-    std::fprintf(stderr, "spoofguard-sim: %s: --out: expected a writable directory (%s)\n", out_dir.c_str(),
-                 error.code().message().c_str());
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "spoofguard-sim: %s: out of memory while reading or simulating the scenario\n",
-                 input_label.c_str());
-  } catch (const std::exception& error) {
-    std::fprintf(stderr, "spoofguard-sim: %s: %s\n", input_label.c_str(), one_line(error.what()).c_str());
-  }
-  return kExitBadInput;
+  // What a message about numerical trouble names: the input of the chosen mode.
+  const std::string input_label = !c.scenario_file.empty()   ? c.scenario_file
+                                  : !c.campaign_file.empty()  ? c.campaign_file
+                                  : !c.calibrate_file.empty() ? c.calibrate_file
+                                                              : c.merge_dirs.front();
+  return spoofguard::tools::run_main("spoofguard-sim", input_label, kOptionFlags, [&]() -> int {
+    const spoofguard::tools::CampaignCommand command{c.out_dir, c.shard, c.jobs, c.quiet, c.no_figures, c.reduced_runs,
+                                                     c.campaign_model};
+    if (!c.campaign_file.empty()) return spoofguard::tools::run_campaign_command(c.campaign_file, command);
+    if (!c.calibrate_file.empty()) return spoofguard::tools::calibrate_command(c.calibrate_file, command);
+    if (!c.merge_dirs.empty()) return spoofguard::tools::merge_command(c.merge_dirs, command);
+    return scenario_command(c);
+  });
 }

@@ -1,25 +1,20 @@
 // spoofguard-verify: every check of Theorem 2 and Assumption 3 on candidate gains (docs/verify.md).
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <exception>
 #include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "spoofguard/common/error.hpp"
+#include "spoofguard/common/atomic_write.hpp"
+#include "spoofguard/models/gains_record.hpp"
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/models/scenario.hpp"
 #include "spoofguard/tools/command_line.hpp"
-#include "spoofguard/common/atomic_write.hpp"
-#include "spoofguard/models/gains_record.hpp"
 #include "spoofguard/verify/verification.hpp"
-
-
 
 namespace {
 
-constexpr const char* kVersion = "spoofguard-verify 0.1.0";
 using spoofguard::tools::kExitCheckFailed;
 using spoofguard::tools::kExitOk;
 
@@ -27,9 +22,18 @@ namespace fs = std::filesystem;
 namespace sm = spoofguard::models;
 namespace sv = spoofguard::verify;
 
+/// The fields of the options structs spoofguard-verify fills, and the flags that fill them.
+const spoofguard::tools::OptionFlags kOptionFlags{
+    {"VerifyOptions::scalar", "--scalar"},
+    {"VerifyOptions::scenarios", "--scenario"},
+    {"ErrorSimulationOptions::seed", "--seed"},
+    {"ErrorSimulationOptions::runs", "--runs"},
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  spoofguard::tools::adopt_environment_locale();
   CLI::App app{
       "spoofguard-verify: checks candidate observer gains K, L, Q against a model, seven checks:\n"
       "structure, LMI (27) with a certificate that survives rounding, Assumption 3 (13)-(14) with\n"
@@ -38,7 +42,7 @@ int main(int argc, char** argv) {
       "spoofguard-verify"};
   app.footer("Exit status: 0 every check passed; 1 a check failed or was inconclusive (the table says which\n"
              "and why); 2 bad input, usage or numerical trouble (one line on stderr naming the file, the key\n"
-             "and what was expected; nothing is written).");
+             "and what was expected; nothing is written); 3 internal error.");
   std::string model_file;
   std::string gains_file;
   std::string scalar = "double";
@@ -58,12 +62,12 @@ int main(int argc, char** argv) {
   app.add_option("--runs", runs, "random initial errors per trajectory of the simulation check (100 to 100000)")
       ->check(CLI::Range(100, 100000));
   app.add_flag("--quiet", quiet, "print only the verdict line");
-  app.set_version_flag("--version", kVersion);
+  app.set_version_flag("--version", spoofguard::tools::version_string("spoofguard-verify"));
   if (const auto exit_code = spoofguard::tools::parse_command_line(app, argc, argv, "spoofguard-verify")) {
     return *exit_code;
   }
 
-  return spoofguard::tools::run_reporting_errors("spoofguard-verify", gains_file, [&]() -> int {
+  return spoofguard::tools::run_main("spoofguard-verify", gains_file, kOptionFlags, [&]() -> int {
     // Validate every input before any work.
     const sm::Model model = sm::load_model(model_file);
     const spoofguard::models::GainsRecord gains = spoofguard::models::load_gains_record(gains_file, model);

@@ -1,14 +1,19 @@
 #pragma once
 // What every spoofguard tool does with its command line (DESIGN.md, command-line conventions):
-// --help and --version exit 0; any other parse error is one line on stderr and exit 2.
+// --help and --version exit 0; any other parse error is one line on stderr and exit 2; run_main is
+// the one place that turns what a tool's work throws into its exit status.
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <clocale>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <locale>
+#include <map>
 #include <new>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -20,6 +25,27 @@ namespace spoofguard::tools {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitCheckFailed = 1;
 inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitInternalError = 3;
+
+/// "<tool> <project version>": what --version prints (CMake's PROJECT_VERSION, tools/CMakeLists.txt).
+inline std::string version_string(const std::string& tool) { return tool + " " + SPOOFGUARD_VERSION; }
+
+/// An options-struct field (common::InvalidOption::field(), "SynthesisOptions::sweep_margins") ->
+/// the command-line flag that fills it ("--sweep-margin"): each main passes its own table.
+using OptionFlags = std::map<std::string, std::string>;
+
+/// The environment's locale, adopted as a program linked into a larger system would (the C library
+/// and the global C++ locale): every output goes through common::text or the classic locale, so
+/// the files written do not change with it (tests/tools/locale_test.cpp). A locale the system
+/// lacks leaves the C locale in place.
+inline void adopt_environment_locale() {
+  if (std::setlocale(LC_ALL, "") == nullptr) return;
+  try {
+    std::locale::global(std::locale(""));
+  } catch (const std::runtime_error&) {
+    std::setlocale(LC_ALL, "C");
+  }
+}
 
 /// Newlines of a library's message folded into spaces: a tool's error is one line.
 inline std::string one_line(std::string text) {
@@ -78,22 +104,57 @@ inline void check_output_file(const std::filesystem::path& file, const std::stri
   }
 }
 
-/// Runs a tool's work and turns what it throws into one line on stderr and exit 2 (DESIGN.md):
-/// input errors as they are, numerical trouble and other failures prefixed with `file`.
+/// An input error's message with its key translated to the tool's flag when the key is an options
+/// field of `flags` (a library names the field of the path it was given, the tool the flag).
+inline std::string with_flag(const common::InputError& error, const OptionFlags& flags) {
+  const auto flag = flags.find(error.key());
+  const std::string prefix = error.file() + ": " + error.key() + ": ";
+  const std::string message = error.what();
+  if (flag == flags.end() || message.compare(0, prefix.size(), prefix) != 0) return message;
+  return error.file() + ": " + flag->second + ": " + message.substr(prefix.size());
+}
+
+/// The one error path of every spoofguard main (DESIGN.md, error channels). Runs the tool's work and
+/// turns what it throws into one line on stderr:
+///   common::InputError                 "<tool>: <file>: <key>: <expected>"             exit 2
+///                                      (a key that is an options field: its flag, through `flags`)
+///   common::NumericalError             "<tool>: <input>: numerical error: <what>"      exit 2
+///   common::InvalidOption              "<tool>: <flag>: <expected>"                     exit 2
+///                                      (the field through `flags`; an unknown field is printed as is)
+///   std::filesystem::filesystem_error  "<tool>: <path>: <what the system said>"         exit 2
+///   common::InternalError, any other   "<tool>: internal error: <what>"                 exit 3
+///   std::exception (std::logic_error, std::out_of_range, std::bad_alloc from a bug)
+/// `input` is the file the tool works on, named in messages that do not carry their own file.
+/// `flags` maps options-struct fields ("SynthesisOptions::sweep_margins") to the tool's flags.
 template <typename Work>
-int run_reporting_errors(const char* tool, const std::string& file, Work&& work) {
+int run_main(const char* tool, const std::string& input, const OptionFlags& flags, Work&& work) {
   try {
     return work();
   } catch (const common::InputError& error) {
-    std::fprintf(stderr, "%s: %s\n", tool, one_line(error.what()).c_str());
+    std::fprintf(stderr, "%s: %s\n", tool, one_line(with_flag(error, flags)).c_str());
+    return kExitBadInput;
   } catch (const common::NumericalError& error) {
-    std::fprintf(stderr, "%s: %s: numerical error: %s\n", tool, file.c_str(), one_line(error.what()).c_str());
+    std::fprintf(stderr, "%s: %s: numerical error: %s\n", tool, input.c_str(), one_line(error.what()).c_str());
+    return kExitBadInput;
+  } catch (const common::InvalidOption& error) {
+    const auto flag = flags.find(error.field());
+    const std::string& name = flag == flags.end() ? error.field() : flag->second;
+    std::fprintf(stderr, "%s: %s: %s (see --help)\n", tool, name.c_str(), one_line(error.expected()).c_str());
+    return kExitBadInput;
+  } catch (const std::filesystem::filesystem_error& error) {
+    // The file system refused (a full disk, a missing permission): the environment, not a bug.
+    std::fprintf(stderr, "%s: %s: %s\n", tool, error.path1().empty() ? input.c_str() : error.path1().c_str(),
+                 one_line(error.code().message()).c_str());
+    return kExitBadInput;
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "%s: %s: out of memory\n", tool, file.c_str());
+    std::fprintf(stderr, "%s: internal error: out of memory\n", tool);
   } catch (const std::exception& error) {
-    std::fprintf(stderr, "%s: %s: %s\n", tool, file.c_str(), one_line(error.what()).c_str());
+    // common::InternalError and everything else no spoofguard code throws on purpose: a bug.
+    std::fprintf(stderr, "%s: internal error: %s\n", tool, one_line(error.what()).c_str());
+  } catch (...) {
+    std::fprintf(stderr, "%s: internal error: an exception that is not a std::exception\n", tool);
   }
-  return kExitBadInput;
+  return kExitInternalError;
 }
 
 }  // namespace spoofguard::tools
