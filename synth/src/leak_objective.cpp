@@ -6,11 +6,11 @@
 #include <cmath>
 #include <limits>
 #include <nlopt.hpp>
-#include <stdexcept>
 
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/synth/margin_solver.hpp"
 #include "spoofguard/verify/identifiability.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::synth {
 namespace {
@@ -91,7 +91,7 @@ double max_leak_at(const models::Model& model, const MarginProblem& problem, con
 LeakSolution minimize_leak(const models::Model& model, const MarginProblem& problem, const Eigen::VectorXd& start,
                            const Eigen::MatrixXd& Q, double min_margin, int max_evaluations) {
   if (start.size() != problem.size() || !(min_margin > 0) || max_evaluations < 1) {
-    throw std::invalid_argument("minimize_leak: expected a start of problem.size(), min_margin > 0, a budget >= 1");
+    throw common::InternalError("synth/leak_objective: minimize_leak expects a start of problem.size(), min_margin > 0, a budget >= 1");
   }
   Search search{model, problem, Q,
                 verify::nonlinearity_jacobian(model, verify::identifiability_operating_point(model)), min_margin,
@@ -99,8 +99,9 @@ LeakSolution minimize_leak(const models::Model& model, const MarginProblem& prob
   search.best.max_leak = std::numeric_limits<double>::infinity();
   const double start_margin = lmi_margin(problem, start);
   if (!search.feasible(start, start_margin)) {
-    throw std::invalid_argument("minimize_leak: the start does not keep the margin " + std::to_string(min_margin) +
-                                " with K in its box (margin " + std::to_string(start_margin) + ")");
+    throw common::InternalError("synth/leak_objective: minimize_leak's start does not keep the margin " +
+                                common::text::number(min_margin) + " with K in its box (margin " +
+                                common::text::number(start_margin) + ")");
   }
   search.objective(start);
   if (!std::isfinite(search.best.max_leak)) {  // the start does not settle: keep it, report it

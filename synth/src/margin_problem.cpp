@@ -13,12 +13,15 @@
 // coefficient of D1_t(i,j) D2_s(k,l) is Z_ts(j,k) Z_st(l,i): the Hessian costs O(p^4), not the
 // O(size^2 p^2) of forming W F_i W for every variable.
 #include "spoofguard/synth/margin_problem.hpp"
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
+#include <string>
 #include <utility>
+
 
 namespace spoofguard::synth {
 
@@ -39,21 +42,27 @@ Eigen::MatrixXd selector(Eigen::Index p, int block) {  // E_b: p x 3p
 
 }  // namespace
 
+void Normalization::validate() const {
+  auto require = [](bool holds, const char* field, const char* expected, double value) {
+    if (!holds) throw common::InvalidOption(field, std::string(expected) + ", got " + common::text::exact(value));
+  };
+  require(std::isfinite(k_min) && k_min > 0, "Normalization::k_min", "expected 0 < k_min < k_max, finite", k_min);
+  require(std::isfinite(k_max) && k_min < k_max, "Normalization::k_max", "expected 0 < k_min < k_max, finite", k_max);
+  require(std::isfinite(multiplier_min) && multiplier_min > 0, "Normalization::multiplier_min",
+          "expected 0 < multiplier_min < multiplier_max, finite", multiplier_min);
+  require(std::isfinite(multiplier_max) && multiplier_min < multiplier_max, "Normalization::multiplier_max",
+          "expected 0 < multiplier_min < multiplier_max, finite", multiplier_max);
+}
+
 MarginProblem::MarginProblem(models::AugmentedSystem system, const verify::LmiConstants& constants,
                              const verify::FreeMultipliers& free, const Normalization& normalization)
     : system_(std::move(system)), constants_(constants), free_(free), normalization_(normalization) {
-  const Normalization& n = normalization_;
-  if (!(std::isfinite(n.k_min) && std::isfinite(n.k_max) && n.k_min > 0 && n.k_min < n.k_max)) {
-    throw std::invalid_argument("MarginProblem: expected 0 < k_min < k_max, finite");
-  }
-  if (!(std::isfinite(n.multiplier_min) && std::isfinite(n.multiplier_max) && n.multiplier_min > 0 &&
-        n.multiplier_min < n.multiplier_max)) {
-    throw std::invalid_argument("MarginProblem: expected 0 < multiplier_min < multiplier_max, finite");
-  }
+  normalization_.validate();
   p_ = system_.Aa.rows();
   m_ = system_.Ca.rows();
   if (p_ == 0 || system_.Aa.cols() != p_ || system_.Ca.cols() != p_) {
-    throw std::invalid_argument("MarginProblem: Aa must be p x p and Ca m x p");
+    throw common::InternalError("synth/margin_problem: Aa is " + common::text::shape(system_.Aa) + " and Ca " +
+                                common::text::shape(system_.Ca) + ", expected p x p and m x p with p > 0");
   }
   if (free_.nu) constants_.nu = 0.0;
 
@@ -107,13 +116,16 @@ std::string MarginProblem::variable_name(Eigen::Index i) const {
     const Eigen::Index l = i - k_count;
     return "L(" + std::to_string(l / p_) + "," + std::to_string(l % p_) + ")";
   }
-  throw std::out_of_range("MarginProblem::variable_name: no variable " + std::to_string(i));
+  throw common::InternalError("synth/margin_problem: variable_name: no variable " + std::to_string(i) + " of " +
+                              std::to_string(size_));
 }
 
 Eigen::VectorXd MarginProblem::encode(const Eigen::MatrixXd& K, const Eigen::MatrixXd& L,
                                       const verify::LmiConstants& constants) const {
   if (K.rows() != p_ || K.cols() != p_ || L.rows() != m_ || L.cols() != p_) {
-    throw std::invalid_argument("MarginProblem::encode: K must be p x p and L m x p");
+    throw common::InternalError("synth/margin_problem: encode got K " + common::text::shape(K) + " and L " +
+                                common::text::shape(L) + ", expected p x p and m x p, p = " + std::to_string(p_) +
+                                ", m = " + std::to_string(m_));
   }
   Eigen::VectorXd x(size_);
   for (Eigen::Index i = 0; i < p_; ++i) {
@@ -157,7 +169,7 @@ Eigen::MatrixXd MarginProblem::lmi(const Eigen::VectorXd& x) const {
 }
 
 Eigen::MatrixXd MarginProblem::lmi_direction(Eigen::Index i) const {
-  if (i < 0 || i >= size_) throw std::out_of_range("MarginProblem::lmi_direction");
+  if (i < 0 || i >= size_) throw common::InternalError("synth/margin_problem: lmi_direction: no variable " + std::to_string(i) + " of " + std::to_string(size_));
   if (i == epsilon1_index_) return epsilon1_direction_;
   if (i == epsilon2_index_) return epsilon2_direction_;
   Eigen::VectorXd e = Eigen::VectorXd::Zero(size_);

@@ -4,7 +4,10 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
+#include <string>
+
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 #include "solver_common.hpp"
 
@@ -29,12 +32,20 @@ double lmi_margin(const MarginProblem& problem, const Eigen::VectorXd& x) {
 }
 
 
-MarginSolution solve_margin(const MarginProblem& problem, Solver solver, const SolverOptions& options) {
-  if (!(options.relative_gap > 0 && options.relative_gap < 1 && options.absolute_gap > 0 &&
-        std::isfinite(options.absolute_gap) && options.max_iterations > 0)) {
-    throw std::invalid_argument(
-        "solve_margin: expected 0 < relative_gap < 1, absolute_gap > 0 and max_iterations > 0");
+void SolverOptions::validate() const {
+  if (!(relative_gap > 0 && relative_gap < 1)) {
+    throw common::InvalidOption("SolverOptions::relative_gap", "expected 0 < relative_gap < 1, got " + common::text::exact(relative_gap));
   }
+  if (!(absolute_gap > 0 && std::isfinite(absolute_gap))) {
+    throw common::InvalidOption("SolverOptions::absolute_gap", "expected a finite absolute_gap > 0, got " + common::text::exact(absolute_gap));
+  }
+  if (max_iterations < 1) {
+    throw common::InvalidOption("SolverOptions::max_iterations", "expected max_iterations >= 1, got " + std::to_string(max_iterations));
+  }
+}
+
+MarginSolution solve_margin(const MarginProblem& problem, Solver solver, const SolverOptions& options) {
+  options.validate();
   return solver == Solver::kIpopt ? detail::solve_with_ipopt(problem, options)
                                   : detail::solve_with_nlopt(problem, options);
 }

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <limits>
 #include <nlopt.hpp>
-#include <stdexcept>
 #include <vector>
 
 #include "spoofguard/common/error.hpp"
@@ -85,7 +84,7 @@ double alpha_factor(const models::AugmentedSystem& system, const Eigen::MatrixXd
 
 QSearch search_q(const models::AugmentedSystem& system, double target) {
   if (!(target >= 0.0 && target < 1.0)) {
-    throw std::invalid_argument("search_q: expected an attack contraction target in [0, 1)");
+    throw common::InternalError("synth/q_search: search_q needs an attack contraction target in [0, 1) (the model file's is checked when read)");
   }
   const Eigen::Index p = system.Aa.rows();
   QSearch result;

@@ -1,20 +1,14 @@
 // The margin problem in SDPA sparse format (the mapping is documented in sdpa_export.hpp).
 #include "spoofguard/synth/sdpa_export.hpp"
 
-#include <charconv>
+#include <locale>
 #include <sstream>
 
 #include "spoofguard/common/atomic_write.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::synth {
 namespace {
-
-// 17 significant digits, locale-independent (%.17g round-trips every double).
-std::string number(double value) {
-  char buffer[40];
-  const std::to_chars_result r = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general, 17);
-  return std::string(buffer, r.ptr);
-}
 
 class SdpaWriter {
  public:
@@ -28,7 +22,7 @@ class SdpaWriter {
   }
   void entry(Eigen::Index matrix, int block, Eigen::Index i, Eigen::Index j, double value) {
     if (value == 0.0) return;
-    out_ << matrix << ' ' << block << ' ' << i + 1 << ' ' << j + 1 << ' ' << number(value) << '\n';
+    out_ << matrix << ' ' << block << ' ' << i + 1 << ' ' << j + 1 << ' ' << common::text::exact(value) << '\n';
   }
 
  private:
@@ -53,6 +47,7 @@ std::string sdpa_text(const MarginProblem& problem, const std::string& comment) 
   auto lp_row = [&](Eigen::Index e) { return e == e2 && e1 >= 0 ? 2 : 0; };
 
   std::ostringstream out;
+  out.imbue(std::locale::classic());  // the indices are integers: no digit grouping of a global locale
   {
     std::istringstream lines(comment);
     std::string line;
@@ -70,8 +65,8 @@ std::string sdpa_text(const MarginProblem& problem, const std::string& comment) 
       << "* blocks: 1 -(M(x) + t I) (" << N << "), 2 K - k_min I (" << p << "), 3 k_max I - K (" << p << ")";
   if (multipliers > 0) out << ", 4 diagonal: epsilon - multiplier_min, multiplier_max - epsilon (epsilon1 first)";
   out << '\n'
-      << "* k_min = " << number(nz.k_min) << ", k_max = " << number(nz.k_max)
-      << ", multiplier_min = " << number(nz.multiplier_min) << ", multiplier_max = " << number(nz.multiplier_max)
+      << "* k_min = " << common::text::exact(nz.k_min) << ", k_max = " << common::text::exact(nz.k_max)
+      << ", multiplier_min = " << common::text::exact(nz.multiplier_min) << ", multiplier_max = " << common::text::exact(nz.multiplier_max)
       << '\n';
 
   out << size + 1 << '\n' << (multipliers > 0 ? 4 : 3) << '\n' << N << ' ' << p << ' ' << p;
@@ -110,7 +105,7 @@ std::string sdpa_text(const MarginProblem& problem, const std::string& comment) 
 }
 
 void write_sdpa(const MarginProblem& problem, const std::filesystem::path& file, const std::string& comment) {
-  common::StagedFile staged(file, sdpa_text(problem, comment), "--export-sdpa");
+  common::StagedFile staged(file, sdpa_text(problem, comment), kSdpaFileKey);
   staged.commit();
 }
 

@@ -16,11 +16,11 @@
 #include <gtest/gtest.h>
 
 #include <limits>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "random_generic_models.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/verify/lmi.hpp"
 
 namespace spoofguard::synth {
@@ -158,8 +158,8 @@ TEST(MarginProblem, LmiDirectionsOfTheMultipliersFollowTheCoefficients35) {
   d2.block(p, p, p, p) = -I;
   EXPECT_TRUE(problem.lmi_direction(problem.epsilon1_index()) == d1);
   EXPECT_TRUE(problem.lmi_direction(problem.epsilon2_index()) == d2);
-  EXPECT_THROW(problem.lmi_direction(-1), std::out_of_range);
-  EXPECT_THROW(problem.lmi_direction(problem.size()), std::out_of_range);
+  EXPECT_THROW(problem.lmi_direction(-1), common::InternalError);
+  EXPECT_THROW(problem.lmi_direction(problem.size()), common::InternalError);
 }
 
 TEST(MarginProblem, LmiAdjointIsTraceOfZTimesDirection) {
@@ -278,8 +278,8 @@ TEST(MarginProblem, EncodeDecodeRoundTripAndLayout) {
     const Eigen::MatrixXd skew = rng.normal(p, p);
     const Eigen::MatrixXd Ks = problem.K(problem.encode(K + skew - skew.transpose(), L, at));
     EXPECT_LE((Ks - K).cwiseAbs().maxCoeff(), 8.0 * kU * (K.cwiseAbs() + skew.cwiseAbs() * 2.0).maxCoeff());
-    EXPECT_THROW(problem.encode(Eigen::MatrixXd::Zero(p + 1, p + 1), L, at), std::invalid_argument);
-    EXPECT_THROW(problem.encode(K, Eigen::MatrixXd::Zero(c.m, p + 1), at), std::invalid_argument);
+    EXPECT_THROW(problem.encode(Eigen::MatrixXd::Zero(p + 1, p + 1), L, at), common::InternalError);
+    EXPECT_THROW(problem.encode(K, Eigen::MatrixXd::Zero(c.m, p + 1), at), common::InternalError);
   }
 }
 
@@ -310,12 +310,12 @@ TEST(MarginProblem, VariableNames) {
   const std::vector<std::string> expected = {"K(0,0)", "K(0,1)", "K(0,2)", "K(1,1)", "K(1,2)", "K(2,2)", "L(0,0)",
                                              "L(0,1)", "L(0,2)", "L(1,0)", "L(1,1)", "L(1,2)", "epsilon1", "epsilon2"};
   for (Eigen::Index i = 0; i < all.size(); ++i) EXPECT_EQ(all.variable_name(i), expected[static_cast<std::size_t>(i)]);
-  EXPECT_THROW(all.variable_name(14), std::out_of_range);
-  EXPECT_THROW(all.variable_name(-1), std::out_of_range);
+  EXPECT_THROW(all.variable_name(14), common::InternalError);
+  EXPECT_THROW(all.variable_name(-1), common::InternalError);
   try {
     all.variable_name(99);
-    ADD_FAILURE() << "expected std::out_of_range";
-  } catch (const std::out_of_range& e) {
+    ADD_FAILURE() << "expected common::InternalError";
+  } catch (const common::InternalError& e) {
     EXPECT_THAT(e.what(), HasSubstr("99"));
   }
   const MarginProblem only2(random_system(rng, 1, 1), random_constants(rng), {false, true, false}, Normalization{});
@@ -330,7 +330,7 @@ TEST(MarginProblem, RejectsAnInconsistentNormalization) {
   auto message = [&](const Normalization& nz) {
     try {
       MarginProblem problem(system, verify::LmiConstants{}, {}, nz);
-    } catch (const std::invalid_argument& e) {
+    } catch (const common::InvalidOption& e) {
       return std::string(e.what());
     }
     return std::string("no exception");
@@ -349,7 +349,7 @@ TEST(MarginProblem, RejectsAnInconsistentNormalization) {
   EXPECT_THAT(message(bad), HasSubstr("k_max"));
   models::AugmentedSystem wrong = system;
   wrong.Ca = Eigen::MatrixXd::Zero(1, 2);
-  EXPECT_THROW(MarginProblem(wrong, verify::LmiConstants{}, {}, Normalization{}), std::invalid_argument);
+  EXPECT_THROW(MarginProblem(wrong, verify::LmiConstants{}, {}, Normalization{}), common::InternalError);
 }
 
 }  // namespace

@@ -90,8 +90,8 @@ TEST(SearchQ, ReportsAnUnreachableTarget) {
 
 TEST(SearchQ, RejectsATargetOutsideZeroOne) {
   const AugmentedSystem s = system_with(0.5, 0.2);
-  EXPECT_THROW(search_q(s, 1.0), std::invalid_argument);
-  EXPECT_THROW(search_q(s, -0.1), std::invalid_argument);
+  EXPECT_THROW(search_q(s, 1.0), spoofguard::common::InternalError);
+  EXPECT_THROW(search_q(s, -0.1), spoofguard::common::InternalError);
 }
 
 TEST(AttackContraction, RejectsASingularPhiPhiTPlusQ) {

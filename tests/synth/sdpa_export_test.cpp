@@ -251,7 +251,7 @@ TEST(SdpaExport, WriteSdpaIsAtomic) {
       ADD_FAILURE() << "expected common::InputError";
     } catch (const common::InputError& e) {
       EXPECT_THAT(e.what(), HasSubstr("p.dat-s"));
-      EXPECT_THAT(e.what(), HasSubstr("--export-sdpa"));
+      EXPECT_THAT(e.what(), HasSubstr(kSdpaFileKey));
     }
     ::chmod(locked.c_str(), 0700);
     EXPECT_TRUE(fs::is_empty(locked));

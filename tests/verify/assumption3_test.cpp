@@ -1,6 +1,7 @@
 // Assumption 3: the search of (13), (14), (30) against the analytic constants of docs/math.md D19-D21,
 // and the check of declared constants with witnesses that are evaluated here independently (the
 // car-like Delta f of (D16) written out in this file, not the library's f).
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/verify/assumption3.hpp"
 
 #include <gmock/gmock.h>
@@ -136,22 +137,22 @@ TEST(Assumption3Ratios, RejectsEqualPointsAndGenericModels) {
   point.z = Eigen::VectorXd::Ones(5);
   point.z_hat = Eigen::VectorXd::Ones(5);
   point.u << 1.0, 0.0;
-  EXPECT_THROW(sv::assumption3_ratios(paper, point, 0.0), std::invalid_argument);
+  EXPECT_THROW(sv::assumption3_ratios(paper, point, 0.0), spoofguard::common::InternalError);
   point.z_hat = Eigen::VectorXd::Zero(4);
-  EXPECT_THROW(sv::assumption3_ratios(paper, point, 0.0), std::invalid_argument);
+  EXPECT_THROW(sv::assumption3_ratios(paper, point, 0.0), spoofguard::common::InternalError);
   const sm::Model generic = generic_model();
   sv::Assumption3Point g;
   g.z = Eigen::VectorXd::Ones(3);
   g.z_hat = Eigen::VectorXd::Zero(3);
   g.u << 0.0, 0.0;
-  EXPECT_THROW(sv::assumption3_ratios(generic, g, 0.0), std::logic_error);
-  EXPECT_THROW(sv::search_assumption3(generic, 0.0), std::logic_error);
+  EXPECT_THROW(sv::assumption3_ratios(generic, g, 0.0), spoofguard::common::InternalError);
+  EXPECT_THROW(sv::search_assumption3(generic, 0.0), spoofguard::common::InternalError);
 }
 
 TEST(Assumption3Search, RejectsNonFiniteEta) {
   const sm::Model paper = sm::load_model(kPaperFile);
-  EXPECT_THROW(sv::search_assumption3(paper, std::nan("")), std::invalid_argument);
-  EXPECT_THROW(sv::search_assumption3(paper, HUGE_VAL), std::invalid_argument);
+  EXPECT_THROW(sv::search_assumption3(paper, std::nan("")), spoofguard::common::NumericalError);
+  EXPECT_THROW(sv::search_assumption3(paper, HUGE_VAL), spoofguard::common::NumericalError);
 }
 
 TEST(Assumption3Envelope, ReadsVehicleAndEnvelope) {

@@ -343,18 +343,18 @@ TEST(Lmi27, RejectsWrongSizesAndNonFiniteData) {
   const models::AugmentedSystem s = paper_system();
   try {
     assemble_lmi27(s, Eigen::MatrixXd::Identity(3, 3), paper_L(), paper_constants());
-    FAIL() << "expected invalid_argument";
-  } catch (const std::invalid_argument& e) {
+    FAIL() << "expected common::InternalError";
+  } catch (const common::InternalError& e) {
     EXPECT_THAT(e.what(), HasSubstr("K is 3 x 3, expected p x p = 5 x 5"));
   }
   try {
     check_lmi(s, paper_K(), Eigen::MatrixXd::Zero(5, 2), paper_constants(), {});
-    FAIL() << "expected invalid_argument";
-  } catch (const std::invalid_argument& e) {
+    FAIL() << "expected common::InternalError";
+  } catch (const common::InternalError& e) {
     EXPECT_THAT(e.what(), HasSubstr("L is 5 x 2, expected m x p = 2 x 5"));
   }
   EXPECT_THROW(lmi27_formation_error_bound(s, paper_K(), paper_L().transpose(), paper_constants()),
-               std::invalid_argument);
+               common::InternalError);
   Eigen::MatrixXd K = paper_K();
   K(2, 1) = std::nan("");
   try {

@@ -283,7 +283,7 @@ TEST(CholmodAdapter, AgreesWithDenseLltAndRejectsNotPositiveDefinite) {
   Eigen::MatrixXd indefinite(2, 2);
   indefinite << 0, 1, 1, 0;
   EXPECT_FALSE(detail::cholmod_llt(indefinite.sparseView()).completed);
-  EXPECT_THROW(detail::cholmod_llt(Eigen::SparseMatrix<double>(2, 3)), std::invalid_argument);
+  EXPECT_THROW(detail::cholmod_llt(Eigen::SparseMatrix<double>(2, 3)), common::InternalError);
 }
 
 TEST(NegativeDefinite, RejectsNonFiniteAsymmetricAndNonSquareInput) {

@@ -12,16 +12,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <limits>
 #include <new>
 #include <random>
-#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::verify {
 
@@ -48,7 +48,7 @@ struct PairTerms {
 void check_point_shape(const models::Model& model, const Assumption3Point& point) {
   const Eigen::Index p = model.p();
   if (point.z.size() != p || point.z_hat.size() != p) {
-    throw std::invalid_argument("assumption3: a point of model '" + model.name + "' needs z and z^ of size p = " +
+    throw common::InternalError("verify/assumption3: a point of model '" + model.name + "' needs z and z^ of size p = " +
                                 std::to_string(p) + ", got " + std::to_string(point.z.size()) + " and " +
                                 std::to_string(point.z_hat.size()));
   }
@@ -56,8 +56,8 @@ void check_point_shape(const models::Model& model, const Assumption3Point& point
 
 void require_known_f(const models::Model& model) {
   if (model.kind == models::ModelKind::kGeneric) {
-    throw std::logic_error("assumption3: model '" + model.name +
-                           "' is kind = \"generic\": its f is unknown to spoofguard, Assumption 3 cannot be searched");
+    throw common::InternalError("verify/assumption3: model '" + model.name +
+                                "' is kind = \"generic\": its f is unknown to spoofguard, Assumption 3 cannot be searched");
   }
 }
 
@@ -71,8 +71,8 @@ PairTerms pair_terms(const models::Model& model, const Assumption3Point& point) 
   const Eigen::VectorXd f = models::nonlinearity(model, x, point.u);
   const Eigen::VectorXd f_hat = models::nonlinearity(model, x_hat, point.u);
   if (f.size() != n || f_hat.size() != n) {
-    throw std::logic_error("assumption3: f of model '" + model.name + "' does not return n = " + std::to_string(n) +
-                           " entries");
+    throw common::InternalError("verify/assumption3: f of model '" + model.name + "' does not return n = " +
+                                std::to_string(n) + " entries");
   }
   delta_f.head(n) = f - f_hat;
   const double eps = std::numeric_limits<double>::epsilon();
@@ -337,7 +337,7 @@ struct SearchWithParameters {
 SearchWithParameters search_with_parameters(const models::Model& model, double eta,
                                             const Assumption3SearchOptions& options) {
   require_known_f(model);
-  if (!std::isfinite(eta)) throw std::invalid_argument("assumption3: eta must be finite");
+  if (!std::isfinite(eta)) throw common::NumericalError("assumption3: eta is " + common::text::exact(eta) + ", expected a finite number");
   SearchWithParameters out;
   out.layout = make_layout(model, assumption3_envelope(model), options.min_error);
   const int starts = std::max(options.random_starts, 0);
@@ -353,18 +353,14 @@ SearchWithParameters search_with_parameters(const models::Model& model, double e
   return out;
 }
 
-std::string fmt(double value, int digits = 6) {
-  char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
-  return buffer;
-}
+std::string fmt(double value, int digits = 6) { return common::text::number(value, digits); }
 
 /// A declared value as written in a model file (the shortest text that reads back as the same double),
 /// and the tight value with at least 6 digits and as many more as it takes to tell the two apart.
 std::pair<std::string, std::string> fmt_pair(double declared, double tight) {
   std::string declared_text = fmt(declared, 17);
   for (int digits = 6; digits < 17; ++digits) {
-    if (std::strtod(fmt(declared, digits).c_str(), nullptr) == declared) {
+    if (common::text::parse(fmt(declared, digits)) == declared) {
       declared_text = fmt(declared, digits);
       break;
     }
@@ -420,7 +416,7 @@ Assumption3Ratios assumption3_ratios(const models::Model& model, const Assumptio
   check_point_shape(model, point);
   const PairTerms terms = pair_terms(model, point);
   if (!(terms.error2 > 0)) {
-    throw std::invalid_argument("assumption3: the ratios need z != z^ (z~ = 0 at this point)");
+    throw common::InternalError("verify/assumption3: the ratios need z != z^ (z~ = 0 at this point)");
   }
   Assumption3Ratios ratios;
   ratios.one_sided = target_value(Target::kOneSided, terms, eta, 0);  // (13)
@@ -449,12 +445,26 @@ std::optional<AnalyticConstants> analytic_constants(const models::Model& model, 
   return constants;
 }
 
+void Assumption3SearchOptions::validate() const {
+  auto require = [](bool holds, const char* field, const std::string& expected) {
+    if (!holds) throw common::InvalidOption(std::string("Assumption3SearchOptions::") + field, expected);
+  };
+  require(random_starts >= 0, "random_starts", "expected >= 0 starts, got " + std::to_string(random_starts));
+  require(global_evaluations >= 0, "global_evaluations", "expected >= 0 evaluations, got " + std::to_string(global_evaluations));
+  require(local_evaluations >= 1, "local_evaluations", "expected >= 1 evaluations, got " + std::to_string(local_evaluations));
+  require(std::isfinite(min_error) && min_error > 0, "min_error",
+          "expected a finite min_error > 0, got " + common::text::exact(min_error));
+  require(witness_starts >= 0, "witness_starts", "expected >= 0 starts, got " + std::to_string(witness_starts));
+}
+
 Assumption3Search search_assumption3(const models::Model& model, double eta,
                                      const Assumption3SearchOptions& options) {
+  options.validate();
   return search_with_parameters(model, eta, options).search;
 }
 
 Assumption3Check check_assumption3(const models::Model& model, const Assumption3SearchOptions& options) {
+  options.validate();
   Assumption3Check check;
   check.rho_declared = model.assumption3.rho;
   check.beta_declared = model.assumption3.beta;

@@ -4,8 +4,9 @@
 #include <cholmod.h>
 
 #include <limits>
-#include <stdexcept>
 #include <string>
+
+#include "spoofguard/common/error.hpp"
 
 namespace spoofguard::verify::detail {
 namespace {
@@ -55,12 +56,12 @@ std::string status_text(int status) {
 
 CholmodFactorization cholmod_llt(const Eigen::SparseMatrix<double>& A) {
   if (A.rows() != A.cols()) {
-    throw std::invalid_argument("cholmod_llt: matrix is " + std::to_string(A.rows()) + " x " +
+    throw common::InternalError("verify/cholmod_cholesky: matrix is " + std::to_string(A.rows()) + " x " +
                                 std::to_string(A.cols()) + ", expected square");
   }
   const long long n = A.rows();
   if (n > static_cast<long long>(std::numeric_limits<int>::max() / 2)) {
-    throw std::invalid_argument("cholmod_llt: matrix too large for the int interface");
+    throw common::NumericalError("cholmod_llt: a matrix of " + std::to_string(n) + " rows is too large for CHOLMOD's int interface");
   }
   CholmodFactorization result;
   if (n == 0) {
@@ -80,7 +81,7 @@ CholmodFactorization cholmod_llt(const Eigen::SparseMatrix<double>& A) {
   c.matrix_ = cholmod_allocate_sparse(static_cast<size_t>(n), static_cast<size_t>(n),
                                       static_cast<size_t>(lower_nonzeros), /*sorted=*/1,
                                       /*packed=*/1, /*stype=*/-1, CHOLMOD_REAL, &c.common_);
-  if (c.matrix_ == nullptr) throw std::runtime_error(status_text(c.common_.status));
+  if (c.matrix_ == nullptr) throw common::NumericalError("cholmod_llt: " + status_text(c.common_.status));
   auto* col = static_cast<int*>(c.matrix_->p);
   auto* row = static_cast<int*>(c.matrix_->i);
   auto* val = static_cast<double*>(c.matrix_->x);
@@ -99,7 +100,7 @@ CholmodFactorization cholmod_llt(const Eigen::SparseMatrix<double>& A) {
   // Eigen's compressed column storage keeps row indices sorted within each column.
 
   c.factor_ = cholmod_analyze(c.matrix_, &c.common_);
-  if (c.factor_ == nullptr) throw std::runtime_error(status_text(c.common_.status));
+  if (c.factor_ == nullptr) throw common::NumericalError("cholmod_llt: " + status_text(c.common_.status));
   const int ok = cholmod_factorize(c.matrix_, c.factor_, &c.common_);
   const int status = c.common_.status;
   result.supernodal = c.factor_->is_super != 0;
@@ -109,7 +110,7 @@ CholmodFactorization cholmod_llt(const Eigen::SparseMatrix<double>& A) {
     result.status = status_text(status);
     return result;
   }
-  if (ok == 0 || status < CHOLMOD_OK) throw std::runtime_error(status_text(status));
+  if (ok == 0 || status < CHOLMOD_OK) throw common::NumericalError("cholmod_llt: " + status_text(status));
   // status may be a warning (> 0), e.g. CHOLMOD_DSMALL; treat anything but a clean LL^T as failure.
   const bool is_ll = c.factor_->is_ll != 0 || c.factor_->is_super != 0;
   const bool full = static_cast<long long>(c.factor_->minor) >= n;

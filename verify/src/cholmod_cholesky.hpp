@@ -17,8 +17,9 @@ struct CholmodFactorization {
 
 /// Factorizes the symmetric matrix A (only the lower triangle is read) as P A P^T = L L^T with
 /// CHOLMOD (AMD ordering, simplicial or supernodal, LL^T only: no LDL^T fallback). Never throws
-/// for a not-positive-definite A; throws std::runtime_error if CHOLMOD itself fails (out of memory,
-/// invalid input) and std::invalid_argument if A is not square.
+/// for a not-positive-definite A; throws common::NumericalError if CHOLMOD itself fails (out of memory,
+/// invalid input), common::NumericalError if A is too large for its int interface and
+/// common::InternalError if A is not square.
 CholmodFactorization cholmod_llt(const Eigen::SparseMatrix<double>& A);
 
 }  // namespace spoofguard::verify::detail

@@ -27,18 +27,17 @@ std::string direction_text(const Eigen::VectorXcd& v, const std::vector<std::str
     if (model.kind == models::ModelKind::kCarLike && name == "phi") return "heading error phi";
     return "error in " + name;
   }
-  std::ostringstream s;
-  s.precision(3);
+  std::string s;
   bool first = true;
   for (Eigen::Index i = 0; i < v.size(); ++i) {
     if (std::abs(v(i)) <= 1e-9) continue;
     const double re = v(i).real();
-    if (!first) s << (re < 0 ? " - " : " + ");
-    else if (re < 0) s << "-";
-    s << std::abs(re) << " " << names[static_cast<std::size_t>(i)];
+    if (!first) s += re < 0 ? " - " : " + ";
+    else if (re < 0) s += "-";
+    s += common::text::number(std::abs(re), 3) + " " + names[static_cast<std::size_t>(i)];
     first = false;
   }
-  return "error direction " + s.str();
+  return "error direction " + s;
 }
 
 }  // namespace

@@ -10,7 +10,6 @@
 #include <limits>
 #include <vector>
 #include <sstream>
-#include <stdexcept>
 #include <string>
 
 #include "spoofguard/common/error.hpp"
@@ -54,20 +53,20 @@ void validate(const char* function, const models::AugmentedSystem& system, const
               const Eigen::MatrixXd& L, const LmiConstants& c) {
   const Eigen::Index p = system.Aa.rows();
   if (system.Aa.cols() != p || p == 0) {
-    throw std::invalid_argument(std::string(function) + ": Aa is " + shape(system.Aa) +
+    throw common::InternalError("verify/lmi: " + std::string(function) + ": Aa is " + shape(system.Aa) +
                                 ", expected a non-empty square matrix");
   }
   const Eigen::Index m = system.Ca.rows();
   if (system.Ca.cols() != p) {
-    throw std::invalid_argument(std::string(function) + ": Ca is " + shape(system.Ca) +
+    throw common::InternalError("verify/lmi: " + std::string(function) + ": Ca is " + shape(system.Ca) +
                                 ", expected m x p with p = " + std::to_string(p));
   }
   if (K.rows() != p || K.cols() != p) {
-    throw std::invalid_argument(std::string(function) + ": K is " + shape(K) + ", expected p x p = " +
+    throw common::InternalError("verify/lmi: " + std::string(function) + ": K is " + shape(K) + ", expected p x p = " +
                                 std::to_string(p) + " x " + std::to_string(p));
   }
   if (L.rows() != m || L.cols() != p) {
-    throw std::invalid_argument(std::string(function) + ": L is " + shape(L) + ", expected m x p = " +
+    throw common::InternalError("verify/lmi: " + std::string(function) + ": L is " + shape(L) + ", expected m x p = " +
                                 std::to_string(m) + " x " + std::to_string(p));
   }
   require_finite(function, "Aa", system.Aa);
@@ -147,9 +146,11 @@ double lmi27_formation_error_bound(const models::AugmentedSystem& system, const 
                                    const Eigen::MatrixXd& L, const LmiConstants& k,
                                    const Eigen::MatrixXd& L_error) {
   validate("lmi27_formation_error_bound", system, K, L, k);
-  if (L_error.size() != 0 && (L_error.rows() != L.rows() || L_error.cols() != L.cols() || !L_error.allFinite())) {
-    throw std::invalid_argument("lmi27_formation_error_bound: L_error must be a finite " + shape(L) + " matrix");
+  if (L_error.size() != 0 && (L_error.rows() != L.rows() || L_error.cols() != L.cols())) {
+    throw common::InternalError("verify/lmi: lmi27_formation_error_bound: L_error is " + shape(L_error) + ", expected " +
+                                shape(L));
   }
+  if (!L_error.allFinite()) require_finite("lmi27_formation_error_bound", "L_error", L_error);
   const Eigen::Index p = K.rows();
   const double m = static_cast<double>(system.Ca.rows());
   const double u = kUnitRoundoff;

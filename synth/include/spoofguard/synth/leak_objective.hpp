@@ -32,7 +32,7 @@ struct LeakSolution {
 };
 
 /// Minimizes the largest leak from `start`, which must be feasible (margin >= min_margin and K in its
-/// box; std::invalid_argument otherwise), with NLopt's COBYLA (derivative-free: the leak is not smooth
+/// box; common::InternalError otherwise: synth passes the margin-optimal point), with NLopt's COBYLA (derivative-free: the leak is not smooth
 /// where channels cross) and a budget of `max_evaluations`. The best feasible point is kept, so the
 /// result never leaks more than the start.
 LeakSolution minimize_leak(const models::Model& model, const MarginProblem& problem, const Eigen::VectorXd& start,

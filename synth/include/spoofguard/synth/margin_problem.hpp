@@ -23,6 +23,9 @@ struct Normalization {
   double k_max = 1.0;            ///< kappa: K <= kappa I
   double multiplier_min = 1e-8;  ///< free epsilon_i >= this
   double multiplier_max = 1e3;   ///< free epsilon_i <= this
+  /// 0 < k_min < k_max and 0 < multiplier_min < multiplier_max, all finite; otherwise throws
+  /// common::InvalidOption naming the field ("Normalization::k_max").
+  void validate() const;
 };
 
 /// One term sigma B^T D C of the derivative of M(x) (see margin_problem.cpp).
@@ -31,8 +34,8 @@ struct LmiTerm;
 class MarginProblem {
  public:
   /// `constants`: rho, beta, eta and the fixed multipliers (a free one's value is ignored; a free
-  /// nu is held at 0). Throws std::invalid_argument for an inconsistent normalization
-  /// (0 < k_min < k_max, 0 < multiplier_min < multiplier_max, all finite).
+  /// nu is held at 0). Throws common::InvalidOption for an inconsistent normalization
+  /// (Normalization::validate) and common::InternalError when Aa is not p x p or Ca not m x p.
   MarginProblem(models::AugmentedSystem system, const verify::LmiConstants& constants,
                 const verify::FreeMultipliers& free, const Normalization& normalization);
   ~MarginProblem();

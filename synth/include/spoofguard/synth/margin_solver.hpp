@@ -26,6 +26,9 @@ struct SolverOptions {
   double relative_gap = 1e-4;
   double absolute_gap = 1e-10;
   int max_iterations = 3000;  ///< summed over the stages (Ipopt iterations / NLopt evaluations x 1/10)
+  /// 0 < relative_gap < 1, finite absolute_gap > 0, max_iterations >= 1; otherwise throws
+  /// common::InvalidOption naming the field ("SolverOptions::relative_gap").
+  void validate() const;
 };
 
 enum class SolveStatus {
@@ -51,8 +54,8 @@ struct MarginSolution {
   double seconds = 0;         ///< wall time of the solve
 };
 
-/// Solves the margin problem. Never throws for numerical trouble (status says it); throws
-/// std::invalid_argument for invalid options.
+/// Solves the margin problem. Never throws for numerical trouble (status says it); validates the
+/// options first (SolverOptions::validate).
 MarginSolution solve_margin(const MarginProblem& problem, Solver solver, const SolverOptions& options = {});
 
 /// -lambda_max(M(x)) in double.

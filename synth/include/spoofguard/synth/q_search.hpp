@@ -33,7 +33,8 @@ struct QSearch {
 
 /// Searches log diag(Q) with NLopt (LN_COBYLA, the constraint rho_theta <= target, from
 /// sigma_max^2 I, then from the point that minimizes rho_theta alone when that start fails).
-/// target in [0, 1). Throws std::invalid_argument for a target outside it.
+/// target in [0, 1) (the model file's attack_contraction, checked when read); common::InternalError
+/// for a target outside it.
 QSearch search_q(const models::AugmentedSystem& system, double target);
 
 }  // namespace spoofguard::synth

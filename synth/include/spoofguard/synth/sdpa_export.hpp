@@ -33,8 +33,11 @@ namespace spoofguard::synth {
 /// normalization).
 std::string sdpa_text(const MarginProblem& problem, const std::string& comment);
 
+/// The key of the common::InputError write_sdpa throws (a tool translates it to its flag).
+inline constexpr const char* kSdpaFileKey = "SDPA file";
+
 /// Writes sdpa_text(problem, comment) to `file` atomically (a temporary file beside it, then
-/// rename(2); common::StagedFile). Throws common::InputError naming the file and "--export-sdpa"
+/// rename(2); common::StagedFile). Throws common::InputError naming the file and kSdpaFileKey
 /// when the directory is not writable.
 void write_sdpa(const MarginProblem& problem, const std::filesystem::path& file, const std::string& comment);
 

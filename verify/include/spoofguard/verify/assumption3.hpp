@@ -26,8 +26,8 @@ struct Assumption3Point {
 struct Assumption3Ratios {
   double one_sided = 0, inner = 0, lipschitz = 0;
 };
-/// Throws std::logic_error for a model whose f is unknown (kind generic), std::invalid_argument
-/// when z = z^.
+/// Throws common::InternalError for a model whose f is unknown (kind generic; callers check the
+/// kind first), for a point of the wrong size, and when z = z^.
 Assumption3Ratios assumption3_ratios(const models::Model& model, const Assumption3Point& point,
                                      double eta);
 
@@ -52,6 +52,9 @@ struct Assumption3SearchOptions {
   /// precision (relative 1e-16 / |z~|) exceeds the remaining gap to the supremum (~|z~|^2).
   double min_error = 1e-4;
   int witness_starts = 4;          ///< random starts of the worst-violation search (invalid constants)
+  /// Budgets >= 0 (local_evaluations >= 1), a finite min_error > 0; otherwise throws
+  /// common::InvalidOption naming the field ("Assumption3SearchOptions::min_error").
+  void validate() const;
 };
 
 /// The supremum found of one ratio, and where.
@@ -75,7 +78,8 @@ struct Assumption3Search {
   WorstCase lipschitz;  ///< sup |Delta f| / |z~| -> c
   double eta = 0;
 };
-/// Throws std::logic_error for a model whose f is unknown.
+/// Throws common::InternalError for a model whose f is unknown, common::NumericalError for a
+/// non-finite eta.
 Assumption3Search search_assumption3(const models::Model& model, double eta,
                                      const Assumption3SearchOptions& options = {});
 

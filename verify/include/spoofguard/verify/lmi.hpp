@@ -30,7 +30,8 @@ LmiCoefficients lmi_coefficients(const LmiConstants& constants);
 ///   [ -K + c1 I   P^T + c2 I   P^T ]
 ///   [  P + c3 I   K + c4 I     0   ]
 ///   [  P          0           -K   ]
-/// K must be p x p, L m x p (sizes of `system`); throws std::invalid_argument otherwise, and
+/// K must be p x p, L m x p (sizes of `system`; the gains record is checked against the model when
+/// read); throws common::InternalError otherwise, and
 /// common::NumericalError for a non-finite entry or constant. The result is exactly symmetric when K is.
 Eigen::MatrixXd assemble_lmi27(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
                                const Eigen::MatrixXd& L, const LmiConstants& constants);
