@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
 
 #include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::campaign {
 
@@ -140,11 +140,6 @@ nlohmann::ordered_json evaluation_json(const DetectorEvaluation& e) {
   return j;
 }
 
-std::string number(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
-}
 
 }  // namespace
 
@@ -197,7 +192,7 @@ std::string calibrated_model_text(const std::string& model_text, const std::stri
   const double ratio = model.alarm.threshold > 0 ? model.alarm.clear_threshold / model.alarm.threshold : 0.5;
   const double clear = threshold * ratio;
   const std::vector<std::pair<std::string, std::string>> values{
-      {"threshold", number(threshold)}, {"clear_threshold", number(clear)}, {"on_steps", std::to_string(on_steps)}};
+      {"threshold", common::text::exact(threshold)}, {"clear_threshold", common::text::exact(clear)}, {"on_steps", std::to_string(on_steps)}};
   std::istringstream in(model_text);
   std::string line, out;
   bool in_alarm = false, saw_alarm = false;

@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
+#include <condition_variable>
 #include <cmath>
-#include <cstdio>
 #include <exception>
 #include <limits>
 #include <mutex>
@@ -15,6 +14,7 @@
 #include <thread>
 
 #include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
 #include "spoofguard/common/sha256.hpp"
 
 namespace spoofguard::campaign {
@@ -50,13 +50,8 @@ class RunGenerator {
   std::mt19937_64 engine_;
 };
 
-std::string number(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
-}
 
-std::string optional_cell(const std::optional<double>& value) { return value ? number(*value) : ""; }
+std::string optional_cell(const std::optional<double>& value) { return value ? common::text::exact(*value) : ""; }
 
 constexpr const char* kCsvHeader =
     "run,seed,family,kind,q,noise_std,dropout_rate,speed_scale_error,speed_noise_std,steering_bias,"
@@ -177,10 +172,24 @@ std::vector<int> shard_indices(int runs, int shard, int shards) {
   return indices;
 }
 
+void CampaignRunOptions::validate(int campaign_runs) const {
+  if (jobs < 0) throw common::InvalidOption("CampaignRunOptions::jobs", "expected >= 0 threads (0: all cores), got " + std::to_string(jobs));
+  std::vector<bool> seen(static_cast<std::size_t>(std::max(campaign_runs, 0)), false);
+  for (int index : indices) {
+    if (index < 0 || index >= campaign_runs || seen[static_cast<std::size_t>(index)]) {
+      throw common::InvalidOption("CampaignRunOptions::indices",
+                                  "expected run indices in [0, " + std::to_string(campaign_runs) + "), each once, got " +
+                                      std::to_string(index) + (index >= 0 && index < campaign_runs ? " twice" : ""));
+    }
+    seen[static_cast<std::size_t>(index)] = true;
+  }
+}
+
 std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const models::GainsRecord& gains,
                                     const std::vector<int>& indices, int jobs,
                                     const std::function<void(int, int)>& progress,
                                     std::vector<sim::DetectorTrace>* traces) {
+  CampaignRunOptions{indices, jobs}.validate(campaign.runs);
   const int total = static_cast<int>(indices.size());
   std::vector<RunRecord> records(indices.size());
   if (traces) traces->assign(indices.size(), sim::DetectorTrace{});
@@ -195,10 +204,14 @@ std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const mode
   options.chi_square.window = campaign.chi_square_window;
   options.chi_square.false_alarm_probability = campaign.chi_square_false_alarm_probability;
 
-  std::atomic<int> next{0}, done{0};
+  // Workers take the next slot and count each finished run under `mutex`, notifying `finished`;
+  // the calling thread sleeps on it and reports every count in order.
+  std::atomic<int> next{0};
   std::atomic<bool> failed{false};
+  int done = 0;
   std::exception_ptr error;
-  std::mutex error_mutex;
+  std::mutex mutex;
+  std::condition_variable finished;
   auto worker = [&] {
     for (;;) {
       const int slot = next.fetch_add(1);
@@ -242,6 +255,8 @@ std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const mode
           named = std::make_exception_ptr(common::InputError(campaign.source.string(), run, e.what()));
         } catch (const common::NumericalError& e) {
           named = std::make_exception_ptr(common::NumericalError(campaign.source.string() + ": " + run + ": " + e.what()));
+        } catch (const common::InternalError& e) {
+          named = std::make_exception_ptr(common::InternalError(campaign.source.string() + ": " + run + ": " + e.what()));
         } catch (const std::bad_alloc&) {
           named = std::current_exception();
         } catch (const std::exception& e) {
@@ -249,24 +264,38 @@ std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const mode
         } catch (...) {
           named = std::make_exception_ptr(std::runtime_error(campaign.source.string() + ": " + run + ": unknown error"));
         }
-        std::lock_guard<std::mutex> lock(error_mutex);
+        std::lock_guard<std::mutex> lock(mutex);
         if (!error) error = named;
         failed = true;
       }
-      done.fetch_add(1);
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        ++done;
+      }
+      finished.notify_one();
     }
   };
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const int threads = std::max(1, std::min(jobs > 0 ? jobs : static_cast<int>(cores), total));
   std::vector<std::thread> pool;
   for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
-  while (done.load() < total && !failed.load()) {
-    if (progress) progress(done.load(), total);
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  if (progress) progress(0, total);
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    for (int reported = 0; reported < total && !failed.load();) {
+      finished.wait(lock, [&] { return done > reported || failed.load(); });
+      if (failed.load()) break;
+      const int now = done;
+      lock.unlock();  // the callback may print; the workers go on meanwhile
+      while (reported < now) {
+        ++reported;
+        if (progress) progress(reported, total);
+      }
+      lock.lock();
+    }
   }
   for (auto& thread : pool) thread.join();
   if (error) std::rethrow_exception(error);
-  if (progress) progress(total, total);
   return records;
 }
 
@@ -276,13 +305,13 @@ std::string runs_csv(std::vector<RunRecord> records) {
   for (const RunRecord& r : records) {
     const RunSetup& s = r.setup;
     const std::vector<std::string> cells{
-        std::to_string(s.run), std::to_string(s.seed), s.family, models::family_kind_name(s.kind), number(s.q),
-        number(s.noise_std), number(s.dropout_rate), number(s.speed_scale_error), number(s.speed_noise_std),
-        number(s.steering_bias), number(s.steering_noise_std), number(s.wheelbase_error), number(s.initial_error),
-        optional_cell(s.attack_start), number(s.attack_size), number(s.attack_period), number(r.rmse_d),
-        number(r.rmse_psi), number(r.rmse_theta), number(r.max_abs_d_after_onset), optional_cell(r.alarm_delay_s),
+        std::to_string(s.run), std::to_string(s.seed), s.family, models::family_kind_name(s.kind), common::text::exact(s.q),
+        common::text::exact(s.noise_std), common::text::exact(s.dropout_rate), common::text::exact(s.speed_scale_error), common::text::exact(s.speed_noise_std),
+        common::text::exact(s.steering_bias), common::text::exact(s.steering_noise_std), common::text::exact(s.wheelbase_error), common::text::exact(s.initial_error),
+        optional_cell(s.attack_start), common::text::exact(s.attack_size), common::text::exact(s.attack_period), common::text::exact(r.rmse_d),
+        common::text::exact(r.rmse_psi), common::text::exact(r.rmse_theta), common::text::exact(r.max_abs_d_after_onset), optional_cell(r.alarm_delay_s),
         optional_cell(r.first_false_alarm_s), optional_cell(r.chi_square_delay_s),
-        optional_cell(r.chi_square_first_false_alarm_s), number(r.exposure_s), std::to_string(r.rejected_steps),
+        optional_cell(r.chi_square_first_false_alarm_s), common::text::exact(r.exposure_s), std::to_string(r.rejected_steps),
         std::to_string(r.steps)};
     for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
     out += "\n";
@@ -310,12 +339,11 @@ std::vector<RunRecord> parse_runs_csv(const std::string& text, const std::string
     std::size_t next = 0;
     auto real = [&]() {
       const std::string& c = cells[next++];
-      char* end = nullptr;
-      const double value = std::strtod(c.c_str(), &end);
-      if (c.empty() || *end != '\0' || !std::isfinite(value)) {
+      const std::optional<double> value = common::text::parse(c);
+      if (!value || !std::isfinite(*value)) {
         throw common::InputError(label, where, "expected a finite number in column " + std::to_string(next) + ", got \"" + c + "\"");
       }
-      return value;
+      return *value;
     };
     auto optional_real = [&]() -> std::optional<double> {
       if (cells[next].empty()) {
@@ -371,7 +399,7 @@ std::vector<RunRecord> parse_runs_csv(const std::string& text, const std::string
 CampaignIdentity identity_of(const models::Campaign& campaign, const models::GainsRecord& gains, const std::string& tool) {
   const models::Scenario& base = campaign.base;
   std::string path = base.path.closed ? "closed\n" : "open\n";
-  for (const Eigen::Vector2d& w : base.path.waypoints) path += number(w.x()) + " " + number(w.y()) + "\n";
+  for (const Eigen::Vector2d& w : base.path.waypoints) path += common::text::exact(w.x()) + " " + common::text::exact(w.y()) + "\n";
   CampaignIdentity identity{campaign.name, campaign.text_sha256, campaign.runs, base.duration, {}};
   identity.inputs = {{"campaign", campaign.text_sha256},
                      {"scenario", common::sha256_file_hex(base.source)},

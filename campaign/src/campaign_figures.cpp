@@ -4,12 +4,12 @@
 #include "spoofguard/campaign/campaign_figures.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <sstream>
 #include <system_error>
 
-#include "spoofguard/common/gnuplot.hpp"
 #include "spoofguard/common/atomic_write.hpp"
+#include "spoofguard/common/gnuplot.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::campaign {
 
@@ -20,11 +20,6 @@ using common::gnuplot_quoted;
 // 1-based columns of runs.csv (campaign.cpp writes them in this order).
 constexpr int kKindColumn = 4, kQColumn = 5, kNoiseColumn = 6, kRmseThetaColumn = 19;
 
-std::string number(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
-}
 
 std::vector<std::string> family_names(const std::vector<RunRecord>& records) {
   std::vector<std::string> names;
@@ -54,7 +49,7 @@ std::string histogram_blocks(const std::vector<RunRecord>& records, const std::v
       if (r.setup.family != family || !value) continue;
       counts[static_cast<std::size_t>(std::clamp(static_cast<int>(*value / width), 0, kBins - 1))] += 1;
     }
-    for (int b = 0; b < kBins; ++b) out += number((b + 0.5) * width) + " " + std::to_string(counts[static_cast<std::size_t>(b)]) + "\n";
+    for (int b = 0; b < kBins; ++b) out += common::text::exact((b + 0.5) * width) + " " + std::to_string(counts[static_cast<std::size_t>(b)]) + "\n";
     out += "\n\n";  // a gnuplot data block per family (plot ... index i)
   }
   return out;
@@ -90,6 +85,7 @@ std::string script(const std::vector<RunRecord>& records, const std::filesystem:
   const std::string data = common::gnuplot_quoted((dir / "summary_histograms.dat").string());
   const std::vector<std::string> families = family_names(records);
   std::ostringstream s;
+  s.imbue(std::locale::classic());  // a global locale would group the digits of the integers written
   s << "set datafile separator ','\nset grid\nset key top right\n"
     << "set terminal pngcairo size 1500,500 enhanced font 'Sans,10'\n"
     << "set output " << common::gnuplot_quoted((dir / "summary.png").string()) << "\n"
@@ -113,9 +109,8 @@ std::string script(const std::vector<RunRecord>& records, const std::filesystem:
     << "set title " << common::gnuplot_quoted(title + ": rmse_theta against noise level" + (has_attack_free ? " (attack-free runs)" : ""))
     << " noenhanced\nset xlabel 'measurement noise std [m]'\nset ylabel 'rmse_theta [m]' noenhanced\nset key top left\nplot ";
   for (std::size_t i = 0; i < qs.size(); ++i) {
-    char label[64];
-    std::snprintf(label, sizeof label, "Q = %.6g I", qs[i]);
-    s << (i ? ", \\\n     " : "") << runs << " using ((column(" << kQColumn << ") == " << number(qs[i]);
+    const std::string label = "Q = " + common::text::number(qs[i], 6) + " I";
+    s << (i ? ", \\\n     " : "") << runs << " using ((column(" << kQColumn << ") == " << common::text::exact(qs[i]);
     if (has_attack_free) s << " && strcol(" << kKindColumn << ") eq 'none'";
     s << ") ? column(" << kNoiseColumn << ") : NaN):" << kRmseThetaColumn << " skip 1 with points pt 7 ps 0.6 title "
       << common::gnuplot_quoted(qs[i] > 0 ? label : "Q of the gains record");

@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
+#include <vector>
 
 #include "spoofguard/models/campaign.hpp"
 #include "spoofguard/common/error.hpp"
@@ -182,6 +184,56 @@ TEST(Campaign, SummaryFollowsTheRows) {
 }
 
 // Each run's setup comes from (seed, index) alone, and its draws lie in the declared ranges.
+// The pool reports every count once and in order (0, 1, ..., total) from the calling thread, and
+// its rows do not depend on the number of threads (a hand-written loop over the runs with one
+// thread each is the second route).
+TEST(Campaign, PoolReportsEveryCountInOrderAndKeepsTheRows) {
+  const fs::path work = scratch("pool");
+  const sm::Campaign c = sm::load_campaign(write(work, "small.toml", campaign_text(9, 4)));
+  const spoofguard::models::GainsRecord gains = spoofguard::models::load_gains_record(c.base.gains_file, c.base.model);
+  const std::vector<int> indices{8, 0, 3, 5, 1, 2, 7, 4, 6};
+  const std::thread::id caller = std::this_thread::get_id();
+  std::vector<int> counts;
+  bool from_caller = true;
+  const auto records = spoofguard::campaign::run_campaign(c, gains, indices, 2, [&](int done, int total) {
+    EXPECT_EQ(total, 9);
+    counts.push_back(done);
+    from_caller = from_caller && std::this_thread::get_id() == caller;
+  });
+  std::vector<int> expected(10);
+  for (int i = 0; i <= 9; ++i) expected[static_cast<std::size_t>(i)] = i;
+  EXPECT_EQ(counts, expected);
+  EXPECT_TRUE(from_caller);
+  ASSERT_EQ(records.size(), indices.size());
+  std::vector<spoofguard::campaign::RunRecord> one_by_one;
+  for (int index : indices) {
+    one_by_one.push_back(spoofguard::campaign::run_campaign(c, gains, {index}, 1, {}).front());
+    EXPECT_EQ(records[one_by_one.size() - 1].setup.run, index);  // rows in the order of `indices`
+  }
+  EXPECT_EQ(spoofguard::campaign::runs_csv(records), spoofguard::campaign::runs_csv(one_by_one));
+}
+
+TEST(Campaign, RunOptionsAreCheckedBeforeAnyRun) {
+  const fs::path work = scratch("run_options");
+  const sm::Campaign c = sm::load_campaign(write(work, "small.toml", campaign_text(4, 4)));
+  const spoofguard::models::GainsRecord gains = spoofguard::models::load_gains_record(c.base.gains_file, c.base.model);
+  auto field_of = [&](const std::vector<int>& indices, int jobs) {
+    int progress_calls = 0;
+    try {
+      spoofguard::campaign::run_campaign(c, gains, indices, jobs, [&](int, int) { ++progress_calls; });
+    } catch (const spoofguard::common::InvalidOption& e) {
+      EXPECT_EQ(progress_calls, 0) << "a run started before the options were checked";
+      return e.field() + ": " + e.expected();
+    }
+    return std::string("no exception");
+  };
+  EXPECT_THAT(field_of({0, 1}, -1), HasSubstr("CampaignRunOptions::jobs: expected >= 0 threads"));
+  EXPECT_THAT(field_of({0, 4}, 1), HasSubstr("CampaignRunOptions::indices: expected run indices in [0, 4), each once, got 4"));
+  EXPECT_THAT(field_of({-1}, 1), HasSubstr("got -1"));
+  EXPECT_THAT(field_of({2, 1, 2}, 1), HasSubstr("got 2 twice"));
+  EXPECT_EQ(spoofguard::campaign::run_campaign(c, gains, {}, 0, {}).size(), 0u);
+}
+
 TEST(Campaign, RunSetupsAreInTheirRanges) {
   const fs::path work = scratch("ranges");
   const sm::Campaign c = sm::load_campaign(write(work, "small.toml", campaign_text(200, 1)));

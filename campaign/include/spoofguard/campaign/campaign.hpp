@@ -53,9 +53,18 @@ models::GainsRecord gains_for(const models::GainsRecord& base, double q);
 /// The runs of shard `shard` (1-based) of `shards`: indices i with i % shards == shard - 1.
 std::vector<int> shard_indices(int runs, int shard, int shards);
 
+/// What run_campaign is asked to run; checked before the first run starts.
+struct CampaignRunOptions {
+  std::vector<int> indices;  ///< run indices, each in [0, the campaign's runs), none twice
+  int jobs = 0;              ///< threads, 0: all cores
+  /// Throws common::InvalidOption naming "CampaignRunOptions::indices" or "CampaignRunOptions::jobs".
+  void validate(int campaign_runs) const;
+};
+
 /// Runs the given indices on `jobs` threads (0: all cores); `progress(done, total)` is called from
 /// the calling thread only. Rows come back in the order of `indices`. With `traces`, each run's
-/// detector trace is kept (same order). Exceptions of a run are rethrown here.
+/// detector trace is kept (same order). Exceptions of a run are rethrown here; the options
+/// (indices, jobs) are validated first (CampaignRunOptions::validate).
 std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const models::GainsRecord& gains,
                                     const std::vector<int>& indices, int jobs,
                                     const std::function<void(int, int)>& progress,
