@@ -33,3 +33,24 @@ target_compile_definitions(tools_generate_gains_cmake_test PRIVATE
   SPOOFGUARD_CMAKE_GENERATOR="${CMAKE_GENERATOR}"
   SPOOFGUARD_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
 add_dependencies(tools_generate_gains_cmake_test spoofguard-synth)
+
+# tools::run_main (each exception kind -> its line and exit status, options fields -> flags) and
+# every tool's --version (the project version).
+spoofguard_add_test(tools_error_path_test SOURCES error_path_test.cpp LIBS spoofguard::tool_support)
+target_compile_definitions(tools_error_path_test PRIVATE
+  SPOOFGUARD_PROJECT_VERSION="${PROJECT_VERSION}"
+  SPOOFGUARD_SYNTH="$<TARGET_FILE:spoofguard-synth>"
+  SPOOFGUARD_VERIFY="$<TARGET_FILE:spoofguard-verify>"
+  SPOOFGUARD_SIM="$<TARGET_FILE:spoofguard-sim>"
+  SPOOFGUARD_EMIT="$<TARGET_FILE:spoofguard-emit>")
+add_dependencies(tools_error_path_test spoofguard-synth spoofguard-verify spoofguard-sim spoofguard-emit)
+
+# The tools under LC_ALL=C and under the comma-decimal de_DE.UTF-8 (scripts/install-deps generates
+# it) write byte-identical files.
+spoofguard_add_test(tools_locale_test SOURCES locale_test.cpp)
+target_compile_definitions(tools_locale_test PRIVATE
+  SPOOFGUARD_SYNTH="$<TARGET_FILE:spoofguard-synth>"
+  SPOOFGUARD_VERIFY="$<TARGET_FILE:spoofguard-verify>"
+  SPOOFGUARD_SIM="$<TARGET_FILE:spoofguard-sim>"
+  SPOOFGUARD_EMIT="$<TARGET_FILE:spoofguard-emit>")
+add_dependencies(tools_locale_test spoofguard-synth spoofguard-verify spoofguard-sim spoofguard-emit)
