@@ -24,6 +24,19 @@ std::string number(double x, int significant_digits) {
 
 std::string exact(double x) { return number(x, 17); }
 
+std::string fixed(double x, int decimals) {
+  if (!std::isfinite(x)) return std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf");
+  if (decimals < 0 || decimals > 17) {
+    throw InternalError("common/number_text: decimals must be 0..17, got " + std::to_string(decimals));
+  }
+  // 1e308 in fixed notation has 309 digits, then the point and 17 decimals.
+  char buffer[340];
+  const std::to_chars_result written =
+      std::to_chars(buffer, buffer + sizeof buffer, x, std::chars_format::fixed, decimals);
+  if (written.ec != std::errc()) throw InternalError("common/number_text: std::to_chars overflowed its buffer");
+  return std::string(buffer, written.ptr);
+}
+
 std::optional<double> parse(std::string_view text) {
   double value = 0;
   const char* const end = text.data() + text.size();

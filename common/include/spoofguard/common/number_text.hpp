@@ -16,6 +16,10 @@ std::string number(double x, int significant_digits = 6);
 /// (CSV, JSON, TOML) and for messages that must show the exact value.
 std::string exact(double x);
 
+/// `decimals` digits after the point, as printf's "%.<decimals>f" in the C locale (for tables:
+/// "0.1235 m"); "inf", "-inf", "nan" for non-finite values. decimals in 0..17.
+std::string fixed(double x, int decimals);
+
 /// The whole of `text` read as a decimal number ("0.25", "-1e-300", "17"), std::from_chars, so
 /// a comma-decimal locale changes nothing (std::strtod would stop at the '.'); the double nearest
 /// the text, as strtod in the C locale gives. Nothing for empty text, trailing characters, or a
