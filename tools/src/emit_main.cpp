@@ -18,11 +18,9 @@ namespace {
 
 using spoofguard::tools::kExitOk;
 
-/// The fields of the options codegen checks, and the flags that fill them: the output folder.
-const spoofguard::tools::OptionFlags kOptionFlags{
-    {"out_dir", "--out"},
-    {"EmitOptions::out_dir", "--out"},
-};
+/// The fields codegen names in its errors, and the flags that fill them: the output folder
+/// (codegen::write_emitted's out_dir).
+const spoofguard::tools::OptionFlags kOptionFlags{{"out_dir", "--out"}};
 
 }  // namespace
 

@@ -13,6 +13,7 @@
 #include "spoofguard/models/campaign.hpp"
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/common/input_file.hpp"
+#include "spoofguard/common/number_text.hpp"
 #include "spoofguard/tools/output_directory.hpp"
 #include "spoofguard/common/atomic_write.hpp"
 #include "spoofguard/campaign/calibration.hpp"
@@ -53,11 +54,10 @@ std::function<void(int, int)> progress_bar(bool quiet) {
   };
 }
 
-std::string cell(const nlohmann::json& value, const char* format) {
+/// A table cell: `decimals` after the point and the unit, "-" for none (common::text: any locale).
+std::string cell(const nlohmann::json& value, int decimals, const char* unit) {
   if (value.is_null()) return "-";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, format, value.get<double>());
-  return buffer;
+  return common::text::fixed(value.get<double>(), decimals) + unit;
 }
 
 void print_summary(const std::string& summary) {
@@ -69,17 +69,17 @@ void print_summary(const std::string& summary) {
     std::printf("%-14s %5d %6d %6s %9s %9s %9s %10s %10s %11s %8s\n", name.c_str(), g["runs"].get<int>(),
                 g["alarm"]["false_alarm_runs"].get<int>(),
                 g["attacked_runs"].get<int>() > 0 ? std::to_string(g["alarm"]["missed_runs"].get<int>()).c_str() : "-",
-                cell(m["alarm_delay_s"]["median"], "%.2f s").c_str(), cell(m["alarm_delay_s"]["p95"], "%.2f s").c_str(),
-                cell(m["alarm_delay_s"]["max"], "%.2f s").c_str(), cell(m["rmse_theta"]["median"], "%.3f m").c_str(),
-                cell(m["rmse_theta"]["p95"], "%.3f m").c_str(), cell(m["max_abs_d_after_onset"]["p95"], "%.2f m").c_str(),
-                cell(m["chi_square_delay_s"]["p95"], "%.2f s").c_str());
+                cell(m["alarm_delay_s"]["median"], 2, " s").c_str(), cell(m["alarm_delay_s"]["p95"], 2, " s").c_str(),
+                cell(m["alarm_delay_s"]["max"], 2, " s").c_str(), cell(m["rmse_theta"]["median"], 3, " m").c_str(),
+                cell(m["rmse_theta"]["p95"], 3, " m").c_str(), cell(m["max_abs_d_after_onset"]["p95"], 2, " m").c_str(),
+                cell(m["chi_square_delay_s"]["p95"], 2, " s").c_str());
   };
   for (const auto& [name, group] : j["families"].items()) row(name, group);
   row("all", j["all"]);
   const auto& all = j["all"]["alarm"];
-  std::printf("false alarms: %d runs in %.0f s watched attack-free; mean time to a false alarm: %s\n",
-              all["false_alarm_runs"].get<int>(), all["watched_s"].get<double>(),
-              all["mean_time_to_false_alarm_s"].is_null() ? "none seen" : cell(all["mean_time_to_false_alarm_s"], "%.1f s").c_str());
+  std::printf("false alarms: %d runs in %s s watched attack-free; mean time to a false alarm: %s\n",
+              all["false_alarm_runs"].get<int>(), common::text::fixed(all["watched_s"].get<double>(), 0).c_str(),
+              all["mean_time_to_false_alarm_s"].is_null() ? "none seen" : cell(all["mean_time_to_false_alarm_s"], 1, " s").c_str());
 }
 
 /// Writes runs.csv, summary.json, campaign.json (all staged before any is committed), then figures.
@@ -197,17 +197,19 @@ int calibrate_command(const std::string& campaign_file, const CampaignCommand& c
   runs_file.commit();
   output.keep();
   if (!command.quiet) {
-    std::printf("calibrated on %d attack-free runs (held out: %d), target false-alarm rate %.4g per run of %.0f s\n",
-                result.calibration_runs, result.held_out_runs, result.target_false_alarm_rate, campaign.base.duration);
+    std::printf("calibrated on %d attack-free runs (held out: %d), target false-alarm rate %s per run of %s s\n",
+                result.calibration_runs, result.held_out_runs, common::text::number(result.target_false_alarm_rate, 4).c_str(),
+                common::text::fixed(campaign.base.duration, 0).c_str());
     auto show = [&](const char* name, const spoofguard::campaign::DetectorEvaluation& e) {
-      std::printf("%-22s threshold %-10.4g persistence %3d steps  false alarms: calibration %.4f, held out %.4f\n", name,
-                  e.threshold, e.persistence, e.calibration_rate, e.held_out_rate);
+      std::printf("%-22s threshold %-10s persistence %3d steps  false alarms: calibration %s, held out %s\n", name,
+                  common::text::number(e.threshold, 4).c_str(), e.persistence, common::text::fixed(e.calibration_rate, 4).c_str(),
+                  common::text::fixed(e.held_out_rate, 4).c_str());
       for (const auto& f : e.families) {
         std::printf("  %-16s detected %4d/%-4d  early %3d  delay median %7s  p95 %7s  max %7s\n", f.family.c_str(), f.detected,
                     f.runs, f.false_alarm_before_onset,
-                    f.delays.empty() ? "-" : cell(spoofguard::campaign::percentile(f.delays, 0.5), "%.2f s").c_str(),
-                    f.delays.empty() ? "-" : cell(spoofguard::campaign::percentile(f.delays, 0.95), "%.2f s").c_str(),
-                    f.delays.empty() ? "-" : cell(f.delays.back(), "%.2f s").c_str());
+                    f.delays.empty() ? "-" : cell(spoofguard::campaign::percentile(f.delays, 0.5), 2, " s").c_str(),
+                    f.delays.empty() ? "-" : cell(spoofguard::campaign::percentile(f.delays, 0.95), 2, " s").c_str(),
+                    f.delays.empty() ? "-" : cell(f.delays.back(), 2, " s").c_str());
       }
     };
     show("alarm |theta^|", result.alarm);

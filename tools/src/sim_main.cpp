@@ -16,6 +16,7 @@
 #include "sim_campaign.hpp"
 #include "spoofguard/common/atomic_write.hpp"
 #include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
 #include "spoofguard/models/gains_record.hpp"
 #include "spoofguard/models/scenario.hpp"
 #include "spoofguard/sim/simulation.hpp"
@@ -50,25 +51,26 @@ struct SimCommand {
   int jobs = 0, reduced_runs = 0;
 };
 
+/// The metrics table (numbers through common::text: the same bytes in every locale).
 void print_metrics(const spoofguard::sim::SimulationResult& result, const std::string& name, const std::string& gains) {
+  using spoofguard::common::text::fixed;
   const auto& m = result.metrics;
-  std::printf("%-28s %s\n", "scenario", name.c_str());
-  std::printf("%-28s %s\n", "gains", gains.c_str());
-  std::printf("%-28s %.4f m\n", "rmse_d", m.rmse_d);
-  std::printf("%-28s %.4f rad\n", "rmse_psi", m.rmse_psi);
+  auto row = [](const std::string& key, const std::string& value) {
+    std::printf("%-28s %s\n", key.c_str(), value.c_str());
+  };
+  row("scenario", name);
+  row("gains", gains);
+  row("rmse_d", fixed(m.rmse_d, 4) + " m");
+  row("rmse_psi", fixed(m.rmse_psi, 4) + " rad");
   for (std::size_t i = 0; i < m.rmse_theta.size(); ++i) {
-    std::printf("%-28s %.4f m\n", ("rmse_theta" + std::to_string(i + 1)).c_str(), m.rmse_theta[i]);
+    row("rmse_theta" + std::to_string(i + 1), fixed(m.rmse_theta[i], 4) + " m");
   }
-  std::printf("%-28s %.3f m\n", "max_abs_d_after_onset", m.max_abs_d_after_onset);
-  if (m.alarm_delay_s) {
-    std::printf("%-28s %.2f s\n", "alarm_delay_s", *m.alarm_delay_s);
-  } else {
-    std::printf("%-28s %s\n", "alarm_delay_s", "never raised");
-  }
-  std::printf("%-28s %d\n", "false_alarm_steps", m.false_alarm_steps);
-  std::printf("%-28s %d%s\n", "steps", m.steps, m.path_end_reached ? " (path end reached)" : "");
-  std::printf("%-28s %.3f s\n", "sim_wall_s", m.sim_wall_s);
-  std::printf("%-28s %.0f ns\n", "mean_step_ns", m.mean_step_ns);
+  row("max_abs_d_after_onset", fixed(m.max_abs_d_after_onset, 3) + " m");
+  row("alarm_delay_s", m.alarm_delay_s ? fixed(*m.alarm_delay_s, 2) + " s" : std::string("never raised"));
+  row("false_alarm_steps", std::to_string(m.false_alarm_steps));
+  row("steps", std::to_string(m.steps) + (m.path_end_reached ? " (path end reached)" : ""));
+  row("sim_wall_s", fixed(m.sim_wall_s, 3) + " s");
+  row("mean_step_ns", fixed(m.mean_step_ns, 0) + " ns");
 }
 
 /// Gains compiled into this tool from a generated header, for --compiled-gains.

@@ -16,6 +16,7 @@
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/common/gnuplot.hpp"  // run_gnuplot: no shell between a user path and gnuplot
 #include "spoofguard/models/model.hpp"
+#include "spoofguard/synth/sdpa_export.hpp"
 #include "spoofguard/synth/synthesis.hpp"
 #include "spoofguard/tools/command_line.hpp"
 
@@ -38,6 +39,7 @@ const spoofguard::tools::OptionFlags kOptionFlags{
     {"SynthesisOptions::accept_dead_reckoning", "--emit-dead-reckoning"},
     {"SynthesisOptions::trust_declared_constants", "--trust-declared-constants"},
     {"SynthesisOptions::out_dir", "--out"},
+    {ss::kSdpaFileKey, "--export-sdpa"},
 };
 
 /// What the command line asked for.
