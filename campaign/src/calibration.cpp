@@ -12,6 +12,8 @@
 
 namespace spoofguard::campaign {
 
+using common::text::exact;
+
 std::optional<std::size_t> first_raise(const std::vector<double>& trace, double threshold, int persistence) {
   int streak = 0;
   for (std::size_t k = 0; k < trace.size(); ++k) {
@@ -192,7 +194,7 @@ std::string calibrated_model_text(const std::string& model_text, const std::stri
   const double ratio = model.alarm.threshold > 0 ? model.alarm.clear_threshold / model.alarm.threshold : 0.5;
   const double clear = threshold * ratio;
   const std::vector<std::pair<std::string, std::string>> values{
-      {"threshold", common::text::exact(threshold)}, {"clear_threshold", common::text::exact(clear)}, {"on_steps", std::to_string(on_steps)}};
+      {"threshold", exact(threshold)}, {"clear_threshold", exact(clear)}, {"on_steps", std::to_string(on_steps)}};
   std::istringstream in(model_text);
   std::string line, out;
   bool in_alarm = false, saw_alarm = false;

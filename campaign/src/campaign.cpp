@@ -19,6 +19,8 @@
 
 namespace spoofguard::campaign {
 
+using common::text::exact;
+
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -50,8 +52,7 @@ class RunGenerator {
   std::mt19937_64 engine_;
 };
 
-
-std::string optional_cell(const std::optional<double>& value) { return value ? common::text::exact(*value) : ""; }
+std::string optional_cell(const std::optional<double>& value) { return value ? exact(*value) : ""; }
 
 constexpr const char* kCsvHeader =
     "run,seed,family,kind,q,noise_std,dropout_rate,speed_scale_error,speed_noise_std,steering_bias,"
@@ -305,13 +306,13 @@ std::string runs_csv(std::vector<RunRecord> records) {
   for (const RunRecord& r : records) {
     const RunSetup& s = r.setup;
     const std::vector<std::string> cells{
-        std::to_string(s.run), std::to_string(s.seed), s.family, models::family_kind_name(s.kind), common::text::exact(s.q),
-        common::text::exact(s.noise_std), common::text::exact(s.dropout_rate), common::text::exact(s.speed_scale_error), common::text::exact(s.speed_noise_std),
-        common::text::exact(s.steering_bias), common::text::exact(s.steering_noise_std), common::text::exact(s.wheelbase_error), common::text::exact(s.initial_error),
-        optional_cell(s.attack_start), common::text::exact(s.attack_size), common::text::exact(s.attack_period), common::text::exact(r.rmse_d),
-        common::text::exact(r.rmse_psi), common::text::exact(r.rmse_theta), common::text::exact(r.max_abs_d_after_onset), optional_cell(r.alarm_delay_s),
+        std::to_string(s.run), std::to_string(s.seed), s.family, models::family_kind_name(s.kind), exact(s.q),
+        exact(s.noise_std), exact(s.dropout_rate), exact(s.speed_scale_error), exact(s.speed_noise_std),
+        exact(s.steering_bias), exact(s.steering_noise_std), exact(s.wheelbase_error), exact(s.initial_error),
+        optional_cell(s.attack_start), exact(s.attack_size), exact(s.attack_period), exact(r.rmse_d),
+        exact(r.rmse_psi), exact(r.rmse_theta), exact(r.max_abs_d_after_onset), optional_cell(r.alarm_delay_s),
         optional_cell(r.first_false_alarm_s), optional_cell(r.chi_square_delay_s),
-        optional_cell(r.chi_square_first_false_alarm_s), common::text::exact(r.exposure_s), std::to_string(r.rejected_steps),
+        optional_cell(r.chi_square_first_false_alarm_s), exact(r.exposure_s), std::to_string(r.rejected_steps),
         std::to_string(r.steps)};
     for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
     out += "\n";
@@ -399,7 +400,7 @@ std::vector<RunRecord> parse_runs_csv(const std::string& text, const std::string
 CampaignIdentity identity_of(const models::Campaign& campaign, const models::GainsRecord& gains, const std::string& tool) {
   const models::Scenario& base = campaign.base;
   std::string path = base.path.closed ? "closed\n" : "open\n";
-  for (const Eigen::Vector2d& w : base.path.waypoints) path += common::text::exact(w.x()) + " " + common::text::exact(w.y()) + "\n";
+  for (const Eigen::Vector2d& w : base.path.waypoints) path += exact(w.x()) + " " + exact(w.y()) + "\n";
   CampaignIdentity identity{campaign.name, campaign.text_sha256, campaign.runs, base.duration, {}};
   identity.inputs = {{"campaign", campaign.text_sha256},
                      {"scenario", common::sha256_file_hex(base.source)},

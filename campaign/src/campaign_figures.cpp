@@ -13,6 +13,8 @@
 
 namespace spoofguard::campaign {
 
+using common::text::exact;
+
 namespace {
 
 using common::gnuplot_quoted;
@@ -49,7 +51,7 @@ std::string histogram_blocks(const std::vector<RunRecord>& records, const std::v
       if (r.setup.family != family || !value) continue;
       counts[static_cast<std::size_t>(std::clamp(static_cast<int>(*value / width), 0, kBins - 1))] += 1;
     }
-    for (int b = 0; b < kBins; ++b) out += common::text::exact((b + 0.5) * width) + " " + std::to_string(counts[static_cast<std::size_t>(b)]) + "\n";
+    for (int b = 0; b < kBins; ++b) out += exact((b + 0.5) * width) + " " + std::to_string(counts[static_cast<std::size_t>(b)]) + "\n";
     out += "\n\n";  // a gnuplot data block per family (plot ... index i)
   }
   return out;
@@ -110,7 +112,7 @@ std::string script(const std::vector<RunRecord>& records, const std::filesystem:
     << " noenhanced\nset xlabel 'measurement noise std [m]'\nset ylabel 'rmse_theta [m]' noenhanced\nset key top left\nplot ";
   for (std::size_t i = 0; i < qs.size(); ++i) {
     const std::string label = "Q = " + common::text::number(qs[i], 6) + " I";
-    s << (i ? ", \\\n     " : "") << runs << " using ((column(" << kQColumn << ") == " << common::text::exact(qs[i]);
+    s << (i ? ", \\\n     " : "") << runs << " using ((column(" << kQColumn << ") == " << exact(qs[i]);
     if (has_attack_free) s << " && strcol(" << kKindColumn << ") eq 'none'";
     s << ") ? column(" << kNoiseColumn << ") : NaN):" << kRmseThetaColumn << " skip 1 with points pt 7 ps 0.6 title "
       << common::gnuplot_quoted(qs[i] > 0 ? label : "Q of the gains record");
