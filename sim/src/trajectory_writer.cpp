@@ -2,17 +2,14 @@
 #include <nlohmann/json.hpp>
 
 #include "spoofguard/sim/simulation_output.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::sim {
 
 namespace {
 
 /// 17 significant digits: enough to replay a double exactly.
-void append_number(std::string& out, double value) {
-  char buffer[32];
-  const int length = std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  out.append(buffer, static_cast<std::size_t>(length));
-}
+void append_number(std::string& out, double value) { out += common::text::exact(value); }
 
 }  // namespace
 

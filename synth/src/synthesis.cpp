@@ -13,18 +13,14 @@
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/synth/sdpa_export.hpp"
 #include "spoofguard/models/gains_record.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::synth {
 namespace {
 
 using verify::ConstantSource;
 
-std::string number(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
+std::string number(double x) { return common::text::number(x, 6); }
 
 struct ConstantChoice {
   verify::LmiConstants values;

@@ -8,6 +8,7 @@
 
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/sim/simulation.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -169,10 +170,7 @@ std::string worst_ratio_text(const std::vector<ErrorDecay>& results) {
   for (const ErrorDecay& e : results) {
     if (e.system == "realizable observer") worst = std::max(worst, e.worst_final_ratio);
   }
-  std::ostringstream s;
-  s.precision(3);
-  s << worst;
-  return s.str();
+  return common::text::number(worst, 3);
 }
 
 ErrorDecay summarize(const std::string& trajectory, const std::string& system, int steps,

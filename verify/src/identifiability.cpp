@@ -11,6 +11,7 @@
 #include "spoofguard/models/runtime_gains.hpp"
 #include "spoofguard/runtime/observer.hpp"
 #include "spoofguard/verify/detectability.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -49,12 +50,7 @@ UnitCluster unit_cluster(const Eigen::VectorXcd& lambda, double j_norm) {
 // |lambda| >= 1 - this counts as on or outside the unit circle (as check 4).
 constexpr double kUnitCircleTolerance = 1e-9;
 
-std::string number_text(double x) {
-  std::ostringstream s;
-  s.precision(3);
-  s << x;
-  return s.str();
-}
+std::string number_text(double x) { return common::text::number(x, 3); }
 
 bool is_position(const models::Model& model, int state) {
   return model.kind == models::ModelKind::kCarLike && state < 2;
