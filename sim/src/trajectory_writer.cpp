@@ -2,6 +2,7 @@
 
 #include "spoofguard/common/number_text.hpp"
 #include "spoofguard/sim/simulation_output.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::sim {
 
