@@ -80,6 +80,140 @@ AttackFamily read_family(const TableReader& f, double duration, double dt) {
   return family;
 }
 
+// [campaign]: name, the base scenario (loaded; its model replaceable), runs, seed, and what the
+// campaign overrides of the scenario.
+void read_campaign_table(const TableReader& t, const std::filesystem::path& file, Campaign& c) {
+  t.allow_only({"name", "description", "scenario", "model", "runs", "seed", "duration", "q_values", "integration", "substeps"});
+  c.name = t.string("name");
+  if (c.name.empty() || c.name.find_first_of(",\"\n\r\\") != std::string::npos) {
+    t.fail("name", "expected a non-empty name without commas, quotes or backslashes, got \"" + c.name + "\"");
+  }
+  if (t.has("description")) (void)t.string("description");
+  const std::string scenario = t.string("scenario");
+  const std::filesystem::path scenario_file = resolve(file, scenario);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(scenario_file, ec)) {
+    t.fail("scenario", "expected an existing scenario file (relative to the campaign file), got \"" + scenario + "\"");
+  }
+  c.base = load_scenario(scenario_file);
+  if (c.base.model.kind != ModelKind::kCarLike) {
+    t.fail("scenario", "expected a scenario of a car_like model (campaigns drive a vehicle), got model.kind generic");
+  }
+  if (c.base.gains_file.empty()) t.fail("scenario", "expected a scenario that names its gains record (scenario.gains)");
+  if (t.has("model")) replace_model(c, resolve(file, t.string("model")), t.file(), "campaign.model");
+  const std::int64_t runs = t.integer("runs");
+  if (runs < 1 || runs > 10000000) t.fail("runs", "expected an integer in [1, 10000000], got " + std::to_string(runs));
+  c.runs = static_cast<int>(runs);
+  if (t.has("seed")) {
+    const std::int64_t seed = t.integer("seed");
+    if (seed < 0) t.fail("seed", "expected an integer >= 0, got " + std::to_string(seed));
+    c.seed = static_cast<std::uint64_t>(seed);
+  }
+  if (t.has("duration")) {
+    c.base.duration = t.number("duration");
+    if (!(c.base.duration >= c.base.model.dt) || c.base.duration / c.base.model.dt > 1e7) {
+      t.fail("duration", "expected a number of seconds in [model.dt, 1e7 model.dt], got " + format_number(c.base.duration));
+    }
+  }
+  if (t.has("integration")) {
+    const std::string integration = t.string("integration");
+    if (integration == "discrete") c.base.integration = Integration::kDiscrete;
+    else if (integration == "rk4") c.base.integration = Integration::kRk4;
+    else t.fail("integration", "expected \"discrete\" or \"rk4\", got \"" + integration + "\"");
+  }
+  if (t.has("substeps")) {
+    const std::int64_t substeps = t.integer("substeps");
+    if (substeps < 1 || substeps > 100000) t.fail("substeps", "expected an integer in [1, 100000], got " + std::to_string(substeps));
+    c.base.rk4_substeps = static_cast<int>(substeps);
+  }
+  if (t.has("q_values")) {
+    const Eigen::VectorXd q = t.vector("q_values");
+    for (Eigen::Index i = 0; i < q.size(); ++i) {
+      if (!(q(i) > 0)) t.fail("q_values", "expected numbers > 0 (Q = q I must be positive definite), got " + format_number(q(i)));
+      c.q_values.push_back(q(i));
+    }
+  }
+}
+
+// [disturbances]: the ranges each run draws from.
+DisturbanceRanges read_disturbances_table(const TableReader& d) {
+  d.allow_only({"noise_std", "dropout_rate", "dropout_burst", "speed_scale_error", "speed_noise_std", "steering_bias",
+                "steering_noise_std", "wheelbase_error", "initial_error"});
+  DisturbanceRanges r;
+  r.noise_std = optional_range(d, "noise_std", 0, kHuge, " [m]");
+  r.dropout_rate = optional_range(d, "dropout_rate", 0, 1, " (per step)");
+  if (d.has("dropout_burst")) {
+    const std::int64_t burst = d.integer("dropout_burst");
+    if (burst < 1 || burst > 1000000) d.fail("dropout_burst", "expected an integer in [1, 1000000] steps, got " + std::to_string(burst));
+    r.dropout_burst = static_cast<int>(burst);
+  }
+  r.speed_scale_error = optional_range(d, "speed_scale_error", -0.5, 0.5, " (fraction)");
+  r.speed_noise_std = optional_range(d, "speed_noise_std", 0, kHuge, " [m/s]");
+  r.steering_bias = optional_range(d, "steering_bias", -1, 1, " [rad]");
+  r.steering_noise_std = optional_range(d, "steering_noise_std", 0, kHuge, " [rad]");
+  r.wheelbase_error = optional_range(d, "wheelbase_error", -0.5, 0.5, " (fraction of the model's wheelbase)");
+  r.initial_error = optional_range(d, "initial_error", 0, kHuge, " [m]");
+  return r;
+}
+
+// [[family]]: at least one, names unique.
+void read_families(const toml::table& root, const std::string& label, Campaign& c) {
+  const toml::node* families = root.get("family");
+  if (families == nullptr || !families->is_array_of_tables() || families->as_array()->empty()) {
+    throw common::InputError(label, "family", "expected at least one [[family]] table (an attack family, or kind = \"none\")");
+  }
+  const auto& array = *families->as_array();
+  for (std::size_t i = 0; i < array.size(); ++i) {
+    const TableReader f(*array[i].as_table(), label, "family[" + std::to_string(i) + "]");
+    AttackFamily family = read_family(f, c.base.duration, c.base.model.dt);
+    for (const AttackFamily& other : c.families) {
+      if (other.name == family.name) f.fail("name", "expected a name no other family has, got \"" + family.name + "\" twice");
+    }
+    c.families.push_back(std::move(family));
+  }
+}
+
+// [calibration]: the false-alarm target, the persistences tried, the margin on the threshold.
+void read_calibration_table(const TableReader& k, CalibrationSpec& calibration) {
+  k.allow_only({"target_false_alarm_rate", "persistence", "margin"});
+  if (k.has("margin")) {
+    calibration.margin = k.number("margin");
+    if (!(calibration.margin >= 1 && calibration.margin <= 100)) {
+      k.fail("margin", "expected a factor in [1, 100] on the calibrated threshold, got " + format_number(calibration.margin));
+    }
+  }
+  if (k.has("target_false_alarm_rate")) {
+    const double rate = k.number("target_false_alarm_rate");
+    if (!(rate >= 0 && rate < 1)) k.fail("target_false_alarm_rate", "expected a fraction of runs in [0, 1), got " + format_number(rate));
+    calibration.target_false_alarm_rate = rate;
+  }
+  if (k.has("persistence")) {
+    const Eigen::VectorXd p = k.vector("persistence");
+    calibration.persistence.clear();
+    for (Eigen::Index i = 0; i < p.size(); ++i) {
+      if (!(p(i) >= 1 && p(i) <= 100000 && p(i) == std::floor(p(i)))) {
+        k.fail("persistence", "expected integers in [1, 100000] (alarm.on_steps), got " + format_number(p(i)));
+      }
+      calibration.persistence.push_back(static_cast<int>(p(i)));
+    }
+  }
+}
+
+// [chi_square]: the window and false-alarm probability of the chi-square anchor.
+void read_chi_square_table(const TableReader& k, Campaign& c) {
+  k.allow_only({"window", "false_alarm_probability"});
+  if (k.has("window")) {
+    const std::int64_t window = k.integer("window");
+    if (window < 1 || window > 100000) k.fail("window", "expected an integer in [1, 100000] samples, got " + std::to_string(window));
+    c.chi_square_window = static_cast<int>(window);
+  }
+  if (k.has("false_alarm_probability")) {
+    const double p = k.number("false_alarm_probability");
+    if (!(p > 0 && p < 1)) k.fail("false_alarm_probability", "expected a probability in (0, 1), got " + format_number(p));
+    c.chi_square_false_alarm_probability = p;
+  }
+}
+
 }  // namespace
 
 const char* family_kind_name(AttackFamily::Kind kind) {
@@ -124,130 +258,16 @@ Campaign load_campaign(const std::filesystem::path& file) {
   if (campaign_node == nullptr || !campaign_node->is_table()) {
     throw common::InputError(label, "campaign", "expected a table [campaign], got a missing table");
   }
-  const TableReader t(*campaign_node->as_table(), label, "campaign");
-  t.allow_only({"name", "description", "scenario", "model", "runs", "seed", "duration", "q_values", "integration", "substeps"});
-  c.name = t.string("name");
-  if (c.name.empty() || c.name.find_first_of(",\"\n\r\\") != std::string::npos) {
-    t.fail("name", "expected a non-empty name without commas, quotes or backslashes, got \"" + c.name + "\"");
-  }
-  if (t.has("description")) (void)t.string("description");
-  const std::string scenario = t.string("scenario");
-  const std::filesystem::path scenario_file = resolve(file, scenario);
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(scenario_file, ec)) {
-    t.fail("scenario", "expected an existing scenario file (relative to the campaign file), got \"" + scenario + "\"");
-  }
-  c.base = load_scenario(scenario_file);
-  if (c.base.model.kind != ModelKind::kCarLike) {
-    t.fail("scenario", "expected a scenario of a car_like model (campaigns drive a vehicle), got model.kind generic");
-  }
-  if (c.base.gains_file.empty()) t.fail("scenario", "expected a scenario that names its gains record (scenario.gains)");
-  if (t.has("model")) replace_model(c, resolve(file, t.string("model")), label, "campaign.model");
-  const std::int64_t runs = t.integer("runs");
-  if (runs < 1 || runs > 10000000) t.fail("runs", "expected an integer in [1, 10000000], got " + std::to_string(runs));
-  c.runs = static_cast<int>(runs);
-  if (t.has("seed")) {
-    const std::int64_t seed = t.integer("seed");
-    if (seed < 0) t.fail("seed", "expected an integer >= 0, got " + std::to_string(seed));
-    c.seed = static_cast<std::uint64_t>(seed);
-  }
-  if (t.has("duration")) {
-    c.base.duration = t.number("duration");
-    if (!(c.base.duration >= c.base.model.dt) || c.base.duration / c.base.model.dt > 1e7) {
-      t.fail("duration", "expected a number of seconds in [model.dt, 1e7 model.dt], got " + format_number(c.base.duration));
-    }
-  }
-  if (t.has("integration")) {
-    const std::string integration = t.string("integration");
-    if (integration == "discrete") c.base.integration = Integration::kDiscrete;
-    else if (integration == "rk4") c.base.integration = Integration::kRk4;
-    else t.fail("integration", "expected \"discrete\" or \"rk4\", got \"" + integration + "\"");
-  }
-  if (t.has("substeps")) {
-    const std::int64_t substeps = t.integer("substeps");
-    if (substeps < 1 || substeps > 100000) t.fail("substeps", "expected an integer in [1, 100000], got " + std::to_string(substeps));
-    c.base.rk4_substeps = static_cast<int>(substeps);
-  }
-  if (t.has("q_values")) {
-    const Eigen::VectorXd q = t.vector("q_values");
-    for (Eigen::Index i = 0; i < q.size(); ++i) {
-      if (!(q(i) > 0)) t.fail("q_values", "expected numbers > 0 (Q = q I must be positive definite), got " + format_number(q(i)));
-      c.q_values.push_back(q(i));
-    }
-  }
-
+  read_campaign_table(TableReader(*campaign_node->as_table(), label, "campaign"), file, c);
   if (const toml::node* node = root.get("disturbances")) {
-    const TableReader d(*node->as_table(), label, "disturbances");
-    d.allow_only({"noise_std", "dropout_rate", "dropout_burst", "speed_scale_error", "speed_noise_std", "steering_bias",
-                  "steering_noise_std", "wheelbase_error", "initial_error"});
-    DisturbanceRanges& r = c.disturbances;
-    r.noise_std = optional_range(d, "noise_std", 0, kHuge, " [m]");
-    r.dropout_rate = optional_range(d, "dropout_rate", 0, 1, " (per step)");
-    if (d.has("dropout_burst")) {
-      const std::int64_t burst = d.integer("dropout_burst");
-      if (burst < 1 || burst > 1000000) d.fail("dropout_burst", "expected an integer in [1, 1000000] steps, got " + std::to_string(burst));
-      r.dropout_burst = static_cast<int>(burst);
-    }
-    r.speed_scale_error = optional_range(d, "speed_scale_error", -0.5, 0.5, " (fraction)");
-    r.speed_noise_std = optional_range(d, "speed_noise_std", 0, kHuge, " [m/s]");
-    r.steering_bias = optional_range(d, "steering_bias", -1, 1, " [rad]");
-    r.steering_noise_std = optional_range(d, "steering_noise_std", 0, kHuge, " [rad]");
-    r.wheelbase_error = optional_range(d, "wheelbase_error", -0.5, 0.5, " (fraction of the model's wheelbase)");
-    r.initial_error = optional_range(d, "initial_error", 0, kHuge, " [m]");
+    c.disturbances = read_disturbances_table(TableReader(*node->as_table(), label, "disturbances"));
   }
-
-  const toml::node* families = root.get("family");
-  if (families == nullptr || !families->is_array_of_tables() || families->as_array()->empty()) {
-    throw common::InputError(label, "family", "expected at least one [[family]] table (an attack family, or kind = \"none\")");
-  }
-  const auto& array = *families->as_array();
-  for (std::size_t i = 0; i < array.size(); ++i) {
-    const TableReader f(*array[i].as_table(), label, "family[" + std::to_string(i) + "]");
-    AttackFamily family = read_family(f, c.base.duration, c.base.model.dt);
-    for (const AttackFamily& other : c.families) {
-      if (other.name == family.name) f.fail("name", "expected a name no other family has, got \"" + family.name + "\" twice");
-    }
-    c.families.push_back(std::move(family));
-  }
-
+  read_families(root, label, c);
   if (const toml::node* node = root.get("calibration")) {
-    const TableReader k(*node->as_table(), label, "calibration");
-    k.allow_only({"target_false_alarm_rate", "persistence", "margin"});
-    if (k.has("margin")) {
-      c.calibration.margin = k.number("margin");
-      if (!(c.calibration.margin >= 1 && c.calibration.margin <= 100)) {
-        k.fail("margin", "expected a factor in [1, 100] on the calibrated threshold, got " + format_number(c.calibration.margin));
-      }
-    }
-    if (k.has("target_false_alarm_rate")) {
-      const double rate = k.number("target_false_alarm_rate");
-      if (!(rate >= 0 && rate < 1)) k.fail("target_false_alarm_rate", "expected a fraction of runs in [0, 1), got " + format_number(rate));
-      c.calibration.target_false_alarm_rate = rate;
-    }
-    if (k.has("persistence")) {
-      const Eigen::VectorXd p = k.vector("persistence");
-      c.calibration.persistence.clear();
-      for (Eigen::Index i = 0; i < p.size(); ++i) {
-        if (!(p(i) >= 1 && p(i) <= 100000 && p(i) == std::floor(p(i)))) {
-          k.fail("persistence", "expected integers in [1, 100000] (alarm.on_steps), got " + format_number(p(i)));
-        }
-        c.calibration.persistence.push_back(static_cast<int>(p(i)));
-      }
-    }
+    read_calibration_table(TableReader(*node->as_table(), label, "calibration"), c.calibration);
   }
   if (const toml::node* node = root.get("chi_square")) {
-    const TableReader k(*node->as_table(), label, "chi_square");
-    k.allow_only({"window", "false_alarm_probability"});
-    if (k.has("window")) {
-      const std::int64_t window = k.integer("window");
-      if (window < 1 || window > 100000) k.fail("window", "expected an integer in [1, 100000] samples, got " + std::to_string(window));
-      c.chi_square_window = static_cast<int>(window);
-    }
-    if (k.has("false_alarm_probability")) {
-      const double p = k.number("false_alarm_probability");
-      if (!(p > 0 && p < 1)) k.fail("false_alarm_probability", "expected a probability in (0, 1), got " + format_number(p));
-      c.chi_square_false_alarm_probability = p;
-    }
+    read_chi_square_table(TableReader(*node->as_table(), label, "chi_square"), c);
   }
   return c;
 }

@@ -8,7 +8,6 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -125,11 +124,7 @@ class ValidatingSax : public nlohmann::json_sax<json> {
 };
 
 std::string type_of(const json& j) {
-  if (j.is_number()) {
-    std::ostringstream s;
-    s << "number " << j.dump();
-    return s.str();
-  }
+  if (j.is_number()) return "number " + j.dump();
   if (j.is_string()) return "string " + j.dump();
   if (j.is_boolean()) return std::string("boolean ") + (j.get<bool>() ? "true" : "false");
   if (j.is_null()) return "null";

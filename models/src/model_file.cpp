@@ -9,6 +9,7 @@
 
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/common/input_file.hpp"
+#include "spoofguard/common/number_text.hpp"
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/models/model_name.hpp"
 #include "spoofguard/common/sha256.hpp"
@@ -23,9 +24,7 @@ using detail::TableReader;
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string shape(const Eigen::MatrixXd& m) {
-  return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
-}
+using common::text::shape;
 
 std::string format_complex(std::complex<double> z) {
   if (z.imag() == 0.0) return format_number(z.real());
@@ -215,29 +214,9 @@ void read_synthesis_table(const TableReader& t, ModelKind kind, Eigen::Index n, 
   }
 }
 
-}  // namespace
-
-Model parse_model(std::string_view toml_text, const std::string& file_label) {
-  const std::string& file = file_label;
-  const toml::table root = detail::parse_toml(toml_text, file);
-  detail::allow_tables(root, file,
-                       {"model", "vehicle", "linear", "sensors", "assumption3", "lmi", "alarm", "envelope",
-                        "synthesis", "verify"});
-
-  Model model;
-  model.source_sha256 = common::sha256_hex(toml_text);
-
-  read_model_table(required_table(root, file, "model", ""), model);
+// [linear] A: generic n x n (required); car_like I_3 (optional).
+void read_linear_table(const toml::table& root, const std::string& file, Model& model) {
   const bool car_like = model.kind == ModelKind::kCarLike;
-
-  // [vehicle]: required for car_like, optional for generic (then used only by tools that drive it).
-  if (root.contains("vehicle")) {
-    read_vehicle_table(TableReader(*root.get("vehicle")->as_table(), file, "vehicle"), model);
-  } else if (car_like) {
-    required_table(root, file, "vehicle", " (required for kind = \"car_like\")");
-  }
-
-  // [linear] A: generic n x n (required); car_like I_3 (optional).
   if (root.contains("linear")) {
     const TableReader linear(*root.get("linear")->as_table(), file, "linear");
     linear.allow_only({"A"});
@@ -258,87 +237,94 @@ Model parse_model(std::string_view toml_text, const std::string& file_label) {
   } else {
     required_table(root, file, "linear", " with A (required for kind = \"generic\")");
   }
+}
+
+// sensors.A_f: -A_f Hurwitz, and the discrete filter (9) it drives stable at model.dt.
+void require_stable_filter(const TableReader& sensors, const Model& model) {
+  const Eigen::Index m = model.A_f.rows();
+  const Eigen::VectorXcd eig = Eigen::EigenSolver<Eigen::MatrixXd>(model.A_f, false).eigenvalues();
+  Eigen::Index worst = 0;
+  for (Eigen::Index i = 1; i < eig.size(); ++i) {
+    if (eig(i).real() < eig(worst).real()) worst = i;
+  }
+  if (!(eig(worst).real() > 0)) {
+    sensors.fail("A_f", "expected -A_f Hurwitz (every eigenvalue of A_f with real part > 0), got eigenvalue " +
+                            format_complex(eig(worst)));
+  }
+  // The filter (9) runs in discrete time: w_{k+1} = (I - dt A_f) w_k + ..., stable only when every
+  // eigenvalue of I - dt A_f lies inside the unit circle (-A_f Hurwitz alone allows dt A_f = 3 I).
+  const Eigen::MatrixXd filter = Eigen::MatrixXd::Identity(m, m) - model.dt * model.A_f;
+  const Eigen::VectorXcd filter_eig = Eigen::EigenSolver<Eigen::MatrixXd>(filter, false).eigenvalues();
+  Eigen::Index largest = 0;
+  for (Eigen::Index i = 1; i < filter_eig.size(); ++i) {
+    if (std::abs(filter_eig(i)) > std::abs(filter_eig(largest))) largest = i;
+  }
+  if (!(std::abs(filter_eig(largest)) < 1)) {
+    sensors.fail("A_f", "expected every eigenvalue of I - dt A_f inside the unit circle (the discrete filter (9) "
+                        "is stable), got eigenvalue " + format_complex(filter_eig(largest)) + " with dt = " +
+                        format_number(model.dt));
+  }
+}
+
+// [sensors] C (m x n), Phi (m x q), A_f (m x m), -A_f Hurwitz; n from [linear] A.
+void read_sensors_table(const TableReader& sensors, Model& model) {
   const Eigen::Index n = model.A.rows();
-  const std::string n_source = car_like ? "n = 3 for car_like" : "n = " + std::to_string(n) + " from linear.A";
-
-  // [sensors] C (m x n), Phi (m x q), A_f (m x m), -A_f Hurwitz.
-  {
-    const TableReader sensors = required_table(root, file, "sensors", "");
-    sensors.allow_only({"C", "Phi", "A_f"});
-    model.C = sensors.matrix("C");
-    if (model.C.cols() != n) {
-      sensors.fail("C", "expected " + std::to_string(n) + " columns (" + n_source + "), got " + shape(model.C));
-    }
-    const Eigen::Index m = model.C.rows();
-    model.Phi = sensors.matrix("Phi");
-    if (model.Phi.rows() != m) {
-      sensors.fail("Phi", "expected " + std::to_string(m) + " rows (m = " + std::to_string(m) +
-                              ", the rows of sensors.C), got " + shape(model.Phi));
-    }
-    model.A_f = sensors.matrix("A_f");
-    if (model.A_f.rows() != m || model.A_f.cols() != m) {
-      sensors.fail("A_f", "expected " + std::to_string(m) + " x " + std::to_string(m) + " (m = " +
-                              std::to_string(m) + ", the rows of sensors.C), got " + shape(model.A_f));
-    }
-    const Eigen::VectorXcd eig = Eigen::EigenSolver<Eigen::MatrixXd>(model.A_f, false).eigenvalues();
-    Eigen::Index worst = 0;
-    for (Eigen::Index i = 1; i < eig.size(); ++i) {
-      if (eig(i).real() < eig(worst).real()) worst = i;
-    }
-    if (!(eig(worst).real() > 0)) {
-      sensors.fail("A_f", "expected -A_f Hurwitz (every eigenvalue of A_f with real part > 0), got eigenvalue " +
-                              format_complex(eig(worst)));
-    }
-    // The filter (9) runs in discrete time: w_{k+1} = (I - dt A_f) w_k + ..., stable only when every
-    // eigenvalue of I - dt A_f lies inside the unit circle (-A_f Hurwitz alone allows dt A_f = 3 I).
-    const Eigen::MatrixXd filter = Eigen::MatrixXd::Identity(m, m) - model.dt * model.A_f;
-    const Eigen::VectorXcd filter_eig = Eigen::EigenSolver<Eigen::MatrixXd>(filter, false).eigenvalues();
-    Eigen::Index largest = 0;
-    for (Eigen::Index i = 1; i < filter_eig.size(); ++i) {
-      if (std::abs(filter_eig(i)) > std::abs(filter_eig(largest))) largest = i;
-    }
-    if (!(std::abs(filter_eig(largest)) < 1)) {
-      sensors.fail("A_f", "expected every eigenvalue of I - dt A_f inside the unit circle (the discrete filter (9) "
-                          "is stable), got eigenvalue " + format_complex(filter_eig(largest)) + " with dt = " +
-                          detail::format_number(model.dt));
-    }
+  const std::string n_source =
+      model.kind == ModelKind::kCarLike ? "n = 3 for car_like" : "n = " + std::to_string(n) + " from linear.A";
+  sensors.allow_only({"C", "Phi", "A_f"});
+  model.C = sensors.matrix("C");
+  if (model.C.cols() != n) {
+    sensors.fail("C", "expected " + std::to_string(n) + " columns (" + n_source + "), got " + shape(model.C));
   }
-
-  // [assumption3] rho, beta, eta: numbers, or "auto" where f is known (car_like).
-  {
-    const TableReader a3 = required_table(root, file, "assumption3", "");
-    a3.allow_only({"rho", "beta", "eta"});
-    auto read = [&](std::string_view key) -> std::optional<double> {
-      if (car_like) return a3.number_or_keyword(key, "auto");
-      const toml::node& node = a3.require(key);
-      if (node.is_string()) {
-        a3.fail(key, "expected a finite number (\"auto\" needs a known f, only kind = \"car_like\"), got " +
-                         detail::type_name(node));
-      }
-      return a3.number(key);
-    };
-    model.assumption3.rho = read("rho");
-    model.assumption3.beta = read("beta");
-    model.assumption3.eta = read("eta");
+  const Eigen::Index m = model.C.rows();
+  model.Phi = sensors.matrix("Phi");
+  if (model.Phi.rows() != m) {
+    sensors.fail("Phi", "expected " + std::to_string(m) + " rows (m = " + std::to_string(m) +
+                            ", the rows of sensors.C), got " + shape(model.Phi));
   }
-
-  // [lmi] epsilon1, epsilon2 >= 0, nu > 0, or "search".
-  {
-    const TableReader lmi = required_table(root, file, "lmi", "");
-    lmi.allow_only({"epsilon1", "epsilon2", "nu"});
-    auto read = [&](std::string_view key, bool strictly_positive) -> std::optional<double> {
-      auto value = lmi.number_or_keyword(key, "search");
-      if (value && (strictly_positive ? !(*value > 0) : !(*value >= 0))) {
-        lmi.fail(key, std::string("expected a number ") + (strictly_positive ? "> 0" : ">= 0") +
-                          " or \"search\", got " + format_number(*value));
-      }
-      return value;
-    };
-    model.lmi.epsilon1 = read("epsilon1", false);
-    model.lmi.epsilon2 = read("epsilon2", false);
-    model.lmi.nu = read("nu", true);
+  model.A_f = sensors.matrix("A_f");
+  if (model.A_f.rows() != m || model.A_f.cols() != m) {
+    sensors.fail("A_f", "expected " + std::to_string(m) + " x " + std::to_string(m) + " (m = " +
+                            std::to_string(m) + ", the rows of sensors.C), got " + shape(model.A_f));
   }
+  require_stable_filter(sensors, model);
+}
 
+// [assumption3] rho, beta, eta: numbers, or "auto" where f is known (car_like).
+void read_assumption3_table(const TableReader& a3, ModelKind kind, Assumption3Section& assumption3) {
+  a3.allow_only({"rho", "beta", "eta"});
+  auto read = [&](std::string_view key) -> std::optional<double> {
+    if (kind == ModelKind::kCarLike) return a3.number_or_keyword(key, "auto");
+    const toml::node& node = a3.require(key);
+    if (node.is_string()) {
+      a3.fail(key, "expected a finite number (\"auto\" needs a known f, only kind = \"car_like\"), got " +
+                       detail::type_name(node));
+    }
+    return a3.number(key);
+  };
+  assumption3.rho = read("rho");
+  assumption3.beta = read("beta");
+  assumption3.eta = read("eta");
+}
+
+// [lmi] epsilon1, epsilon2 >= 0, nu > 0, or "search".
+void read_lmi_table(const TableReader& lmi, LmiSection& section) {
+  lmi.allow_only({"epsilon1", "epsilon2", "nu"});
+  auto read = [&](std::string_view key, bool strictly_positive) -> std::optional<double> {
+    auto value = lmi.number_or_keyword(key, "search");
+    if (value && (strictly_positive ? !(*value > 0) : !(*value >= 0))) {
+      lmi.fail(key, std::string("expected a number ") + (strictly_positive ? "> 0" : ">= 0") +
+                        " or \"search\", got " + format_number(*value));
+    }
+    return value;
+  };
+  section.epsilon1 = read("epsilon1", false);
+  section.epsilon2 = read("epsilon2", false);
+  section.nu = read("nu", true);
+}
+
+// The optional tables [alarm], [envelope], [synthesis], [verify].
+void read_optional_tables(const toml::table& root, const std::string& file, Model& model) {
   if (root.contains("alarm")) {
     read_alarm_table(TableReader(*root.get("alarm")->as_table(), file, "alarm"), model.alarm);
   }
@@ -358,6 +344,32 @@ Model parse_model(std::string_view toml_text, const std::string& file_label) {
     verify.allow_only({"leak_bound"});
     if (verify.has("leak_bound")) model.verify.leak_bound = positive(verify, "leak_bound", " (fraction of a unit step attack)");
   }
+}
+
+}  // namespace
+
+Model parse_model(std::string_view toml_text, const std::string& file_label) {
+  const std::string& file = file_label;
+  const toml::table root = detail::parse_toml(toml_text, file);
+  detail::allow_tables(root, file,
+                       {"model", "vehicle", "linear", "sensors", "assumption3", "lmi", "alarm", "envelope",
+                        "synthesis", "verify"});
+
+  Model model;
+  model.source_sha256 = common::sha256_hex(toml_text);
+
+  read_model_table(required_table(root, file, "model", ""), model);
+  // [vehicle]: required for car_like, optional for generic (then used only by tools that drive it).
+  if (root.contains("vehicle")) {
+    read_vehicle_table(TableReader(*root.get("vehicle")->as_table(), file, "vehicle"), model);
+  } else if (model.kind == ModelKind::kCarLike) {
+    required_table(root, file, "vehicle", " (required for kind = \"car_like\")");
+  }
+  read_linear_table(root, file, model);
+  read_sensors_table(required_table(root, file, "sensors", ""), model);
+  read_assumption3_table(required_table(root, file, "assumption3", ""), model.kind, model.assumption3);
+  read_lmi_table(required_table(root, file, "lmi", ""), model.lmi);
+  read_optional_tables(root, file, model);
   return model;
 }
 

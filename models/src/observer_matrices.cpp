@@ -6,6 +6,7 @@
 #include <string>
 
 #include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
 #include "spoofguard/models/model.hpp"
 #include "toml_reader.hpp"
 
@@ -16,16 +17,12 @@ namespace {
 constexpr double kMaxCondition = 1e12;
 constexpr double kSymmetryTolerance = 1e-12;  // relative to the largest entry
 
-std::string shape(const Eigen::MatrixXd& m) {
-  return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
-}
-
 void require_shape(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols, const std::string& name,
                    const std::string& what) {
   if (m.rows() != rows || m.cols() != cols) {
     throw common::InputError("gains", name,
                      "expected " + std::to_string(rows) + " x " + std::to_string(cols) + " (" + what +
-                         "), got " + shape(m));
+                         "), got " + common::text::shape(m));
   }
 }
 
@@ -101,7 +98,8 @@ ObserverMatrices derive_observer_matrices(const Model& model, const Eigen::Matri
   // Initialization x^_0 = x_prior + C^+ (y_0 - C x_prior): Moore-Penrose pseudo-inverse.
   out.initial_state_map = Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(model.C).pseudoInverse();
   if (out.initial_state_map.rows() != n || out.initial_state_map.cols() != m) {
-    throw common::NumericalError("C^+: unexpected shape " + shape(out.initial_state_map));
+    throw common::InternalError("models/observer_matrices: C^+ is " + common::text::shape(out.initial_state_map) +
+                                ", expected n x m = " + std::to_string(n) + " x " + std::to_string(m));
   }
 
   require_finite(out.correction_gain, "K^-1 L^T");

@@ -80,6 +80,102 @@ void append_straight(std::vector<Eigen::Vector2d>& pts, const Eigen::Vector2d& t
 
 // ---- path ------------------------------------------------------------------------------------
 
+// Waypoints given: straight pieces between them, at the path spacing when one is given.
+void read_waypoints(const TableReader& t, bool has_spacing, double spacing, std::vector<Eigen::Vector2d>& pts) {
+  if (t.has("start")) t.fail("start", "expected no start with waypoints (the first waypoint is the start)");
+  if (t.has("heading_deg")) t.fail("heading_deg", "expected no heading_deg with waypoints");
+  const Eigen::MatrixXd w = t.matrix("waypoints");
+  if (w.cols() != 2) t.fail("waypoints", "expected [[x, y], ...] (2 columns), got " + std::to_string(w.cols()) + " columns");
+  if (w.rows() < 2) t.fail("waypoints", "expected at least 2 waypoints, got " + std::to_string(w.rows()));
+  pts.emplace_back(w(0, 0), w(0, 1));
+  for (Eigen::Index i = 1; i < w.rows(); ++i) {
+    const Eigen::Vector2d next(w(i, 0), w(i, 1));
+    if ((next - pts.back()).norm() <= 1e-9) {
+      t.fail("waypoints", "expected distinct consecutive waypoints, got waypoint " + std::to_string(i + 1) +
+                              " equal to the one before");
+    }
+    if (has_spacing) {
+      append_straight(pts, next, spacing);
+    } else {
+      pts.push_back(next);
+    }
+  }
+}
+
+// One [[segment]] of kind "arc": points on the circle of `radius` turning left or right from
+// `heading`, which it advances by the angle.
+void append_arc(const TableReader& seg, double spacing, double& heading, std::vector<Eigen::Vector2d>& pts) {
+  seg.allow_only({"kind", "radius", "angle_deg", "turn"});
+  const double radius = positive(seg, "radius", " [m]");
+  const double angle_deg = positive(seg, "angle_deg", " [degrees]");
+  if (angle_deg > 360.0) seg.fail("angle_deg", "expected at most 360 degrees, got " + format_number(angle_deg));
+  const std::string turn = seg.string("turn");
+  double sign = 0;
+  if (turn == "left") {
+    sign = 1;
+  } else if (turn == "right") {
+    sign = -1;
+  } else {
+    seg.fail("turn", "expected \"left\" or \"right\", got \"" + turn + "\"");
+  }
+  const double angle = angle_deg * kPi / 180.0;
+  const Eigen::Vector2d start = pts.back();
+  const Eigen::Vector2d center = start + sign * radius * Eigen::Vector2d(-std::sin(heading), std::cos(heading));
+  const int pieces = std::max(1, static_cast<int>(std::ceil(radius * angle / spacing - 1e-9)));
+  for (int k = 1; k <= pieces; ++k) {
+    const double h = heading + sign * angle * k / pieces;
+    pts.push_back(center + sign * radius * Eigen::Vector2d(std::sin(h), -std::cos(h)));
+  }
+  heading += sign * angle;
+}
+
+// Segments given: straight pieces and arcs from `start` at `heading_deg`, at the path spacing.
+void read_segments(const TableReader& t, double spacing, std::vector<Eigen::Vector2d>& pts) {
+  Eigen::Vector2d position(0, 0);
+  if (t.has("start")) {
+    const Eigen::VectorXd s = sized_vector(t, "start", 2, "[x, y] in m");
+    position = s;
+  }
+  double heading = t.has("heading_deg") ? t.number("heading_deg") * kPi / 180.0 : 0.0;
+  const toml::node& node = t.require("segment");
+  const auto* segments = node.as_array();
+  if (segments == nullptr || segments->empty() || !segments->is_array_of_tables()) {
+    t.fail("segment", "expected a non-empty array of tables [[" + t.key_name("segment") + "]], got " +
+                          detail::type_name(node));
+  }
+  pts.push_back(position);
+  for (std::size_t i = 0; i < segments->size(); ++i) {
+    const TableReader seg(*(*segments)[i].as_table(), t.file(), t.key_name("segment") + "[" + std::to_string(i) + "]");
+    const std::string kind = seg.string("kind");
+    if (kind == "straight") {
+      seg.allow_only({"kind", "length"});
+      const double length = positive(seg, "length", " [m]");
+      const Eigen::Vector2d to = pts.back() + length * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+      append_straight(pts, to, spacing);
+    } else if (kind == "arc") {
+      append_arc(seg, spacing, heading, pts);
+    } else {
+      seg.fail("kind", "expected \"straight\" or \"arc\", got \"" + kind + "\"");
+    }
+  }
+}
+
+// closed = true: the last point is not the first again (the runtime closes last -> first itself);
+// a gap is closed with a straight chord at the path spacing.
+void close_path(const TableReader& t, double spacing, std::vector<Eigen::Vector2d>& pts) {
+  double scale = 1.0;
+  for (const auto& p : pts) scale = std::max(scale, p.cwiseAbs().maxCoeff());
+  if ((pts.back() - pts.front()).norm() <= 1e-6 * scale) {
+    pts.pop_back();  // the runtime closes last -> first itself
+  } else {
+    // Close the gap with a straight chord at the path spacing (last point before the start).
+    const Eigen::Vector2d first = pts.front();
+    append_straight(pts, first, spacing);
+    pts.pop_back();
+  }
+  if (pts.size() < 3) t.fail("closed", "expected a closed path with at least 3 distinct points, got " + std::to_string(pts.size()));
+}
+
 void read_path_table(const TableReader& t, PathSpec& path) {
   t.allow_only({"closed", "spacing", "start", "heading_deg", "segment", "waypoints"});
   path.closed = t.has("closed") ? t.boolean("closed") : false;
@@ -92,92 +188,13 @@ void read_path_table(const TableReader& t, PathSpec& path) {
            "expected exactly one of [[" + t.key_name("segment") + "]] or " + t.key_name("waypoints") +
                ", got " + (has_segments ? "both" : "neither"));
   }
-
-  std::vector<Eigen::Vector2d>& pts = path.waypoints;
-  pts.clear();
+  path.waypoints.clear();
   if (has_waypoints) {
-    if (t.has("start")) t.fail("start", "expected no start with waypoints (the first waypoint is the start)");
-    if (t.has("heading_deg")) t.fail("heading_deg", "expected no heading_deg with waypoints");
-    const Eigen::MatrixXd w = t.matrix("waypoints");
-    if (w.cols() != 2) t.fail("waypoints", "expected [[x, y], ...] (2 columns), got " + std::to_string(w.cols()) + " columns");
-    if (w.rows() < 2) t.fail("waypoints", "expected at least 2 waypoints, got " + std::to_string(w.rows()));
-    pts.emplace_back(w(0, 0), w(0, 1));
-    for (Eigen::Index i = 1; i < w.rows(); ++i) {
-      const Eigen::Vector2d next(w(i, 0), w(i, 1));
-      if ((next - pts.back()).norm() <= 1e-9) {
-        t.fail("waypoints", "expected distinct consecutive waypoints, got waypoint " + std::to_string(i + 1) +
-                                " equal to the one before");
-      }
-      if (has_spacing) {
-        append_straight(pts, next, spacing);
-      } else {
-        pts.push_back(next);
-      }
-    }
+    read_waypoints(t, has_spacing, spacing, path.waypoints);
   } else {
-    Eigen::Vector2d position(0, 0);
-    if (t.has("start")) {
-      const Eigen::VectorXd s = sized_vector(t, "start", 2, "[x, y] in m");
-      position = s;
-    }
-    double heading = t.has("heading_deg") ? t.number("heading_deg") * kPi / 180.0 : 0.0;
-    const toml::node& node = t.require("segment");
-    const auto* segments = node.as_array();
-    if (segments == nullptr || segments->empty() || !segments->is_array_of_tables()) {
-      t.fail("segment", "expected a non-empty array of tables [[" + t.key_name("segment") + "]], got " +
-                            detail::type_name(node));
-    }
-    pts.push_back(position);
-    for (std::size_t i = 0; i < segments->size(); ++i) {
-      const TableReader seg(*(*segments)[i].as_table(), t.file(), t.key_name("segment") + "[" + std::to_string(i) + "]");
-      const std::string kind = seg.string("kind");
-      if (kind == "straight") {
-        seg.allow_only({"kind", "length"});
-        const double length = positive(seg, "length", " [m]");
-        const Eigen::Vector2d to = pts.back() + length * Eigen::Vector2d(std::cos(heading), std::sin(heading));
-        append_straight(pts, to, spacing);
-      } else if (kind == "arc") {
-        seg.allow_only({"kind", "radius", "angle_deg", "turn"});
-        const double radius = positive(seg, "radius", " [m]");
-        const double angle_deg = positive(seg, "angle_deg", " [degrees]");
-        if (angle_deg > 360.0) seg.fail("angle_deg", "expected at most 360 degrees, got " + format_number(angle_deg));
-        const std::string turn = seg.string("turn");
-        double sign = 0;
-        if (turn == "left") {
-          sign = 1;
-        } else if (turn == "right") {
-          sign = -1;
-        } else {
-          seg.fail("turn", "expected \"left\" or \"right\", got \"" + turn + "\"");
-        }
-        const double angle = angle_deg * kPi / 180.0;
-        const Eigen::Vector2d start = pts.back();
-        const Eigen::Vector2d center = start + sign * radius * Eigen::Vector2d(-std::sin(heading), std::cos(heading));
-        const int pieces = std::max(1, static_cast<int>(std::ceil(radius * angle / spacing - 1e-9)));
-        for (int k = 1; k <= pieces; ++k) {
-          const double h = heading + sign * angle * k / pieces;
-          pts.push_back(center + sign * radius * Eigen::Vector2d(std::sin(h), -std::cos(h)));
-        }
-        heading += sign * angle;
-      } else {
-        seg.fail("kind", "expected \"straight\" or \"arc\", got \"" + kind + "\"");
-      }
-    }
+    read_segments(t, spacing, path.waypoints);
   }
-
-  if (path.closed) {
-    double scale = 1.0;
-    for (const auto& p : pts) scale = std::max(scale, p.cwiseAbs().maxCoeff());
-    if ((pts.back() - pts.front()).norm() <= 1e-6 * scale) {
-      pts.pop_back();  // the runtime closes last -> first itself
-    } else {
-      // Close the gap with a straight chord at the path spacing (last point before the start).
-      const Eigen::Vector2d first = pts.front();
-      append_straight(pts, first, spacing);
-      pts.pop_back();
-    }
-    if (pts.size() < 3) t.fail("closed", "expected a closed path with at least 3 distinct points, got " + std::to_string(pts.size()));
-  }
+  if (path.closed) close_path(t, spacing, path.waypoints);
 }
 
 // ---- attack ----------------------------------------------------------------------------------
@@ -243,6 +260,165 @@ std::vector<AttackChannel> read_attack_table(const TableReader& t, int q, double
   return out;
 }
 
+// ---- the tables of a scenario file -------------------------------------------------------------
+
+// [scenario]: name, the model (loaded) and gains files, duration, feedback, attack update.
+void read_scenario_table(const TableReader& s, const std::filesystem::path& file, Scenario& sc) {
+  s.allow_only({"name", "description", "model", "gains", "duration", "feedback", "attack_update"});
+  sc.name = s.string("name");
+  if (!is_scenario_name(sc.name)) {
+    s.fail("name", "expected a name of letters, digits, '_' and '-', got \"" + sc.name + "\"");
+  }
+  if (s.has("description")) (void)s.string("description");
+  sc.model_file = existing_file(s, "model", file);
+  sc.model = load_model(sc.model_file);
+  if (s.has("gains")) sc.gains_file = existing_file(s, "gains", file);
+  sc.duration = positive(s, "duration", " [s]");
+  if (sc.duration < sc.model.dt) {
+    s.fail("duration", "expected at least one sample time (model.dt = " + format_number(sc.model.dt) +
+                           " s), got " + format_number(sc.duration));
+  }
+  // The simulator keeps the whole trajectory in memory (24 columns of doubles per step).
+  constexpr double kMaxSteps = 1e7;
+  if (sc.duration / sc.model.dt > kMaxSteps) {
+    s.fail("duration", "expected at most 1e7 steps (duration / model.dt), got " +
+                           format_number(sc.duration / sc.model.dt) + " steps");
+  }
+  const std::string feedback = s.string("feedback");
+  if (feedback == "observer") {
+    sc.feedback = Feedback::kObserver;
+  } else if (feedback == "measurement") {
+    sc.feedback = Feedback::kMeasurement;
+  } else {
+    s.fail("feedback", "expected \"observer\" or \"measurement\", got \"" + feedback + "\"");
+  }
+  if (s.has("attack_update")) {
+    const std::string update = s.string("attack_update");
+    if (update == "realizable") {
+      sc.attack_update = AttackUpdate::kRealizable;
+    } else if (update == "oracle") {
+      sc.attack_update = AttackUpdate::kOracle;
+    } else {
+      s.fail("attack_update", "expected \"realizable\" or \"oracle\", got \"" + update + "\"");
+    }
+  }
+}
+
+// [plant]: integration, substeps, initial state, the plant's own wheelbase.
+void read_plant_table(const TableReader& p, Scenario& sc) {
+  const Model& model = sc.model;
+  const Eigen::Index n = model.n();
+  p.allow_only({"integration", "substeps", "initial_state", "wheelbase"});
+  if (p.has("integration")) {
+    const std::string integration = p.string("integration");
+    if (integration == "discrete") {
+      sc.integration = Integration::kDiscrete;
+    } else if (integration == "rk4") {
+      sc.integration = Integration::kRk4;
+      if (model.kind != ModelKind::kCarLike) {
+        p.fail("integration", "expected \"discrete\" for a generic model (no continuous model to integrate), got \"rk4\"");
+      }
+    } else {
+      p.fail("integration", "expected \"discrete\" or \"rk4\", got \"" + integration + "\"");
+    }
+  }
+  if (p.has("substeps")) {
+    const std::int64_t substeps = p.integer("substeps");
+    if (substeps < 1 || substeps > 100000) {
+      p.fail("substeps", "expected an integer in [1, 100000], got " + std::to_string(substeps));
+    }
+    sc.rk4_substeps = static_cast<int>(substeps);
+  }
+  sc.initial_state = sized_vector(p, "initial_state", n, "n = " + std::to_string(n) + " states of the model");
+  sc.plant_wheelbase = model.vehicle.wheelbase;
+  if (p.has("wheelbase")) {
+    if (model.kind != ModelKind::kCarLike) {
+      p.fail("wheelbase", "expected no wheelbase for a generic model (it has no vehicle), got one");
+    }
+    sc.plant_wheelbase = positive(p, "wheelbase", " [m]");
+  }
+}
+
+// [observer]: the prior and the initial estimate error (default: the initial state, zero).
+void read_observer_table(const TableReader& o, Scenario& sc) {
+  const Eigen::Index n = sc.model.n();
+  o.allow_only({"initial_prior", "initial_estimate_error"});
+  if (o.has("initial_prior")) {
+    sc.initial_prior = sized_vector(o, "initial_prior", n, "n = " + std::to_string(n) + " states of the model");
+  }
+  if (o.has("initial_estimate_error")) {
+    sc.initial_estimate_error =
+        sized_vector(o, "initial_estimate_error", n, "n = " + std::to_string(n) + " states of the model");
+  }
+}
+
+// [noise]: measurement noise per output, its seed, dropouts.
+void read_noise_table(const TableReader& z, Scenario& sc) {
+  const Eigen::Index m = sc.model.m();
+  z.allow_only({"std", "seed", "dropout_rate", "dropout_burst"});
+  if (z.has("std")) {
+    sc.noise_std = sized_vector(z, "std", m, "m = " + std::to_string(m) + " outputs of the model");
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (sc.noise_std(i) < 0) {
+        z.fail("std", "expected standard deviations >= 0, got " + format_number(sc.noise_std(i)) +
+                          " at index " + std::to_string(i));
+      }
+    }
+  }
+  if (z.has("seed")) {
+    const std::int64_t seed = z.integer("seed");
+    if (seed < 0) z.fail("seed", "expected an integer >= 0, got " + std::to_string(seed));
+    sc.noise_seed = static_cast<std::uint64_t>(seed);
+  }
+  if (z.has("dropout_rate")) {
+    sc.dropouts.rate = z.number("dropout_rate");
+    if (!(sc.dropouts.rate >= 0 && sc.dropouts.rate <= 1)) {
+      z.fail("dropout_rate", "expected a probability per step in [0, 1], got " + format_number(sc.dropouts.rate));
+    }
+  }
+  if (z.has("dropout_burst")) {
+    const std::int64_t burst = z.integer("dropout_burst");
+    if (burst < 1 || burst > 1000000) z.fail("dropout_burst", "expected an integer in [1, 1000000] steps, got " + std::to_string(burst));
+    sc.dropouts.burst_steps = static_cast<int>(burst);
+  }
+}
+
+// [odometry]: what the observer is told the inputs were.
+void read_odometry_table(const TableReader& o, Scenario& sc) {
+  o.allow_only({"speed_scale_error", "speed_noise_std", "steering_bias", "steering_noise_std"});
+  if (sc.model.kind != ModelKind::kCarLike) {
+    throw common::InputError(o.file(), "odometry", "expected no [odometry] for a generic model (it has no inputs v, delta)");
+  }
+  if (o.has("speed_scale_error")) {
+    sc.odometry.speed_scale_error = o.number("speed_scale_error");
+    if (!(sc.odometry.speed_scale_error > -1 && sc.odometry.speed_scale_error < 1)) {
+      o.fail("speed_scale_error", "expected a fraction in (-1, 1) (0.01 = 1 % high), got " +
+                                      format_number(sc.odometry.speed_scale_error));
+    }
+  }
+  if (o.has("speed_noise_std")) sc.odometry.speed_noise_std = non_negative(o, "speed_noise_std", " [m/s]");
+  if (o.has("steering_bias")) sc.odometry.steering_bias = o.number("steering_bias");
+  if (o.has("steering_noise_std")) sc.odometry.steering_noise_std = non_negative(o, "steering_noise_std", " [rad]");
+}
+
+// [path]: inline, or `file = "..."` naming a path file whose only table is [path].
+void read_path_section(const TableReader& p, const std::filesystem::path& file, PathSpec& path) {
+  if (!p.has("file")) {
+    read_path_table(p, path);
+    return;
+  }
+  p.allow_only({"file"});
+  const std::filesystem::path path_file = existing_file(p, "file", file);
+  const std::string path_label = path_file.string();
+  const toml::table path_root = detail::parse_toml(common::read_input_file(path_file), path_label);
+  detail::allow_tables(path_root, path_label, {"path"});
+  const toml::node* node = path_root.get("path");
+  if (node == nullptr) throw common::InputError(path_label, "path", "expected a table [path], got a missing table");
+  const TableReader inner(*node->as_table(), path_label, "path");
+  if (inner.has("file")) inner.fail("file", "expected the path itself (a path file cannot name another), got file");
+  read_path_table(inner, path);
+}
+
 }  // namespace
 
 double Scenario::attack_onset() const {
@@ -302,176 +478,21 @@ Scenario load_scenario(const std::filesystem::path& file) {
 
   Scenario sc;
   sc.source = file;
-
-  // [scenario]
-  {
-    const TableReader s = required("scenario");
-    s.allow_only({"name", "description", "model", "gains", "duration", "feedback", "attack_update"});
-    sc.name = s.string("name");
-    if (!is_scenario_name(sc.name)) {
-      s.fail("name", "expected a name of letters, digits, '_' and '-', got \"" + sc.name + "\"");
-    }
-    if (s.has("description")) (void)s.string("description");
-    sc.model_file = existing_file(s, "model", file);
-    sc.model = load_model(sc.model_file);
-    if (s.has("gains")) sc.gains_file = existing_file(s, "gains", file);
-    sc.duration = positive(s, "duration", " [s]");
-    if (sc.duration < sc.model.dt) {
-      s.fail("duration", "expected at least one sample time (model.dt = " + format_number(sc.model.dt) +
-                             " s), got " + format_number(sc.duration));
-    }
-    // The simulator keeps the whole trajectory in memory (24 columns of doubles per step).
-    constexpr double kMaxSteps = 1e7;
-    if (sc.duration / sc.model.dt > kMaxSteps) {
-      s.fail("duration", "expected at most 1e7 steps (duration / model.dt), got " +
-                             format_number(sc.duration / sc.model.dt) + " steps");
-    }
-    const std::string feedback = s.string("feedback");
-    if (feedback == "observer") {
-      sc.feedback = Feedback::kObserver;
-    } else if (feedback == "measurement") {
-      sc.feedback = Feedback::kMeasurement;
-    } else {
-      s.fail("feedback", "expected \"observer\" or \"measurement\", got \"" + feedback + "\"");
-    }
-    if (s.has("attack_update")) {
-      const std::string update = s.string("attack_update");
-      if (update == "realizable") {
-        sc.attack_update = AttackUpdate::kRealizable;
-      } else if (update == "oracle") {
-        sc.attack_update = AttackUpdate::kOracle;
-      } else {
-        s.fail("attack_update", "expected \"realizable\" or \"oracle\", got \"" + update + "\"");
-      }
-    }
-  }
-  const Model& model = sc.model;
-  const Eigen::Index n = model.n();
-  const Eigen::Index m = model.m();
-
-  // [plant]
-  {
-    const TableReader p = required("plant");
-    p.allow_only({"integration", "substeps", "initial_state", "wheelbase"});
-    if (p.has("integration")) {
-      const std::string integration = p.string("integration");
-      if (integration == "discrete") {
-        sc.integration = Integration::kDiscrete;
-      } else if (integration == "rk4") {
-        sc.integration = Integration::kRk4;
-        if (model.kind != ModelKind::kCarLike) {
-          p.fail("integration", "expected \"discrete\" for a generic model (no continuous model to integrate), got \"rk4\"");
-        }
-      } else {
-        p.fail("integration", "expected \"discrete\" or \"rk4\", got \"" + integration + "\"");
-      }
-    }
-    if (p.has("substeps")) {
-      const std::int64_t substeps = p.integer("substeps");
-      if (substeps < 1 || substeps > 100000) {
-        p.fail("substeps", "expected an integer in [1, 100000], got " + std::to_string(substeps));
-      }
-      sc.rk4_substeps = static_cast<int>(substeps);
-    }
-    sc.initial_state = sized_vector(p, "initial_state", n, "n = " + std::to_string(n) + " states of the model");
-    sc.plant_wheelbase = model.vehicle.wheelbase;
-    if (p.has("wheelbase")) {
-      if (model.kind != ModelKind::kCarLike) {
-        p.fail("wheelbase", "expected no wheelbase for a generic model (it has no vehicle), got one");
-      }
-      sc.plant_wheelbase = positive(p, "wheelbase", " [m]");
-    }
-  }
-
+  read_scenario_table(required("scenario"), file, sc);
+  read_plant_table(required("plant"), sc);
   // [observer]
   sc.initial_prior = sc.initial_state;  // the scheme needs a known initial state (notes.md)
-  sc.initial_estimate_error = Eigen::VectorXd::Zero(n);
-  if (const toml::table* t = table("observer")) {
-    const TableReader o(*t, label, "observer");
-    o.allow_only({"initial_prior", "initial_estimate_error"});
-    if (o.has("initial_prior")) {
-      sc.initial_prior = sized_vector(o, "initial_prior", n, "n = " + std::to_string(n) + " states of the model");
-    }
-    if (o.has("initial_estimate_error")) {
-      sc.initial_estimate_error =
-          sized_vector(o, "initial_estimate_error", n, "n = " + std::to_string(n) + " states of the model");
-    }
-  }
-
+  sc.initial_estimate_error = Eigen::VectorXd::Zero(sc.model.n());
+  if (const toml::table* t = table("observer")) read_observer_table(TableReader(*t, label, "observer"), sc);
   // [noise]
-  sc.noise_std = Eigen::VectorXd::Zero(m);
-  if (const toml::table* t = table("noise")) {
-    const TableReader z(*t, label, "noise");
-    z.allow_only({"std", "seed", "dropout_rate", "dropout_burst"});
-    if (z.has("std")) {
-      sc.noise_std = sized_vector(z, "std", m, "m = " + std::to_string(m) + " outputs of the model");
-      for (Eigen::Index i = 0; i < m; ++i) {
-        if (sc.noise_std(i) < 0) {
-          z.fail("std", "expected standard deviations >= 0, got " + format_number(sc.noise_std(i)) +
-                            " at index " + std::to_string(i));
-        }
-      }
-    }
-    if (z.has("seed")) {
-      const std::int64_t seed = z.integer("seed");
-      if (seed < 0) z.fail("seed", "expected an integer >= 0, got " + std::to_string(seed));
-      sc.noise_seed = static_cast<std::uint64_t>(seed);
-    }
-    if (z.has("dropout_rate")) {
-      sc.dropouts.rate = z.number("dropout_rate");
-      if (!(sc.dropouts.rate >= 0 && sc.dropouts.rate <= 1)) {
-        z.fail("dropout_rate", "expected a probability per step in [0, 1], got " + format_number(sc.dropouts.rate));
-      }
-    }
-    if (z.has("dropout_burst")) {
-      const std::int64_t burst = z.integer("dropout_burst");
-      if (burst < 1 || burst > 1000000) z.fail("dropout_burst", "expected an integer in [1, 1000000] steps, got " + std::to_string(burst));
-      sc.dropouts.burst_steps = static_cast<int>(burst);
-    }
-  }
-
-  // [odometry]: what the observer is told the inputs were.
-  if (const toml::table* t = table("odometry")) {
-    const TableReader o(*t, label, "odometry");
-    o.allow_only({"speed_scale_error", "speed_noise_std", "steering_bias", "steering_noise_std"});
-    if (model.kind != ModelKind::kCarLike) {
-      throw common::InputError(label, "odometry", "expected no [odometry] for a generic model (it has no inputs v, delta)");
-    }
-    if (o.has("speed_scale_error")) {
-      sc.odometry.speed_scale_error = o.number("speed_scale_error");
-      if (!(sc.odometry.speed_scale_error > -1 && sc.odometry.speed_scale_error < 1)) {
-        o.fail("speed_scale_error", "expected a fraction in (-1, 1) (0.01 = 1 % high), got " +
-                                        format_number(sc.odometry.speed_scale_error));
-      }
-    }
-    if (o.has("speed_noise_std")) sc.odometry.speed_noise_std = non_negative(o, "speed_noise_std", " [m/s]");
-    if (o.has("steering_bias")) sc.odometry.steering_bias = o.number("steering_bias");
-    if (o.has("steering_noise_std")) sc.odometry.steering_noise_std = non_negative(o, "steering_noise_std", " [rad]");
-  }
-
-  // [path]: inline, or `file = "..."` naming a path file whose only table is [path].
-  {
-    const TableReader p = required("path");
-    if (p.has("file")) {
-      p.allow_only({"file"});
-      const std::filesystem::path path_file = existing_file(p, "file", file);
-      const std::string path_label = path_file.string();
-      const toml::table path_root = detail::parse_toml(common::read_input_file(path_file), path_label);
-      detail::allow_tables(path_root, path_label, {"path"});
-      const toml::node* node = path_root.get("path");
-      if (node == nullptr) throw common::InputError(path_label, "path", "expected a table [path], got a missing table");
-      const TableReader inner(*node->as_table(), path_label, "path");
-      if (inner.has("file")) inner.fail("file", "expected the path itself (a path file cannot name another), got file");
-      read_path_table(inner, sc.path);
-    } else {
-      read_path_table(p, sc.path);
-    }
-  }
-
+  sc.noise_std = Eigen::VectorXd::Zero(sc.model.m());
+  if (const toml::table* t = table("noise")) read_noise_table(TableReader(*t, label, "noise"), sc);
+  if (const toml::table* t = table("odometry")) read_odometry_table(TableReader(*t, label, "odometry"), sc);
+  read_path_section(required("path"), file, sc.path);
   // [attack]: q channels, or none (no attack).
-  sc.attack.assign(static_cast<std::size_t>(model.q()), AttackChannel{});
+  sc.attack.assign(static_cast<std::size_t>(sc.model.q()), AttackChannel{});
   if (const toml::table* t = table("attack")) {
-    sc.attack = read_attack_table(TableReader(*t, label, "attack"), model.q(), sc.replay_start);
+    sc.attack = read_attack_table(TableReader(*t, label, "attack"), sc.model.q(), sc.replay_start);
   }
   return sc;
 }

@@ -1,12 +1,10 @@
 #include "toml_reader.hpp"
 
-#include <cerrno>
+#include <charconv>
 #include <cmath>
-#include <cstring>
-#include <fstream>
-#include <iterator>
-#include <sstream>
-#include <stdexcept>
+#include <system_error>
+
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::models::detail {
 
@@ -65,21 +63,17 @@ std::string type_name(const toml::node& node) {
 std::string format_number(double value) {
   if (std::isnan(value)) return "nan";
   if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  // Shortest form that round-trips is nicer to read; try fewer digits first.
-  for (int digits = 1; digits <= 17; ++digits) {
-    std::ostringstream trial;
-    trial.precision(digits);
-    trial << value;
-    try {
-      if (std::stod(trial.str()) == value) return trial.str();
-    } catch (const std::exception&) {
-      break;  // out of range (subnormal): fall back to 17 digits
-    }
+  // The fewest significant digits that read back to `value` (nicer to read than 17). A trial that
+  // reads back out of range or subnormal ends the search at 17 digits, as std::stod's out_of_range
+  // did when this was written with streams: the messages keep their bytes.
+  for (int digits = 1; digits < 17; ++digits) {
+    const std::string trial = common::text::number(value, digits);
+    double back = 0;
+    const std::from_chars_result read = std::from_chars(trial.data(), trial.data() + trial.size(), back);
+    if (read.ec == std::errc::result_out_of_range || std::fpclassify(back) == FP_SUBNORMAL) break;
+    if (read.ec == std::errc() && back == value) return trial;
   }
-  return out.str();
+  return common::text::exact(value);
 }
 
 double node_number(const toml::node& node, const std::string& file, const std::string& key) {

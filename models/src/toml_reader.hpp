@@ -21,7 +21,8 @@ toml::table parse_toml(std::string_view text, const std::string& label);
 /// Human-readable TOML type name ("string", "integer", "table", ...).
 std::string type_name(const toml::node& node);
 
-/// Formats a double with up to 17 significant digits.
+/// The shortest text of `value` ("%.<d>g", d = 1..17) that reads back to it, for messages;
+/// 17 digits for subnormal values. "nan", "inf", "-inf" for non-finite ones.
 std::string format_number(double value);
 
 /// A view of one TOML table with its dotted name, for strict reading.

@@ -3,15 +3,20 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/common/sha256.hpp"
 
 namespace sm = spoofguard::models;
+using ::testing::EndsWith;
 using ::testing::HasSubstr;
 
 namespace {
@@ -448,6 +453,56 @@ TEST(ModelFile, SynthesisBoundaryAndNonFiniteValuesAreRejected) {
   };
   for (const Case& c : cases) {
     EXPECT_THAT(parse_error(with_synthesis("[synthesis]\n" + c.table + "\n")), HasSubstr(c.expected)) << c.table;
+  }
+}
+
+// Messages quote a number with the fewest significant digits that read back to it ("%.<d>g"),
+// 17 for subnormal values. Independent route: printf's %.*g at increasing digits until strtod
+// reads it back without ERANGE; and hand-written texts for the cases that show the rule.
+namespace {
+
+std::string shortest_by_printf(double x) {
+  char text[40];
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(text, sizeof text, "%.*g", digits, x);
+    errno = 0;
+    const double back = std::strtod(text, nullptr);
+    if (errno == ERANGE) break;
+    if (back == x) return text;
+  }
+  std::snprintf(text, sizeof text, "%.17g", x);
+  return text;
+}
+
+std::string generic_with_dt(const std::string& dt) {
+  return "[model]\nname = \"g\"\nkind = \"generic\"\ndt = " + dt +
+         "\n[linear]\nA = [[1]]\n[sensors]\nC = [[1]]\nPhi = [[1]]\nA_f = [[5]]\n"
+         "[assumption3]\nrho = 0\nbeta = 0\neta = 0\n[lmi]\nepsilon1 = 0\nepsilon2 = 0\nnu = 1\n";
+}
+
+}  // namespace
+
+TEST(ModelFile, MessagesQuoteTheShortestNumberThatReadsBack) {
+  const std::pair<std::string, std::string> by_hand[] = {
+      {"-0.1", "-0.1"},
+      {"-0.333333333333333314829616256247", "-0.3333333333333333"},  // 1/3 reads back from 16 digits
+      {"-0.30000000000000004", "-0.30000000000000004"},              // 0.1 + 0.2 needs all 17
+      {"-100", "-1e+02"},                                               // one digit reads back
+      {"-123.5", "-123.5"},
+      {"-0.0", "-0"},
+      {"-5e-324", "-4.9406564584124654e-324"},  // subnormal: 17 digits
+      {"-2.2250738585072014e-308", "-2.2250738585072014e-308"},  // smallest normal
+  };
+  for (const auto& [dt, text] : by_hand) {
+    EXPECT_THAT(parse_error(generic_with_dt(dt)), EndsWith("model.dt: expected a number > 0 [s], got " + text)) << dt;
+  }
+  for (const double dt : {-0.1, -1.0 / 3, -100.0, -1e-300, -123456789.125, -2.5e-310, -1.7976931348623157e308,
+                          -0.30000000000000004, -1e23}) {
+    char literal[40];
+    std::snprintf(literal, sizeof literal, "%.17g", dt);
+    EXPECT_THAT(parse_error(generic_with_dt(literal)),
+                EndsWith("model.dt: expected a number > 0 [s], got " + shortest_by_printf(dt)))
+        << literal;
   }
 }
 
