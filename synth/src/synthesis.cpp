@@ -6,11 +6,11 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
 #include "spoofguard/synth/sdpa_export.hpp"
 #include "spoofguard/models/gains_record.hpp"
 
@@ -19,12 +19,7 @@ namespace {
 
 using verify::ConstantSource;
 
-std::string number(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
+using common::text::number;
 
 struct ConstantChoice {
   verify::LmiConstants values;
@@ -178,21 +173,10 @@ void record_constants(codegen::SynthesisProvenance& provenance, const verify::Lm
   provenance.eta = c.eta;
 }
 
-// [synthesis] dead_reckoning (docs/synth.md, "Dead reckoning"): the paper's structure, x^ never
-// corrected from the measurement. For a dead-reckoned state i whose row of A is e_i^T, row i of
-// G = Aa - M Ca is e_i^T for every M with row i zero, so e_i is a left eigenvector of G at 1, G has a
-// right eigenvector v with G v = v, v^T (G^T K G - K) v = 0 and (36), hence (27), needs c1 < 0: with
-// valid constants no gain of this structure satisfies (27). The gains are still what the paper runs:
-// K = k_max I, M = K^-1 L^T = [0; 0.2 (I - A_ft)] (the paper's 0.1 I on its model, A_ft = 0.5 I).
-SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const SynthesisOptions& options,
-                                           const MarginProblem& problem, SynthesisReport& r) {
+// [synthesis] dead_reckoning: the structure the gains below are built for (every state, A = I).
+void require_dead_reckoning_structure(const models::Model& model) {
   const std::string label = model.source.empty() ? model.name : model.source.string();
-  const int n = model.n(), m = model.m(), p = model.p();
-  if (options.sweep_margins > 0) {
-    throw common::InputError(label, "--sweep-margin",
-                             "expected a model without [synthesis] dead_reckoning (dead-reckoning gains are fixed, "
-                             "there is no margin to sweep)");
-  }
+  const int n = model.n();
   if (static_cast<int>(model.synthesis.dead_reckoning.size()) != n) {
     throw common::InputError(label, "synthesis.dead_reckoning",
                              "expected every state (the paper's structure: x^ is dead reckoning); a partial "
@@ -205,7 +189,12 @@ SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const Syn
                                    std::to_string(i) + " otherwise");
     }
   }
-  const models::AugmentedSystem& system = problem.system();
+}
+
+// The paper's gains K = k_max I, M = K^-1 L^T = [0; 0.2 (I - A_ft)], and Q as the model fixes it or
+// the Q search finds it (its target is not enforced: nothing here is synthesized).
+void set_dead_reckoning_gains(const models::Model& model, const models::AugmentedSystem& system, SynthesisReport& r) {
+  const int m = model.m(), p = model.p();
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(p, m);
   M.bottomRows(m) = 0.2 * (Eigen::MatrixXd::Identity(m, m) - system.A_ft);
   r.K = r.normalization.k_max * Eigen::MatrixXd::Identity(p, p);
@@ -217,7 +206,13 @@ SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const Syn
     r.q_search = search_q(system, model.synthesis.attack_contraction);
     r.Q = r.q_search->Q;
   }
-  // The multipliers that give (27) its best chance at these gains: verify's search.
+}
+
+// (27) at the dead-reckoning gains with the multipliers that give it its best chance (verify's
+// search), and their leak; fills r.certificate, r.constants, r.detectability, r.dead_reckoning and
+// returns why (27) fails for this structure, with the numbers.
+std::string assess_dead_reckoning(const models::Model& model, const SynthesisOptions& options,
+                                  const models::AugmentedSystem& system, SynthesisReport& r) {
   r.certificate = verify::check_lmi(system, r.K, r.L, r.constants, r.sources, r.free, options.verify.backend);
   r.constants = r.certificate->constants;
   const double c1 = verify::lmi_coefficients(r.constants).c1;
@@ -232,21 +227,16 @@ SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const Syn
   for (double l : d.leak) d.max_leak = std::max(d.max_leak, l);
   d.certified = r.certificate->verdict == verify::Verdict::kPass;
   r.dead_reckoning = d;
-  const std::string why =
-      "Dead reckoning (every state's row of K^-1 L^T is 0, A = I): G = Aa - M Ca keeps eigenvalue 1 for every gain "
-      "(e_i is a left eigenvector of G), so (36), hence (27), needs c1 = nu + epsilon1 rho + epsilon2 beta < 0; "
-      "with rho = " + number(r.constants.rho) + ", beta = " + number(r.constants.beta) + " (" +
-      verify::to_string(r.sources.rho) + ") c1 = " + number(c1) + ". Best (27) margin at these gains: " +
-      number(d.margin) + " (multipliers searched). In exchange the attack cannot hide in x^: leak " +
-      number(d.max_leak) + ".";
-  // The certificate decides, not the argument above (which assumes valid constants): certified
-  // gains are verified and written like any others, uncertified ones only with consent.
-  if (!d.certified && !options.accept_dead_reckoning) {
-    r.outcome = SynthesisOutcome::kInfeasible;
-    r.summary = "LMI (27) is infeasible for dead-reckoning gains (the paper's structure)";
-    r.explanation = why + "\nPass --emit-dead-reckoning to write them marked NOT CERTIFIED.";
-    return r;
-  }
+  return "Dead reckoning (every state's row of K^-1 L^T is 0, A = I): G = Aa - M Ca keeps eigenvalue 1 for every gain "
+         "(e_i is a left eigenvector of G), so (36), hence (27), needs c1 = nu + epsilon1 rho + epsilon2 beta < 0; "
+         "with rho = " + number(r.constants.rho) + ", beta = " + number(r.constants.beta) + " (" +
+         verify::to_string(r.sources.rho) + ") c1 = " + number(c1) + ". Best (27) margin at these gains: " +
+         number(d.margin) + " (multipliers searched). In exchange the attack cannot hide in x^: leak " +
+         number(d.max_leak) + ".";
+}
+
+codegen::SynthesisProvenance dead_reckoning_provenance(const SynthesisOptions& options, const SynthesisReport& r) {
+  const DesignPoint& d = *r.dead_reckoning;
   codegen::SynthesisProvenance provenance;
   provenance.solver = to_string(options.solver);  // the emitter knows only the solvers; nothing was solved
   provenance.scalar = verify::to_string(options.scalar);
@@ -261,8 +251,32 @@ SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const Syn
   record_constants(provenance, r.constants);
   provenance.constant_sources = sources_text(r.constants, r.sources);
   provenance.normalization = "K = " + number(r.normalization.k_max) + " I";
+  return provenance;
+}
+
+// [synthesis] dead_reckoning (docs/synth.md, "Dead reckoning"): the paper's structure, x^ never
+// corrected from the measurement. For a dead-reckoned state i whose row of A is e_i^T, row i of
+// G = Aa - M Ca is e_i^T for every M with row i zero, so e_i is a left eigenvector of G at 1, G has a
+// right eigenvector v with G v = v, v^T (G^T K G - K) v = 0 and (36), hence (27), needs c1 < 0: with
+// valid constants no gain of this structure satisfies (27). The gains are still what the paper runs:
+// K = k_max I, M = K^-1 L^T = [0; 0.2 (I - A_ft)] (the paper's 0.1 I on its model, A_ft = 0.5 I).
+void synthesize_dead_reckoning(const models::Model& model, const SynthesisOptions& options,
+                               const MarginProblem& problem, SynthesisReport& r) {
+  require_dead_reckoning_structure(model);
+  const models::AugmentedSystem& system = problem.system();
+  set_dead_reckoning_gains(model, system, r);
+  const std::string why = assess_dead_reckoning(model, options, system, r);
+  const DesignPoint& d = *r.dead_reckoning;
+  // The certificate decides, not the argument above (which assumes valid constants): certified
+  // gains are verified and written like any others, uncertified ones only with consent.
+  if (!d.certified && !options.accept_dead_reckoning) {
+    r.outcome = SynthesisOutcome::kInfeasible;
+    r.summary = "LMI (27) is infeasible for dead-reckoning gains (the paper's structure)";
+    r.explanation = why + "\nPass --emit-dead-reckoning to write them marked NOT CERTIFIED.";
+    return;
+  }
   codegen::GainsProvenance gains_provenance;
-  gains_provenance.synthesis = provenance;
+  gains_provenance.synthesis = dead_reckoning_provenance(options, r);
   codegen::EmittedGains output = codegen::render_gains(model, r.K, r.L, r.Q, gains_provenance);
   const models::GainsRecord record = models::parse_gains_record(output.record_text, output.record_filename, model);
   verify::VerifyOptions verify_options = options.verify;
@@ -278,16 +292,308 @@ SynthesisReport& synthesize_dead_reckoning(const models::Model& model, const Syn
       r.outcome = SynthesisOutcome::kCheckFailed;
       r.summary = "dead-reckoning gains: a verify check failed: " + failed_checks(*r.verification);
     }
-    return r;
+    return;
   }
   r.emitted = std::move(output);
   r.outcome = SynthesisOutcome::kNotCertified;
   r.summary = "written NOT CERTIFIED: dead-reckoning gains (--emit-dead-reckoning), leak " + number(d.max_leak);
   r.explanation = why + "\nFailed checks: " + failed_checks(*r.verification) + ".";
-  return r;
+}
+
+// ---- the pipeline of synthesize(), step by step (docs/synth.md, "What synth does") -------------
+
+// 1. The constants of Assumption 3: declared ones checked, "auto" ones derived; the margin problem
+//    of (27) built on them (and rendered in SDPA format when asked).
+MarginProblem margin_problem_with_constants(const models::Model& model, const SynthesisOptions& options,
+                                            const models::AugmentedSystem& system, const std::string& label,
+                                            SynthesisReport& r) {
+  r.assumption3 = verify::check_assumption3(model, options.verify.assumption3);
+  const ConstantChoice choice = choose_constants(model, r.assumption3);
+  r.constants = choice.values;
+  r.sources = choice.sources;
+  r.free = choice.free;
+  r.normalization = normalization_of(model);
+  MarginProblem problem(system, choice.values, choice.free, r.normalization);
+  r.variables = problem.size();
+  if (options.export_sdpa) {
+    r.sdpa = sdpa_text(problem, "spoofguard-synth margin problem of LMI (27) for model " + model.name + " (" +
+                                    label + ", sha256 " + model.source_sha256 + "); " +
+                                    sources_text(choice.values, choice.sources));
+  }
+  return problem;
+}
+
+void refuse_invalid_constants(SynthesisReport& r) {
+  r.outcome = SynthesisOutcome::kInvalidConstants;
+  r.summary = "a declared constant of Assumption 3 is invalid for this model";
+  r.explanation = r.assumption3.reason +
+                  "\n(27) built on it would certify nothing. Declare valid constants, write \"auto\", or "
+                  "pass --trust-declared-constants to write gains marked NOT CERTIFIED.";
+}
+
+// 2. The margin problem of (27) solved and its K, L certified by verify. False when the run stops
+//    here: an unconverged solve (it decides nothing) or no certified margin (infeasible, explained).
+bool solve_and_certify(const models::Model& model, const SynthesisOptions& options, const MarginProblem& problem,
+                       const models::AugmentedSystem& system, SynthesisReport& r) {
+  r.solution = solve_margin(problem, options.solver, options.solver_options);
+  const MarginSolution& sol = *r.solution;
+  r.solver_margin = sol.margin;
+  r.K = problem.K(sol.x);
+  r.L = problem.L(sol.x);
+  r.constants = constants_at(problem, r.free, sol.x, sol.margin);
+  r.detectability = verify::check_detectability(model, system, verify::lmi_coefficients(r.constants).c1);
+  if (sol.margin > 0 && std::isfinite(sol.margin)) {
+    r.certificate = verify::check_lmi(system, r.K, r.L, r.constants, r.sources, {}, options.verify.backend);
+  }
+  if (r.certificate && r.certificate->verdict == verify::Verdict::kPass) return true;
+  const bool mode_decides = r.detectability && !r.detectability->modes.empty();
+  if (sol.status != SolveStatus::kConverged && !mode_decides) {
+    // An unconverged solve decides nothing: its margin is not the optimum.
+    r.outcome = SynthesisOutcome::kSolverFailed;
+    r.summary = "numerical trouble: " + to_string(sol.solver) + " stopped with " + sol.solver_status + " (" +
+                to_string(sol.status) + ") at margin t = " + number(sol.margin) +
+                ", which decides nothing about feasibility";
+    r.explanation = "Check the [synthesis] normalization (k_min, k_max, the multiplier box) for extreme values, "
+                    "or try the other solver; --export-sdpa gives the problem to an SDP solver.";
+    return false;
+  }
+  r.outcome = SynthesisOutcome::kInfeasible;
+  explain_infeasible(r);
+  return false;
+}
+
+// 3. Q: fixed by the model file, or the diagonal Q that reaches the attack contraction target (26).
+//    False when none does.
+bool choose_q(const models::Model& model, const models::AugmentedSystem& system, SynthesisReport& r) {
+  if (model.synthesis.Q) {
+    r.Q = *model.synthesis.Q;
+    r.q_fixed = true;
+    return true;
+  }
+  r.q_search = search_q(system, model.synthesis.attack_contraction);
+  r.Q = r.q_search->Q;
+  if (r.q_search->target_met) return true;
+  r.outcome = SynthesisOutcome::kQTargetMissed;
+  r.summary = "no diagonal Q reaches the attack contraction target";
+  r.explanation = "The best diagonal Q found gives rho(I - Phi_a^T Xi Phi_a) = " +
+                  number(r.q_search->contraction) + " > target " + number(r.q_search->target) +
+                  " ([synthesis] attack_contraction). Raise the target, or fix Q in the model file.";
+  return false;
+}
+
+// 3b. The leak of the margin-optimal design, and the trade-off sweep (docs/synth.md, "Objectives"):
+//     the leak-optimal design at sweep_margins margins t*/N .. t*, each from the margin optimum.
+void design_margin_optimum_and_tradeoff(const models::Model& model, const SynthesisOptions& options,
+                                        const MarginProblem& problem, SynthesisReport& r) {
+  const MarginSolution& sol = *r.solution;
+  r.margin_optimal = design_point(model, problem, r.free, r.sources, sol.x, r.Q, sol.margin, options.verify.backend);
+  for (int i = 1; i <= options.sweep_margins; ++i) {
+    const double target = sol.margin * i / options.sweep_margins;
+    const LeakSolution point = i == options.sweep_margins ? LeakSolution{sol.x, r.margin_optimal->max_leak, sol.margin, 0, "the margin optimum"}
+                                                          : minimize_leak(model, problem, sol.x, r.Q, target, options.leak_evaluations);
+    r.tradeoff.push_back(design_point(model, problem, r.free, r.sources, point.x, r.Q, point.margin, options.verify.backend));
+  }
+}
+
+// 3c. Objective "leak": the leak-optimal gains that keep the certified margin min_margin become the
+//     gains. False when no such gains exist (explained).
+bool minimize_leak_keeping_margin(const models::Model& model, const SynthesisOptions& options,
+                                  const MarginProblem& problem, const models::AugmentedSystem& system,
+                                  SynthesisReport& r) {
+  const MarginSolution& sol = *r.solution;
+  // min_margin is the certified margin of the record as written (nu = t/2 when free), which is
+  // below the search's t (nu = 0): the search target starts at min_margin and is raised until the
+  // certificate at the leak-optimal point keeps min_margin (at most kLeakRounds solves, the last
+  // at the margin optimum's t).
+  // (A free nu = t/2 costs margin, so the margin optimum is not always the most certified point:
+  // the loop below decides any min_margin up to t.)
+  const double optimum_certified = r.margin_optimal->certified ? r.margin_optimal->certified_margin : 0.0;
+  r.min_margin = model.synthesis.min_margin.value_or(optimum_certified / 2);
+  if (!(r.min_margin > 0 && r.min_margin <= sol.margin)) {
+    r.outcome = SynthesisOutcome::kInfeasible;
+    r.summary = "objective leak: [synthesis] min_margin = " + number(r.min_margin) +
+                " is above the largest margin of (27), t = " + number(sol.margin) +
+                " (a certified margin is at most t)";
+    r.explanation = "Lower min_margin, or remove it (default: half the margin-optimal record's certified margin, " +
+                    number(optimum_certified / 2) + ").";
+    return false;
+  }
+  constexpr int kLeakRounds = 6;
+  double target = r.min_margin;
+  for (int round = 1;; ++round) {
+    r.leak_search = minimize_leak(model, problem, sol.x, r.Q, target, options.leak_evaluations);
+    r.leak_optimal =
+        design_point(model, problem, r.free, r.sources, r.leak_search->x, r.Q, r.leak_search->margin, options.verify.backend);
+    if (r.leak_optimal->certified && r.leak_optimal->certified_margin >= r.min_margin) break;
+    if (round == kLeakRounds || target >= sol.margin) {
+      r.outcome = SynthesisOutcome::kInfeasible;
+      r.summary = "objective leak: no leak-optimal gains keep the certified margin min_margin = " + number(r.min_margin) +
+                  " (best certified " + number(r.leak_optimal->certified_margin) + " at search target t = " +
+                  number(target) + ", " + std::to_string(round) + " solves)";
+      r.explanation = "The record's nu takes half of t, which costs certified margin; lower min_margin.";
+      return false;
+    }
+    const double short_by = r.leak_optimal->certified ? r.min_margin / r.leak_optimal->certified_margin : 2.0;
+    target = std::min(sol.margin, target * std::max(short_by, 1.0) * 1.02);
+  }
+  const LeakSolution& best = *r.leak_search;
+  r.K = problem.K(best.x);
+  r.L = problem.L(best.x);
+  r.constants = constants_at(problem, r.free, best.x, best.margin);
+  r.certificate = verify::check_lmi(system, r.K, r.L, r.constants, r.sources, {}, options.verify.backend);
+  return true;
+}
+
+// 4a. What the first rendering of the solved gains says about them (verify fills in the rest).
+codegen::SynthesisProvenance solved_provenance(const SynthesisOptions& options, bool trusted, const SynthesisReport& r) {
+  codegen::SynthesisProvenance provenance;
+  provenance.solver = to_string(options.solver);
+  provenance.scalar = verify::to_string(options.scalar);
+  provenance.certified = !trusted;
+  provenance.margin = r.certificate->margin;
+  provenance.alpha_min = std::numeric_limits<double>::quiet_NaN();
+  record_constants(provenance, r.constants);
+  provenance.constant_sources = sources_text(r.constants, r.sources);
+  if (r.assumption3.verdict == verify::Verdict::kNotChecked) {
+    // Generic model: f is unknown, so the certificate holds for f satisfying the declared constants.
+    provenance.constant_sources += "; Assumption 3 not checked (f unknown): certified for any f that "
+                                   "satisfies the declared rho, beta, eta";
+  }
+  provenance.normalization = number(r.normalization.k_min) + " I <= K <= " + number(r.normalization.k_max) + " I";
+  return provenance;
+}
+
+SynthesisOutcome outcome_of(const verify::VerificationReport& v, bool trusted) {
+  const bool passed = v.verdict == verify::Verdict::kPass;
+  const bool lmi_certified = v.lmi && v.lmi->verdict == verify::Verdict::kPass;
+  if (passed && !trusted) return SynthesisOutcome::kCertified;
+  if (trusted && lmi_certified) return SynthesisOutcome::kNotCertified;
+  return SynthesisOutcome::kCheckFailed;
+}
+
+void summarize_outcome(const verify::VerificationReport& v, SynthesisReport& r) {
+  switch (r.outcome) {
+    case SynthesisOutcome::kCertified:
+      r.summary = "every verify check passed on the record";
+      break;
+    case SynthesisOutcome::kNotCertified:
+      r.summary = "written NOT CERTIFIED: declared constants trusted (--trust-declared-constants)";
+      r.explanation = "(27) holds with the declared constants, but verify finds them invalid for this model: " +
+                      r.assumption3.reason + "\nFailed checks: " + failed_checks(v) + ".";
+      break;
+    default:
+      r.summary = "a verify check failed on the synthesized gains: " + failed_checks(v);
+      r.explanation = "The gains satisfy (27) with a certified margin, but verify rejects them (" + failed_checks(v) +
+                      "); nothing is written. The verify section of the report says why.";
+      break;
+  }
+}
+
+// 4. Render, read the record back exactly as it would be written, and verify it; the final
+//    rendering carries the numbers verify found.
+void render_and_verify(const models::Model& model, const SynthesisOptions& options, bool trusted, SynthesisReport& r) {
+  codegen::SynthesisProvenance provenance = solved_provenance(options, trusted, r);
+  codegen::GainsProvenance gains_provenance;
+  gains_provenance.synthesis = provenance;
+  const codegen::EmittedGains draft = codegen::render_gains(model, r.K, r.L, r.Q, gains_provenance);
+  const models::GainsRecord record = models::parse_gains_record(draft.record_text, draft.record_filename, model);
+  verify::VerifyOptions verify_options = options.verify;
+  verify_options.scalar = options.scalar;
+  r.verification = verify::verify_gains(model, record, verify_options);
+  const verify::VerificationReport& v = *r.verification;
+  r.outcome = outcome_of(v, trusted);
+  // Objective leak: the margin asked for is the one verify certifies on the record as written.
+  const bool margin_kept = r.objective != models::SynthesisObjective::kLeak || (v.lmi && v.lmi->margin >= r.min_margin);
+  if (!margin_kept) {
+    r.outcome = SynthesisOutcome::kCheckFailed;
+    r.summary = "objective leak: verify certifies the record at margin " + number(v.lmi ? v.lmi->margin : 0.0) +
+                ", below [synthesis] min_margin = " + number(r.min_margin);
+    r.explanation = "The record as written (" + std::string(verify::to_string(v.scalar)) +
+                    ") loses margin to rounding; nothing is written. Lower min_margin.";
+    return;
+  }
+  // The final rendering carries the numbers verify found; the gains must read back identical.
+  provenance.certified = r.outcome == SynthesisOutcome::kCertified;
+  if (v.lmi) provenance.margin = v.lmi->margin;
+  if (v.alpha) provenance.alpha_min = v.alpha->alpha_min;
+  if (!provenance.certified) {
+    provenance.not_certified_reason =
+        trusted ? "declared Assumption-3 constants that verify finds invalid were trusted (" +
+                      r.assumption3.reason + "); verify failed: " + failed_checks(v)
+                : "verify failed: " + failed_checks(v);
+  }
+  gains_provenance.synthesis = provenance;
+  codegen::EmittedGains final_output = codegen::render_gains(model, r.K, r.L, r.Q, gains_provenance);
+  if (!same_numbers(record, models::parse_gains_record(final_output.record_text, final_output.record_filename, model))) {
+    throw common::InternalError("synth/synthesis: the final record does not carry the verified numbers");
+  }
+  r.emitted = std::move(final_output);
+  summarize_outcome(v, r);
+}
+
+// Steps 1-4; each stops the run when it decides the outcome (r says which and why).
+void run_synthesis(const models::Model& model, const SynthesisOptions& options, SynthesisReport& r) {
+  const std::string label = model.source.empty() ? model.name : model.source.string();
+  if (model.m() == 0 || model.q() == 0) {
+    throw common::InputError(label, "sensors", "expected at least one output and one attack channel");
+  }
+  const models::AugmentedSystem system = models::augment(model);
+  const MarginProblem problem = margin_problem_with_constants(model, options, system, label, r);
+  const bool trusted = r.assumption3.verdict == verify::Verdict::kFail;
+  if (trusted && !options.trust_declared_constants) {
+    refuse_invalid_constants(r);
+    return;
+  }
+  if (!model.synthesis.dead_reckoning.empty()) {
+    synthesize_dead_reckoning(model, options, problem, r);
+    return;
+  }
+  if (!solve_and_certify(model, options, problem, system, r)) return;
+  if (!choose_q(model, system, r)) return;
+  r.objective = model.synthesis.objective;
+  design_margin_optimum_and_tradeoff(model, options, problem, r);
+  if (r.objective == models::SynthesisObjective::kLeak && !minimize_leak_keeping_margin(model, options, problem, system, r)) {
+    return;
+  }
+  render_and_verify(model, options, trusted, r);
 }
 
 }  // namespace
+
+void SynthesisOptions::validate() const {
+  if (sweep_margins != 0 && !(sweep_margins >= 2 && sweep_margins <= kMaxSweepMargins)) {
+    throw common::InvalidOption("SynthesisOptions::sweep_margins",
+                                "expected 0 (no sweep) or a number of margins in [2, " +
+                                    std::to_string(kMaxSweepMargins) + "], got " + std::to_string(sweep_margins));
+  }
+  if (!(leak_evaluations >= 1 && leak_evaluations <= kMaxLeakEvaluations)) {
+    throw common::InvalidOption("SynthesisOptions::leak_evaluations",
+                                "expected a number of COBYLA evaluations in [1, " +
+                                    std::to_string(kMaxLeakEvaluations) + "], got " + std::to_string(leak_evaluations));
+  }
+  // The solver's own options, up front too (solve_margin checks them only when it is reached).
+  if (!(solver_options.relative_gap > 0 && solver_options.relative_gap < 1)) {
+    throw common::InvalidOption("SolverOptions::relative_gap",
+                                "expected 0 < relative_gap < 1, got " + common::text::exact(solver_options.relative_gap));
+  }
+  if (!(solver_options.absolute_gap > 0 && std::isfinite(solver_options.absolute_gap))) {
+    throw common::InvalidOption("SolverOptions::absolute_gap", "expected a finite absolute_gap > 0, got " +
+                                                                   common::text::exact(solver_options.absolute_gap));
+  }
+  if (solver_options.max_iterations < 1) {
+    throw common::InvalidOption("SolverOptions::max_iterations",
+                                "expected max_iterations >= 1, got " + std::to_string(solver_options.max_iterations));
+  }
+}
+
+void SynthesisOptions::validate(const models::Model& model) const {
+  validate();
+  if (sweep_margins > 0 && !model.synthesis.dead_reckoning.empty()) {
+    throw common::InvalidOption("SynthesisOptions::sweep_margins",
+                                "expected a model without [synthesis] dead_reckoning (dead-reckoning gains are fixed, "
+                                "there is no margin to sweep)");
+  }
+}
 
 std::string to_string(SynthesisOutcome outcome) {
   switch (outcome) {
@@ -312,11 +618,8 @@ MarginProblem margin_problem_for(const models::Model& model, const verify::Assum
 }
 
 SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& options) {
+  options.validate(model);
   const auto started = std::chrono::steady_clock::now();
-  auto finish = [&](SynthesisReport& r) {
-    r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    return r;
-  };
   SynthesisReport r;
   r.model_name = model.name;
   r.model_file = model.source;
@@ -324,212 +627,9 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
   r.solver = options.solver;
   r.scalar = options.scalar;
   r.trust_declared_constants = options.trust_declared_constants;
-  const std::string label = model.source.empty() ? model.name : model.source.string();
-  if (model.m() == 0 || model.q() == 0) {
-    throw common::InputError(label, "sensors", "expected at least one output and one attack channel");
-  }
-  const models::AugmentedSystem system = models::augment(model);
-
-  // 1. The constants of Assumption 3: declared ones checked, "auto" ones derived.
-  r.assumption3 = verify::check_assumption3(model, options.verify.assumption3);
-  const ConstantChoice choice = choose_constants(model, r.assumption3);
-  r.constants = choice.values;
-  r.sources = choice.sources;
-  r.free = choice.free;
-  r.normalization = normalization_of(model);
-  const bool trusted = r.assumption3.verdict == verify::Verdict::kFail;
-  const MarginProblem problem(system, choice.values, choice.free, r.normalization);
-  r.variables = problem.size();
-  if (options.export_sdpa) {
-    r.sdpa = sdpa_text(problem, "spoofguard-synth margin problem of LMI (27) for model " + model.name + " (" +
-                                    label + ", sha256 " + model.source_sha256 + "); " +
-                                    sources_text(choice.values, choice.sources));
-  }
-  if (trusted && !options.trust_declared_constants) {
-    r.outcome = SynthesisOutcome::kInvalidConstants;
-    r.summary = "a declared constant of Assumption 3 is invalid for this model";
-    r.explanation = r.assumption3.reason +
-                    "\n(27) built on it would certify nothing. Declare valid constants, write \"auto\", or "
-                    "pass --trust-declared-constants to write gains marked NOT CERTIFIED.";
-    return finish(r);
-  }
-
-  if (!model.synthesis.dead_reckoning.empty()) return finish(synthesize_dead_reckoning(model, options, problem, r));
-
-  // 2. The margin problem of (27).
-  r.solution = solve_margin(problem, options.solver, options.solver_options);
-  const MarginSolution& sol = *r.solution;
-  r.solver_margin = sol.margin;
-  r.K = problem.K(sol.x);
-  r.L = problem.L(sol.x);
-  r.constants = constants_at(problem, choice.free, sol.x, sol.margin);
-  r.detectability = verify::check_detectability(model, system, verify::lmi_coefficients(r.constants).c1);
-  if (sol.margin > 0 && std::isfinite(sol.margin)) {
-    r.certificate = verify::check_lmi(system, r.K, r.L, r.constants, r.sources, {}, options.verify.backend);
-  }
-  if (!r.certificate || r.certificate->verdict != verify::Verdict::kPass) {
-    const bool mode_decides = r.detectability && !r.detectability->modes.empty();
-    if (sol.status != SolveStatus::kConverged && !mode_decides) {
-      // An unconverged solve decides nothing: its margin is not the optimum.
-      r.outcome = SynthesisOutcome::kSolverFailed;
-      r.summary = "numerical trouble: " + to_string(sol.solver) + " stopped with " + sol.solver_status + " (" +
-                  to_string(sol.status) + ") at margin t = " + number(sol.margin) +
-                  ", which decides nothing about feasibility";
-      r.explanation = "Check the [synthesis] normalization (k_min, k_max, the multiplier box) for extreme values, "
-                      "or try the other solver; --export-sdpa gives the problem to an SDP solver.";
-      return finish(r);
-    }
-    r.outcome = SynthesisOutcome::kInfeasible;
-    explain_infeasible(r);
-    return finish(r);
-  }
-
-  // 3. Q.
-  if (model.synthesis.Q) {
-    r.Q = *model.synthesis.Q;
-    r.q_fixed = true;
-  } else {
-    r.q_search = search_q(system, model.synthesis.attack_contraction);
-    r.Q = r.q_search->Q;
-    if (!r.q_search->target_met) {
-      r.outcome = SynthesisOutcome::kQTargetMissed;
-      r.summary = "no diagonal Q reaches the attack contraction target";
-      r.explanation = "The best diagonal Q found gives rho(I - Phi_a^T Xi Phi_a) = " +
-                      number(r.q_search->contraction) + " > target " + number(r.q_search->target) +
-                      " ([synthesis] attack_contraction). Raise the target, or fix Q in the model file.";
-      return finish(r);
-    }
-  }
-
-  // 3b. The leak of the margin-optimal design; the leak objective and the trade-off sweep
-  //     (docs/synth.md, "Objectives"), each from the margin-optimal point, Q as chosen.
-  r.objective = model.synthesis.objective;
-  r.margin_optimal = design_point(model, problem, r.free, r.sources, sol.x, r.Q, sol.margin, options.verify.backend);
-  for (int i = 1; i <= options.sweep_margins; ++i) {
-    const double target = sol.margin * i / options.sweep_margins;
-    const LeakSolution point = i == options.sweep_margins ? LeakSolution{sol.x, r.margin_optimal->max_leak, sol.margin, 0, "the margin optimum"}
-                                                          : minimize_leak(model, problem, sol.x, r.Q, target, options.leak_evaluations);
-    r.tradeoff.push_back(design_point(model, problem, r.free, r.sources, point.x, r.Q, point.margin, options.verify.backend));
-  }
-  if (r.objective == models::SynthesisObjective::kLeak) {
-    // min_margin is the certified margin of the record as written (nu = t/2 when free), which is
-    // below the search's t (nu = 0): the search target starts at min_margin and is raised until the
-    // certificate at the leak-optimal point keeps min_margin (at most kLeakRounds solves, the last
-    // at the margin optimum's t).
-    // (A free nu = t/2 costs margin, so the margin optimum is not always the most certified point:
-    // the loop below decides any min_margin up to t.)
-    const double optimum_certified = r.margin_optimal->certified ? r.margin_optimal->certified_margin : 0.0;
-    r.min_margin = model.synthesis.min_margin.value_or(optimum_certified / 2);
-    if (!(r.min_margin > 0 && r.min_margin <= sol.margin)) {
-      r.outcome = SynthesisOutcome::kInfeasible;
-      r.summary = "objective leak: [synthesis] min_margin = " + number(r.min_margin) +
-                  " is above the largest margin of (27), t = " + number(sol.margin) +
-                  " (a certified margin is at most t)";
-      r.explanation = "Lower min_margin, or remove it (default: half the margin-optimal record's certified margin, " +
-                      number(optimum_certified / 2) + ").";
-      return finish(r);
-    }
-    constexpr int kLeakRounds = 6;
-    double target = r.min_margin;
-    for (int round = 1;; ++round) {
-      r.leak_search = minimize_leak(model, problem, sol.x, r.Q, target, options.leak_evaluations);
-      r.leak_optimal =
-          design_point(model, problem, r.free, r.sources, r.leak_search->x, r.Q, r.leak_search->margin, options.verify.backend);
-      if (r.leak_optimal->certified && r.leak_optimal->certified_margin >= r.min_margin) break;
-      if (round == kLeakRounds || target >= sol.margin) {
-        r.outcome = SynthesisOutcome::kInfeasible;
-        r.summary = "objective leak: no leak-optimal gains keep the certified margin min_margin = " + number(r.min_margin) +
-                    " (best certified " + number(r.leak_optimal->certified_margin) + " at search target t = " +
-                    number(target) + ", " + std::to_string(round) + " solves)";
-        r.explanation = "The record's nu takes half of t, which costs certified margin; lower min_margin.";
-        return finish(r);
-      }
-      const double short_by = r.leak_optimal->certified ? r.min_margin / r.leak_optimal->certified_margin : 2.0;
-      target = std::min(sol.margin, target * std::max(short_by, 1.0) * 1.02);
-    }
-    const LeakSolution& best = *r.leak_search;
-    r.K = problem.K(best.x);
-    r.L = problem.L(best.x);
-    r.constants = constants_at(problem, r.free, best.x, best.margin);
-    r.certificate = verify::check_lmi(system, r.K, r.L, r.constants, r.sources, {}, options.verify.backend);
-  }
-
-  // 4. Render, read the record back exactly as it would be written, and verify it.
-  codegen::SynthesisProvenance provenance;
-  provenance.solver = to_string(options.solver);
-  provenance.scalar = verify::to_string(options.scalar);
-  provenance.certified = !trusted;
-  provenance.margin = r.certificate->margin;
-  provenance.alpha_min = std::numeric_limits<double>::quiet_NaN();
-  record_constants(provenance, r.constants);
-  provenance.constant_sources = sources_text(r.constants, r.sources);
-  if (r.assumption3.verdict == verify::Verdict::kNotChecked) {
-    // Generic model: f is unknown, so the certificate holds for f satisfying the declared constants.
-    provenance.constant_sources += "; Assumption 3 not checked (f unknown): certified for any f that "
-                                   "satisfies the declared rho, beta, eta";
-  }
-  provenance.normalization = number(r.normalization.k_min) + " I <= K <= " + number(r.normalization.k_max) + " I";
-  codegen::GainsProvenance gains_provenance;
-  gains_provenance.synthesis = provenance;
-  const codegen::EmittedGains draft = codegen::render_gains(model, r.K, r.L, r.Q, gains_provenance);
-  const models::GainsRecord record = models::parse_gains_record(draft.record_text, draft.record_filename, model);
-  verify::VerifyOptions verify_options = options.verify;
-  verify_options.scalar = options.scalar;
-  r.verification = verify::verify_gains(model, record, verify_options);
-  const verify::VerificationReport& v = *r.verification;
-  const bool passed = v.verdict == verify::Verdict::kPass;
-  const bool lmi_certified = v.lmi && v.lmi->verdict == verify::Verdict::kPass;
-
-  if (passed && !trusted) {
-    r.outcome = SynthesisOutcome::kCertified;
-  } else if (trusted && lmi_certified) {
-    r.outcome = SynthesisOutcome::kNotCertified;
-  } else {
-    r.outcome = SynthesisOutcome::kCheckFailed;
-  }
-  // Objective leak: the margin asked for is the one verify certifies on the record as written.
-  const bool margin_kept = r.objective != models::SynthesisObjective::kLeak || (v.lmi && v.lmi->margin >= r.min_margin);
-  if (!margin_kept) {
-    r.outcome = SynthesisOutcome::kCheckFailed;
-    r.summary = "objective leak: verify certifies the record at margin " + number(v.lmi ? v.lmi->margin : 0.0) +
-                ", below [synthesis] min_margin = " + number(r.min_margin);
-    r.explanation = "The record as written (" + std::string(verify::to_string(v.scalar)) +
-                    ") loses margin to rounding; nothing is written. Lower min_margin.";
-    return finish(r);
-  }
-  // The final rendering carries the numbers verify found; the gains must read back identical.
-  provenance.certified = r.outcome == SynthesisOutcome::kCertified;
-  if (v.lmi) provenance.margin = v.lmi->margin;
-  if (v.alpha) provenance.alpha_min = v.alpha->alpha_min;
-  if (!provenance.certified) {
-    provenance.not_certified_reason =
-        trusted ? "declared Assumption-3 constants that verify finds invalid were trusted (" +
-                      r.assumption3.reason + "); verify failed: " + failed_checks(v)
-                : "verify failed: " + failed_checks(v);
-  }
-  gains_provenance.synthesis = provenance;
-  codegen::EmittedGains final_output = codegen::render_gains(model, r.K, r.L, r.Q, gains_provenance);
-  if (!same_numbers(record, models::parse_gains_record(final_output.record_text, final_output.record_filename, model))) {
-    throw std::logic_error("synthesize: the final record does not carry the verified numbers");
-  }
-  r.emitted = std::move(final_output);
-
-  switch (r.outcome) {
-    case SynthesisOutcome::kCertified:
-      r.summary = "every verify check passed on the record";
-      break;
-    case SynthesisOutcome::kNotCertified:
-      r.summary = "written NOT CERTIFIED: declared constants trusted (--trust-declared-constants)";
-      r.explanation = "(27) holds with the declared constants, but verify finds them invalid for this model: " +
-                      r.assumption3.reason + "\nFailed checks: " + failed_checks(v) + ".";
-      break;
-    default:
-      r.summary = "a verify check failed on the synthesized gains: " + failed_checks(v);
-      r.explanation = "The gains satisfy (27) with a certified margin, but verify rejects them (" + failed_checks(v) +
-                      "); nothing is written. The verify section of the report says why.";
-      break;
-  }
-  return finish(r);
+  run_synthesis(model, options, r);
+  r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return r;
 }
 
 }  // namespace spoofguard::synth

@@ -1,13 +1,13 @@
 // The synthesis report as JSON and as the table spoofguard-synth prints (docs/synth.md, "Reading
 // the report"). Formatting only: every number comes from synthesize().
 #include <cmath>
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
 #include "spoofguard/synth/synthesis.hpp"
 #include "spoofguard/common/gnuplot.hpp"
+#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::synth {
 namespace {
@@ -26,11 +26,7 @@ json matrix_json(const Eigen::MatrixXd& X) {
   return rows;
 }
 
-std::string g(double x, int digits = 6) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, x);
-  return buffer;
-}
+std::string g(double x, int digits = 6) { return common::text::number(x, digits); }
 
 json design_json(const std::optional<DesignPoint>& d) {
   if (!d) return nullptr;
@@ -43,6 +39,64 @@ json design_json(const std::optional<DesignPoint>& d) {
 
 json constant(double value, verify::ConstantSource source) {
   return {{"value", value}, {"source", verify::to_string(source)}};
+}
+
+json solve_json(const std::optional<MarginSolution>& solution) {
+  if (!solution) return nullptr;
+  const MarginSolution& s = *solution;
+  return {{"solver", to_string(s.solver)},
+          {"status", to_string(s.status)},
+          {"solver_status", s.solver_status},
+          {"margin", number_or_null(s.margin)},
+          {"margin_upper_estimate", number_or_null(s.margin_upper_estimate)},
+          {"iterations", s.iterations},
+          {"stages", s.stages},
+          {"seconds", s.seconds}};
+}
+
+json certificate_json(const std::optional<verify::LmiCheck>& certificate) {
+  if (!certificate) return nullptr;
+  const verify::LmiCheck& c = *certificate;
+  return {{"verdict", verify::to_string(c.verdict)},
+          {"definiteness", verify::to_string(c.certificate.definiteness)},
+          {"margin", c.margin},
+          {"lambda_max", c.certificate.lambda_max},
+          {"tau", c.certificate.tau}};
+}
+
+json detectability_json(const std::optional<verify::DetectabilityCheck>& detectability) {
+  if (!detectability) return nullptr;
+  json modes = json::array();
+  for (const verify::UndetectableMode& m : detectability->modes) {
+    modes.push_back({{"eigenvalue_real", m.eigenvalue.real()},
+                     {"eigenvalue_imag", m.eigenvalue.imag()},
+                     {"description", m.description}});
+  }
+  return {{"verdict", verify::to_string(detectability->verdict)},
+          {"modes", std::move(modes)},
+          {"consequence", detectability->consequence}};
+}
+
+json q_json(const SynthesisReport& r) {
+  if (!r.q_fixed && !r.q_search) return nullptr;
+  json q = {{"fixed", r.q_fixed}};
+  if (r.q_search) {
+    const QSearch& s = *r.q_search;
+    q["method"] = s.method;
+    q["target"] = s.target;
+    q["target_met"] = s.target_met;
+    q["contraction"] = s.contraction;
+    q["alpha_factor"] = s.alpha_factor;
+    q["evaluations"] = s.evaluations;
+  }
+  return q;
+}
+
+json gains_json(const SynthesisReport& r) {
+  if (r.K.size() == 0) return nullptr;
+  json gains = {{"K", matrix_json(r.K)}, {"L", matrix_json(r.L)}};
+  gains["Q"] = r.Q.size() > 0 ? matrix_json(r.Q) : json(nullptr);
+  return gains;
 }
 
 }  // namespace
@@ -75,63 +129,11 @@ std::string synthesis_report_json(const SynthesisReport& r) {
                       {"eta_used", a3.eta_used},
                       {"lipschitz_c", a3.lipschitz_c}};
   d["margin_problem"] = {{"variables", r.variables}};
-  if (r.solution) {
-    const MarginSolution& s = *r.solution;
-    d["solve"] = {{"solver", to_string(s.solver)},
-                  {"status", to_string(s.status)},
-                  {"solver_status", s.solver_status},
-                  {"margin", number_or_null(s.margin)},
-                  {"margin_upper_estimate", number_or_null(s.margin_upper_estimate)},
-                  {"iterations", s.iterations},
-                  {"stages", s.stages},
-                  {"seconds", s.seconds}};
-  } else {
-    d["solve"] = nullptr;
-  }
-  if (r.certificate) {
-    const verify::LmiCheck& c = *r.certificate;
-    d["certificate"] = {{"verdict", verify::to_string(c.verdict)},
-                        {"definiteness", verify::to_string(c.certificate.definiteness)},
-                        {"margin", c.margin},
-                        {"lambda_max", c.certificate.lambda_max},
-                        {"tau", c.certificate.tau}};
-  } else {
-    d["certificate"] = nullptr;
-  }
-  if (r.detectability) {
-    json modes = json::array();
-    for (const verify::UndetectableMode& m : r.detectability->modes) {
-      modes.push_back({{"eigenvalue_real", m.eigenvalue.real()},
-                       {"eigenvalue_imag", m.eigenvalue.imag()},
-                       {"description", m.description}});
-    }
-    d["detectability"] = {{"verdict", verify::to_string(r.detectability->verdict)},
-                          {"modes", std::move(modes)},
-                          {"consequence", r.detectability->consequence}};
-  } else {
-    d["detectability"] = nullptr;
-  }
-  if (r.q_fixed || r.q_search) {
-    json q = {{"fixed", r.q_fixed}};
-    if (r.q_search) {
-      const QSearch& s = *r.q_search;
-      q["method"] = s.method;
-      q["target"] = s.target;
-      q["target_met"] = s.target_met;
-      q["contraction"] = s.contraction;
-      q["alpha_factor"] = s.alpha_factor;
-      q["evaluations"] = s.evaluations;
-    }
-    d["q"] = std::move(q);
-  } else {
-    d["q"] = nullptr;
-  }
-  if (r.K.size() > 0) {
-    d["gains"] = {{"K", matrix_json(r.K)}, {"L", matrix_json(r.L)}};
-    d["gains"]["Q"] = r.Q.size() > 0 ? matrix_json(r.Q) : json(nullptr);
-  } else {
-    d["gains"] = nullptr;
-  }
+  d["solve"] = solve_json(r.solution);
+  d["certificate"] = certificate_json(r.certificate);
+  d["detectability"] = detectability_json(r.detectability);
+  d["q"] = q_json(r);
+  d["gains"] = gains_json(r);
   d["objective"] = r.objective == models::SynthesisObjective::kLeak ? "leak" : "margin";
   d["margin_optimal"] = design_json(r.margin_optimal);
   d["leak_optimal"] = design_json(r.leak_optimal);
@@ -156,20 +158,19 @@ std::string synthesis_report_json(const SynthesisReport& r) {
 }
 
 std::string tradeoff_csv(const SynthesisReport& r) {
-  std::ostringstream out;
-  out.precision(17);
+  using common::text::exact;
   // x axis: the certified margin (verify's, with the nu the record carries); margin_t is the
   // margin problem's t (nu = 0) the leak search was held to.
-  out << "certified_margin,certified,max_leak";
+  std::string out = "certified_margin,certified,max_leak";
   const std::size_t channels = r.tradeoff.empty() ? 0 : r.tradeoff.front().leak.size();
-  for (std::size_t j = 1; j <= channels; ++j) out << ",leak_theta" << j;
-  out << ",margin_t\n";
+  for (std::size_t j = 1; j <= channels; ++j) out += ",leak_theta" + std::to_string(j);
+  out += ",margin_t\n";
   for (const DesignPoint& p : r.tradeoff) {
-    out << p.certified_margin << "," << (p.certified ? 1 : 0) << "," << p.max_leak;
-    for (double l : p.leak) out << "," << l;
-    out << "," << p.margin << "\n";
+    out += exact(p.certified_margin) + "," + (p.certified ? "1" : "0") + "," + exact(p.max_leak);
+    for (double l : p.leak) out += "," + exact(l);
+    out += "," + exact(p.margin) + "\n";
   }
-  return out.str();
+  return out;
 }
 
 std::string tradeoff_gnuplot_script(const SynthesisReport& r, const std::filesystem::path& csv,
@@ -205,12 +206,12 @@ std::string synthesis_report_table(const SynthesisReport& r) {
       << (r.free.nu ? ": half the margin" : "") << ")\n";
     t << "  normalization  " << g(r.normalization.k_min) << " I <= K <= " << g(r.normalization.k_max)
       << " I, free multipliers in [" << g(r.normalization.multiplier_min) << ", "
-      << g(r.normalization.multiplier_max) << "]; " << r.variables << " variables\n";
+      << g(r.normalization.multiplier_max) << "]; " << std::to_string(r.variables) << " variables\n";
     t << "  solve          " << to_string(sol.solver) << " " << to_string(sol.status) << " (" << sol.solver_status
       << "): margin t = " << g(sol.margin);
     if (std::isfinite(sol.margin_upper_estimate)) t << " (optimum <= ~" << g(sol.margin_upper_estimate) << ")";
-    t << ", " << sol.iterations << (sol.solver == Solver::kIpopt ? " iterations" : " evaluations") << ", "
-      << sol.stages << " stages, " << g(sol.seconds, 3) << " s\n";
+    t << ", " << std::to_string(sol.iterations) << (sol.solver == Solver::kIpopt ? " iterations" : " evaluations") << ", "
+      << std::to_string(sol.stages) << " stages, " << g(sol.seconds, 3) << " s\n";
   }
   if (r.certificate) {
     const verify::LmiCheck& k = *r.certificate;
@@ -218,7 +219,7 @@ std::string synthesis_report_table(const SynthesisReport& r) {
       << g(k.certificate.lambda_max) << ", rounding bound tau = " << g(k.certificate.tau, 3) << "\n";
   }
   if (r.detectability && !r.detectability->modes.empty()) {
-    t << "  detectability  fail: " << r.detectability->modes.size() << " undetectable mode(s)\n";
+    t << "  detectability  fail: " << std::to_string(r.detectability->modes.size()) << " undetectable mode(s)\n";
   }
   if (r.q_fixed) {
     t << "  Q              fixed by the model file\n";
@@ -236,7 +237,7 @@ std::string synthesis_report_table(const SynthesisReport& r) {
   if (r.dead_reckoning) t << "  dead reckoning " << leak_text(*r.dead_reckoning) << " (NOT CERTIFIABLE)\n";
   if (r.leak_optimal) {
     t << "  leak-optimal   " << leak_text(*r.leak_optimal) << " at min_margin " << g(r.min_margin);
-    if (r.leak_search) t << " (COBYLA, " << r.leak_search->evaluations << " evaluations, " << r.leak_search->status << ")";
+    if (r.leak_search) t << " (COBYLA, " << std::to_string(r.leak_search->evaluations) << " evaluations, " << r.leak_search->status << ")";
     t << "\n";
   }
   if (r.verification) {

@@ -25,3 +25,4 @@ spoofguard_add_test(synth_solver_agreement_test
   LIBS spoofguard::synth synth_test_support)
 
 spoofguard_add_test(synth_leak_objective_test SOURCES leak_objective_test.cpp LIBS spoofguard::synth)
+spoofguard_add_test(synth_synthesis_options_test SOURCES synthesis_options_test.cpp LIBS spoofguard::synth)

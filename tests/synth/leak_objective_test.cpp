@@ -153,16 +153,15 @@ TEST(LeakObjective, KeysThatWouldBeIgnoredAreInputErrors) {
                                                                                  "objective = \"leak\""),
             std::string::npos);
   EXPECT_NE(message(dead + "min_margin = 0.01\n").find("synthesis.min_margin: expected only with"), std::string::npos);
-  // --sweep-margin with dead reckoning: the option is named.
+  // A margin sweep with dead reckoning: the option's field is named.
   SynthesisOptions sweep;
   sweep.sweep_margins = 2;
   try {
     synthesize(heading_with(dead), sweep);
     FAIL() << "accepted";
-  } catch (const common::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(
-                  "--sweep-margin: expected a model without [synthesis] dead_reckoning"),
-              std::string::npos)
+  } catch (const common::InvalidOption& e) {
+    EXPECT_EQ(e.field(), "SynthesisOptions::sweep_margins");
+    EXPECT_NE(std::string(e.what()).find("expected a model without [synthesis] dead_reckoning"), std::string::npos)
         << e.what();
   }
 }

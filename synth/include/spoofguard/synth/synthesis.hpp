@@ -19,6 +19,9 @@
 namespace spoofguard::synth {
 
 struct SynthesisOptions {
+  static constexpr int kMaxSweepMargins = 200;
+  static constexpr int kMaxLeakEvaluations = 1000000;
+
   Solver solver = Solver::kIpopt;
   verify::ScalarType scalar = verify::ScalarType::kDouble;
   /// Declared Assumption-3 constants that verify finds invalid are used anyway, and the output is
@@ -28,14 +31,24 @@ struct SynthesisOptions {
   verify::VerifyOptions verify;  ///< scalar is overwritten by `scalar`
   /// Fill SynthesisReport::sdpa with the margin problem in SDPA format (--export-sdpa).
   bool export_sdpa = false;
-  /// --sweep-margin N: also minimize the leak at N margins from t*/N to t* (t* the largest) and fill
-  /// SynthesisReport::tradeoff (0: no sweep).
+  /// Also minimize the leak at N margins from t*/N to t* (t* the largest) and fill
+  /// SynthesisReport::tradeoff: 0 (no sweep) or N in [2, kMaxSweepMargins]; not with a model's
+  /// [synthesis] dead_reckoning (no margin to sweep).
   int sweep_margins = 0;
   /// [synthesis] dead_reckoning: write the dead-reckoning gains although (27) cannot hold for them,
-  /// marked NOT CERTIFIED (--emit-dead-reckoning; explicit consent, like trust_declared_constants).
+  /// marked NOT CERTIFIED (explicit consent, like trust_declared_constants).
   bool accept_dead_reckoning = false;
-  /// Budget of each leak minimization (objective "leak", each sweep point): COBYLA evaluations.
+  /// Budget of each leak minimization (objective "leak", each sweep point): COBYLA evaluations,
+  /// in [1, kMaxLeakEvaluations].
   int leak_evaluations = 6000;
+
+  /// Throws common::InvalidOption naming the field ("SynthesisOptions::sweep_margins",
+  /// "SolverOptions::relative_gap" for solver_options, ...) for a value synthesize() cannot use.
+  void validate() const;
+  /// validate(), then the rules that combine the options with the model they will run on
+  /// (sweep_margins needs a model without [synthesis] dead_reckoning). synthesize() calls it
+  /// before any work.
+  void validate(const models::Model& model) const;
 };
 
 /// One design: the margin t of the margin problem (free nu at 0; the written nu takes half of it)
@@ -117,9 +130,10 @@ struct SynthesisReport {
   double wall_time_s = 0;
 };
 
-/// Runs the whole synthesis. Throws common::InputError for a model synth cannot work on (no
-/// outputs, no attack channel, a generic model with "auto" constants) and common::NumericalError
-/// for numerical trouble outside the solvers (e.g. a singular matrix while deriving the gains).
+/// Runs the whole synthesis. Throws common::InvalidOption for options options.validate(model)
+/// rejects (before any work), common::InputError for a model synth cannot work on (no outputs, no
+/// attack channel, a generic model with "auto" constants) and common::NumericalError for numerical
+/// trouble outside the solvers (e.g. a singular matrix while deriving the gains).
 SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& options = {});
 
 /// The margin problem synthesize() solves (for --export-sdpa): same constants, freedom, normalization.
