@@ -280,7 +280,7 @@ TEST(SynthTool, DeadReckoningWithSweepMarginIsBadInput) {
   std::ofstream(model) << read(source("models/car_like_heading.toml"))
                        << "\n[synthesis]\ndead_reckoning = [\"x\", \"y\", \"phi\"]\n";
   expect_bad_input("dead_reckoning_sweep", shell_quoted(model) + " --emit-dead-reckoning --sweep-margin 2",
-                   "car_like_heading.toml: --sweep-margin: expected a model without [synthesis] dead_reckoning");
+                   "spoofguard-synth: --sweep-margin: expected a model without [synthesis] dead_reckoning");
 }
 
 TEST(SynthTool, MinMarginWithoutTheLeakObjectiveIsBadInput) {
