@@ -1,10 +1,9 @@
 // The augmented system (10)-(12) and the car-like nonlinearity f of (7).
-#include <cmath>
-#include <stdexcept>
 #include <string>
 
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/models/model.hpp"
+#include "spoofguard/runtime/car_like.hpp"
 
 namespace spoofguard::models {
 
@@ -50,20 +49,19 @@ AugmentedSystem augment(const Model& model) {
 }
 
 Eigen::VectorXd nonlinearity(const Model& model, const Eigen::VectorXd& x, const Eigen::Vector2d& u) {
+  // Callers dispatch on the model kind and size first: reaching here otherwise is a bug.
   if (model.kind != ModelKind::kCarLike) {
-    throw std::logic_error("nonlinearity: model '" + model.name +
-                           "' is kind = \"generic\": its f is not known to spoofguard");
+    throw common::InternalError("models/augmented_system: nonlinearity called for model '" + model.name +
+                                "', kind = \"generic\": its f is not known to spoofguard");
   }
   if (x.size() != 3) {
-    throw std::invalid_argument("nonlinearity: car_like state has 3 entries, got " + std::to_string(x.size()));
+    throw common::InternalError("models/augmented_system: nonlinearity needs the 3 car_like states, got " +
+                                std::to_string(x.size()));
   }
-  // (4)-(6) as x_{k+1} = I x_k + f(x_k, u_k), errata (6): v/l.
-  const double v = u(0);
-  const double delta = u(1);
-  Eigen::VectorXd f(3);
-  f << model.dt * v * std::cos(x(2)), model.dt * v * std::sin(x(2)),
-      model.dt * v / model.vehicle.wheelbase * std::tan(delta);
-  return f;
+  // (4)-(6) as x_{k+1} = I x_k + f(x_k, u_k), errata (6): v/l; written once in runtime/car_like.hpp.
+  const runtime::CarLikeDynamics<double> car(model.dt, model.vehicle.wheelbase);
+  const runtime::CarLikeDynamics<double>::State f = car.f({x(0), x(1), x(2)}, {u(0), u(1)});
+  return Eigen::Vector3d(f[0], f[1], f[2]);
 }
 
 }  // namespace spoofguard::models

@@ -2,8 +2,11 @@
 #include "spoofguard/models/plant.hpp"
 
 #include <cmath>
-#include <stdexcept>
 #include <string>
+
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
+#include "spoofguard/runtime/car_like.hpp"
 
 namespace spoofguard::models {
 
@@ -23,34 +26,35 @@ Eigen::VectorXd plant_step(const Model& model, Integration integration, int subs
 
 Eigen::VectorXd plant_step(const Model& model, Integration integration, int substeps, double wheelbase,
                            const Eigen::VectorXd& x, const Eigen::Vector2d& u) {
+  // The scenario file and the simulator check every argument below before stepping: a violation
+  // here is a bug in the caller.
   if (x.size() != model.n()) {
-    throw std::invalid_argument("plant_step: state has " + std::to_string(x.size()) + " entries, model '" +
+    throw common::InternalError("models/plant: state has " + std::to_string(x.size()) + " entries, model '" +
                                 model.name + "' has n = " + std::to_string(model.n()));
   }
   if (model.kind == ModelKind::kGeneric) {
     // f of a generic model is unknown: the plant is its linear part x_{k+1} = A x_k.
     if (integration != Integration::kDiscrete) {
-      throw std::logic_error("plant_step: model '" + model.name +
-                             "' is kind = \"generic\": no continuous model to integrate with RK4");
+      throw common::InternalError("models/plant: model '" + model.name +
+                                  "' is kind = \"generic\": no continuous model to integrate with RK4");
     }
     return model.A * x;
   }
-  const double v = u(0);
-  const double tan_delta = std::tan(u(1));
   if (!(wheelbase > 0)) {
-    throw std::invalid_argument("plant_step: wheelbase must be > 0, got " + std::to_string(wheelbase));
+    throw common::InternalError("models/plant: wheelbase must be > 0, got " + common::text::exact(wheelbase));
   }
   const double l = wheelbase;
   if (integration == Integration::kDiscrete) {
-    // (4)-(6) (errata: v/l in (6)).
-    Eigen::VectorXd next(3);
-    next << x(0) + model.dt * v * std::cos(x(2)), x(1) + model.dt * v * std::sin(x(2)),
-        x(2) + model.dt * v / l * tan_delta;
-    return next;
+    // (4)-(6) (errata: v/l in (6)), with the plant's own wheelbase: written once in runtime/car_like.hpp.
+    const runtime::CarLikeDynamics<double> car(model.dt, l);
+    const runtime::CarLikeDynamics<double>::State next = car.step({x(0), x(1), x(2)}, {u(0), u(1)});
+    return Eigen::Vector3d(next[0], next[1], next[2]);
   }
   if (substeps < 1) {
-    throw std::invalid_argument("plant_step: substeps must be >= 1, got " + std::to_string(substeps));
+    throw common::InternalError("models/plant: substeps must be >= 1, got " + std::to_string(substeps));
   }
+  const double v = u(0);
+  const double tan_delta = std::tan(u(1));
   // Classic RK4 on (1), inputs held constant over dt (zero-order hold), `substeps` equal steps.
   const double h = model.dt / substeps;
   Eigen::Vector3d s = x;

@@ -1,8 +1,13 @@
 #include "spoofguard/sim/chi_square_detector.hpp"
 
 #include <cmath>
+#include <cstddef>
 #include <limits>
-#include <stdexcept>
+#include <string>
+
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
+#include "spoofguard/runtime/car_like.hpp"
 
 namespace spoofguard::sim {
 
@@ -22,7 +27,11 @@ double normal_upper_quantile(double p) {
 }  // namespace
 
 double chi_square_upper_quantile(int dof, double p) {
-  if (dof < 1 || !(p > 0 && p < 1)) throw std::invalid_argument("chi_square_upper_quantile: dof >= 1, 0 < p < 1");
+  // The campaign file checks the window and the false-alarm probability: anything else is a bug.
+  if (dof < 1 || !(p > 0 && p < 1)) {
+    throw common::InternalError("sim/chi_square_detector: chi_square_upper_quantile needs dof >= 1 and 0 < p < 1, got dof " +
+                                std::to_string(dof) + ", p " + common::text::exact(p));
+  }
   // Wilson-Hilferty: (X / k)^(1/3) is close to normal with mean 1 - 2/(9k), variance 2/(9k).
   const double k = dof;
   const double c = 2.0 / (9.0 * k);
@@ -33,7 +42,10 @@ double chi_square_upper_quantile(int dof, double p) {
 ChiSquareDetector::ChiSquareDetector(const models::Model& model, const Eigen::VectorXd& noise_std,
                                      const ChiSquareSettings& settings)
     : model_(model), settings_(settings) {
-  if (model.n() != 3) throw std::invalid_argument("ChiSquareDetector: car_like model (3 states) only");
+  if (model.n() != 3) {
+    throw common::InternalError("sim/chi_square_detector: the EKF runs car_like models (3 states) only, got n = " +
+                                std::to_string(model.n()));
+  }
   const Eigen::Index m = model.m();
   R_ = Eigen::MatrixXd::Zero(m, m);
   for (Eigen::Index i = 0; i < m; ++i) {
@@ -79,12 +91,17 @@ double ChiSquareDetector::step(const Eigen::VectorXd& y, const Eigen::Vector2d& 
     }
     if (static_cast<int>(window_.size()) == settings_.window) statistic = sum_;
   }
-  // Prediction with (4)-(6) (errata: v/l) and its Jacobian in the heading.
-  const double dt = model_.dt, v = u(0), phi = x_(2);
-  Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
-  F(0, 2) = -dt * v * std::sin(phi);
-  F(1, 2) = dt * v * std::cos(phi);
-  x_ += Eigen::Vector3d(dt * v * std::cos(phi), dt * v * std::sin(phi), dt * v / model_.vehicle.wheelbase * std::tan(u(1)));
+  // Prediction with (4)-(6) (errata: v/l) and its Jacobian, both from runtime/car_like.hpp.
+  const runtime::CarLikeDynamics<double> car(model_.dt, model_.vehicle.wheelbase);
+  const runtime::CarLikeDynamics<double>::State state{x_(0), x_(1), x_(2)};
+  const runtime::CarLikeDynamics<double>::Input input{u(0), u(1)};
+  const runtime::CarLikeDynamics<double>::Jacobian jacobian = car.jacobian(state, input);
+  Eigen::Matrix3d F;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) F(i, j) = jacobian[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+  }
+  const runtime::CarLikeDynamics<double>::State next = car.step(state, input);
+  x_ = Eigen::Vector3d(next[0], next[1], next[2]);
   P_ = F * P_ * F.transpose() + process_noise_;
   return statistic;
 }

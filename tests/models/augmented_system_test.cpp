@@ -59,7 +59,7 @@ TEST(Augment, GenericNonDiagonalBlocks) {
   EXPECT_TRUE(s.Aa.isApprox(Aa, 1e-14)) << s.Aa;
   EXPECT_TRUE(s.Phi_a.isApprox(Phi_a, 1e-14)) << s.Phi_a;
   EXPECT_EQ(s.Ca, Ca);
-  EXPECT_THROW(sm::nonlinearity(m, Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0)), std::logic_error);
+  EXPECT_THROW(sm::nonlinearity(m, Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0)), spoofguard::common::InternalError);
 }
 
 TEST(Augment, WrongShapesAreRejected) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/models/plant.hpp"
 
 namespace sm = spoofguard::models;
@@ -82,15 +83,15 @@ TEST(Plant, GenericIsItsLinearPart) {
   g.C = Eigen::MatrixXd::Identity(1, 2);
   const Eigen::VectorXd x = Eigen::Vector2d(1, 2);
   EXPECT_TRUE(sm::plant_step(g, sm::Integration::kDiscrete, 1, x, {1, 0}).isApprox(Eigen::Vector2d(1.2, 2)));
-  EXPECT_THROW(sm::plant_step(g, sm::Integration::kRk4, 4, x, {1, 0}), std::logic_error);
+  EXPECT_THROW(sm::plant_step(g, sm::Integration::kRk4, 4, x, {1, 0}), spoofguard::common::InternalError);
 }
 
 TEST(Plant, BadArgumentsThrow) {
   const sm::Model m = sm::load_model(kSource / "models/car_like_paper.toml");
   EXPECT_THROW(sm::plant_step(m, sm::Integration::kDiscrete, 1, Eigen::VectorXd::Zero(2), {1, 0}),
-               std::invalid_argument);
+               spoofguard::common::InternalError);
   EXPECT_THROW(sm::plant_step(m, sm::Integration::kRk4, 0, Eigen::VectorXd::Zero(3), {1, 0}),
-               std::invalid_argument);
+               spoofguard::common::InternalError);
 }
 
 // Model mismatch: the plant's own wheelbase changes only the turn rate, as (1) and (6) say; the
@@ -103,5 +104,5 @@ TEST(Plant, OwnWheelbaseTurnsWithThatWheelbase) {
   EXPECT_LT((rk - exact(x0, v, delta, l, 0.05)).norm(), 1e-8);
   const Eigen::VectorXd discrete = sm::plant_step(m, sm::Integration::kDiscrete, 1, l, Eigen::VectorXd(x0), {v, delta});
   EXPECT_DOUBLE_EQ(discrete(2), -0.3 + 0.05 * v / l * std::tan(delta));
-  EXPECT_THROW(sm::plant_step(m, sm::Integration::kRk4, 8, 0.0, Eigen::VectorXd(x0), {v, delta}), std::invalid_argument);
+  EXPECT_THROW(sm::plant_step(m, sm::Integration::kRk4, 8, 0.0, Eigen::VectorXd(x0), {v, delta}), spoofguard::common::InternalError);
 }

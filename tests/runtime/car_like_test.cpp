@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
 #include <type_traits>
 
 namespace {
@@ -78,6 +79,39 @@ TYPED_TEST(CarLikeTest, ConstantSteeringTracesCircleOfRadiusLOverTanDelta) {
   const T r = std::hypot(x[0], x[1] - R);
   EXPECT_NEAR(r, R, (std::is_same_v<T, float> ? T(2e-2) : T(1e-3)));
   EXPECT_NEAR(x[2], T(2) / R, (std::is_same_v<T, float> ? T(1e-3) : T(1e-6)));
+}
+
+// The Jacobian of step() against central differences of step() itself (an independent route: the
+// Jacobian's closed form is not used to build the reference).
+TEST(CarLikeJacobian, MatchesCentralDifferencesOfStep) {
+  const CarLikeDynamics<double> car(0.05, 3.0);
+  const CarLikeDynamics<double>::Input u{1.7, -0.4};
+  for (const double phi : {-2.9, -0.3, 0.0, 0.8, 1.5707963267948966, 3.0}) {
+    const CarLikeDynamics<double>::State x{2.0, -1.0, phi};
+    const auto J = car.jacobian(x, u);
+    const double h = 1e-6;
+    for (std::size_t j = 0; j < 3; ++j) {
+      auto plus = x, minus = x;
+      plus[j] += h;
+      minus[j] -= h;
+      const auto a = car.step(plus, u), b = car.step(minus, u);
+      for (std::size_t i = 0; i < 3; ++i) {
+        // central differences of smooth terms of size dt v = 0.085: error O(h^2) plus rounding 1e-16 / h
+        EXPECT_NEAR(J[i][j], (a[i] - b[i]) / (2 * h), 1e-9) << "phi " << phi << " d" << i << "/d" << j;
+      }
+    }
+  }
+}
+
+TEST(CarLikeJacobian, OnlyTheHeadingColumnMovesAndSteeringDoesNotEnter) {
+  const CarLikeDynamics<double> car(0.1, 2.5);
+  const auto J = car.jacobian({5.0, 7.0, 0.6}, {2.0, 0.5});
+  const auto J_other_steering = car.jacobian({-3.0, 1.0, 0.6}, {2.0, -0.2});
+  for (std::size_t i = 0; i < 3; ++i) {
+    for (std::size_t j = 0; j < 2; ++j) EXPECT_EQ(J[i][j], i == j ? 1.0 : 0.0);
+    EXPECT_EQ(J[i][2], J_other_steering[i][2]);  // the heading column depends on phi and v only
+  }
+  EXPECT_EQ(J[2][2], 1.0);
 }
 
 }  // namespace
