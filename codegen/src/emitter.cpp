@@ -1,7 +1,5 @@
 #include "spoofguard/codegen/emitter.hpp"
 
-#include <array>
-#include <charconv>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -11,7 +9,9 @@
 #include <vector>
 
 #include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
 #include "spoofguard/models/model_name.hpp"
+#include "spoofguard/models/runtime_gains.hpp"
 #include "spoofguard/common/atomic_write.hpp"
 
 #ifndef SPOOFGUARD_VERSION
@@ -25,10 +25,6 @@ using common::InputError;
 using common::NumericalError;
 using common::StagedFile;
 using ordered_json = nlohmann::ordered_json;
-
-std::string shape(const Eigen::MatrixXd& m) {
-  return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
-}
 
 void check_name(const models::Model& model) {
   if (const std::string problem = models::model_name_problem(model.name); !problem.empty()) {
@@ -47,7 +43,7 @@ void check_shapes(const models::Model& model, const Eigen::MatrixXd& K, const Ei
     if (x.rows() != rows || x.cols() != cols) {
       throw common::InputError(file, key,
                        "expected " + std::to_string(rows) + " x " + std::to_string(cols) +
-                           ", got " + shape(x));
+                           ", got " + common::text::shape(x));
     }
   };
   if (n < 1) throw common::InputError(model_file, "linear.A", "expected at least one state, got 0");
@@ -88,7 +84,7 @@ void expect_derived_shape(const Eigen::MatrixXd& x, Eigen::Index rows, Eigen::In
                           const std::string& name) {
   if (x.rows() != rows || x.cols() != cols) {
     throw common::NumericalError(name + ": expected " + std::to_string(rows) + " x " +
-                         std::to_string(cols) + " from derive_observer_matrices, got " + shape(x));
+                         std::to_string(cols) + " from derive_observer_matrices, got " + common::text::shape(x));
   }
 }
 
@@ -126,7 +122,7 @@ std::string matrix_literal(const Eigen::MatrixXd& x, const std::string& indent) 
 }
 
 void comment_matrix(std::ostringstream& out, const std::string& label, const Eigen::MatrixXd& x) {
-  out << "//   " << label << " (" << shape(x) << "):\n";
+  out << "//   " << label << " (" << common::text::shape(x) << "):\n";
   for (Eigen::Index i = 0; i < x.rows(); ++i) out << "//     " << row_literal(x, i) << "\n";
 }
 
@@ -226,76 +222,46 @@ std::string not_certified_reason(const SynthesisProvenance& s) {
                                                      : s.not_certified_reason);
 }
 
-}  // namespace
+// The derived matrices have the shapes runtime::Gains needs, and every number the header and the
+// record carry is finite and within the range of float (in the order the fields are written).
+void check_gains_data(const models::RuntimeGainsData& g, const Eigen::MatrixXd& xi, const Eigen::MatrixXd& K,
+                      const Eigen::MatrixXd& L, const Eigen::MatrixXd& Q) {
+  const Eigen::Index n = g.A.rows(), m = g.C.rows(), q = g.Phi.cols(), p = n + m;
+  expect_derived_shape(g.correction_gain, p, m, "correction_gain");
+  expect_derived_shape(xi, p, p, "xi");
+  expect_derived_shape(g.attack_gain, q, p, "attack_gain");
+  expect_derived_shape(g.initial_state_map, n, m, "initial_state_map");
+  expect_derived_shape(g.A_ft, m, m, "A_ft");
 
-std::string generator_string() { return std::string("spoofguard-emit ") + SPOOFGUARD_VERSION; }
-std::string synth_generator_string() {
-  return std::string("spoofguard-synth ") + SPOOFGUARD_VERSION;
-}
-
-std::string format_literal(double value) {
-  if (!std::isfinite(value)) {
-    throw common::NumericalError("format_literal: expected a finite number, got " + std::to_string(value));
-  }
-  std::array<char, 64> buffer{};
-  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value,
-                                    std::chars_format::general, 17);  // == "%.17g", any locale
-  std::string text(buffer.data(), result.ptr);
-  if (text.find_first_of(".e") == std::string::npos) text += ".0";
-  return text;
-}
-
-EmittedGains render_gains(const models::Model& model, const Eigen::MatrixXd& K,
-                          const Eigen::MatrixXd& L, const Eigen::MatrixXd& Q,
-                          const GainsProvenance& provenance) {
-  check_name(model);
-  check_shapes(model, K, L, Q, provenance);
-  const SynthesisProvenance* const synthesis =
-      provenance.synthesis ? &*provenance.synthesis : nullptr;
-  if (synthesis) check_synthesis(*synthesis);
-  const Eigen::Index n = model.A.rows(), m = model.C.rows(), q = model.Phi.cols(), p = n + m;
-
-  // (21), (22), (24): the same derivation spoofguard-verify and the simulator use.
-  const models::ObserverMatrices derived = models::derive_observer_matrices(model, K, L, Q);
-  const models::AugmentedSystem augmented = models::augment(model);
-  expect_derived_shape(derived.correction_gain, p, m, "correction_gain");
-  expect_derived_shape(derived.xi, p, p, "xi");
-  expect_derived_shape(derived.attack_gain, q, p, "attack_gain");
-  expect_derived_shape(derived.initial_state_map, n, m, "initial_state_map");
-  expect_derived_shape(augmented.A_ft, m, m, "A_ft");
-
-  check_value(model.dt, "dt");
-  check_matrix(model.A, "A");
-  check_matrix(model.C, "C");
-  check_matrix(model.Phi, "Phi");
-  check_matrix(augmented.A_ft, "A_ft");
-  check_matrix(derived.correction_gain, "correction_gain");
-  check_matrix(derived.xi, "xi");
-  check_matrix(derived.attack_gain, "attack_gain");
-  check_matrix(derived.initial_state_map, "initial_state_map");
+  check_value(g.dt, "dt");
+  check_matrix(g.A, "A");
+  check_matrix(g.C, "C");
+  check_matrix(g.Phi, "Phi");
+  check_matrix(g.A_ft, "A_ft");
+  check_matrix(g.correction_gain, "correction_gain");
+  check_matrix(xi, "xi");
+  check_matrix(g.attack_gain, "attack_gain");
+  check_matrix(g.initial_state_map, "initial_state_map");
   check_matrix(K, "K");
   check_matrix(L, "L");
   check_matrix(Q, "Q");
-  const models::VehicleSection& v = model.vehicle;
-  const models::AlarmSection& a = model.alarm;
-  check_value(v.wheelbase, "vehicle.wheelbase");
-  check_value(v.v_max, "vehicle.v_max");
-  check_value(v.delta_max, "vehicle.delta_max");
-  check_value(v.k_d, "vehicle.k_d");
-  check_value(v.k_psi, "vehicle.k_psi");
-  check_value(a.threshold, "alarm.threshold");
-  check_value(a.clear_threshold, "alarm.clear_threshold");
+  check_value(g.vehicle.wheelbase, "vehicle.wheelbase");
+  check_value(g.vehicle.v_max, "vehicle.v_max");
+  check_value(g.vehicle.delta_max, "vehicle.delta_max");
+  check_value(g.controller.k_d, "vehicle.k_d");
+  check_value(g.controller.k_psi, "vehicle.k_psi");
+  check_value(g.alarm.threshold, "alarm.threshold");
+  check_value(g.alarm.clear_threshold, "alarm.clear_threshold");
+}
 
-  EmittedGains out;
-  out.model_name = model.name;
-  out.header_filename = model.name + "_gains.hpp";
-  out.record_filename = model.name + "_gains.json";
+// The header's opening comment: generator, what the gains are, provenance, and K, L, Q.
+std::string header_provenance(const models::Model& model, const Eigen::MatrixXd& K, const Eigen::MatrixXd& L,
+                              const Eigen::MatrixXd& Q, const GainsProvenance& provenance,
+                              const std::string& record_filename) {
   const std::string model_file = model.source.string();
   const std::string gains_file = provenance.gains_file.string();
-
-  // ---- header --------------------------------------------------------------------------------
   std::ostringstream h;
-  if (!synthesis) {
+  if (!provenance.synthesis) {
     h << "// Generated by " << generator_string() << ". Do not edit.\n"
       << "// Gains of model \"" << model.name << "\" for spoofguard::runtime. spoofguard-emit does not\n"
       << "// verify them (Theorem 2): run spoofguard-verify on the gains record.\n"
@@ -304,9 +270,9 @@ EmittedGains render_gains(const models::Model& model, const Eigen::MatrixXd& K,
       << "//   model sha256: " << comment_safe(or_none(model.source_sha256)) << "\n"
       << "//   gains file:   \"" << comment_safe(or_none(gains_file)) << "\"\n"
       << "//   gains sha256: " << comment_safe(or_none(provenance.gains_sha256)) << "\n"
-      << "//   record:       " << out.record_filename << " (the same numbers, and xi)\n";
+      << "//   record:       " << record_filename << " (the same numbers, and xi)\n";
   } else {
-    const SynthesisProvenance& s = *synthesis;
+    const SynthesisProvenance& s = *provenance.synthesis;
     h << "// Generated by " << synth_generator_string() << ". Do not edit.\n";
     if (!s.certified) h << "// NOT CERTIFIED: " << not_certified_reason(s) << "\n";
     h << "// Gains of model \"" << model.name << "\" for spoofguard::runtime, searched for LMI (27)\n"
@@ -334,18 +300,26 @@ EmittedGains render_gains(const models::Model& model, const Eigen::MatrixXd& K,
       << "//   eta:            " << format_literal(s.eta) << "\n"
       << "//   constants:      " << comment_safe(or_none(s.constant_sources)) << "\n"
       << "//   normalization:  " << comment_safe(or_none(s.normalization)) << "\n"
-      << "//   record:         " << out.record_filename
+      << "//   record:         " << record_filename
       << " (the same numbers, the constants, and xi)\n";
   }
   comment_matrix(h, "K", K);
   comment_matrix(h, "L", L);
   comment_matrix(h, "Q", Q);
+  return h.str();
+}
+
+// The code: the sizes, kCertified and Scalar (synthesis only), and kGains<Scalar>, printed from the
+// runtime::Gains data of the one mapping (models::runtime_gains_data), field by field in its order.
+std::string header_code(const std::string& name, const models::RuntimeGainsData& g,
+                        const SynthesisProvenance* synthesis) {
+  std::ostringstream h;
   h << "#pragma once\n"
     << "#include \"spoofguard/runtime/gains.hpp\"\n\n"
-    << "namespace spoofguard::gains::" << model.name << " {\n\n"
-    << "inline constexpr int kStates = " << n << ";\n"
-    << "inline constexpr int kOutputs = " << m << ";\n"
-    << "inline constexpr int kAttacks = " << q << ";\n\n";
+    << "namespace spoofguard::gains::" << name << " {\n\n"
+    << "inline constexpr int kStates = " << g.A.rows() << ";\n"
+    << "inline constexpr int kOutputs = " << g.C.rows() << ";\n"
+    << "inline constexpr int kAttacks = " << g.Phi.cols() << ";\n\n";
   if (synthesis) {
     h << "// Whether every check of spoofguard-verify passed on the record, for Scalar below\n"
       << "// (when not, the reason is at the top of this file).\n"
@@ -364,28 +338,64 @@ EmittedGains render_gains(const models::Model& model, const Eigen::MatrixXd& K,
   auto field = [&](const std::string& comment, const std::string& literal) {
     h << ind << "// " << comment << "\n" << ind << literal << ",\n";
   };
-  field("dt [s]", scalar_literal(model.dt));
-  field("A", matrix_literal(model.A, ind));
-  field("C", matrix_literal(model.C, ind));
-  field("Phi", matrix_literal(model.Phi, ind));
-  field("A_ft = dt A_f", matrix_literal(augmented.A_ft, ind));
-  field("correction_gain = K^-1 L^T", matrix_literal(derived.correction_gain, ind));
-  field("attack_gain = Phi_a^T Xi, Xi = 2 (Phi_a Phi_a^T + Q)^-1",
-        matrix_literal(derived.attack_gain, ind));
-  field("initial_state_map = C^+", matrix_literal(derived.initial_state_map, ind));
+  field("dt [s]", scalar_literal(g.dt));
+  field("A", matrix_literal(g.A, ind));
+  field("C", matrix_literal(g.C, ind));
+  field("Phi", matrix_literal(g.Phi, ind));
+  field("A_ft = dt A_f", matrix_literal(g.A_ft, ind));
+  field("correction_gain = K^-1 L^T", matrix_literal(g.correction_gain, ind));
+  field("attack_gain = Phi_a^T Xi, Xi = 2 (Phi_a Phi_a^T + Q)^-1", matrix_literal(g.attack_gain, ind));
+  field("initial_state_map = C^+", matrix_literal(g.initial_state_map, ind));
   field("vehicle: wheelbase [m], v_max [m/s], delta_max [rad]",
-        "{" + scalar_literal(v.wheelbase) + ", " + scalar_literal(v.v_max) + ", " +
-            scalar_literal(v.delta_max) + "}");
+        "{" + scalar_literal(g.vehicle.wheelbase) + ", " + scalar_literal(g.vehicle.v_max) + ", " +
+            scalar_literal(g.vehicle.delta_max) + "}");
   field("controller: k_d, k_psi",
-        "{" + scalar_literal(v.k_d) + ", " + scalar_literal(v.k_psi) + "}");
-  h << ind << "// alarm: threshold [m], clear_threshold [m], on_steps, off_steps\n"
-    << ind << "{" << scalar_literal(a.threshold) << ", " << scalar_literal(a.clear_threshold)
-    << ", " << a.on_steps << ", " << a.off_steps << "},\n"
-    << "};\n\n"
-    << "}  // namespace spoofguard::gains::" << model.name << "\n";
-  out.header_text = h.str();
+        "{" + scalar_literal(g.controller.k_d) + ", " + scalar_literal(g.controller.k_psi) + "}");
+  field("alarm: threshold [m], clear_threshold [m], on_steps, off_steps",
+        "{" + scalar_literal(g.alarm.threshold) + ", " + scalar_literal(g.alarm.clear_threshold) + ", " +
+            std::to_string(g.alarm.on_steps) + ", " + std::to_string(g.alarm.off_steps) + "}");
+  h << "};\n\n"
+    << "}  // namespace spoofguard::gains::" << name << "\n";
+  return h.str();
+}
 
-  // ---- record --------------------------------------------------------------------------------
+// The record's "provenance" object.
+ordered_json record_provenance(const models::Model& model, const GainsProvenance& provenance) {
+  const std::string model_file = model.source.string();
+  const std::string gains_file = provenance.gains_file.string();
+  if (!provenance.synthesis) {
+    return {{"generator", generator_string()},
+            {"model_file", model_file},
+            {"model_sha256", model.source_sha256},
+            {"gains_file", gains_file},
+            {"gains_sha256", provenance.gains_sha256},
+            {"verified", false}};
+  }
+  const SynthesisProvenance& s = *provenance.synthesis;
+  ordered_json prov;
+  prov["generator"] = synth_generator_string();
+  prov["model_file"] = model_file;
+  prov["model_sha256"] = model.source_sha256;
+  if (!gains_file.empty() || !provenance.gains_sha256.empty()) {
+    prov["gains_file"] = gains_file;
+    prov["gains_sha256"] = provenance.gains_sha256;
+  }
+  prov["certified"] = s.certified;
+  // verified == certified: every verify check passed on exactly this record.
+  prov["verified"] = s.certified;
+  if (!s.certified) prov["not_certified_reason"] = not_certified_reason(s);
+  prov["solver"] = s.solver;
+  prov["scalar"] = s.scalar;
+  prov["constant_sources"] = s.constant_sources;
+  prov["normalization"] = s.normalization;
+  return prov;
+}
+
+// The JSON record: K, L, Q, the synthesis constants, the runtime::Gains data (and xi), provenance.
+std::string record_text(const models::Model& model, const Eigen::MatrixXd& K, const Eigen::MatrixXd& L,
+                        const Eigen::MatrixXd& Q, const models::RuntimeGainsData& g, const Eigen::MatrixXd& xi,
+                        const GainsProvenance& provenance) {
+  const SynthesisProvenance* const synthesis = provenance.synthesis ? &*provenance.synthesis : nullptr;
   ordered_json r;
   r["model"] = model.name;
   if (synthesis) {
@@ -408,53 +418,67 @@ EmittedGains render_gains(const models::Model& model, const Eigen::MatrixXd& K,
     r["alpha_min"] = measured_json(synthesis->alpha_min);
   }
   ordered_json d;
-  d["dt"] = model.dt;
-  d["A"] = matrix_json(model.A);
-  d["C"] = matrix_json(model.C);
-  d["Phi"] = matrix_json(model.Phi);
-  d["A_ft"] = matrix_json(augmented.A_ft);
-  d["correction_gain"] = matrix_json(derived.correction_gain);
-  d["xi"] = matrix_json(derived.xi);
-  d["attack_gain"] = matrix_json(derived.attack_gain);
-  d["initial_state_map"] = matrix_json(derived.initial_state_map);
+  d["dt"] = g.dt;
+  d["A"] = matrix_json(g.A);
+  d["C"] = matrix_json(g.C);
+  d["Phi"] = matrix_json(g.Phi);
+  d["A_ft"] = matrix_json(g.A_ft);
+  d["correction_gain"] = matrix_json(g.correction_gain);
+  d["xi"] = matrix_json(xi);
+  d["attack_gain"] = matrix_json(g.attack_gain);
+  d["initial_state_map"] = matrix_json(g.initial_state_map);
   r["derived"] = std::move(d);
-  r["vehicle"] = {{"wheelbase", v.wheelbase}, {"v_max", v.v_max}, {"delta_max", v.delta_max}};
-  r["controller"] = {{"k_d", v.k_d}, {"k_psi", v.k_psi}};
-  r["alarm"] = {{"threshold", a.threshold},
-                {"clear_threshold", a.clear_threshold},
-                {"on_steps", a.on_steps},
-                {"off_steps", a.off_steps}};
-  if (!synthesis) {
-    r["provenance"] = {{"generator", generator_string()},
-                       {"model_file", model_file},
-                       {"model_sha256", model.source_sha256},
-                       {"gains_file", gains_file},
-                       {"gains_sha256", provenance.gains_sha256},
-                       {"verified", false}};
-  } else {
-    const SynthesisProvenance& s = *synthesis;
-    ordered_json prov;
-    prov["generator"] = synth_generator_string();
-    prov["model_file"] = model_file;
-    prov["model_sha256"] = model.source_sha256;
-    if (!gains_file.empty() || !provenance.gains_sha256.empty()) {
-      prov["gains_file"] = gains_file;
-      prov["gains_sha256"] = provenance.gains_sha256;
-    }
-    prov["certified"] = s.certified;
-    // verified == certified: every verify check passed on exactly this record.
-    prov["verified"] = s.certified;
-    if (!s.certified) prov["not_certified_reason"] = not_certified_reason(s);
-    prov["solver"] = s.solver;
-    prov["scalar"] = s.scalar;
-    prov["constant_sources"] = s.constant_sources;
-    prov["normalization"] = s.normalization;
-    r["provenance"] = std::move(prov);
-  }
+  r["vehicle"] = {{"wheelbase", g.vehicle.wheelbase}, {"v_max", g.vehicle.v_max}, {"delta_max", g.vehicle.delta_max}};
+  r["controller"] = {{"k_d", g.controller.k_d}, {"k_psi", g.controller.k_psi}};
+  r["alarm"] = {{"threshold", g.alarm.threshold},
+                {"clear_threshold", g.alarm.clear_threshold},
+                {"on_steps", g.alarm.on_steps},
+                {"off_steps", g.alarm.off_steps}};
+  r["provenance"] = record_provenance(model, provenance);
   // nlohmann writes doubles as the shortest text that reads back to the same double.
-  out.record_text.clear();
-  dump_compact_rows(r, 0, out.record_text);
-  out.record_text += "\n";
+  std::string text;
+  dump_compact_rows(r, 0, text);
+  return text + "\n";
+}
+
+}  // namespace
+
+std::string generator_string() { return std::string("spoofguard-emit ") + SPOOFGUARD_VERSION; }
+std::string synth_generator_string() {
+  return std::string("spoofguard-synth ") + SPOOFGUARD_VERSION;
+}
+
+std::string format_literal(double value) {
+  if (!std::isfinite(value)) {
+    throw common::NumericalError("format_literal: expected a finite number, got " + std::to_string(value));
+  }
+  std::string text = common::text::exact(value);  // == "%.17g", any locale
+  if (text.find_first_of(".e") == std::string::npos) text += ".0";
+  return text;
+}
+
+EmittedGains render_gains(const models::Model& model, const Eigen::MatrixXd& K,
+                          const Eigen::MatrixXd& L, const Eigen::MatrixXd& Q,
+                          const GainsProvenance& provenance) {
+  check_name(model);
+  check_shapes(model, K, L, Q, provenance);
+  const SynthesisProvenance* const synthesis =
+      provenance.synthesis ? &*provenance.synthesis : nullptr;
+  if (synthesis) check_synthesis(*synthesis);
+
+  // (21), (22), (24): the same derivation spoofguard-verify and the simulator use, and the same
+  // Model -> runtime::Gains mapping the simulator runs (models::runtime_gains_data).
+  const models::ObserverMatrices derived = models::derive_observer_matrices(model, K, L, Q);
+  const models::RuntimeGainsData gains = models::runtime_gains_data(model, derived);
+  check_gains_data(gains, derived.xi, K, L, Q);
+
+  EmittedGains out;
+  out.model_name = model.name;
+  out.header_filename = model.name + "_gains.hpp";
+  out.record_filename = model.name + "_gains.json";
+  out.header_text = header_provenance(model, K, L, Q, provenance, out.record_filename) +
+                    header_code(model.name, gains, synthesis);
+  out.record_text = record_text(model, K, L, Q, gains, derived.xi, provenance);
   return out;
 }
 

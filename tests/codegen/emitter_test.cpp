@@ -24,6 +24,7 @@
 #include "spoofguard/common/sha256.hpp"
 #include "spoofguard/common/atomic_write.hpp"
 #include "spoofguard/models/gains_record.hpp"
+#include "spoofguard/models/runtime_gains.hpp"
 
 namespace spoofguard::codegen {
 namespace {
@@ -183,6 +184,41 @@ TEST(Emitter, HeaderAndRecordCarryBitIdenticalNumbersForRandomGains) {
     expect_matrix(record.at("L"), L, "L");
     expect_matrix(record.at("Q"), Q, "Q");
     expect_matrix(record.at("derived").at("xi"), derived.xi, "xi");
+  }
+}
+
+// The header's kGains and the run-time mapping the simulator and the verifier use
+// (models::make_runtime_gains) are the same doubles: the header is printed from that mapping's data.
+TEST(Emitter, HeaderHoldsWhatMakeRuntimeGainsGives) {
+  for (std::uint64_t seed = 31; seed <= 35; ++seed) {
+    std::mt19937_64 rng(seed);
+    const models::Model model = heading_model(rng);
+    const Eigen::MatrixXd K = random_spd(rng, model.p());
+    const Eigen::MatrixXd L = random_matrix(rng, model.m(), model.p());
+    const Eigen::MatrixXd Q = random_spd(rng, model.p());
+    const codegen::EmittedGains out = codegen::render_gains(model, K, L, Q, {});
+    const auto runtime_gains = models::make_runtime_gains<double, 3, 3, 2>(
+        model, models::derive_observer_matrices(model, K, L, Q));
+    const std::vector<double> object = test_support::gains_numbers(runtime_gains);
+    const auto literals = header_literals(out.header_text);
+    ASSERT_EQ(literals.size(), object.size());
+    for (std::size_t i = 0; i < object.size(); ++i) {
+      EXPECT_TRUE(same_bits(literals[i].value, object[i])) << "seed " << seed << " field " << i << ": " << literals[i].text;
+    }
+  }
+}
+
+TEST(RuntimeGains, SizeMismatchIsAnInternalError) {
+  std::mt19937_64 rng(5);
+  const models::Model model = heading_model(rng);
+  models::ObserverMatrices matrices = models::derive_observer_matrices(
+      model, random_spd(rng, model.p()), random_matrix(rng, model.m(), model.p()), random_spd(rng, model.p()));
+  matrices.initial_state_map = Eigen::MatrixXd::Zero(2, 3);
+  try {
+    models::make_runtime_gains<double, 3, 3, 2>(model, matrices);
+    FAIL() << "no common::InternalError";
+  } catch (const common::InternalError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("initial_state_map is 2 x 3, runtime::Gains holds 3 x 3"));
   }
 }
 
