@@ -320,8 +320,8 @@ TEST(NegativeDefinite, RejectsNonFiniteAsymmetricAndNonSquareInput) {
   EXPECT_THROW(certify_negative_definite(Eigen::MatrixXd(0, 0), 0.0), common::NumericalError);
   try {
     certify_negative_definite(-Eigen::MatrixXd::Identity(2, 2), -1.0);
-    FAIL() << "expected invalid_argument";
-  } catch (const std::invalid_argument& e) {
+    FAIL() << "expected common::InternalError";
+  } catch (const common::InternalError& e) {
     EXPECT_THAT(e.what(), HasSubstr("formation_error_bound"));
   }
 }

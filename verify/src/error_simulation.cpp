@@ -2,11 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <functional>
+#include <limits>
 #include <random>
-#include <sstream>
-#include <stdexcept>
+#include <utility>
 
 #include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
+#include "spoofguard/models/runtime_gains.hpp"
+#include "spoofguard/runtime/observer.hpp"
 #include "spoofguard/sim/simulation.hpp"
 
 namespace spoofguard::verify {
@@ -15,83 +20,10 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-// A true trajectory: states x_k (n), filter states w_k (m) of (9), inputs u_k, attacks theta_k (q),
-// measurements y_k = C x_k + Phi theta_k, k = 0..steps (inputs and measurements up to steps - 1).
-struct Trajectory {
-  std::string name;
-  std::vector<VectorXd> x, w, y, theta;
-  std::vector<Eigen::Vector2d> u;
-  int steps() const { return static_cast<int>(u.size()); }
-};
+constexpr int kStates = 3;  // car_like: the only kind whose f spoofguard knows
+constexpr int kMaxRuntimeSize = 3;  // runtime::Observer is instantiated for m, q in 1..3 (as the simulator)
 
-// The built-in drive over the envelope: speed between v_max/2 and v_max, steering sweeping
-// +-delta_max (slow sines of incommensurate periods), no attack.
-Trajectory envelope_trajectory(const models::Model& model, int steps) {
-  Trajectory t;
-  t.name = "envelope";
-  const models::AugmentedSystem sys = augment(model);
-  VectorXd x = VectorXd::Zero(model.n());
-  VectorXd w = model.C * x;
-  const VectorXd no_attack = VectorXd::Zero(model.q());
-  constexpr double kTwoPi = 6.283185307179586;
-  for (int k = 0; k < steps; ++k) {
-    const double time = k * model.dt;
-    const Eigen::Vector2d u(model.vehicle.v_max * (0.75 + 0.25 * std::sin(kTwoPi * time / 17.0)),
-                            model.vehicle.delta_max * std::sin(kTwoPi * time / 23.0));
-    const VectorXd y = model.C * x;
-    t.x.push_back(x);
-    t.w.push_back(w);
-    t.y.push_back(y);
-    t.theta.push_back(no_attack);
-    t.u.push_back(u);
-    x = model.A * x + models::nonlinearity(model, x, u);
-    w = w + sys.A_ft * (y - w);  // (9)
-  }
-  t.x.push_back(x);
-  t.w.push_back(w);
-  t.theta.push_back(no_attack);
-  return t;
-}
-
-// The true closed-loop trajectory of a scenario run with these gains.
-Trajectory scenario_trajectory(const models::Model& model, const models::GainsRecord& gains,
-                               const models::Scenario& scenario) {
-  require_scenario_of(model, scenario);
-  const sim::SimulationResult run = sim::simulate(scenario, gains);
-  Trajectory t;
-  t.name = scenario.name;
-  const std::size_t rows = run.rows();
-  const auto& px = run.column("x");
-  const auto& py = run.column("y");
-  const auto& pphi = run.column("phi");
-  const auto& v = run.column("v");
-  const auto& delta = run.column("delta");
-  // Columns looked up by name once, not per row.
-  std::vector<const std::vector<double>*> w_col, y_col, theta_col;
-  for (int i = 1; i <= model.m(); ++i) {
-    w_col.push_back(&run.column("w" + std::to_string(i)));
-    y_col.push_back(&run.column("y" + std::to_string(i)));
-  }
-  for (int i = 1; i <= model.q(); ++i) theta_col.push_back(&run.column("theta" + std::to_string(i)));
-  for (std::size_t r = 0; r < rows; ++r) {
-    VectorXd x(3);
-    x << px[r], py[r], pphi[r];
-    VectorXd w(model.m()), y(model.m()), theta(model.q());
-    for (int i = 0; i < model.m(); ++i) {
-      w(i) = (*w_col[static_cast<std::size_t>(i)])[r];
-      y(i) = (*y_col[static_cast<std::size_t>(i)])[r];
-    }
-    for (int i = 0; i < model.q(); ++i) theta(i) = (*theta_col[static_cast<std::size_t>(i)])[r];
-    t.x.push_back(x);
-    t.w.push_back(w);
-    t.theta.push_back(theta);
-    if (r + 1 < rows) {
-      t.y.push_back(y);
-      t.u.emplace_back(v[r], delta[r]);
-    }
-  }
-  return t;
-}
+std::size_t at(int k) { return static_cast<std::size_t>(k); }
 
 VectorXd augmented_f(const models::Model& model, const VectorXd& z, const Eigen::Vector2d& u) {
   VectorXd fa = VectorXd::Zero(model.p());
@@ -111,17 +43,17 @@ void track(Decay& d, double norm, double initial, int step) {
 }
 
 // (25)-(26) (errata: Phi_a theta~): z~_{k+1} = G z~ + Delta f + Phi_a theta~, theta~_{k+1} = (I - S) theta~.
+// The printed (22) reads the true error, which no runtime has: this oracle stays in Eigen.
 Decay printed_error_run(const models::Model& model, const models::AugmentedSystem& sys, const MatrixXd& G,
-                        const MatrixXd& S, const Trajectory& t, VectorXd z_err, VectorXd theta_err) {
+                        const MatrixXd& S, const TrueTrajectory& t, VectorXd z_err, VectorXd theta_err) {
   Decay d;
   const double initial = std::sqrt(z_err.squaredNorm() + theta_err.squaredNorm());
   const MatrixXd I_minus_S = MatrixXd::Identity(S.rows(), S.cols()) - S;
   double norm = initial;
   for (int k = 0; k < t.steps() && !d.diverged; ++k) {
     VectorXd z(model.p());
-    z << t.x[static_cast<std::size_t>(k)], t.w[static_cast<std::size_t>(k)];
-    const VectorXd delta_f = augmented_f(model, z, t.u[static_cast<std::size_t>(k)]) -
-                             augmented_f(model, z - z_err, t.u[static_cast<std::size_t>(k)]);
+    z << t.x[at(k)], t.w[at(k)];
+    const VectorXd delta_f = augmented_f(model, z, t.u[at(k)]) - augmented_f(model, z - z_err, t.u[at(k)]);
     z_err = G * z_err + delta_f + sys.Phi_a * theta_err;
     theta_err = I_minus_S * theta_err;
     norm = std::sqrt(z_err.squaredNorm() + theta_err.squaredNorm());
@@ -131,37 +63,138 @@ Decay printed_error_run(const models::Model& model, const models::AugmentedSyste
   return d;
 }
 
-// The realizable observer (the runtime's equations, observer.hpp, written again here in Eigen) fed
-// with the trajectory's measurements and inputs, started from the truth minus the initial errors.
-Decay realizable_run(const models::Model& model, const models::AugmentedSystem& sys, const MatrixXd& M,
-                     const MatrixXd& gamma_w, const Trajectory& t, const VectorXd& z_err0,
-                     const VectorXd& theta_err0) {
-  Decay d;
-  const int n = model.n(), m = model.m();
-  VectorXd x_hat = t.x[0] - z_err0.head(n);
-  VectorXd w_hat = t.w[0] - z_err0.tail(m);
-  VectorXd theta_hat = t.theta[0] - theta_err0;
-  const double initial = std::sqrt(z_err0.squaredNorm() + theta_err0.squaredNorm());
-  double norm = initial;
-  for (int k = 0; k < t.steps() && !d.diverged; ++k) {
-    const auto i = static_cast<std::size_t>(k);
-    const VectorXd& y = t.y[i];
-    const VectorXd& w = t.w[i];  // on-board filter state (9), data
-    const VectorXd y_hat = model.C * x_hat + model.Phi * theta_hat;
-    const VectorXd innovation = w - w_hat;
-    const VectorXd correction = M * innovation;
-    const VectorXd x_next = model.A * x_hat + models::nonlinearity(model, x_hat, t.u[i]) + correction.head(n);
-    const VectorXd w_next = w_hat + sys.A_ft * (y_hat - w_hat) + correction.tail(m);
-    theta_hat = theta_hat + gamma_w * (sys.A_ft * (y - y_hat));
-    x_hat = x_next;
-    w_hat = w_next;
-    const double e2 = (t.x[i + 1] - x_hat).squaredNorm() + (t.w[i + 1] - w_hat).squaredNorm() +
-                      (t.theta[i + 1] - theta_hat).squaredNorm();
-    norm = std::sqrt(e2);
-    track(d, norm, initial, k + 1);
+// The realizable observer as the firmware runs it: runtime::Observer<double, 3, M, Q> with the
+// gains of the one mapping models::make_runtime_gains, fed with the trajectory's measurements and
+// inputs, its filter state w advanced by the runtime's own (9) from y.
+template <int M, int Q>
+class RuntimeRealizable {
+ public:
+  using Observer = runtime::Observer<double, kStates, M, Q>;
+
+  RuntimeRealizable(const models::Model& model, const models::ObserverMatrices& held)
+      : gains_(models::make_runtime_gains<double, kStates, M, Q>(model, held)) {}
+
+  // Starts at the truth minus the initial errors and calls visit(k, observer) for k = 0 (after
+  // set_state) and after each accepted step until visit returns false. Returns false when the
+  // runtime refused the start or a step (an overflow: the error diverged).
+  template <typename Visit>
+  bool run(const TrueTrajectory& t, const VectorXd& z_err0, const VectorXd& theta_err0, Visit&& visit) const {
+    Observer observer(gains_);
+    typename Observer::StateVector x_hat{};
+    typename Observer::OutputVector w{}, w_hat{};
+    typename Observer::AttackVector theta_hat{};
+    for (int i = 0; i < kStates; ++i) x_hat[at(i)] = t.x[0](i) - z_err0(i);
+    for (int i = 0; i < M; ++i) {
+      w[at(i)] = t.w[0](i);
+      w_hat[at(i)] = t.w[0](i) - z_err0(kStates + i);
+    }
+    for (int i = 0; i < Q; ++i) theta_hat[at(i)] = t.theta[0](i) - theta_err0(i);
+    if (observer.set_state(x_hat, w, w_hat, theta_hat) != runtime::StepStatus::kOk) return false;
+    if (!visit(0, observer)) return true;
+    for (int k = 0; k < t.steps(); ++k) {
+      typename Observer::OutputVector y{};
+      for (int i = 0; i < M; ++i) y[at(i)] = t.y[at(k)](i);
+      const runtime::StepStatus status = observer.step(y, {t.u[at(k)](0), t.u[at(k)](1)});
+      // A measurement the runtime cannot use (a dropout) is handled by the runtime; anything else
+      // it refuses leaves the estimate where it was.
+      if (status != runtime::StepStatus::kOk && status != runtime::StepStatus::kMeasurementNotFinite) return false;
+      if (!visit(k + 1, observer)) return true;
+    }
+    return true;
   }
-  d.final_ratio = norm / initial;
-  return d;
+
+  Decay decay(const TrueTrajectory& t, const VectorXd& z_err0, const VectorXd& theta_err0) const {
+    Decay d;
+    const double initial = std::sqrt(z_err0.squaredNorm() + theta_err0.squaredNorm());
+    double norm = initial;
+    const bool accepted = run(t, z_err0, theta_err0, [&](int k, const Observer& observer) {
+      if (k == 0) return true;
+      double e2 = 0;
+      for (int i = 0; i < kStates; ++i) e2 += square(t.x[at(k)](i) - observer.state_estimate()[at(i)]);
+      double w2 = 0, theta2 = 0;
+      for (int i = 0; i < M; ++i) w2 += square(t.w[at(k)](i) - observer.filter_estimate()[at(i)]);
+      for (int i = 0; i < Q; ++i) theta2 += square(t.theta[at(k)](i) - observer.attack_estimate()[at(i)]);
+      norm = std::sqrt(e2 + w2 + theta2);
+      track(d, norm, initial, k);
+      return !d.diverged;
+    });
+    if (!accepted) {
+      d.diverged = true;
+      norm = std::numeric_limits<double>::infinity();
+    }
+    d.final_ratio = norm / initial;
+    return d;
+  }
+
+  std::vector<VectorXd> estimates(const TrueTrajectory& t, const VectorXd& z_err0, const VectorXd& theta_err0) const {
+    std::vector<VectorXd> out;
+    run(t, z_err0, theta_err0, [&](int, const Observer& observer) {
+      VectorXd e(kStates + M + Q);
+      for (int i = 0; i < kStates; ++i) e(i) = observer.state_estimate()[at(i)];
+      for (int i = 0; i < M; ++i) e(kStates + i) = observer.filter_estimate()[at(i)];
+      for (int i = 0; i < Q; ++i) e(kStates + M + i) = observer.attack_estimate()[at(i)];
+      out.push_back(std::move(e));
+      return true;
+    });
+    return out;
+  }
+
+ private:
+  static double square(double x) { return x * x; }
+  typename Observer::GainsType gains_;
+};
+
+// Calls visit(RuntimeSizes<M, Q>{}) for the compile-time sizes of the model; false when the runtime
+// is not instantiated for them.
+template <int M, int Q>
+struct RuntimeSizes {
+  static constexpr int kOutputs = M;
+  static constexpr int kAttacks = Q;
+};
+template <int M, typename Visit>
+bool visit_attack_size(int q, Visit& visit) {
+  switch (q) {
+    case 1: visit(RuntimeSizes<M, 1>{}); return true;
+    case 2: visit(RuntimeSizes<M, 2>{}); return true;
+    case 3: visit(RuntimeSizes<M, 3>{}); return true;
+    default: return false;
+  }
+}
+template <typename Visit>
+bool visit_runtime_sizes(const models::Model& model, Visit&& visit) {
+  if (!runtime_observer_supports(model)) return false;
+  switch (model.m()) {
+    case 1: return visit_attack_size<1>(model.q(), visit);
+    case 2: return visit_attack_size<2>(model.q(), visit);
+    case 3: return visit_attack_size<3>(model.q(), visit);
+    default: return false;
+  }
+}
+
+void require_held_shapes(const models::Model& model, const models::ObserverMatrices& held) {
+  const auto shaped = [](const MatrixXd& x, int rows, int cols) { return x.rows() == rows && x.cols() == cols; };
+  if (!shaped(held.correction_gain, model.p(), model.m()) || !shaped(held.attack_gain, model.q(), model.p()) ||
+      !shaped(held.initial_state_map, model.n(), model.m())) {
+    throw common::InternalError("verify/error_simulation: the held observer matrices must be p x m (correction "
+                                "gain), q x p (attack gain) and n x m (C^+); got " +
+                                common::text::shape(held.correction_gain) + ", " +
+                                common::text::shape(held.attack_gain) + ", " +
+                                common::text::shape(held.initial_state_map));
+  }
+}
+
+using RealizableRun = std::function<Decay(const TrueTrajectory&, const VectorXd&, const VectorXd&)>;
+
+RealizableRun realizable_runner(const models::Model& model, const models::ObserverMatrices& held) {
+  RealizableRun runner;
+  visit_runtime_sizes(model, [&](auto sizes) {
+    using Sizes = decltype(sizes);
+    const RuntimeRealizable<Sizes::kOutputs, Sizes::kAttacks> observer(model, held);
+    runner = [observer](const TrueTrajectory& t, const VectorXd& z_err0, const VectorXd& theta_err0) {
+      return observer.decay(t, z_err0, theta_err0);
+    };
+  });
+  return runner;
 }
 
 std::string worst_ratio_text(const std::vector<ErrorDecay>& results) {
@@ -169,10 +202,7 @@ std::string worst_ratio_text(const std::vector<ErrorDecay>& results) {
   for (const ErrorDecay& e : results) {
     if (e.system == "realizable observer") worst = std::max(worst, e.worst_final_ratio);
   }
-  std::ostringstream s;
-  s.precision(3);
-  s << worst;
-  return s.str();
+  return common::text::number(worst, 3);
 }
 
 ErrorDecay summarize(const std::string& trajectory, const std::string& system, int steps,
@@ -201,7 +231,125 @@ ErrorDecay summarize(const std::string& trajectory, const std::string& system, i
   return e;
 }
 
+// The printed system is what Theorem 2 claims to contract: it must reach 1 %. The realizable
+// observer keeps a neutral direction (docs/math.md 9.2), so it is not asked to decay, only not to
+// diverge: it is what the firmware runs.
+void decide(ErrorSimulationCheck& check, bool all_printed_decay, bool realizable_diverged, int runs) {
+  check.verdict = all_printed_decay && !realizable_diverged ? Verdict::kPass : Verdict::kFail;
+  std::string what = all_printed_decay
+                         ? "every run of the printed error system (25)-(26) fell below 1 % of its initial error"
+                         : "some run of the printed error system (25)-(26) did not fall below 1 % of its initial error";
+  what += realizable_diverged ? "; the realizable observer diverged (the runtime would blow up with these gains)"
+                              : "; the realizable observer did not diverge (worst final/initial " +
+                                    worst_ratio_text(check.results) + ")";
+  check.reason = what + "; evidence from " + std::to_string(runs) +
+                 " seeded random initial errors per trajectory, not a proof (the realizable observer is not "
+                 "asked to decay: its neutral direction is docs/math.md 9.2)";
+}
+
 }  // namespace
+
+void ErrorSimulationOptions::validate() const {
+  if (runs < 1) throw common::InvalidOption("ErrorSimulationOptions::runs", "expected >= 1, got " + std::to_string(runs));
+  if (!(initial_error > 0) || !std::isfinite(initial_error)) {
+    throw common::InvalidOption("ErrorSimulationOptions::initial_error",
+                                "expected a finite number > 0, got " + common::text::exact(initial_error));
+  }
+  if (envelope_steps < 1) {
+    throw common::InvalidOption("ErrorSimulationOptions::envelope_steps",
+                                "expected >= 1, got " + std::to_string(envelope_steps));
+  }
+}
+
+TrueTrajectory envelope_trajectory(const models::Model& model, int steps) {
+  TrueTrajectory t;
+  t.name = "envelope";
+  const models::AugmentedSystem sys = augment(model);
+  VectorXd x = VectorXd::Zero(model.n());
+  VectorXd w = model.C * x;
+  const VectorXd no_attack = VectorXd::Zero(model.q());
+  constexpr double kTwoPi = 6.283185307179586;
+  for (int k = 0; k < steps; ++k) {
+    const double time = k * model.dt;
+    const Eigen::Vector2d u(model.vehicle.v_max * (0.75 + 0.25 * std::sin(kTwoPi * time / 17.0)),
+                            model.vehicle.delta_max * std::sin(kTwoPi * time / 23.0));
+    const VectorXd y = model.C * x;
+    t.x.push_back(x);
+    t.w.push_back(w);
+    t.y.push_back(y);
+    t.theta.push_back(no_attack);
+    t.u.push_back(u);
+    x = model.A * x + models::nonlinearity(model, x, u);
+    w = w + sys.A_ft * (y - w);  // (9)
+  }
+  t.x.push_back(x);
+  t.w.push_back(w);
+  t.theta.push_back(no_attack);
+  return t;
+}
+
+TrueTrajectory scenario_trajectory(const models::Model& model, const models::GainsRecord& gains,
+                                   const models::Scenario& scenario) {
+  require_scenario_of(model, scenario);
+  const sim::SimulationResult run = sim::simulate(scenario, gains);
+  TrueTrajectory t;
+  t.name = scenario.name;
+  const std::size_t rows = run.rows();
+  const auto& px = run.column("x");
+  const auto& py = run.column("y");
+  const auto& pphi = run.column("phi");
+  const auto& v = run.column("v");
+  const auto& delta = run.column("delta");
+  // Columns looked up by name once, not per row.
+  std::vector<const std::vector<double>*> w_col, y_col, theta_col;
+  for (int i = 1; i <= model.m(); ++i) {
+    w_col.push_back(&run.column("w" + std::to_string(i)));
+    y_col.push_back(&run.column("y" + std::to_string(i)));
+  }
+  for (int i = 1; i <= model.q(); ++i) theta_col.push_back(&run.column("theta" + std::to_string(i)));
+  for (std::size_t r = 0; r < rows; ++r) {
+    VectorXd x(3);
+    x << px[r], py[r], pphi[r];
+    VectorXd w(model.m()), y(model.m()), theta(model.q());
+    for (int i = 0; i < model.m(); ++i) {
+      w(i) = (*w_col[at(i)])[r];
+      y(i) = (*y_col[at(i)])[r];
+    }
+    for (int i = 0; i < model.q(); ++i) theta(i) = (*theta_col[at(i)])[r];
+    t.x.push_back(x);
+    t.w.push_back(w);
+    t.theta.push_back(theta);
+    if (r + 1 < rows) {
+      t.y.push_back(y);
+      t.u.emplace_back(v[r], delta[r]);
+    }
+  }
+  return t;
+}
+
+bool runtime_observer_supports(const models::Model& model) {
+  return model.kind == models::ModelKind::kCarLike && model.n() == kStates && model.m() >= 1 &&
+         model.m() <= kMaxRuntimeSize && model.q() >= 1 && model.q() <= kMaxRuntimeSize;
+}
+
+std::vector<VectorXd> realizable_estimates(const models::Model& model, const models::ObserverMatrices& held,
+                                           const TrueTrajectory& trajectory, const VectorXd& z_error0,
+                                           const VectorXd& theta_error0) {
+  require_held_shapes(model, held);
+  if (z_error0.size() != model.p() || theta_error0.size() != model.q()) {
+    throw common::InternalError("verify/error_simulation: initial errors must have p and q entries");
+  }
+  std::vector<VectorXd> out;
+  const bool supported = visit_runtime_sizes(model, [&](auto sizes) {
+    using Sizes = decltype(sizes);
+    out = RuntimeRealizable<Sizes::kOutputs, Sizes::kAttacks>(model, held).estimates(trajectory, z_error0, theta_error0);
+  });
+  if (!supported) {
+    throw common::InternalError("verify/error_simulation: runtime::Observer is not instantiated for model '" +
+                                model.name + "' (check runtime_observer_supports first)");
+  }
+  return out;
+}
 
 void require_scenario_of(const models::Model& model, const models::Scenario& scenario) {
   const std::string file = scenario.source.string();
@@ -221,36 +369,37 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const mo
                                             const std::vector<models::Scenario>& scenarios,
                                             const ErrorSimulationOptions& options) {
   if (model.kind != models::ModelKind::kCarLike) {
-    return check_error_simulation(model, gains, MatrixXd(), MatrixXd(), scenarios, options);
+    return check_error_simulation(model, gains, models::ObserverMatrices{}, scenarios, options);
   }
-  const models::ObserverMatrices om = models::derive_observer_matrices(model, gains.K, gains.L, gains.Q);
-  return check_error_simulation(model, gains, om.correction_gain, om.attack_gain, scenarios, options);
+  return check_error_simulation(model, gains, models::derive_observer_matrices(model, gains.K, gains.L, gains.Q),
+                                scenarios, options);
 }
 
 ErrorSimulationCheck check_error_simulation(const models::Model& model, const models::GainsRecord& gains,
-                                            const Eigen::MatrixXd& correction_gain,
-                                            const Eigen::MatrixXd& attack_gain,
+                                            const models::ObserverMatrices& held,
                                             const std::vector<models::Scenario>& scenarios,
                                             const ErrorSimulationOptions& options) {
+  options.validate();
   ErrorSimulationCheck check;
-  if (options.runs < 1 || !(options.initial_error > 0) || options.envelope_steps < 1) {
-    throw std::invalid_argument("check_error_simulation: expected runs >= 1, initial_error > 0, envelope_steps >= 1");
-  }
   if (model.kind != models::ModelKind::kCarLike) {
     check.verdict = Verdict::kNotChecked;
     check.reason = "not checked: f of a generic model is unknown to spoofguard";
     return check;
   }
-  const models::AugmentedSystem sys = models::augment(model);
-  if (correction_gain.rows() != model.p() || correction_gain.cols() != model.m() ||
-      attack_gain.rows() != model.q() || attack_gain.cols() != model.p()) {
-    throw std::invalid_argument("check_error_simulation: correction gain must be p x m, attack gain q x p");
+  if (!runtime_observer_supports(model)) {
+    check.verdict = Verdict::kNotChecked;
+    check.reason = "not checked: runtime::Observer is instantiated for 1 to " + std::to_string(kMaxRuntimeSize) +
+                   " outputs and attack channels, the model has m = " + std::to_string(model.m()) +
+                   ", q = " + std::to_string(model.q());
+    return check;
   }
-  const MatrixXd G = sys.Aa - correction_gain * sys.Ca;  // (23)
-  const MatrixXd S = attack_gain * sys.Phi_a;            // Phi_a^T Xi Phi_a (26)
-  const MatrixXd gamma_w = attack_gain.rightCols(model.m());
+  require_held_shapes(model, held);
+  const models::AugmentedSystem sys = models::augment(model);
+  const MatrixXd G = sys.Aa - held.correction_gain * sys.Ca;  // (23)
+  const MatrixXd S = held.attack_gain * sys.Phi_a;            // Phi_a^T Xi Phi_a (26)
+  const RealizableRun realizable_run = realizable_runner(model, held);
 
-  std::vector<Trajectory> trajectories;
+  std::vector<TrueTrajectory> trajectories;
   if (scenarios.empty()) {
     trajectories.push_back(envelope_trajectory(model, options.envelope_steps));
   } else {
@@ -259,21 +408,20 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const mo
 
   // Uniform in [-e, e] from the top 53 bits of mt19937_64 (bit-identical on every standard library,
   // unlike std::uniform_real_distribution).
-  std::mt19937_64 engine(options.seed);
-  const auto uniform = [&](std::mt19937_64& e) {
-    const double unit = static_cast<double>(e() >> 11) * 0x1.0p-53;  // [0, 1)
+  std::mt19937_64 rng(options.seed);
+  const auto uniform = [&]() {
+    const double unit = static_cast<double>(rng() >> 11) * 0x1.0p-53;  // [0, 1)
     return options.initial_error * (2.0 * unit - 1.0);
   };
-  std::mt19937_64& rng = engine;
   bool all_printed_decay = true, realizable_diverged = false;
-  for (const Trajectory& t : trajectories) {
+  for (const TrueTrajectory& t : trajectories) {
     std::vector<Decay> printed, realizable;
     for (int r = 0; r < options.runs; ++r) {
       VectorXd z_err(model.p()), theta_err(model.q());
-      for (Eigen::Index i = 0; i < z_err.size(); ++i) z_err(i) = uniform(rng);
-      for (Eigen::Index i = 0; i < theta_err.size(); ++i) theta_err(i) = uniform(rng);
+      for (Eigen::Index i = 0; i < z_err.size(); ++i) z_err(i) = uniform();
+      for (Eigen::Index i = 0; i < theta_err.size(); ++i) theta_err(i) = uniform();
       printed.push_back(printed_error_run(model, sys, G, S, t, z_err, theta_err));
-      realizable.push_back(realizable_run(model, sys, correction_gain, gamma_w, t, z_err, theta_err));
+      realizable.push_back(realizable_run(t, z_err, theta_err));
     }
     check.results.push_back(summarize(t.name, "printed (25)-(26)", t.steps(), printed));
     check.results.push_back(summarize(t.name, "realizable observer", t.steps(), realizable));
@@ -281,19 +429,7 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const mo
     all_printed_decay = all_printed_decay && !p.diverged && p.runs_reaching_1_percent == p.runs;
     realizable_diverged = realizable_diverged || check.results.back().diverged;
   }
-  // The printed system is what Theorem 2 claims to contract: it must reach 1 %. The realizable
-  // observer keeps a neutral direction (docs/math.md 9.2), so it is not asked to decay, only not to
-  // diverge: it is what the firmware runs.
-  check.verdict = all_printed_decay && !realizable_diverged ? Verdict::kPass : Verdict::kFail;
-  std::string what = all_printed_decay
-                         ? "every run of the printed error system (25)-(26) fell below 1 % of its initial error"
-                         : "some run of the printed error system (25)-(26) did not fall below 1 % of its initial error";
-  what += realizable_diverged ? "; the realizable observer diverged (the runtime would blow up with these gains)"
-                              : "; the realizable observer did not diverge (worst final/initial " +
-                                    worst_ratio_text(check.results) + ")";
-  check.reason = what + "; evidence from " + std::to_string(options.runs) +
-                 " seeded random initial errors per trajectory, not a proof (the realizable observer is not "
-                 "asked to decay: its neutral direction is docs/math.md 9.2)";
+  decide(check, all_printed_decay, realizable_diverged, options.runs);
   return check;
 }
 

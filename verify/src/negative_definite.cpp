@@ -8,8 +8,6 @@
 #include <Eigen/Sparse>
 #include <cmath>
 #include <limits>
-#include <sstream>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -41,21 +39,9 @@ bool dense_llt_completes(const Eigen::MatrixXd& A) {
   return d.allFinite() && (d.array() > 0.0).all();
 }
 
-}  // namespace
-
-std::string to_string(Definiteness definiteness) {
-  switch (definiteness) {
-    case Definiteness::kCertified: return "certified";
-    case Definiteness::kViolated: return "violated";
-    case Definiteness::kInconclusive: return "inconclusive";
-  }
-  return "inconclusive";
-}
-
-NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
-                                                      double formation_error_bound,
-                                                      CholeskyBackend backend) {
-  // --- validate before any work
+// M square, non-empty, finite, of normal scale; formation_error_bound finite and >= 0 (it comes
+// from our own code, e.g. lmi27_formation_error_bound: anything else is a bug). Returns ||M||_F.
+double validate_input(const Eigen::MatrixXd& M, double formation_error_bound) {
   if (M.rows() != M.cols() || M.rows() == 0) {
     throw common::NumericalError("certify_negative_definite: M is " + std::to_string(M.rows()) +
                                  " x " + std::to_string(M.cols()) +
@@ -72,11 +58,9 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
     }
   }
   if (!std::isfinite(formation_error_bound) || formation_error_bound < 0) {
-    throw std::invalid_argument("certify_negative_definite: formation_error_bound is " +
-                                format(formation_error_bound) +
-                                ", expected a finite number >= 0");
+    throw common::InternalError("verify/negative_definite: formation_error_bound is " +
+                                format(formation_error_bound) + ", expected a finite number >= 0");
   }
-  const double N = static_cast<double>(n);
   const double frobenius = M.norm();
   if (!std::isfinite(frobenius)) {
     throw common::NumericalError("certify_negative_definite: ||M||_F overflows");
@@ -91,8 +75,18 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
                                  " is below 2^-900, where rounding underflows; expected a matrix of "
                                  "normal scale (scale K, L and the multipliers by a power of 2)");
   }
-  // Symmetry to rounding: |M(i,j) - M(j,i)| <= 64 N u ||M||_F.
-  const double symmetry_tolerance = 64.0 * N * kUnitRoundoff * frobenius;
+  return frobenius;
+}
+
+// The symmetric part S of M (x^T M x = x^T S x) and the rounding of forming it. M must be symmetric
+// to rounding: |M(i,j) - M(j,i)| <= 64 N u ||M||_F.
+struct SymmetricPart {
+  Eigen::MatrixXd S;
+  double symmetrization_error = 0;  // forming S rounds each entry by at most u |s_ij|
+};
+SymmetricPart symmetric_part(const Eigen::MatrixXd& M, double frobenius) {
+  const Eigen::Index n = M.rows();
+  const double symmetry_tolerance = 64.0 * static_cast<double>(n) * kUnitRoundoff * frobenius;
   double asymmetry = 0;
   Eigen::Index ai = 0, aj = 0;
   for (Eigen::Index j = 0; j < n; ++j) {
@@ -112,21 +106,20 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
         ")| = " + format(asymmetry) + " exceeds the rounding tolerance " +
         format(symmetry_tolerance));
   }
-  // x^T M x = x^T S x with S the symmetric part; forming S rounds each entry by at most u |s_ij|.
-  Eigen::MatrixXd S = M;
-  double symmetrization_error = 0;
+  SymmetricPart out{M, 0.0};
   if (asymmetry > 0) {
-    S = 0.5 * (M + M.transpose());
-    symmetrization_error = kUnitRoundoff * S.norm();
+    out.S = 0.5 * (M + M.transpose());
+    out.symmetrization_error = kUnitRoundoff * out.S.norm();
   }
+  return out;
+}
 
-  NegativeDefiniteCertificate out;
-  out.formation_error_bound = formation_error_bound;
-  out.backend = backend == CholeskyBackend::kAutomatic
-                    ? (n <= kDenseLimit ? CholeskyBackend::kDense : CholeskyBackend::kCholmod)
-                    : backend;
-
-  // --- largest eigenpair of S (dense symmetric solver)
+// Largest eigenpair of S (dense symmetric solver) and its a posteriori bound: S has an eigenvalue
+// within ||S v - lambda v||_2 / ||v||_2 of lambda, so lambda_max(S) >= lambda - that. The residual is
+// computed with an error of at most gamma_{N+1} (|S||v| + |lambda||v|) entrywise (Higham Lemma 3.5).
+void bound_largest_eigenpair(const Eigen::MatrixXd& S, NegativeDefiniteCertificate& out) {
+  const Eigen::Index n = S.rows();
+  const double N = static_cast<double>(n);
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(S, Eigen::ComputeEigenvectors);
   if (eig.info() != Eigen::Success) {
     throw common::NumericalError("certify_negative_definite: the symmetric eigensolver did not converge");
@@ -135,22 +128,23 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
   const Eigen::VectorXd v = eig.eigenvectors().col(n - 1);
   out.lambda_max = lambda;
   out.eigenvector = v;
-
-  // Eigenvalue bound (a posteriori): S has an eigenvalue within ||S v - lambda v||_2 / ||v||_2 of
-  // lambda, so lambda_max(S) >= lambda - that. The residual is computed with an error of at most
-  // gamma_{N+1} (|S||v| + |lambda||v|) entrywise (Higham Lemma 3.5).
   const Eigen::VectorXd residual = S * v - lambda * v;
   const Eigen::VectorXd residual_rounding =
       gamma(N + 1) * (S.cwiseAbs() * v.cwiseAbs() + std::abs(lambda) * v.cwiseAbs());
   const double v_norm = v.norm() * (1.0 - gamma(N + 1));
   out.eigenvalue_error_bound =
       kBoundSafety * (residual.norm() + residual_rounding.norm()) / v_norm;
+}
 
-  // Factorization bound (Higham Thm 10.3): a completed Cholesky of the computed A = -(S + tau I)
-  // gives R^T R = A + Delta, |Delta| <= g |R^T||R|, g = gamma_{N+1}; so
-  // ||Delta||_2 <= g ||R||_F^2 = g trace(R^T R) <= g / (1 - g) trace(A), and
-  // trace(A) <= sum_i max(0, -s_ii). Forming the diagonal of A (one subtraction) adds at most
-  // u (|s_ii| + tau) <= 2 u (max|s_ii| + rest of tau).
+// Factorization bound (Higham Thm 10.3): a completed Cholesky of the computed A = -(S + tau I)
+// gives R^T R = A + Delta, |Delta| <= g |R^T||R|, g = gamma_{N+1}; so
+// ||Delta||_2 <= g ||R||_F^2 = g trace(R^T R) <= g / (1 - g) trace(A), and
+// trace(A) <= sum_i max(0, -s_ii). Forming the diagonal of A (one subtraction) adds at most
+// u (|s_ii| + tau) <= 2 u (max|s_ii| + rest of tau). Sets the bound and tau.
+void bound_factorization(const SymmetricPart& sym, NegativeDefiniteCertificate& out) {
+  const Eigen::MatrixXd& S = sym.S;
+  const Eigen::Index n = S.rows();
+  const double N = static_cast<double>(n);
   const double g = gamma(N + 1);
   double trace_bound = 0;
   double max_abs_diagonal = 0;
@@ -162,13 +156,60 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
   // operation, N^2 operations per entry at most); negligible at the scales admitted above.
   const double cholesky_term = g / (1.0 - g) * trace_bound + 2.0 * N * N * std::numeric_limits<double>::denorm_min();
   const double before_shift =
-      formation_error_bound + out.eigenvalue_error_bound + cholesky_term + symmetrization_error;
+      out.formation_error_bound + out.eigenvalue_error_bound + cholesky_term + sym.symmetrization_error;
   const double shift_rounding = 2.0 * kUnitRoundoff * (max_abs_diagonal + before_shift);
   out.factorization_error_bound =
-      kBoundSafety * (cholesky_term + symmetrization_error + shift_rounding);
-  out.tau = formation_error_bound + out.factorization_error_bound + out.eigenvalue_error_bound;
+      kBoundSafety * (cholesky_term + sym.symmetrization_error + shift_rounding);
+  out.tau = out.formation_error_bound + out.factorization_error_bound + out.eigenvalue_error_bound;
+}
+
+// Whether the Cholesky factorization of -(S + tau I) completes, on the chosen backend.
+bool shifted_cholesky_completes(const Eigen::MatrixXd& S, NegativeDefiniteCertificate& out) {
+  const Eigen::Index n = S.rows();
+  Eigen::MatrixXd A = -S;
+  A.diagonal().array() -= out.tau;
+  if (out.backend == CholeskyBackend::kDense) return dense_llt_completes(A);
+  std::vector<Eigen::Triplet<double>> entries;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j; i < n; ++i) {
+      if (A(i, j) != 0.0 || i == j) entries.emplace_back(static_cast<int>(i), static_cast<int>(j), A(i, j));
+    }
+  }
+  Eigen::SparseMatrix<double> sparse(n, n);
+  sparse.setFromTriplets(entries.begin(), entries.end());
+  sparse.makeCompressed();
+  out.nonzeros = static_cast<long long>(sparse.nonZeros());
+  return detail::cholmod_llt(sparse).completed;
+}
+
+}  // namespace
+
+std::string to_string(Definiteness definiteness) {
+  switch (definiteness) {
+    case Definiteness::kCertified: return "certified";
+    case Definiteness::kViolated: return "violated";
+    case Definiteness::kInconclusive: return "inconclusive";
+  }
+  return "inconclusive";
+}
+
+NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
+                                                      double formation_error_bound,
+                                                      CholeskyBackend backend) {
+  const double frobenius = validate_input(M, formation_error_bound);
+  const SymmetricPart sym = symmetric_part(M, frobenius);
+  const Eigen::Index n = M.rows();
+
+  NegativeDefiniteCertificate out;
+  out.formation_error_bound = formation_error_bound;
+  out.backend = backend == CholeskyBackend::kAutomatic
+                    ? (n <= kDenseLimit ? CholeskyBackend::kDense : CholeskyBackend::kCholmod)
+                    : backend;
+  bound_largest_eigenpair(sym.S, out);
+  bound_factorization(sym, out);
 
   // --- decision
+  const double lambda = out.lambda_max;
   if (lambda > out.tau) {
     // lambda_max(M_exact) >= lambda_max(S) - ||E|| >= lambda - eigenvalue bound - formation bound > 0.
     out.definiteness = Definiteness::kViolated;
@@ -178,23 +219,7 @@ NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
     out.definiteness = Definiteness::kInconclusive;
     return out;
   }
-  Eigen::MatrixXd A = -S;
-  A.diagonal().array() -= out.tau;
-  if (out.backend == CholeskyBackend::kDense) {
-    out.factorization_completed = dense_llt_completes(A);
-  } else {
-    std::vector<Eigen::Triplet<double>> entries;
-    for (Eigen::Index j = 0; j < n; ++j) {
-      for (Eigen::Index i = j; i < n; ++i) {
-        if (A(i, j) != 0.0 || i == j) entries.emplace_back(static_cast<int>(i), static_cast<int>(j), A(i, j));
-      }
-    }
-    Eigen::SparseMatrix<double> sparse(n, n);
-    sparse.setFromTriplets(entries.begin(), entries.end());
-    sparse.makeCompressed();
-    out.nonzeros = static_cast<long long>(sparse.nonZeros());
-    out.factorization_completed = detail::cholmod_llt(sparse).completed;
-  }
+  out.factorization_completed = shifted_cholesky_completes(sym.S, out);
   out.definiteness =
       out.factorization_completed ? Definiteness::kCertified : Definiteness::kInconclusive;
   return out;

@@ -83,7 +83,7 @@ struct NegativeDefiniteCertificate {
 /// kCertified implies that M_exact is negative definite for every M_exact with
 /// ||M_exact - M||_2 <= formation_error_bound; kViolated implies lambda_max(M_exact) > 0.
 /// Throws common::NumericalError if M is empty, not square, not symmetric to rounding
-/// (|M_ij - M_ji| > 64 N u ||M||_F), or not finite; std::invalid_argument if formation_error_bound
+/// (|M_ij - M_ji| > 64 N u ||M||_F), or not finite; common::InternalError if formation_error_bound
 /// is negative or not finite.
 NegativeDefiniteCertificate certify_negative_definite(const Eigen::MatrixXd& M,
                                                       double formation_error_bound,

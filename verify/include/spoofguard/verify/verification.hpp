@@ -44,6 +44,11 @@ struct HeldGains {
   Eigen::MatrixXd Q;                ///< symmetric part of the record's Q
   Eigen::MatrixXd correction_gain;  ///< M as held (p x m)
   Eigen::MatrixXd attack_gain;      ///< Phi_a^T Xi as held (q x p)
+  Eigen::MatrixXd initial_state_map;  ///< C^+ as held (n x m)
+
+  /// The held correction gain, attack gain and C^+ as models::ObserverMatrices (xi is not held):
+  /// what models::make_runtime_gains turns into the runtime's gains.
+  models::ObserverMatrices observer_matrices() const;
 };
 /// Throws common::NumericalError when the observer matrices cannot be derived (singular or
 /// ill-conditioned K, Phi_a Phi_a^T + Q) or a held value overflows the scalar.
