@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "spoofguard/models/campaign.hpp"
 #include "spoofguard/common/error.hpp"
@@ -185,10 +186,25 @@ TEST(Campaign, SummaryFollowsTheRows) {
 TEST(Campaign, RunSetupsAreInTheirRanges) {
   const fs::path work = scratch("ranges");
   const sm::Campaign c = sm::load_campaign(write(work, "small.toml", campaign_text(200, 1)));
+  // (seed, index) alone: a campaign of another length with the same seed, drawn in reverse order,
+  // gives the same setups for the runs both have; every run has its own stream seed.
+  const sm::Campaign shorter = sm::load_campaign(write(work, "shorter.toml", campaign_text(50, 1)));
+  for (int i = 49; i >= 0; --i) {
+    const spoofguard::campaign::RunSetup a = spoofguard::campaign::draw_run(shorter, i);
+    const spoofguard::campaign::RunSetup b = spoofguard::campaign::draw_run(c, i);
+    EXPECT_EQ(a.seed, b.seed) << i;
+    EXPECT_EQ(a.family, b.family) << i;
+    EXPECT_EQ(a.noise_std, b.noise_std) << i;
+    EXPECT_EQ(a.initial_error_angle, b.initial_error_angle) << i;
+    EXPECT_EQ(a.attack_start, b.attack_start) << i;
+    EXPECT_EQ(a.direction, b.direction) << i;
+  }
+  std::set<std::uint64_t> seeds;
   int replay = 0;
   for (int i = 0; i < 200; ++i) {
     const spoofguard::campaign::RunSetup s = spoofguard::campaign::draw_run(c, i);
-    EXPECT_EQ(s.seed, spoofguard::campaign::draw_run(c, i).seed);
+    EXPECT_EQ(s.run, i);
+    EXPECT_TRUE(seeds.insert(s.seed).second) << "run " << i << " repeats a seed";
     EXPECT_GE(s.noise_std, 0.0);
     EXPECT_LE(s.noise_std, 0.1);
     EXPECT_LE(std::abs(s.speed_scale_error), 0.01);

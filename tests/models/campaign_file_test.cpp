@@ -3,8 +3,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <toml++/toml.h>
+#include <utility>
+#include <vector>
 
 #include "spoofguard/models/campaign.hpp"
 #include "spoofguard/common/error.hpp"
@@ -43,6 +48,118 @@ std::string with(std::string text, const std::string& old_text, const std::strin
   return text;
 }
 
+
+// A shipped campaign file read here with toml++ (a second reader), key by key, against what
+// load_campaign made of it: a number is a fixed range, [low, high] a range, an absent key keeps the
+// default (the scenario's own for its integration). A key this reader does not know fails, so a
+// new key in a shipped file needs its comparison here.
+sm::Range declared_range(const toml::table& table, const std::string& key, sm::Range absent = {}) {
+  const toml::node* node = table.get(key);
+  if (node == nullptr) return absent;
+  if (const toml::array* a = node->as_array()) {
+    EXPECT_EQ(a->size(), 2u) << key;
+    return {a->get(0)->value<double>().value_or(NAN), a->get(1)->value<double>().value_or(NAN)};
+  }
+  const double v = node->value<double>().value_or(NAN);
+  return {v, v};
+}
+
+void expect_range(const sm::Range& parsed, const sm::Range& declared, const std::string& key) {
+  EXPECT_EQ(parsed.low, declared.low) << key;
+  EXPECT_EQ(parsed.high, declared.high) << key;
+}
+
+void expect_only_keys(const toml::table& table, std::set<std::string> known, const std::string& where) {
+  for (const auto& [key, node] : table) {
+    EXPECT_TRUE(known.count(std::string(key.str())) != 0) << where << "." << key.str() << ": not compared by this test";
+  }
+}
+
+void expect_campaign_as_declared(const std::filesystem::path& file) {
+  SCOPED_TRACE(file.filename().string());
+  const toml::table root = toml::parse_file(file.string());
+  const sm::Campaign c = sm::load_campaign(file);
+  expect_only_keys(root, {"campaign", "disturbances", "family", "calibration", "chi_square"}, "");
+
+  const toml::table& campaign = *root["campaign"].as_table();
+  expect_only_keys(campaign, {"name", "scenario", "runs", "seed", "duration", "q_values", "integration", "substeps"},
+                   "campaign");
+  const sm::Scenario scenario = sm::load_scenario(file.parent_path() / *campaign["scenario"].value<std::string>());
+  EXPECT_EQ(c.name, campaign["name"].value<std::string>().value_or("?"));
+  EXPECT_EQ(c.runs, campaign["runs"].value<int>().value_or(-1));
+  EXPECT_EQ(c.seed, campaign["seed"].value<std::uint64_t>().value_or(1u));  // documented defaults: seed 1,
+  EXPECT_EQ(c.base.duration, campaign["duration"].value<double>().value_or(scenario.duration));
+  const std::string integration = campaign["integration"].value<std::string>().value_or("");
+  EXPECT_EQ(c.base.integration, integration.empty() ? scenario.integration
+                                : integration == "rk4" ? sm::Integration::kRk4
+                                                       : sm::Integration::kDiscrete);
+  EXPECT_EQ(c.base.rk4_substeps, campaign["substeps"].value<int>().value_or(scenario.rk4_substeps));
+  EXPECT_EQ(c.base.gains_file, scenario.gains_file);
+  EXPECT_EQ(c.base.model.name, scenario.model.name);
+  std::vector<double> q_values;
+  if (const toml::array* q = campaign["q_values"].as_array()) {
+    for (const toml::node& v : *q) q_values.push_back(v.value<double>().value_or(NAN));
+  }
+  EXPECT_EQ(c.q_values, q_values);
+
+  const toml::table empty;
+  const toml::table* disturbances = root["disturbances"].as_table();
+  const toml::table& d = disturbances != nullptr ? *disturbances : empty;
+  const sm::DisturbanceRanges defaults;
+  const std::vector<std::pair<const char*, const sm::Range*>> ranges{
+      {"noise_std", &c.disturbances.noise_std},
+      {"dropout_rate", &c.disturbances.dropout_rate},
+      {"speed_scale_error", &c.disturbances.speed_scale_error},
+      {"speed_noise_std", &c.disturbances.speed_noise_std},
+      {"steering_bias", &c.disturbances.steering_bias},
+      {"steering_noise_std", &c.disturbances.steering_noise_std},
+      {"wheelbase_error", &c.disturbances.wheelbase_error},
+      {"initial_error", &c.disturbances.initial_error}};
+  std::set<std::string> disturbance_keys{"dropout_burst"};
+  for (const auto& [key, parsed] : ranges) {
+    disturbance_keys.insert(key);
+    expect_range(*parsed, declared_range(d, key), std::string("disturbances.") + key);
+  }
+  expect_only_keys(d, disturbance_keys, "disturbances");
+  EXPECT_EQ(c.disturbances.dropout_burst, d["dropout_burst"].value<int>().value_or(defaults.dropout_burst));
+
+  const toml::array& families = *root["family"].as_array();
+  ASSERT_EQ(c.families.size(), families.size());
+  for (std::size_t i = 0; i < families.size(); ++i) {
+    const toml::table& f = *families.get(i)->as_table();
+    const sm::AttackFamily& parsed = c.families[i];
+    const std::string where = "family[" + std::to_string(i) + "]";
+    expect_only_keys(f, {"name", "kind", "weight", "start", "rate", "amplitude", "period"}, where);
+    EXPECT_EQ(parsed.name, f["name"].value<std::string>().value_or("?")) << where;
+    EXPECT_EQ(std::string(sm::family_kind_name(parsed.kind)), f["kind"].value<std::string>().value_or("?")) << where;
+    EXPECT_EQ(parsed.weight, f["weight"].value<double>().value_or(1.0)) << where;
+    expect_range(parsed.start, declared_range(f, "start"), where + ".start");
+    expect_range(parsed.size, declared_range(f, f.contains("rate") ? "rate" : "amplitude"), where + ".size");
+    expect_range(parsed.period, declared_range(f, "period"), where + ".period");
+  }
+
+  const sm::CalibrationSpec calibration_defaults;
+  const toml::table* calibration_table = root["calibration"].as_table();
+  const toml::table& k = calibration_table != nullptr ? *calibration_table : empty;
+  expect_only_keys(k, {"target_false_alarm_rate", "persistence", "margin"}, "calibration");
+  EXPECT_EQ(c.calibration.target_false_alarm_rate,
+            k["target_false_alarm_rate"].value<double>().value_or(calibration_defaults.target_false_alarm_rate));
+  EXPECT_EQ(c.calibration.margin, k["margin"].value<double>().value_or(calibration_defaults.margin));
+  std::vector<int> persistence = calibration_defaults.persistence;
+  if (const toml::array* a = k["persistence"].as_array()) {
+    persistence.clear();
+    for (const toml::node& v : *a) persistence.push_back(v.value<int>().value_or(-1));
+  }
+  EXPECT_EQ(c.calibration.persistence, persistence);
+
+  const toml::table* chi_table = root["chi_square"].as_table();
+  const toml::table& chi = chi_table != nullptr ? *chi_table : empty;
+  expect_only_keys(chi, {"window", "false_alarm_probability"}, "chi_square");
+  EXPECT_EQ(c.chi_square_window, chi["window"].value<int>().value_or(20));  // window 20,
+  EXPECT_EQ(c.chi_square_false_alarm_probability,
+            chi["false_alarm_probability"].value<double>().value_or(1e-6));  // p 1e-6
+}
+
 }  // namespace
 
 TEST(CampaignFile, TheDefaultCampaignIsTheIssuesOne) {
@@ -63,9 +180,9 @@ TEST(CampaignFile, TheDefaultCampaignIsTheIssuesOne) {
     EXPECT_NE(std::find(kinds.begin(), kinds.end(), kind), kinds.end()) << sm::family_kind_name(kind);
   }
   EXPECT_EQ(c.text_sha256.size(), 64u);
-  for (const char* name : {"noise_only", "noise_only_drift", "noise_only_calibration", "odometry", "noise_sweep",
-                           "unknown_start", "model_mismatch"}) {
-    EXPECT_NO_THROW(sm::load_campaign(kSource / "models/campaigns" / (std::string(name) + ".toml"))) << name;
+  for (const char* name : {"default", "noise_only", "noise_only_drift", "noise_only_calibration", "odometry",
+                           "noise_sweep", "unknown_start", "model_mismatch"}) {
+    expect_campaign_as_declared(kSource / "models/campaigns" / (std::string(name) + ".toml"));
   }
 }
 

@@ -219,10 +219,20 @@ TEST_F(GainsRecordTest, ParseErrorsNameTheLabel) {
     EXPECT_EQ(e.file(), "label");
     EXPECT_THAT(e.what(), HasSubstr("expected valid JSON"));
   }
-  // A null margin (not measured) is ignored like every other field verify does not read.
+  // A null margin (not measured) is ignored like every other field verify does not read: the
+  // record reads as the one without those fields (the paper's K = 10 I, Q = 0.1 I, no multipliers).
   std::string text = record();
   text.insert(1, "\"t\": null, \"alpha_min\": null,");
-  EXPECT_NO_THROW(models::parse_gains_record(text, "label", model_));
+  const models::GainsRecord with_nulls = models::parse_gains_record(text, "label", model_);
+  EXPECT_EQ(with_nulls.model_name, "car_like_paper");
+  EXPECT_EQ(with_nulls.K, 10.0 * Eigen::MatrixXd::Identity(5, 5));
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(2, 5);
+  L(0, 3) = L(1, 4) = 1.0;
+  EXPECT_EQ(with_nulls.L, L);
+  EXPECT_EQ(with_nulls.Q, 0.1 * Eigen::MatrixXd::Identity(5, 5));
+  EXPECT_FALSE(with_nulls.epsilon1 || with_nulls.epsilon2 || with_nulls.nu || with_nulls.rho || with_nulls.beta ||
+               with_nulls.eta);
+  EXPECT_EQ(with_nulls.source_sha256, common::sha256_hex(text));
 }
 
 TEST_F(GainsRecordTest, UnreadableFile) {

@@ -72,11 +72,18 @@ TEST(SearchQ, MeetsATightTargetAtLeastAsWellAsTheBestUniformQ) {
   EXPECT_TRUE(r.target_met);
   EXPECT_LE(r.contraction, target);
   EXPECT_LE(r.alpha_factor, best_uniform_factor * (1 + 1e-6));
-  // Diagonal and positive, and the reported numbers are those of the returned Q.
+  // Diagonal and positive, and the reported numbers are those of the returned Q, in closed form:
+  // Phi_a's rows 2, 3 are D R (D = diag(s1, s2), R a rotation), so Phi_a Phi_a^T + Q is diagonal on
+  // them (D^2 + diag(q2, q3)) and Phi_a^T Xi Phi_a = R^T diag(2 s_i^2 / (s_i^2 + q_i)) R: channel i
+  // contracts by |q_i - s_i^2| / (q_i + s_i^2), and the factor is (s1^2 + max q)^2 / (4 min q).
   EXPECT_TRUE(r.Q.isDiagonal());
   EXPECT_GT(r.Q.diagonal().minCoeff(), 0.0);
-  EXPECT_DOUBLE_EQ(r.contraction, attack_contraction(s, r.Q));
-  EXPECT_DOUBLE_EQ(r.alpha_factor, alpha_factor(s, r.Q));
+  const double q2 = r.Q(2, 2), q3 = r.Q(3, 3);
+  const double contraction =
+      std::max(std::abs(q2 - s1 * s1) / (q2 + s1 * s1), std::abs(q3 - s2 * s2) / (q3 + s2 * s2));
+  EXPECT_NEAR(r.contraction, contraction, 1e-13);
+  const double factor = std::pow(s1 * s1 + r.Q.diagonal().maxCoeff(), 2) / (4 * r.Q.diagonal().minCoeff());
+  EXPECT_NEAR(r.alpha_factor, factor, 1e-13 * factor);
 }
 
 TEST(SearchQ, ReportsAnUnreachableTarget) {

@@ -422,12 +422,26 @@ TEST(Lmi27, UnderflowingDataIsRefusedNotCertified) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("below 2^-900"));
   }
   EXPECT_THROW(check_lmi(sys, K, L, c, {}), common::NumericalError);
-  // The same data scaled by 2^1000 (exact) is of normal size and is decided.
+  // The same data scaled by 2^1000 (exact) is of normal size and is decided: violated, because the
+  // exact (27) is not negative definite. With k = 2^-74, J = 0.49 ones(2, 2), c1 = c2 = c3 = 0 and
+  // c4 = -2k, M = k [-I J J; J -I 0; J 0 -I]. In the eigenbasis of J (eigenvalues 0.98, 0) each
+  // 3 x 3 block [-1 b b; b -1 0; b 0 -1] has the eigenvalues -1 and -1 +- sqrt(2) b, so
+  // lambda_max(M) = k (sqrt(2) 0.98 - 1) = 0.386 k > 0 (the 0.49 of the data is the double nearest).
   const double s = std::ldexp(1.0, 1000);
   LmiConstants cs = c;
   cs.epsilon2 *= s;
-  EXPECT_NO_THROW(certify_negative_definite(assemble_lmi27(sys, s * K, L, cs),
-                                            lmi27_formation_error_bound(sys, s * K, L, cs)));
+  const double k = s * t;
+  ASSERT_EQ(k, std::ldexp(1.0, -74));
+  const NegativeDefiniteCertificate scaled =
+      certify_negative_definite(assemble_lmi27(sys, s * K, L, cs), lmi27_formation_error_bound(sys, s * K, L, cs));
+  const double expected_lambda = k * (std::sqrt(2.0) * 2.0 * sys.Aa(0, 0) - 1.0);
+  EXPECT_EQ(scaled.definiteness, Definiteness::kViolated);
+  EXPECT_FALSE(scaled.factorization_completed);
+  EXPECT_NEAR(scaled.lambda_max, expected_lambda, 1e-13 * expected_lambda);
+  EXPECT_GT(scaled.lambda_max, scaled.tau) << "violated by more than the rounding shift";
+  const LmiCheck scaled_check = check_lmi(sys, s * K, L, cs, {});
+  EXPECT_EQ(scaled_check.verdict, Verdict::kFail);
+  EXPECT_NEAR(scaled_check.margin, -expected_lambda, 1e-13 * expected_lambda);
 }
 
 }  // namespace
