@@ -4,8 +4,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "spoofguard/models/scenario.hpp"
 #include "spoofguard/sim/chi_square_detector.hpp"
@@ -149,20 +151,123 @@ TEST(ChiSquare, UpperQuantileMatchesPrintedTables) {
   EXPECT_NEAR(spoofguard::sim::chi_square_upper_quantile(100, 0.05), 124.342, 0.05);
 }
 
-// Under its own noise model (no attack, exact model, known start) the windowed NIS has mean W m.
+namespace {
+
+// The mean over steps first..end-1 of the windowed statistic S_k (the sum of the last W NIS values)
+// and its standard deviation if the per-step NIS were independent chi2(m) (variance 2m): the mean is
+// (1/n) sum_j c_j NIS_j, c_j the number of windows that hold sample j, so Var = 2m sum_j c_j^2 / n^2
+// (about 2m W^2 / n: overlapping windows, not n independent ones).
+struct WindowedMean {
+  double mean = 0;
+  double sd = 0;
+};
+WindowedMean windowed_mean(const std::vector<double>& statistic, std::size_t first, int window, int m) {
+  double sum = 0, c2 = 0;
+  const long end = static_cast<long>(statistic.size()), k0 = static_cast<long>(first), W = window;
+  for (long k = k0; k < end; ++k) sum += statistic[static_cast<std::size_t>(k)];
+  for (long j = k0 - W + 1; j < end; ++j) {
+    const double c = static_cast<double>(std::min(end - 1, j + W - 1) - std::max(k0, j) + 1);
+    c2 += c * c;
+  }
+  const double n = static_cast<double>(end - k0);
+  return {sum / n, std::sqrt(2.0 * m * c2) / n};
+}
+
+// The anchor replayed on a run's logged measurements and inputs, with the noise model it is told.
+std::vector<double> replay_chi_square(const sm::Scenario& s, const spoofguard::sim::SimulationResult& r,
+                                      const Eigen::VectorXd& assumed_noise_std,
+                                      const spoofguard::sim::ChiSquareSettings& settings) {
+  spoofguard::sim::ChiSquareDetector detector(s.model, assumed_noise_std, settings);
+  detector.initialize(Eigen::Vector3d(r.column("x_hat")[0], r.column("y_hat")[0], r.column("phi_hat")[0]));
+  std::vector<double> out;
+  for (std::size_t k = 0; k < r.rows(); ++k) {
+    out.push_back(detector.step(Eigen::Vector2d(r.column("y1")[k], r.column("y2")[k]),
+                                Eigen::Vector2d(r.column("v")[k], r.column("delta")[k])));
+  }
+  return out;
+}
+
+// E[NIS_k] of the anchor on a run whose plant has no process noise (exact model and odometry), to
+// first order in the estimation error: the filter's own P_k, S_k = C P_k C^T + R and gain G_k (its
+// recursion written again here, linearized at the logged true state), and the true error
+// covariance propagated through the same gains, Sigma+ = (I - G C) Sigma- (I - G C)^T + G R_true G^T,
+// Sigma-_{k+1} = F_k Sigma+ F_k^T (no process noise), E[NIS_k] = tr(S_k^-1 (C Sigma-_k C^T + R_true)).
+// The filter's fictitious process noise makes it conservative: E[NIS] is below m.
+std::vector<double> expected_nis(const sm::Scenario& s, const spoofguard::sim::SimulationResult& r,
+                                 const spoofguard::sim::ChiSquareSettings& settings, double assumed_std,
+                                 double true_std) {
+  const Eigen::MatrixXd C = s.model.C;
+  const Eigen::Matrix2d R = assumed_std * assumed_std * Eigen::Matrix2d::Identity();
+  const Eigen::Matrix2d R_true = true_std * true_std * Eigen::Matrix2d::Identity();
+  const double qp = settings.process_noise_position, qh = settings.process_noise_heading;
+  const Eigen::Matrix3d process = Eigen::Vector3d(qp * qp, qp * qp, qh * qh).asDiagonal();
+  Eigen::Matrix3d P = process;
+  P(0, 0) = std::max(P(0, 0), R(0, 0));
+  P(1, 1) = std::max(P(1, 1), R(1, 1));
+  Eigen::Matrix3d Sigma = P;
+  std::vector<double> out;
+  for (std::size_t k = 0; k < r.rows(); ++k) {
+    const Eigen::Matrix2d S = C * P * C.transpose() + R;
+    const Eigen::Matrix2d S_inv = S.inverse();
+    out.push_back((S_inv * (C * Sigma * C.transpose() + R_true)).trace());
+    const Eigen::Matrix<double, 3, 2> G = P * C.transpose() * S_inv;
+    const Eigen::Matrix3d J = Eigen::Matrix3d::Identity() - G * C;
+    P = J * P;
+    Sigma = J * Sigma * J.transpose() + G * R_true * G.transpose();
+    Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+    const double dt = s.model.dt, v = r.column("v")[k], phi = r.column("phi")[k];
+    F(0, 2) = -dt * v * std::sin(phi);
+    F(1, 2) = dt * v * std::cos(phi);
+    P = F * P * F.transpose() + process;
+    Sigma = F * Sigma * F.transpose();
+  }
+  return out;
+}
+
+// The expectation of windowed_mean's mean from the per-step expectations.
+double windowed_expectation(const std::vector<double>& nis, std::size_t first, int window) {
+  double sum = 0;
+  for (std::size_t k = first; k < nis.size(); ++k) {
+    for (std::size_t j = k + 1 - static_cast<std::size_t>(window); j <= k; ++j) sum += nis[j];
+  }
+  return sum / static_cast<double>(nis.size() - first);
+}
+
+}  // namespace
+
+// Under its own measurement-noise model (no attack, exact model, known start) the windowed NIS has
+// the mean the covariance analysis predicts (expected_nis: 36.0 here, below W m = 40 because the
+// plant lacks the filter's process noise), to within 4 standard deviations of the windowed mean
+// (2m per step is an upper estimate of Var NIS: S^-1 Cov(innovation) has eigenvalues near 0.9, and
+// the lag correlations of the innovations, below 0.1, add a few percent); a 10 % error in the noise
+// covariance lies outside that bound.
 TEST(ChiSquare, WindowedNisHasItsChiSquareMeanWithoutAttack) {
   sm::Scenario s = paper("paper_no_attack");
   s.noise_std = Eigen::Vector2d(0.1, 0.1);
   spoofguard::sim::SimulationOptions options;
   options.record_detector_trace = true;
   options.run_chi_square = true;
-  const spoofguard::sim::SimulationResult r = spoofguard::sim::simulate(s, spoofguard::models::load_gains_record(s.gains_file, s.model), options);
-  double sum = 0;
-  int count = 0;
-  for (std::size_t k = 200; k < r.trace.chi_square.size(); ++k) sum += r.trace.chi_square[k], ++count;
-  const double dof = options.chi_square.window * 2;
-  EXPECT_NEAR(sum / count, dof, 0.15 * dof);
+  const spoofguard::models::GainsRecord gains = spoofguard::models::load_gains_record(s.gains_file, s.model);
+  const spoofguard::sim::SimulationResult r = spoofguard::sim::simulate(s, gains, options);
+  const int m = 2, W = options.chi_square.window;
+  const std::size_t first = 200;
+  const WindowedMean nominal = windowed_mean(r.trace.chi_square, first, W, m);
+  const double dof = W * m;
+  const double expected = windowed_expectation(expected_nis(s, r, options.chi_square, 0.1, 0.1), first, W);
+  EXPECT_NEAR(nominal.mean, expected, 4 * nominal.sd);
   EXPECT_FALSE(r.metrics.chi_square_first_false_alarm_s.has_value());
+  // The replay of the same run reproduces the simulator's trace once the start is forgotten.
+  const std::vector<double> replayed = replay_chi_square(s, r, s.noise_std, options.chi_square);
+  double gap = 0;
+  for (std::size_t k = first; k < replayed.size(); ++k) gap = std::max(gap, std::abs(replayed[k] - r.trace.chi_square[k]));
+  EXPECT_LT(gap, 1e-6 * dof);
+  // Negative control: the noise std scaled by sqrt(1.1) (its covariance by 1.1) with the anchor
+  // still told 0.1: the same bound must fail.
+  sm::Scenario louder = s;
+  louder.noise_std *= std::sqrt(1.1);
+  const spoofguard::sim::SimulationResult loud = spoofguard::sim::simulate(louder, gains, options);
+  const WindowedMean mismatched = windowed_mean(replay_chi_square(louder, loud, s.noise_std, options.chi_square), first, W, m);
+  EXPECT_GT(std::abs(mismatched.mean - expected), 4 * nominal.sd) << mismatched.mean;
 }
 
 // The anchor's known profile (docs/robustness.md): a step shows in the next innovations, a slow
