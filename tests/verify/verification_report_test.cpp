@@ -3,9 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -220,16 +222,67 @@ TEST_F(PaperReport, DetectabilityNamesTheHeading) {
 TEST_F(PaperReport, AlphaNumbers) {
   const json& c = check(*doc_, "alpha");
   EXPECT_EQ(c.at("verdict"), "fail");  // rho(G) = 1: the heading is never corrected
-  for (const char* k : {"alpha_min", "alpha_min_paper_mu", "rho_G", "rho_theta", "sigma_max_phi_a",
-                        "sigma_min_phi_a", "q_min", "q_max", "k_min", "k_max", "lipschitz_c", "nu", "norm_G",
-                        "mu", "mu_paper"}) {
-    EXPECT_TRUE(c.at(k).is_number()) << k;
+  // Every number of (32) recomputed here with Eigen from the model and the gains record, by other
+  // routes than verify/src/alpha_check.cpp (eigenvalues of Gram matrices instead of SVDs, K^-1 by
+  // Cholesky, (26) through the eigenvalues of the complex solver); c and nu are the inputs, taken
+  // from the report's Assumption-3 and LMI checks.
+  const Fixture f = paper();
+  const models::AugmentedSystem sys = models::augment(f.model);
+  const double lipschitz_c = check(*doc_, "assumption3").at("lipschitz_c").get<double>();
+  const double nu = check(*doc_, "lmi").at("constants").at("nu").at("value").get<double>();
+  EXPECT_EQ(nu, 0.01);  // the paper's, declared in the model
+  using Eigen::SelfAdjointEigenSolver;
+  const auto spectral_radius = [](const Eigen::MatrixXd& m) {
+    return Eigen::ComplexEigenSolver<Eigen::MatrixXd>(m, false).eigenvalues().cwiseAbs().maxCoeff();
+  };
+  const auto norm2 = [](const Eigen::MatrixXd& m) {
+    return std::sqrt(SelfAdjointEigenSolver<Eigen::MatrixXd>(m.transpose() * m).eigenvalues().maxCoeff());
+  };
+  const Eigen::VectorXd phi_gram = SelfAdjointEigenSolver<Eigen::MatrixXd>(sys.Phi_a.transpose() * sys.Phi_a).eigenvalues();
+  const Eigen::VectorXd q = SelfAdjointEigenSolver<Eigen::MatrixXd>(f.gains.Q).eigenvalues();
+  const Eigen::VectorXd k = SelfAdjointEigenSolver<Eigen::MatrixXd>(f.gains.K).eigenvalues();
+  const Eigen::Index p = sys.Aa.rows();
+  const Eigen::MatrixXd G = sys.Aa - f.gains.K.llt().solve(f.gains.L.transpose()) * sys.Ca;  // (23)
+  const Eigen::MatrixXd S = sys.Phi_a * sys.Phi_a.transpose() + f.gains.Q;
+  const Eigen::MatrixXd theta_map = Eigen::MatrixXd::Identity(sys.Phi_a.cols(), sys.Phi_a.cols()) -
+                                    2.0 * sys.Phi_a.transpose() * S.llt().solve(sys.Phi_a);  // (26)
+  const double sigma_max = std::sqrt(phi_gram.maxCoeff()), norm_G = norm2(G);
+  const double mu = norm_G + lipschitz_c, mu_paper = norm2(G + lipschitz_c * Eigen::MatrixXd::Identity(p, p));
+  const auto alpha = [&](double m) {  // (32)
+    return std::pow(sigma_max * sigma_max + q.maxCoeff(), 2) / (4.0 * q.minCoeff()) *
+           (k.maxCoeff() + k.maxCoeff() * k.maxCoeff() * m * m / nu);
+  };
+  const std::map<std::string, double> expected{
+      {"sigma_max_phi_a", sigma_max}, {"sigma_min_phi_a", std::sqrt(phi_gram.minCoeff())},
+      {"q_min", q.minCoeff()},        {"q_max", q.maxCoeff()},
+      {"k_min", k.minCoeff()},        {"k_max", k.maxCoeff()},
+      {"lipschitz_c", lipschitz_c},   {"nu", nu},
+      {"norm_G", norm_G},             {"mu", mu},
+      {"mu_paper", mu_paper},         {"rho_G", spectral_radius(G)},
+      {"rho_theta", spectral_radius(theta_map)},
+      {"alpha_min", alpha(mu)},       {"alpha_min_paper_mu", alpha(mu_paper)}};
+  for (const auto& [key, value] : expected) {
+    ASSERT_TRUE(c.at(key).is_number()) << key;
+    EXPECT_NEAR(c.at(key).get<double>(), value, 1e-12 * std::max(1.0, std::abs(value))) << key;
   }
+  // The closed forms of docs/math.md 8.2 for the paper's numbers.
   EXPECT_NEAR(c.at("rho_G").get<double>(), 1.0, 1e-12);
   EXPECT_NEAR(c.at("rho_theta").get<double>(), 3.0 / 7.0, 1e-12);
   EXPECT_NEAR(c.at("sigma_max_phi_a").get<double>(), 0.5, 1e-15);
-  // docs/math.md 8.2 with the searched c (within 1 % of 0.1): alpha_min ~ 4665.
-  EXPECT_NEAR(c.at("alpha_min").get<double>(), 4665.1, 0.02 * 4665.1);
+  EXPECT_NEAR(c.at("sigma_min_phi_a").get<double>(), 0.5, 1e-15);
+  EXPECT_NEAR(c.at("k_max").get<double>(), 10.0, 1e-13);
+  EXPECT_NEAR(c.at("q_min").get<double>(), 0.1, 1e-15);
+  // The searched c is a lower estimate of the analytic c = dt v_max = 0.1 (D21), within 1 %.
+  EXPECT_LE(lipschitz_c, 0.1 * (1 + 1e-12));
+  EXPECT_GE(lipschitz_c, 0.099);
+  // alpha_min with the analytic c: 0.30625 (10 + 100 mu^2 / 0.01), mu = ||G|| + 0.1 = 1.23382
+  // (||G||^2 = (1.41 + sqrt(1.41^2 - 0.64)) / 2): 4665.1. d alpha / dc = 0.30625 * 2e4 mu = 7557,
+  // so c within 0.001 of 0.1 moves alpha_min by at most 7.6 = 0.16 % of it; 0.3 % holds that.
+  const double analytic_mu = std::sqrt((1.41 + std::sqrt(1.41 * 1.41 - 0.64)) / 2.0) + 0.1;
+  const double analytic_alpha = 0.30625 * (10.0 + 100.0 * analytic_mu * analytic_mu / 0.01);
+  EXPECT_NEAR(analytic_alpha, 4665.1, 0.1);
+  EXPECT_NEAR(c.at("alpha_min").get<double>(), analytic_alpha, 0.003 * analytic_alpha);
+  EXPECT_LE(c.at("alpha_min").get<double>(), analytic_alpha * (1 + 1e-12));  // c below the analytic one
   EXPECT_FALSE(c.at("g_contracts").get<bool>());
   EXPECT_TRUE(c.at("theta_contracts").get<bool>());
   EXPECT_THAT(c.at("reason").get<std::string>(), HasSubstr("rho(G)"));
@@ -344,8 +397,36 @@ TEST(VerificationReport, FloatGainsAreCheckedAsTheFirmwareHoldsThem) {
   ASSERT_TRUE(r.lmi.has_value());
   EXPECT_GT(lmi27_formation_error_bound(sys, held.K, held.L, r.lmi->constants, held.L_error),
             lmi27_formation_error_bound(sys, held.K, held.L, r.lmi->constants));
-  EXPECT_DOUBLE_EQ(r.lmi->certificate.formation_error_bound,
-                   lmi27_formation_error_bound(sys, held.K, held.L, r.lmi->constants, held.L_error));
+  // The certificate's formation bound covers the real error: M as verify formed it (from L_eff)
+  // against the exact M(K, L_true = (K M_f)^T, constants) of (27), formed here in long double.
+  using MatrixLD = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  const LmiConstants& k = r.lmi->constants;
+  const long double c1 = static_cast<long double>(k.nu) + static_cast<long double>(k.epsilon1) * k.rho +
+                         static_cast<long double>(k.epsilon2) * k.beta;
+  const long double c2 = (static_cast<long double>(k.eta) * k.epsilon2 - k.epsilon1) / 2;
+  const long double c4 = -static_cast<long double>(k.epsilon2);
+  const Eigen::Index p = sys.Aa.rows();
+  const MatrixLD K_ld = held.K.cast<long double>(), I_ld = MatrixLD::Identity(p, p);
+  const MatrixLD P_ld = K_ld * sys.Aa.cast<long double>() - exact.transpose() * sys.Ca.cast<long double>();
+  MatrixLD M_exact = MatrixLD::Zero(3 * p, 3 * p);
+  M_exact.block(0, 0, p, p) = -K_ld + c1 * I_ld;
+  M_exact.block(0, p, p, p) = P_ld.transpose() + c2 * I_ld;
+  M_exact.block(0, 2 * p, p, p) = P_ld.transpose();
+  M_exact.block(p, 0, p, p) = P_ld + c2 * I_ld;
+  M_exact.block(p, p, p, p) = K_ld + c4 * I_ld;
+  M_exact.block(2 * p, 0, p, p) = P_ld;
+  M_exact.block(2 * p, 2 * p, p, p) = -K_ld;
+  const Eigen::MatrixXd M_formed = assemble_lmi27(sys, held.K, held.L, k);
+  const Eigen::MatrixXd difference = (M_formed.cast<long double>() - M_exact).cast<double>();
+  const double actual_error = Eigen::JacobiSVD<Eigen::MatrixXd>(difference).singularValues()(0);
+  const double bound = r.lmi->certificate.formation_error_bound;
+  EXPECT_GT(actual_error, 0.0) << "the test needs an L_eff that differs from L_true";
+  EXPECT_LE(actual_error, bound);
+  // A rounding bound, not a vacuous one: a few hundred units of rounding of ||M||.
+  EXPECT_LE(bound, 1e-13 * M_formed.norm()) << actual_error;
+  // and tau is the sum of the three bounds it is documented to be.
+  const NegativeDefiniteCertificate& cert = r.lmi->certificate;
+  EXPECT_DOUBLE_EQ(cert.tau, bound + cert.factorization_error_bound + cert.eigenvalue_error_bound);
   // The double check certifies the double-derived correction gain the same way.
   const HeldGains as_double = gains_as_held(f.model, f.gains, ScalarType::kDouble);
   EXPECT_EQ(as_double.correction_gain, om.correction_gain);
