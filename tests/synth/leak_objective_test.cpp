@@ -64,10 +64,19 @@ TEST_F(Objectives, BothAreCertifiedAndReportBothNumbers) {
   EXPECT_GT(margin_->margin_optimal->max_leak, 0.05);
 }
 
-TEST_F(Objectives, LeakObjectiveNeverLeaksMoreThanTheMarginObjective) {
-  EXPECT_LE(leak_->leak_optimal->max_leak, margin_->margin_optimal->max_leak);
-  // Measured on the written records by the runtime observer itself (verify's simulated leak).
-  EXPECT_LE(largest_simulated_leak(*leak_), largest_simulated_leak(*margin_) + verify::kLeakAgreementTolerance);
+TEST_F(Objectives, LeakObjectiveLeaksClearlyLessThanTheMarginObjective) {
+  // The margin design's leak, measured on its written record by the runtime observer itself
+  // (verify's simulated leak, not synth's projector): the reference the leak design must beat.
+  const double margin_leak = largest_simulated_leak(*margin_);
+  ASSERT_GT(margin_leak, 0.05);
+  EXPECT_NEAR(margin_leak, margin_->margin_optimal->max_leak, verify::kLeakAgreementTolerance);
+  // Not merely no worse than its start: at min_margin = half the certified margin the full search
+  // takes the leak from 0.233 to 0.133 (docs/synth.md, 43 % less) and these 300 COBYLA steps to
+  // 0.160 (31 % less, measured on 887811a). A fifth off is the bound: a search that does its job with
+  // this budget meets it with a third of the measured reduction to spare (COBYLA's path may differ
+  // by platform), while one that stays at, or near, its start fails it.
+  EXPECT_LE(leak_->leak_optimal->max_leak, 0.8 * margin_leak);
+  EXPECT_LE(largest_simulated_leak(*leak_), 0.8 * margin_leak);
   EXPECT_NEAR(largest_simulated_leak(*leak_), leak_->leak_optimal->max_leak, verify::kLeakAgreementTolerance);
 }
 
