@@ -217,13 +217,6 @@ TEST(SolverAgreement, IpoptAgreesWithCsdpAndItsPointsAreCertified) {
   EXPECT_EQ(certified, feasible);
 }
 
-// NLopt's known shortfall, reported to the owner of synth/src/nlopt_solver.cpp: each stage ends
-// when an L-BFGS step changes the soft-min by less than 1e-3 / s (ftol_abs), which on an
-// ill-conditioned instance can happen far from the stage's optimum. This instance is feasible
-// (CSDP and Ipopt: t = 3.6e-4 k_max) and NLopt stops at a negative margin. Not asserted while the
-// report is open; the test says so when NLopt agrees again.
-bool known_nlopt_shortfall(const Instance& in) { return in.generated.label == "random_20240611_46"; }
-
 TEST(SolverAgreement, NloptAgreesWithIpoptOnFeasibility) {
   const std::vector<const Instance*> subset = instances(kNloptMaxP);
   int compared = 0, outside_box = 0;
@@ -247,11 +240,6 @@ TEST(SolverAgreement, NloptAgreesWithIpoptOnFeasibility) {
       continue;
     }
     const bool agrees = (nlopt.margin > 0) == (ipopt.margin > 0);
-    if (known_nlopt_shortfall(in)) {
-      std::cout << "[ known    ] " << in.generated.label << ": t_ipopt " << ipopt.margin << ", t_nlopt " << nlopt.margin
-                << (agrees ? " (agrees now: drop it from known_nlopt_shortfall)" : " (still short)") << '\n';
-      continue;
-    }
     EXPECT_TRUE(agrees) << "t_ipopt " << ipopt.margin << ", t_nlopt " << nlopt.margin << " (" << nlopt.solver_status
                         << ")";
     // A positive soft-min keeps NLopt's K inside the box, so its point is feasible for the same
