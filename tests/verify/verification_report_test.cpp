@@ -408,14 +408,14 @@ TEST(VerificationReport, FloatGainsAreCheckedAsTheFirmwareHoldsThem) {
   const Eigen::Index p = sys.Aa.rows();
   const MatrixLD K_ld = held.K.cast<long double>(), I_ld = MatrixLD::Identity(p, p);
   const MatrixLD P_ld = K_ld * sys.Aa.cast<long double>() - exact.transpose() * sys.Ca.cast<long double>();
-  MatrixLD M_exact = MatrixLD::Zero(3 * p, 3 * p);
-  M_exact.block(0, 0, p, p) = -K_ld + c1 * I_ld;
-  M_exact.block(0, p, p, p) = P_ld.transpose() + c2 * I_ld;
-  M_exact.block(0, 2 * p, p, p) = P_ld.transpose();
-  M_exact.block(p, 0, p, p) = P_ld + c2 * I_ld;
-  M_exact.block(p, p, p, p) = K_ld + c4 * I_ld;
-  M_exact.block(2 * p, 0, p, p) = P_ld;
-  M_exact.block(2 * p, 2 * p, p, p) = -K_ld;
+  const MatrixLD Z_ld = MatrixLD::Zero(p, p);
+  const MatrixLD blocks[3][3] = {{-K_ld + c1 * I_ld, P_ld.transpose() + c2 * I_ld, P_ld.transpose()},
+                                 {P_ld + c2 * I_ld, K_ld + c4 * I_ld, Z_ld},
+                                 {P_ld, Z_ld, -K_ld}};
+  MatrixLD M_exact(3 * p, 3 * p);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) M_exact.block(i * p, j * p, p, p) = blocks[i][j];
+  }
   const Eigen::MatrixXd M_formed = assemble_lmi27(sys, held.K, held.L, k);
   const Eigen::MatrixXd difference = (M_formed.cast<long double>() - M_exact).cast<double>();
   const double actual_error = Eigen::JacobiSVD<Eigen::MatrixXd>(difference).singularValues()(0);
