@@ -186,6 +186,54 @@ void CampaignRunOptions::validate(int campaign_runs) const {
   }
 }
 
+namespace {
+
+/// The row of one finished run: its setup and the metrics a campaign summarizes.
+RunRecord record_of(const RunSetup& setup, const models::Scenario& scenario, const sim::SimulationMetrics& m) {
+  RunRecord r;
+  r.setup = setup;
+  r.rmse_d = m.rmse_d;
+  r.rmse_psi = m.rmse_psi;
+  double sum = 0;
+  for (double value : m.rmse_theta) sum += value * value;  // RMS of |theta~| = sqrt(sum of per-channel MS)
+  r.rmse_theta = std::sqrt(sum);
+  r.max_abs_d_after_onset = m.max_abs_d_after_onset;
+  r.alarm_delay_s = m.alarm_delay_s;
+  r.first_false_alarm_s = m.first_false_alarm_s;
+  r.chi_square_delay_s = m.chi_square_delay_s;
+  r.chi_square_first_false_alarm_s = m.chi_square_first_false_alarm_s;
+  const double watched = std::min(setup.attack_start.value_or(scenario.duration), (m.steps - 1) * scenario.model.dt);
+  r.exposure_s = m.first_false_alarm_s ? *m.first_false_alarm_s : watched;
+  r.rejected_steps = m.measurement_rejected_steps;
+  r.steps = m.steps;
+  return r;
+}
+
+/// The exception in flight, rethrown as the same kind with the failing run named, so that it can
+/// be rerun alone (--runs, or its row's seed). Call only inside a catch block.
+std::exception_ptr named_failure(const models::Campaign& campaign, int index, const std::optional<std::uint64_t>& seed) {
+  const std::string run = "run " + std::to_string(index) + (seed ? " (seed " + std::to_string(*seed) + ")" : "");
+  std::exception_ptr named;
+  try {
+    throw;
+  } catch (const common::InputError& e) {
+    named = std::make_exception_ptr(common::InputError(campaign.source.string(), run, e.what()));
+  } catch (const common::NumericalError& e) {
+    named = std::make_exception_ptr(common::NumericalError(campaign.source.string() + ": " + run + ": " + e.what()));
+  } catch (const common::InternalError& e) {
+    named = std::make_exception_ptr(common::InternalError(campaign.source.string() + ": " + run + ": " + e.what()));
+  } catch (const std::bad_alloc&) {
+    named = std::current_exception();
+  } catch (const std::exception& e) {
+    named = std::make_exception_ptr(std::runtime_error(campaign.source.string() + ": " + run + ": " + e.what()));
+  } catch (...) {
+    named = std::make_exception_ptr(std::runtime_error(campaign.source.string() + ": " + run + ": unknown error"));
+  }
+  return named;
+}
+
+}  // namespace
+
 std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const models::GainsRecord& gains,
                                     const std::vector<int>& indices, int jobs,
                                     const std::function<void(int, int)>& progress,
@@ -228,43 +276,10 @@ std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const mode
           if (q == setup.q) run_gains = &record;
         }
         sim::SimulationResult result = sim::simulate(scenario, *run_gains, options);
-        const sim::SimulationMetrics& m = result.metrics;
-        RunRecord& r = records[static_cast<std::size_t>(slot)];
-        r.setup = setup;
-        r.rmse_d = m.rmse_d;
-        r.rmse_psi = m.rmse_psi;
-        double sum = 0;
-        for (double value : m.rmse_theta) sum += value * value;  // RMS of |theta~| = sqrt(sum of per-channel MS)
-        r.rmse_theta = std::sqrt(sum);
-        r.max_abs_d_after_onset = m.max_abs_d_after_onset;
-        r.alarm_delay_s = m.alarm_delay_s;
-        r.first_false_alarm_s = m.first_false_alarm_s;
-        r.chi_square_delay_s = m.chi_square_delay_s;
-        r.chi_square_first_false_alarm_s = m.chi_square_first_false_alarm_s;
-        const double watched = std::min(setup.attack_start.value_or(scenario.duration), (m.steps - 1) * scenario.model.dt);
-        r.exposure_s = m.first_false_alarm_s ? *m.first_false_alarm_s : watched;
-        r.rejected_steps = m.measurement_rejected_steps;
-        r.steps = m.steps;
+        records[static_cast<std::size_t>(slot)] = record_of(setup, scenario, result.metrics);
         if (traces) (*traces)[static_cast<std::size_t>(slot)] = std::move(result.trace);
       } catch (...) {
-        // The failing run, named so that it can be rerun alone (--runs, or its row's seed).
-        const std::string run = "run " + std::to_string(index) + (seed ? " (seed " + std::to_string(*seed) + ")" : "");
-        std::exception_ptr named;
-        try {
-          throw;
-        } catch (const common::InputError& e) {
-          named = std::make_exception_ptr(common::InputError(campaign.source.string(), run, e.what()));
-        } catch (const common::NumericalError& e) {
-          named = std::make_exception_ptr(common::NumericalError(campaign.source.string() + ": " + run + ": " + e.what()));
-        } catch (const common::InternalError& e) {
-          named = std::make_exception_ptr(common::InternalError(campaign.source.string() + ": " + run + ": " + e.what()));
-        } catch (const std::bad_alloc&) {
-          named = std::current_exception();
-        } catch (const std::exception& e) {
-          named = std::make_exception_ptr(std::runtime_error(campaign.source.string() + ": " + run + ": " + e.what()));
-        } catch (...) {
-          named = std::make_exception_ptr(std::runtime_error(campaign.source.string() + ": " + run + ": unknown error"));
-        }
+        const std::exception_ptr named = named_failure(campaign, index, seed);
         std::lock_guard<std::mutex> lock(mutex);
         if (!error) error = named;
         failed = true;

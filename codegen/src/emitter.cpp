@@ -493,7 +493,7 @@ WrittenFiles write_emitted(const EmittedGains& emitted, const std::filesystem::p
   const bool existed = std::filesystem::exists(out_dir, ec);
   std::filesystem::create_directories(out_dir, ec);
   if (ec || !std::filesystem::is_directory(out_dir)) {
-    throw common::InputError(out_dir.string(), "--out",
+    throw common::InputError(out_dir.string(), "out_dir",
                      "expected a directory that exists or can be created, got " +
                          (ec ? ec.message() : std::string("not a directory")));
   }

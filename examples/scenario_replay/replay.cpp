@@ -111,6 +111,48 @@ bool read_csv(const char* file, Table& table, std::string& error) {
   return ok;
 }
 
+/// The columns of docs/simulation.md the replay reads.
+struct Columns {
+  int x[N], x_hat[N], y[M], theta[Q], waypoint_x, waypoint_y;
+};
+
+bool find_columns(const Table& run, const Table& waypoints, const char* run_file, const char* path_file, Columns& c,
+                  std::string& error) {
+  auto need = [&](const Table& table, const std::string& name, const char* file, int& index) {
+    index = table.column(name.c_str());
+    if (index < 0) error = std::string(file) + ": no column " + name;
+    return index >= 0;
+  };
+  const char* state_names[3] = {"x", "y", "phi"};
+  const char* estimate_names[3] = {"x_hat", "y_hat", "phi_hat"};
+  for (int i = 0; i < N; ++i) {
+    if (!need(run, state_names[i], run_file, c.x[i]) || !need(run, estimate_names[i], run_file, c.x_hat[i])) return false;
+  }
+  for (int i = 0; i < M; ++i) {
+    if (!need(run, "y" + std::to_string(i + 1), run_file, c.y[i])) return false;
+  }
+  for (int i = 0; i < Q; ++i) {
+    if (!need(run, "theta" + std::to_string(i + 1), run_file, c.theta[i])) return false;
+  }
+  return need(waypoints, "x", path_file, c.waypoint_x) && need(waypoints, "y", path_file, c.waypoint_y);
+}
+
+/// The replay's CSV (compared by tests/firmware/compare_replay.py): header, then one row per tick.
+void write_header(std::FILE* out) {
+  std::fprintf(out, "t,x,y,phi,x_hat,y_hat,phi_hat");
+  for (int i = 1; i <= Q; ++i) std::fprintf(out, ",theta%d_hat", i);
+  std::fprintf(out, ",d,d_fb,v,delta,alarm\n");
+}
+
+void write_row(std::FILE* out, double t, const rt::Vector<double, N>& x, const rt::Vector<Scalar, N>& x_hat,
+               const rt::Vector<Scalar, Q>& theta_hat, double true_d, const rt::TickResult<Scalar>& tick) {
+  std::fprintf(out, "%.17g,%.17g,%.17g,%.17g", t, x[0], x[1], x[2]);
+  for (int i = 0; i < N; ++i) std::fprintf(out, ",%.17g", static_cast<double>(x_hat[static_cast<std::size_t>(i)]));
+  for (int i = 0; i < Q; ++i) std::fprintf(out, ",%.17g", static_cast<double>(theta_hat[static_cast<std::size_t>(i)]));
+  std::fprintf(out, ",%.17g,%.17g,%.17g,%.17g,%d\n", true_d, static_cast<double>(tick.projection.d),
+               static_cast<double>(tick.command.v), static_cast<double>(tick.command.delta), tick.alarm ? 1 : 0);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -123,33 +165,16 @@ int main(int argc, char** argv) {
   std::string error;
   if (!read_csv(argv[1], run, error) || !read_csv(argv[2], waypoints, error)) return fail(error);
 
-  // Columns of docs/simulation.md.
-  auto need = [&](const Table& table, const std::string& name, const char* file, int& index) {
-    index = table.column(name.c_str());
-    if (index < 0) error = std::string(file) + ": no column " + name;
-    return index >= 0;
-  };
-  int c_x[N], c_xhat[N], c_y[M], c_theta[Q], c_wx, c_wy;
-  const char* state_names[3] = {"x", "y", "phi"};
-  const char* estimate_names[3] = {"x_hat", "y_hat", "phi_hat"};
-  for (int i = 0; i < N; ++i) {
-    if (!need(run, state_names[i], argv[1], c_x[i]) || !need(run, estimate_names[i], argv[1], c_xhat[i])) return fail(error);
-  }
-  for (int i = 0; i < M; ++i) {
-    if (!need(run, "y" + std::to_string(i + 1), argv[1], c_y[i])) return fail(error);
-  }
-  for (int i = 0; i < Q; ++i) {
-    if (!need(run, "theta" + std::to_string(i + 1), argv[1], c_theta[i])) return fail(error);
-  }
-  if (!need(waypoints, "x", argv[2], c_wx) || !need(waypoints, "y", argv[2], c_wy)) return fail(error);
+  Columns c;
+  if (!find_columns(run, waypoints, argv[1], argv[2], c, error)) return fail(error);
 
   const auto& plant_gains = vehicle::kGains<double>;   // the world: double
   const auto& gains = vehicle::kGains<Scalar>;         // the firmware: Scalar
   auto path = std::make_unique<rt::Path<Scalar, kPathCapacity>>(closed);
   auto true_path = std::make_unique<rt::Path<double, kPathCapacity>>(closed);
   for (const auto& row : waypoints.rows) {
-    if (!path->push_back(static_cast<Scalar>(row[c_wx]), static_cast<Scalar>(row[c_wy])) ||
-        !true_path->push_back(row[c_wx], row[c_wy])) {
+    if (!path->push_back(static_cast<Scalar>(row[c.waypoint_x]), static_cast<Scalar>(row[c.waypoint_y])) ||
+        !true_path->push_back(row[c.waypoint_x], row[c.waypoint_y])) {
       return fail(std::string(argv[2]) + ": expected at most " + std::to_string(kPathCapacity) + " finite waypoints");
     }
   }
@@ -163,7 +188,7 @@ int main(int argc, char** argv) {
     for (int i = 0; i < M; ++i) {
       double acc = 0;
       for (int j = 0; j < N; ++j) acc += plant_gains.C[i][j] * x[static_cast<std::size_t>(j)];
-      for (int j = 0; j < Q; ++j) acc += plant_gains.Phi[i][j] * row[static_cast<std::size_t>(c_theta[j])];
+      for (int j = 0; j < Q; ++j) acc += plant_gains.Phi[i][j] * row[static_cast<std::size_t>(c.theta[j])];
       y[static_cast<std::size_t>(i)] = acc;
     }
     return y;
@@ -174,13 +199,13 @@ int main(int argc, char** argv) {
   rt::Vector<Scalar, N> x_hat0{};
   rt::Vector<Scalar, M> w0{}, w_hat0{};
   for (int i = 0; i < N; ++i) {
-    x[static_cast<std::size_t>(i)] = first[static_cast<std::size_t>(c_x[i])];
-    x_hat0[static_cast<std::size_t>(i)] = static_cast<Scalar>(first[static_cast<std::size_t>(c_xhat[i])]);
+    x[static_cast<std::size_t>(i)] = first[static_cast<std::size_t>(c.x[i])];
+    x_hat0[static_cast<std::size_t>(i)] = static_cast<Scalar>(first[static_cast<std::size_t>(c.x_hat[i])]);
   }
   // Observer::initialize leaves w_0 = y_0, w^_0 = C x^_0, theta^_0 = 0: the same state, from the
   // run's own initial estimate (its prior is a scenario key, not a trajectory column).
   for (int i = 0; i < M; ++i) {
-    w0[static_cast<std::size_t>(i)] = static_cast<Scalar>(first[static_cast<std::size_t>(c_y[i])]);
+    w0[static_cast<std::size_t>(i)] = static_cast<Scalar>(first[static_cast<std::size_t>(c.y[i])]);
     Scalar acc = Scalar(0);
     for (int j = 0; j < N; ++j) acc += gains.C[i][j] * x_hat0[static_cast<std::size_t>(j)];
     w_hat0[static_cast<std::size_t>(i)] = acc;
@@ -191,9 +216,7 @@ int main(int argc, char** argv) {
 
   std::FILE* out = std::fopen(out_file, "w");
   if (!out) return fail(std::string(out_file) + ": cannot write");
-  std::fprintf(out, "t,x,y,phi,x_hat,y_hat,phi_hat");
-  for (int i = 1; i <= Q; ++i) std::fprintf(out, ",theta%d_hat", i);
-  std::fprintf(out, ",d,d_fb,v,delta,alarm\n");
+  write_header(out);
 
   const int t_column = run.column("t");
   rt::Vector<Scalar, 2> odometry{};  // over the interval that just elapsed; none before the first tick
@@ -201,12 +224,12 @@ int main(int argc, char** argv) {
     const std::vector<double>& row = run.rows[k];
     const rt::Vector<double, M> clean = noise_free(x, row);
     const rt::Vector<double, M> recorded_clean =
-        noise_free(rt::Vector<double, N>{row[static_cast<std::size_t>(c_x[0])], row[static_cast<std::size_t>(c_x[1])],
-                                         row[static_cast<std::size_t>(c_x[2])]},
+        noise_free(rt::Vector<double, N>{row[static_cast<std::size_t>(c.x[0])], row[static_cast<std::size_t>(c.x[1])],
+                                         row[static_cast<std::size_t>(c.x[2])]},
                    row);
     rt::Vector<Scalar, M> y{};
     for (int i = 0; i < M; ++i) {
-      const double noise = row[static_cast<std::size_t>(c_y[i])] - recorded_clean[static_cast<std::size_t>(i)];
+      const double noise = row[static_cast<std::size_t>(c.y[i])] - recorded_clean[static_cast<std::size_t>(i)];
       y[static_cast<std::size_t>(i)] = static_cast<Scalar>(clean[static_cast<std::size_t>(i)] + noise);
     }
     // The deferred observer step over [k-1, k] with y_{k-1} and the odometry, then the decision on x^_k.
@@ -223,11 +246,7 @@ int main(int argc, char** argv) {
       std::fclose(out);
       return fail("the plant left the finite range at row " + std::to_string(k + 1));
     }
-    std::fprintf(out, "%.17g,%.17g,%.17g,%.17g", row[static_cast<std::size_t>(t_column)], x[0], x[1], x[2]);
-    for (int i = 0; i < N; ++i) std::fprintf(out, ",%.17g", static_cast<double>(x_hat[static_cast<std::size_t>(i)]));
-    for (int i = 0; i < Q; ++i) std::fprintf(out, ",%.17g", static_cast<double>(theta_hat[static_cast<std::size_t>(i)]));
-    std::fprintf(out, ",%.17g,%.17g,%.17g,%.17g,%d\n", truth.d, static_cast<double>(tick.projection.d),
-                 static_cast<double>(tick.command.v), static_cast<double>(tick.command.delta), tick.alarm ? 1 : 0);
+    write_row(out, row[static_cast<std::size_t>(t_column)], x, x_hat, theta_hat, truth.d, tick);
     if (tick.follower == rt::StepStatus::kPathEnd) break;
     x = plant.step(x, {static_cast<double>(tick.command.v), static_cast<double>(tick.command.delta)});
     odometry = {tick.command.v, tick.command.delta};

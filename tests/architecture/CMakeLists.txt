@@ -4,3 +4,9 @@ add_test(NAME architecture_layers
   COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py" "${PROJECT_SOURCE_DIR}")
 add_test(NAME architecture_layers_check_catches_backward_arrows
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_layers_catches.sh" "${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py")
+
+# No function of the shipped code runs past 100 lines (docs/design.md, conventions).
+add_test(NAME architecture_function_length
+  COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/check_function_length.py" "${PROJECT_SOURCE_DIR}" 100)
+add_test(NAME architecture_function_length_check_catches_long_functions
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_function_length_catches.sh" "${CMAKE_CURRENT_SOURCE_DIR}/check_function_length.py")

@@ -81,8 +81,9 @@ def main() -> int:
         return 2
     root = pathlib.Path(sys.argv[1])
     limit = int(sys.argv[2]) if len(sys.argv) == 3 else 100
-    files = subprocess.run(["git", "-C", str(root), "ls-files", "*.cpp", "*.hpp", "*.h"],
-                           check=True, capture_output=True, text=True).stdout.split()
+    listed = subprocess.run(["git", "-C", str(root), "ls-files", "*.cpp", "*.hpp", "*.h"],
+                            capture_output=True, text=True)
+    files = listed.stdout.split() if listed.returncode == 0 else []
     if not files:  # not a git checkout (a source archive): scan the tree
         files = [str(p.relative_to(root)) for p in root.rglob("*") if p.suffix in (".cpp", ".hpp", ".h")]
     report = []

@@ -663,14 +663,14 @@ TEST(WriteEmitted, UnwritableDirectoryIsInputErrorAndLeavesNothing) {
     codegen::write_emitted(out, blocker);  // --out names a regular file
     ADD_FAILURE() << "no common::InputError";
   } catch (const common::InputError& e) {
-    EXPECT_EQ(e.key(), "--out");
+    EXPECT_EQ(e.key(), "out_dir");
     EXPECT_THAT(e.what(), HasSubstr("a_file"));
   }
   try {
     codegen::write_emitted(out, blocker / "sub");  // cannot be created
     ADD_FAILURE() << "no common::InputError";
   } catch (const common::InputError& e) {
-    EXPECT_EQ(e.key(), "--out");
+    EXPECT_EQ(e.key(), "out_dir");
   }
   EXPECT_EQ(listing(base), (std::vector<std::string>{"a_file"}));
   fs::remove_all(base);

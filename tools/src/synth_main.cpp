@@ -39,6 +39,7 @@ const spoofguard::tools::OptionFlags kOptionFlags{
     {"SynthesisOptions::accept_dead_reckoning", "--emit-dead-reckoning"},
     {"SynthesisOptions::trust_declared_constants", "--trust-declared-constants"},
     {"SynthesisOptions::out_dir", "--out"},
+    {"out_dir", "--out"},  // codegen::write_emitted names its out_dir argument
     {ss::kSdpaFileKey, "--export-sdpa"},
 };
 

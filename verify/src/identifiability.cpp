@@ -10,6 +10,7 @@
 
 #include "spoofguard/models/runtime_gains.hpp"
 #include "spoofguard/runtime/observer.hpp"
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/verify/detectability.hpp"
 #include "spoofguard/common/number_text.hpp"
 
@@ -143,7 +144,7 @@ VectorXd run_step_attack(const models::Model& model, const models::ObserverMatri
   for (int i = 0; i < N; ++i) x_hat[static_cast<std::size_t>(i)] = x(i);
   for (int i = 0; i < M; ++i) w[static_cast<std::size_t>(i)] = w_hat[static_cast<std::size_t>(i)] = cx(i);
   if (observer.set_state(x_hat, w, w_hat, theta_hat) != runtime::StepStatus::kOk) {
-    throw std::invalid_argument("simulated_leak: the runtime refused the gains (non-finite)");
+    throw common::NumericalError("simulated_leak: the runtime refused the gains (non-finite)");
   }
   VectorXd theta = VectorXd::Zero(Q);
   theta(channel) = amplitude;  // the step, from step 0 on
@@ -187,7 +188,7 @@ VectorXd step_attack_for_q(const models::Model& model, const models::ObserverMat
     case 1: return run_step_attack<M, 1>(model, matrices, point, channel, amplitude, max_steps, steps, settled);
     case 2: return run_step_attack<M, 2>(model, matrices, point, channel, amplitude, max_steps, steps, settled);
     case 3: return run_step_attack<M, 3>(model, matrices, point, channel, amplitude, max_steps, steps, settled);
-    default: throw std::invalid_argument("simulated_leak: the runtime is instantiated for q = 1..3 attack channels");
+    default: throw common::InternalError("verify/identifiability: simulated_leak: the runtime is instantiated for q = 1..3 attack channels");
   }
 }
 
@@ -219,7 +220,7 @@ Eigen::MatrixXd joint_error_matrix(const models::Model& model, const Eigen::Matr
   const int n = model.n(), m = model.m(), q = model.q();
   if (correction_gain.rows() != n + m || correction_gain.cols() != m || attack_gain.rows() != q ||
       attack_gain.cols() != n + m || f_jacobian.rows() != n || f_jacobian.cols() != n) {
-    throw std::invalid_argument("joint_error_matrix: expected M p x m, Phi_a^T Xi q x p, Df n x n");
+    throw common::InternalError("verify/identifiability: joint_error_matrix: expected M p x m, Phi_a^T Xi q x p, Df n x n");
   }
   const models::AugmentedSystem sys = models::augment(model);
   const MatrixXd M_x = correction_gain.topRows(n), M_w = correction_gain.bottomRows(m);
@@ -238,7 +239,7 @@ Eigen::MatrixXd joint_error_matrix(const models::Model& model, const Eigen::Matr
 
 ProjectorLeak projector_leak(const Eigen::MatrixXd& J, int n, int m, int q) {
   const Eigen::Index size = J.rows();
-  if (J.cols() != size || size != n + m + q) throw std::invalid_argument("projector_leak: J must be (n+m+q) square");
+  if (J.cols() != size || size != n + m + q) throw common::InternalError("verify/identifiability: projector_leak: J must be (n+m+q) square");
   ProjectorLeak out;
   const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
   const UnitCluster cluster = unit_cluster(lambda, J.norm());
@@ -278,9 +279,9 @@ ProjectorLeak projector_leak(const Eigen::MatrixXd& J, int n, int m, int q) {
 SimulatedLeak simulated_leak(const models::Model& model, const Eigen::MatrixXd& correction_gain,
                              const Eigen::MatrixXd& attack_gain, const IdentifiabilityOperatingPoint& point,
                              double amplitude, int max_steps) {
-  if (!(amplitude > 0) || max_steps < 1) throw std::invalid_argument("simulated_leak: expected amplitude > 0, max_steps >= 1");
+  if (!(amplitude > 0) || max_steps < 1) throw common::InternalError("verify/identifiability: simulated_leak: expected amplitude > 0, max_steps >= 1");
   if (model.kind != models::ModelKind::kCarLike || model.n() != 3) {
-    throw std::invalid_argument("simulated_leak: car_like models only (f known)");
+    throw common::InternalError("verify/identifiability: simulated_leak: car_like models only (f known)");
   }
   models::ObserverMatrices matrices;
   matrices.correction_gain = correction_gain;
@@ -295,7 +296,7 @@ SimulatedLeak simulated_leak(const models::Model& model, const Eigen::MatrixXd& 
       case 1: error = step_attack_for_q<1>(model, matrices, point, j, amplitude, max_steps, steps, settled); break;
       case 2: error = step_attack_for_q<2>(model, matrices, point, j, amplitude, max_steps, steps, settled); break;
       case 3: error = step_attack_for_q<3>(model, matrices, point, j, amplitude, max_steps, steps, settled); break;
-      default: throw std::invalid_argument("simulated_leak: the runtime is instantiated for m = 1..3 outputs");
+      default: throw common::InternalError("verify/identifiability: simulated_leak: the runtime is instantiated for m = 1..3 outputs");
     }
     const bool finite = error.allFinite() && error.norm() <= 1e6;  // error is per unit of attack
     out.leak.push_back(finite ? error.head(model.n()).norm() : std::numeric_limits<double>::infinity());
@@ -316,35 +317,9 @@ int unsettled_channel(const IdentifiabilityCheck& check) {
   return -1;
 }
 
-}  // namespace
-
-IdentifiabilityCheck check_identifiability(const models::Model& model, const Eigen::MatrixXd& correction_gain,
-                                           const Eigen::MatrixXd& attack_gain, int simulation_steps) {
-  IdentifiabilityCheck check;
-  check.leak_bound = model.verify.leak_bound;
-  check.agreement_tolerance = kLeakAgreementTolerance;
-  for (int j = 1; j <= model.q(); ++j) check.attack_names.push_back("theta" + std::to_string(j));
-  check.point = identifiability_operating_point(model);
-  const MatrixXd Df = nonlinearity_jacobian(model, check.point);
-  if (model.kind == models::ModelKind::kCarLike) {
-    check.linearization = "Delta f linearized at zero heading error on a straight drive (heading 0, v = v_max/2 = " +
-                          number_text(check.point.u(0)) +
-                          " m/s, no steering): its Jacobian is dt v (-sin phi, cos phi, 0) in the heading column "
-                          "only, so the position columns of J are exact";
-  } else {
-    check.linearization = "the linear part only (f of a generic model is unknown to spoofguard; Delta f omitted)";
-  }
-  const MatrixXd J = joint_error_matrix(model, correction_gain, attack_gain, Df);
-  const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
-  for (Eigen::Index i = 0; i < lambda.size(); ++i) check.eigenvalues.push_back(lambda(i));
-  std::sort(check.eigenvalues.begin(), check.eigenvalues.end(),
-            [](const std::complex<double>& a, const std::complex<double>& b) { return std::abs(a) > std::abs(b); });
-  check.rho_joint = check.eigenvalues.empty() ? 0.0 : std::abs(check.eigenvalues.front());
-
-  check.projector = projector_leak(J, model.n(), model.m(), model.q());
-  check.neutral_directions = eigenvalue_one_directions(model, J, check.projector.eigenvalue_one_multiplicity);
-  // The other eigenvalues on or outside the unit circle, with their eigenvectors (real part of the
-  // eigenvector scaled so that its largest entry is 1).
+// The eigenvalues of J on or outside the unit circle other than the eigenvalue-1 cluster, with
+// their eigenvectors (real part of the eigenvector scaled so that its largest entry is 1).
+void add_modes_outside_the_unit_disc(const models::Model& model, const MatrixXd& J, IdentifiabilityCheck& check) {
   const Eigen::EigenSolver<MatrixXd> eig(J, true);
   for (Eigen::Index i = 0; i < eig.eigenvalues().size(); ++i) {
     const std::complex<double> l = eig.eigenvalues()(i);
@@ -368,25 +343,10 @@ IdentifiabilityCheck check_identifiability(const models::Model& model, const Eig
     check.neutral_directions.push_back(std::move(d));
   }
 
-  const bool runtime_sizes = model.m() <= 3 && model.q() <= 3;  // the runtime instantiations simulated_leak has
-  if (model.kind == models::ModelKind::kCarLike && runtime_sizes) {
-    check.simulated =
-        simulated_leak(model, correction_gain, attack_gain, check.point, kLeakStepAmplitude, simulation_steps);
-    check.simulated_unit_step = simulated_leak(model, correction_gain, attack_gain, check.point, 1.0, simulation_steps);
-    for (int j = 0; j < model.q(); ++j) {
-      const double a = check.projector.leak[static_cast<std::size_t>(j)];
-      const double b = check.simulated->leak[static_cast<std::size_t>(j)];
-      const double gap = std::isfinite(a) && std::isfinite(b) ? std::abs(a - b) / std::max(1.0, a)
-                         : (std::isfinite(a) == std::isfinite(b) ? 0.0 : std::numeric_limits<double>::infinity());
-      check.max_disagreement = std::max(check.max_disagreement, gap);
-    }
-  } else if (model.kind == models::ModelKind::kCarLike) {
-    check.simulated_skipped = "not simulated: the runtime is instantiated here for at most 3 outputs and 3 attack "
-                              "channels (the projector leak is still computed)";
-  } else {
-    check.simulated_skipped = "not simulated: f of a generic model is unknown to spoofguard";
-  }
+}
 
+// The verdict of check 7 from the leaks, their agreement with the simulation and its settling.
+void decide_identifiability(IdentifiabilityCheck& check) {
   double worst = 0;
   std::size_t worst_channel = 0;
   for (std::size_t j = 0; j < check.projector.leak.size(); ++j) {
@@ -420,6 +380,57 @@ IdentifiabilityCheck check_identifiability(const models::Model& model, const Eig
                                                        number_text(check.agreement_tolerance)
                                                  : "; " + check.simulated_skipped);
   }
+}
+
+}  // namespace
+
+IdentifiabilityCheck check_identifiability(const models::Model& model, const Eigen::MatrixXd& correction_gain,
+                                           const Eigen::MatrixXd& attack_gain, int simulation_steps) {
+  IdentifiabilityCheck check;
+  check.leak_bound = model.verify.leak_bound;
+  check.agreement_tolerance = kLeakAgreementTolerance;
+  for (int j = 1; j <= model.q(); ++j) check.attack_names.push_back("theta" + std::to_string(j));
+  check.point = identifiability_operating_point(model);
+  const MatrixXd Df = nonlinearity_jacobian(model, check.point);
+  if (model.kind == models::ModelKind::kCarLike) {
+    check.linearization = "Delta f linearized at zero heading error on a straight drive (heading 0, v = v_max/2 = " +
+                          number_text(check.point.u(0)) +
+                          " m/s, no steering): its Jacobian is dt v (-sin phi, cos phi, 0) in the heading column "
+                          "only, so the position columns of J are exact";
+  } else {
+    check.linearization = "the linear part only (f of a generic model is unknown to spoofguard; Delta f omitted)";
+  }
+  const MatrixXd J = joint_error_matrix(model, correction_gain, attack_gain, Df);
+  const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) check.eigenvalues.push_back(lambda(i));
+  std::sort(check.eigenvalues.begin(), check.eigenvalues.end(),
+            [](const std::complex<double>& a, const std::complex<double>& b) { return std::abs(a) > std::abs(b); });
+  check.rho_joint = check.eigenvalues.empty() ? 0.0 : std::abs(check.eigenvalues.front());
+
+  check.projector = projector_leak(J, model.n(), model.m(), model.q());
+  check.neutral_directions = eigenvalue_one_directions(model, J, check.projector.eigenvalue_one_multiplicity);
+  add_modes_outside_the_unit_disc(model, J, check);
+
+  const bool runtime_sizes = model.m() <= 3 && model.q() <= 3;  // the runtime instantiations simulated_leak has
+  if (model.kind == models::ModelKind::kCarLike && runtime_sizes) {
+    check.simulated =
+        simulated_leak(model, correction_gain, attack_gain, check.point, kLeakStepAmplitude, simulation_steps);
+    check.simulated_unit_step = simulated_leak(model, correction_gain, attack_gain, check.point, 1.0, simulation_steps);
+    for (int j = 0; j < model.q(); ++j) {
+      const double a = check.projector.leak[static_cast<std::size_t>(j)];
+      const double b = check.simulated->leak[static_cast<std::size_t>(j)];
+      const double gap = std::isfinite(a) && std::isfinite(b) ? std::abs(a - b) / std::max(1.0, a)
+                         : (std::isfinite(a) == std::isfinite(b) ? 0.0 : std::numeric_limits<double>::infinity());
+      check.max_disagreement = std::max(check.max_disagreement, gap);
+    }
+  } else if (model.kind == models::ModelKind::kCarLike) {
+    check.simulated_skipped = "not simulated: the runtime is instantiated here for at most 3 outputs and 3 attack "
+                              "channels (the projector leak is still computed)";
+  } else {
+    check.simulated_skipped = "not simulated: f of a generic model is unknown to spoofguard";
+  }
+
+  decide_identifiability(check);
   return check;
 }
 

@@ -289,6 +289,39 @@ std::string report_json(const VerificationReport& r) {
   return doc.dump(2) + "\n";
 }
 
+/// What the failures of the table mean, in sentences (one "  <check>: ..." line each).
+std::string report_explanations(const VerificationReport& r) {
+  std::ostringstream details;
+  for (const auto& problem : r.structure.problems) details << "  structure: " << problem << "\n";
+  if (r.lmi) {
+    const LmiCheck& l = *r.lmi;
+    details << "  lmi: constants rho " << fmt(l.constants.rho) << " (" << to_string(l.sources.rho) << "), beta "
+            << fmt(l.constants.beta) << " (" << to_string(l.sources.beta) << "), eta " << fmt(l.constants.eta)
+            << " (" << to_string(l.sources.eta) << "), epsilon1 " << fmt(l.constants.epsilon1) << " ("
+            << to_string(l.sources.epsilon1) << "), epsilon2 " << fmt(l.constants.epsilon2) << " ("
+            << to_string(l.sources.epsilon2) << "), nu " << fmt(l.constants.nu) << " (" << to_string(l.sources.nu)
+            << "); c1 = " << fmt(l.coefficients.c1) << "\n";
+    if (l.verdict == Verdict::kPass) {
+      details << "  lmi: M + tau I < 0 shown by a completed Cholesky factorization of -(M + tau I) ("
+              << (l.certificate.backend == CholeskyBackend::kCholmod ? "CHOLMOD" : "dense LLT")
+              << "): (27) holds despite rounding\n";
+    }
+  }
+  if (r.assumption3.verdict != Verdict::kPass) details << "  assumption3: " << r.assumption3.reason << "\n";
+  const DetectabilityCheck& d = *r.detectability;
+  for (const UndetectableMode& m : d.modes) details << "  detectability: " << m.description << "\n";
+  if (!d.modes.empty()) details << "  detectability: " << d.consequence << "\n";
+  if (r.alpha && r.alpha->verdict != Verdict::kPass) details << "  alpha: " << r.alpha->reason << "\n";
+  if (r.simulation) details << "  simulation: " << r.simulation->reason << "\n";
+  if (r.identifiability) {
+    details << "  identifiability: " << r.identifiability->reason << "\n";
+    for (const NeutralDirection& n : r.identifiability->neutral_directions) {
+      details << "  identifiability: " << n.description << "\n";
+    }
+  }
+  return details.str();
+}
+
 std::string report_table(const VerificationReport& r) {
   std::ostringstream out;
   out << "spoofguard-verify: model " << r.model_name << " (" << r.model_file.string() << "), gains "
@@ -365,35 +398,8 @@ std::string report_table(const VerificationReport& r) {
   }
   out << "\nverdict: " << to_string(r.verdict) << "\n";
 
-  // What the failures mean, in sentences.
-  std::ostringstream details;
-  for (const auto& problem : s.problems) details << "  structure: " << problem << "\n";
-  if (r.lmi) {
-    const LmiCheck& l = *r.lmi;
-    details << "  lmi: constants rho " << fmt(l.constants.rho) << " (" << to_string(l.sources.rho) << "), beta "
-            << fmt(l.constants.beta) << " (" << to_string(l.sources.beta) << "), eta " << fmt(l.constants.eta)
-            << " (" << to_string(l.sources.eta) << "), epsilon1 " << fmt(l.constants.epsilon1) << " ("
-            << to_string(l.sources.epsilon1) << "), epsilon2 " << fmt(l.constants.epsilon2) << " ("
-            << to_string(l.sources.epsilon2) << "), nu " << fmt(l.constants.nu) << " (" << to_string(l.sources.nu)
-            << "); c1 = " << fmt(l.coefficients.c1) << "\n";
-    if (l.verdict == Verdict::kPass) {
-      details << "  lmi: M + tau I < 0 shown by a completed Cholesky factorization of -(M + tau I) ("
-              << (l.certificate.backend == CholeskyBackend::kCholmod ? "CHOLMOD" : "dense LLT")
-              << "): (27) holds despite rounding\n";
-    }
-  }
-  if (a.verdict != Verdict::kPass) details << "  assumption3: " << a.reason << "\n";
-  for (const UndetectableMode& m : d.modes) details << "  detectability: " << m.description << "\n";
-  if (!d.modes.empty()) details << "  detectability: " << d.consequence << "\n";
-  if (r.alpha && r.alpha->verdict != Verdict::kPass) details << "  alpha: " << r.alpha->reason << "\n";
-  if (r.simulation) details << "  simulation: " << r.simulation->reason << "\n";
-  if (r.identifiability) {
-    details << "  identifiability: " << r.identifiability->reason << "\n";
-    for (const NeutralDirection& d : r.identifiability->neutral_directions) {
-      details << "  identifiability: " << d.description << "\n";
-    }
-  }
-  if (!details.str().empty()) out << "\n" << details.str();
+  const std::string explanations = report_explanations(r);
+  if (!explanations.empty()) out << "\n" << explanations;
   return out.str();
 }
 

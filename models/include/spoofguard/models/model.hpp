@@ -118,7 +118,7 @@ struct AugmentedSystem {
 AugmentedSystem augment(const Model& model);
 
 /// f of (7) for car_like: dt [v cos phi, v sin phi, v/l tan delta] (errata (6): v/l).
-/// u = [v, delta]. For kGeneric models f is unknown: throws std::logic_error.
+/// u = [v, delta]. For kGeneric models f is unknown: throws common::InternalError.
 Eigen::VectorXd nonlinearity(const Model& model, const Eigen::VectorXd& x, const Eigen::Vector2d& u);
 
 /// Matrices the runtime needs, derived from candidate gains K (p x p), L (m x p), Q (p x p):
