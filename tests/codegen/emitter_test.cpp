@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -316,7 +317,10 @@ TEST(Emitter, RejectsNamesThatAreNotUsableIdentifiers) {
   }
   Fixture f = fixture();
   f.model.name = "_lower_ok2";
-  EXPECT_NO_THROW(codegen::render_gains(f.model, f.K, f.L, f.Q, {}));
+  const codegen::EmittedGains usable = codegen::render_gains(f.model, f.K, f.L, f.Q, {});
+  EXPECT_EQ(usable.header_filename, "_lower_ok2_gains.hpp");
+  EXPECT_EQ(usable.record_filename, "_lower_ok2_gains.json");
+  EXPECT_THAT(usable.header_text, HasSubstr("namespace spoofguard::gains::_lower_ok2 {"));
 }
 
 TEST(Emitter, RejectsWrongGainShapes) {
@@ -618,7 +622,18 @@ TEST(EmitterSynthesis, RejectsUnknownSolverOrScalarAndUnusableNumbers) {
   EXPECT_THAT(numerical(s), HasSubstr("synthesis.rho: expected a finite number"));
   s = good;
   s.rho = -10.0;  // a constant may be negative (the paper's declared rho)
-  EXPECT_NO_THROW(codegen::render_gains(model, K, L, Q, {{}, {}, s}));
+  const codegen::EmittedGains negative_rho = codegen::render_gains(model, K, L, Q, {{}, {}, s});
+  const nlohmann::json record = nlohmann::json::parse(negative_rho.record_text);
+  std::vector<double> rhos;  // the record carries the constant as given, wherever its provenance holds it
+  const std::function<void(const nlohmann::json&)> collect = [&](const nlohmann::json& node) {
+    if (!node.is_object()) return;
+    for (const auto& item : node.items()) {
+      if (item.key() == "rho" && item.value().is_number()) rhos.push_back(item.value().get<double>());
+      collect(item.value());
+    }
+  };
+  collect(record);
+  EXPECT_EQ(rhos, std::vector<double>{-10.0}) << negative_rho.record_text;
 }
 
 // ---- atomic write ------------------------------------------------------------------------------
