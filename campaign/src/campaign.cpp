@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <cmath>
 #include <exception>
+#include <filesystem>
 #include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -222,6 +223,10 @@ std::exception_ptr named_failure(const models::Campaign& campaign, int index, co
     named = std::make_exception_ptr(common::NumericalError(campaign.source.string() + ": " + run + ": " + e.what()));
   } catch (const common::InternalError& e) {
     named = std::make_exception_ptr(common::InternalError(campaign.source.string() + ": " + run + ": " + e.what()));
+  } catch (const common::InvalidOption&) {  // the options are the caller's, not the run's
+    named = std::current_exception();
+  } catch (const std::filesystem::filesystem_error&) {  // the environment: keep its kind (exit 2)
+    named = std::current_exception();
   } catch (const std::bad_alloc&) {
     named = std::current_exception();
   } catch (const std::exception& e) {
@@ -293,8 +298,19 @@ std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const mode
   };
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const int threads = std::max(1, std::min(jobs > 0 ? jobs : static_cast<int>(cores), total));
-  std::vector<std::thread> pool;
-  for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
+  // Joins on every way out: a progress callback that throws, or a thread that fails to start after
+  // others did, must not destroy joinable threads (std::terminate, past the tools' error path).
+  struct JoiningPool {
+    std::vector<std::thread> threads;
+    std::atomic<bool>& stop;
+    ~JoiningPool() {
+      stop = true;
+      for (auto& thread : threads) {
+        if (thread.joinable()) thread.join();
+      }
+    }
+  } pool{{}, failed};
+  for (int i = 0; i < threads; ++i) pool.threads.emplace_back(worker);
   if (progress) progress(0, total);
   {
     std::unique_lock<std::mutex> lock(mutex);
@@ -310,7 +326,7 @@ std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const mode
       lock.lock();
     }
   }
-  for (auto& thread : pool) thread.join();
+  for (auto& thread : pool.threads) thread.join();
   if (error) std::rethrow_exception(error);
   return records;
 }

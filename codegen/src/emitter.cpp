@@ -66,7 +66,7 @@ void check_shapes(const models::Model& model, const Eigen::MatrixXd& K, const Ei
 // (the header is instantiated for float too: an out-of-range constant is ill-formed narrowing).
 void check_value(double v, const std::string& what) {
   if (!std::isfinite(v)) {
-    throw common::NumericalError(what + ": expected a finite number, got " + std::to_string(v));
+    throw common::NumericalError(what + ": expected a finite number, got " + common::text::exact(v));
   }
   if (std::fabs(v) > static_cast<double>(std::numeric_limits<float>::max())) {
     throw common::NumericalError(what + ": expected a value within the range of float (the header is "
@@ -194,7 +194,7 @@ void check_synthesis(const SynthesisProvenance& s) {
       throw common::NumericalError("synthesis." + what + ": expected a finite number" +
                            (positive ? std::string(" > 0") : std::string()) +
                            " (the record must read back through models::parse_gains_record), got " +
-                           std::to_string(v));
+                           common::text::exact(v));
     }
   };
   finite(s.epsilon1, "epsilon1", false);  // >= 0 is checked below: 0 is a valid S-procedure multiplier
@@ -202,7 +202,7 @@ void check_synthesis(const SynthesisProvenance& s) {
   for (const auto& [value, key] : {std::pair{s.epsilon1, "epsilon1"}, std::pair{s.epsilon2, "epsilon2"}}) {
     if (!(value >= 0)) {
       throw common::NumericalError(std::string("synthesis.") + key + ": expected a finite number >= 0, got " +
-                                   std::to_string(value));
+                                   common::text::exact(value));
     }
   }
   finite(s.nu, "nu", true);
@@ -213,7 +213,7 @@ void check_synthesis(const SynthesisProvenance& s) {
 
 // margin and alpha_min: 17 digits, or what they are when not finite (the record says null).
 std::string measured(double v) {
-  return std::isfinite(v) ? format_literal(v) : "not finite (" + std::to_string(v) + ")";
+  return std::isfinite(v) ? format_literal(v) : "not finite (" + common::text::exact(v) + ")";
 }
 ordered_json measured_json(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(); }
 
@@ -450,7 +450,7 @@ std::string synth_generator_string() {
 
 std::string format_literal(double value) {
   if (!std::isfinite(value)) {
-    throw common::NumericalError("format_literal: expected a finite number, got " + std::to_string(value));
+    throw common::NumericalError("format_literal: expected a finite number, got " + common::text::exact(value));
   }
   std::string text = common::text::exact(value);  // == "%.17g", any locale
   if (text.find_first_of(".e") == std::string::npos) text += ".0";

@@ -1,5 +1,6 @@
 #include "spoofguard/common/sha256.hpp"
 #include "spoofguard/common/input_file.hpp"
+#include "spoofguard/common/error.hpp"
 
 #include <openssl/evp.h>
 
@@ -16,7 +17,7 @@ std::string sha256_hex(std::string_view bytes) {
   if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1 ||
       EVP_DigestUpdate(ctx.get(), bytes.data(), bytes.size()) != 1 ||
       EVP_DigestFinal_ex(ctx.get(), digest, &length) != 1) {
-    throw std::runtime_error("sha256: OpenSSL EVP digest failed");
+    throw InternalError("common/sha256: OpenSSL EVP digest failed");
   }
   static const char kHex[] = "0123456789abcdef";
   std::string hex;

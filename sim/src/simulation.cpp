@@ -430,7 +430,7 @@ class ClosedLoop {
     if (status == runtime::StepStatus::kMeasurementNotFinite) {
       metrics_.add_rejected_measurement();
     } else if (status != runtime::StepStatus::kOk) {
-      throw common::NumericalError("observer step failed at t = " + std::to_string(t));
+      throw common::NumericalError("observer step failed at t = " + common::text::number(t, 6));
     }
   }
 
@@ -441,7 +441,7 @@ class ClosedLoop {
     runtime::PathProjection<double> truth;
     true_tracker_.reset();
     if (true_tracker_.project(x_(0), x_(1), x_(2), truth) != runtime::StepStatus::kOk) {
-      throw common::NumericalError("the true state left the finite range at t = " + std::to_string(t));
+      throw common::NumericalError("the true state left the finite range at t = " + common::text::number(t, 6));
     }
     return truth;
   }
@@ -467,7 +467,7 @@ class ClosedLoop {
     for (int i = 0; i < Q; ++i) theta_override[i] = theta_next(i);
     if (observer.set_state(observer.state_estimate(), observer.filter_state(), observer.filter_estimate(),
                            theta_override) != runtime::StepStatus::kOk) {
-      throw common::NumericalError("printed (22) gave a non-finite attack estimate at t = " + std::to_string(t));
+      throw common::NumericalError("printed (22) gave a non-finite attack estimate at t = " + common::text::number(t, 6));
     }
     w_true_ = w_true_next;
   }

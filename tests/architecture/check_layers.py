@@ -24,8 +24,8 @@ ALLOWED = {
 TARGET_AREA = {"tool_support": "tools", "paper_gains": "tools", "heading_gains": "tools"}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]spoofguard/(\w+)/', re.M)
 LINK = re.compile(r"target_link_libraries\(([^)]*)\)", re.S)
-TARGET = re.compile(r"spoofguard::(\w+)")
-SOLVER_TYPE = re.compile(r"\bIpopt::|\bnlopt::|\bcholmod_|\bnlopt_opt\b")
+TARGET = re.compile(r"\bspoofguard(?:::|_)(\w+)")
+SOLVER_TYPE = re.compile(r"\bIpopt::|\bnlopt::|\bcholmod_|\bnlopt_opt\b|#\s*include\s*[<\"](?:coin/|coin-or/)?(?:Ip\w+\.hpp|nlopt\.hpp?|cholmod\.h|suitesparse/)")
 
 
 def violations(root: pathlib.Path):
@@ -46,12 +46,13 @@ def violations(root: pathlib.Path):
             public = (folder / "include") in source.parents
             if public and SOLVER_TYPE.search(text):
                 found.append(f"{source.relative_to(root)}: a solver type in a public header")
-        cmake = folder / "CMakeLists.txt"
-        if cmake.is_file():
+        for cmake in sorted(folder.rglob("CMakeLists.txt")):
             for args in LINK.findall(cmake.read_text(encoding="utf-8")):
                 for target in TARGET.findall(args):
                     used_area = TARGET_AREA.get(target, target)
-                    if used_area in ALLOWED and used_area not in allowed:
+                    if used_area not in ALLOWED:
+                        found.append(f"{cmake.relative_to(root)}: links spoofguard {target}, a target of no known area")
+                    elif used_area not in allowed:
                         found.append(f"{cmake.relative_to(root)}: links spoofguard::{target} ({area} may use {', '.join(sorted(allowed))})")
     return found
 

@@ -25,4 +25,7 @@ make_tree; echo '#include <spoofguard/synth/synthesis.hpp>' > "$tmp/tree/verify/
 make_tree; echo 'target_link_libraries(y PRIVATE spoofguard::campaign)' >> "$tmp/tree/sim/CMakeLists.txt"; expect 1 "sim links campaign"
 make_tree; echo 'target_link_libraries(z PUBLIC spoofguard::heading_gains)' > "$tmp/tree/sim/CMakeLists.txt"; expect 1 "sim links a generated-gains target of tools"
 make_tree; echo 'Ipopt::TNLP* p;' > "$tmp/tree/synth/include/spoofguard/synth/x.hpp"; expect 1 "a solver type in a public header"
+make_tree; mkdir -p "$tmp/tree/models/sub"; echo 'target_link_libraries(w PRIVATE spoofguard_verify)' > "$tmp/tree/models/sub/CMakeLists.txt"; expect 1 "a nested CMakeLists links verify by its plain target name"
+make_tree; echo 'target_link_libraries(v PRIVATE spoofguard::nowhere)' >> "$tmp/tree/sim/CMakeLists.txt"; expect 1 "a link to a target of no known area"
+make_tree; echo '#include <nlopt.hpp>' > "$tmp/tree/verify/include/spoofguard/verify/y.hpp"; expect 1 "a solver header in a public header"
 make_tree; rm -rf "$tmp/tree/codegen"; expect 1 "an area missing"

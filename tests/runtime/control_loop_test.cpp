@@ -248,6 +248,80 @@ TEST(ControlLoop, DecideOnAPoseSteersByItAndAlarmsOnTheEstimate) {
   EXPECT_NEAR(loop.decide(pose).projection.d, 3.0, 1e-9) << "the pose is 3 m left of the first side";
 }
 
+TEST(ControlLoop, NonFiniteOdometryStepsOnTheCommandAndLosesNoInterval) {
+  // A wheel-encoder glitch at tick 40: the deferred step must still happen (with the command
+  // applied over that interval), or the estimate would fall one interval of motion behind for good.
+  const auto gains = paper_gains_by_hand<double>();
+  const auto path = square_path();
+  rt::ControlLoop<double, 3, 2, 2, kCapacity> glitch(gains, path), commanded(gains, path);
+  const rt::CarLikeDynamics<double> car(gains.dt, gains.vehicle.wheelbase);
+  std::array<double, 3> x{1.0, -2.0, 0.2};
+  ASSERT_EQ(glitch.start(measure(x, 0), x), rt::StepStatus::kOk);
+  ASSERT_EQ(commanded.start(measure(x, 0), x), rt::StepStatus::kOk);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::array<double, 2> previous_command{0.0, 0.0};
+  for (int k = 0; k < 80; ++k) {
+    const auto y = measure(x, k);
+    const std::array<double, 2> odometry = k == 40 ? std::array<double, 2>{nan, 0.0} : previous_command;
+    const rt::TickResult<double> a = glitch.tick(y, odometry);
+    const rt::TickResult<double> b = commanded.tick(y, previous_command);
+    EXPECT_EQ(a.odometry_rejected, k == 40) << "step " << k;
+    EXPECT_FALSE(b.odometry_rejected);
+    ASSERT_EQ(a.observer, rt::StepStatus::kOk) << "step " << k;
+    ASSERT_EQ(glitch.observer().state_estimate(), commanded.observer().state_estimate()) << "step " << k;
+    ASSERT_EQ(a.command.v, b.command.v) << "step " << k;
+    previous_command = {a.command.v, a.command.delta};
+    x = car.step(x, previous_command);
+  }
+}
+
+TEST(ControlLoop, ObserveAndTheCommandedTickForgetTheKeptMeasurement) {
+  const auto gains = paper_gains_by_hand<double>();
+  const auto path = square_path();
+  const std::array<double, 3> x{1.0, -2.0, 0.0};
+  for (const bool by_commanded_tick : {false, true}) {
+    rt::ControlLoop<double, 3, 2, 2, kCapacity> loop(gains, path);
+    ASSERT_EQ(loop.start(measure(x, 0), x), rt::StepStatus::kOk);
+    const rt::TickResult<double> first = loop.tick(measure(x, 0), {0.0, 0.0});  // keeps y_0
+    if (by_commanded_tick) {
+      (void)loop.tick(measure(x, 1));
+    } else {
+      ASSERT_EQ(loop.observe(measure(x, 1), {first.command.v, first.command.delta}), rt::StepStatus::kOk);
+    }
+    const auto estimate = loop.observer().state_estimate();
+    // The kept y_0 is stale now: the next odometry tick has no elapsed interval of its own and only
+    // decides (a step with y_0 would move the estimate).
+    const rt::TickResult<double> next = loop.tick(measure(x, 2), {first.command.v, first.command.delta});
+    EXPECT_EQ(next.observer, rt::StepStatus::kOk);
+    EXPECT_EQ(loop.observer().state_estimate(), estimate) << (by_commanded_tick ? "tick(y)" : "observe");
+  }
+}
+
+TEST(ControlLoop, OdometryTickOnAPoseIsTheDeferredStepThenDecideOnThePose) {
+  const auto gains = paper_gains_by_hand<double>();
+  const auto path = square_path();
+  rt::ControlLoop<double, 3, 2, 2, kCapacity> loop(gains, path), by_hand(gains, path);
+  const rt::CarLikeDynamics<double> car(gains.dt, gains.vehicle.wheelbase);
+  std::array<double, 3> x{1.0, -2.0, 0.2};
+  ASSERT_EQ(loop.start(measure(x, 0), x), rt::StepStatus::kOk);
+  ASSERT_EQ(by_hand.start(measure(x, 0), x), rt::StepStatus::kOk);
+  std::array<double, 2> odometry{0.0, 0.0}, kept{};
+  for (int k = 0; k < 60; ++k) {
+    const auto y = measure(x, k);
+    const std::array<double, 3> pose{x[0] + 0.01, x[1] - 0.02, x[2]};  // a measured pose, not x^
+    const rt::TickResult<double> a = loop.tick(y, odometry, pose);
+    if (k > 0) ASSERT_EQ(by_hand.observe(kept, odometry), rt::StepStatus::kOk);
+    const rt::TickResult<double> b = by_hand.decide(pose);
+    kept = y;
+    ASSERT_EQ(a.command.v, b.command.v) << "step " << k;
+    ASSERT_EQ(a.command.delta, b.command.delta) << "step " << k;
+    ASSERT_EQ(a.projection.d, b.projection.d) << "step " << k;
+    ASSERT_EQ(loop.observer().state_estimate(), by_hand.observer().state_estimate()) << "step " << k;
+    odometry = {a.command.v * 1.01, a.command.delta + 0.001};  // measured, not commanded
+    x = car.step(x, {a.command.v, a.command.delta});
+  }
+}
+
 TEST(ControlLoop, BeforeStartItStopsAndSaysWhy) {
   const auto gains = paper_gains_by_hand<double>();
   const auto path = square_path();

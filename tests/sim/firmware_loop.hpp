@@ -84,11 +84,11 @@ FirmwareLog firmware_loop(const models::Scenario& s, const models::GainsRecord& 
   FirmwareLog log{names, std::vector<std::vector<double>>(names.size()), 0};
   const double nan = std::numeric_limits<double>::quiet_NaN();
   Eigen::VectorXd x = s.initial_state;
-  // The odometry of [k-1, k]. Before the first interval: never read by the odometry tick (NaN shows
-  // it), and for the lagged sequence the wheels at rest.
+  // The odometry of [k-1, k]. Before the first interval: never read by the odometry tick (a read
+  // NaN would be rejected, which ends the run with an empty log), and for the lagged sequence the
+  // wheels at rest.
   std::array<double, 2> odometry{nan, nan};
   if (timing == OdometryTiming::kLagged) odometry = {0.0, 0.0};
-  std::array<double, M> y_previous{};
   const int steps = static_cast<int>(std::floor(s.duration / model.dt + 1e-9)) + 1;
   for (int k = 0; k < steps; ++k) {
     const double t = k * model.dt;
@@ -113,18 +113,20 @@ FirmwareLog firmware_loop(const models::Scenario& s, const models::GainsRecord& 
       }
     }
     const bool observer_feedback = s.feedback == models::Feedback::kObserver;
+    std::array<double, 3> steering_pose{};  // measurement feedback: x + C^+ (y - C x)
+    if (!observer_feedback) {
+      const Eigen::VectorXd pose = x + c_plus * (y - model.C * x);
+      steering_pose = {pose(0), pose(1), pose(2)};
+    }
     rt::TickResult<double> tick;
-    if (timing == OdometryTiming::kInterval && observer_feedback) {
-      tick = loop.tick(y_k, odometry);  // the step over [k-1, k] with y_{k-1}, then decide on x^_k
+    if (timing == OdometryTiming::kInterval) {
+      // The firmware's odometry tick: the step over [k-1, k] with y_{k-1}, then decide on x^_k (or on
+      // the measured pose).
+      tick = observer_feedback ? loop.tick(y_k, odometry) : loop.tick(y_k, odometry, steering_pose);
+      const bool stepped = tick.observer == rt::StepStatus::kOk || tick.observer == rt::StepStatus::kMeasurementNotFinite;
+      if (!stepped || tick.odometry_rejected) return {};  // a failed step would go unseen in the log
     } else {
-      if (timing == OdometryTiming::kInterval && k > 0) loop.observe(y_previous, odometry);
-      if (observer_feedback) {
-        tick = loop.decide();
-      } else {
-        const Eigen::VectorXd pose = x + c_plus * (y - model.C * x);
-        tick = loop.decide({pose(0), pose(1), pose(2)});
-      }
-      y_previous = y_k;
+      tick = observer_feedback ? loop.decide() : loop.decide(steering_pose);
     }
 
     rt::PathProjection<double> truth;
@@ -144,7 +146,9 @@ FirmwareLog firmware_loop(const models::Scenario& s, const models::GainsRecord& 
       log.push(value);
     }
     log.end_row();
-    if (timing == OdometryTiming::kLagged) loop.observe(y_k, odometry);  // at once, with last interval's odometry
+    if (timing == OdometryTiming::kLagged && loop.observe(y_k, odometry) == rt::StepStatus::kInputNotFinite) {
+      return {};  // at once, with last interval's odometry
+    }
     if (tick.follower == rt::StepStatus::kPathEnd) break;
 
     const Eigen::Vector2d u(tick.command.v, tick.command.delta);

@@ -253,7 +253,7 @@ TEST(ErrorSimulationRoutes, RuntimeAgreesWithEigenOnAScenarioTrajectory) {
             kRouteTolerance);
 }
 
-TEST(ErrorSimulation, SizesTheRuntimeIsNotBuiltForAreNotCheckedNotACrash) {
+TEST(ErrorSimulation, SizesTheRuntimeIsNotBuiltForAreInconclusiveNotAPassNorACrash) {
   models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_paper.toml");
   model.C = MatrixXd::Zero(4, 3);  // four position sensors
   model.C << 1, 0, 0, 0, 1, 0, 1, 0, 0, 0, 1, 0;
@@ -266,7 +266,7 @@ TEST(ErrorSimulation, SizesTheRuntimeIsNotBuiltForAreNotCheckedNotACrash) {
   g.L = MatrixXd::Zero(4, 7);
   g.Q = MatrixXd::Identity(7, 7);
   const ErrorSimulationCheck c = check_error_simulation(model, g, {});
-  EXPECT_EQ(c.verdict, Verdict::kNotChecked);
+  EXPECT_EQ(c.verdict, Verdict::kInconclusive);  // blocks the overall pass (verification.cpp)
   EXPECT_THAT(c.reason, HasSubstr("m = 4, q = 1"));
   EXPECT_TRUE(c.results.empty());
 }

@@ -314,7 +314,7 @@ Objective maximize(const models::Model& model, const Layout& layout, Target targ
   std::mt19937_64 rng(options.seed + static_cast<unsigned>(target) * 7919u);
   for (int k = 0; k < random_starts; ++k) local_search(objective, random_free_point(layout, rng), local_budget);
   if (objective.best_full.empty()) {  // nothing usable was ever evaluated
-    throw std::runtime_error("assumption3: no finite value of the ratios was found for model '" + model.name + "'");
+    throw common::NumericalError("assumption3: no finite value of the ratios was found for model '" + model.name + "'");
   }
   return objective;
 }

@@ -13,7 +13,6 @@
 #include "spoofguard/models/runtime_gains.hpp"
 #include "spoofguard/runtime/observer.hpp"
 #include "spoofguard/sim/simulation.hpp"
-#include "spoofguard/common/number_text.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -388,10 +387,13 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const mo
     return check;
   }
   if (!runtime_observer_supports(model)) {
-    check.verdict = Verdict::kNotChecked;
-    check.reason = "not checked: runtime::Observer is instantiated for 1 to " + std::to_string(kMaxRuntimeSize) +
+    // Inconclusive, not "not checked": a car-like model's observer can run, this build just has not
+    // instantiated it, and gains must not pass verification without the evidence of the observer
+    // that ships.
+    check.verdict = Verdict::kInconclusive;
+    check.reason = "inconclusive: runtime::Observer is instantiated here for 1 to " + std::to_string(kMaxRuntimeSize) +
                    " outputs and attack channels, the model has m = " + std::to_string(model.m()) +
-                   ", q = " + std::to_string(model.q());
+                   ", q = " + std::to_string(model.q()) + ": the observer that would run was not simulated";
     return check;
   }
   require_held_shapes(model, held);

@@ -23,6 +23,10 @@ struct TickResult {
   StepStatus follower = StepStatus::kOk;  ///< PathFollower::step: kOk, kPathEnd (stop), or a safe command
   StepStatus observer = StepStatus::kOk;  ///< Observer::step of this tick: kOk, kMeasurementNotFinite (predicted only), ...
   bool alarm = false;                 ///< AttackAlarm on theta^_k
+  /// Odometry tick only: the odometry of the elapsed interval was not finite (a wheel-encoder
+  /// glitch), so the deferred step used the command applied over that interval instead; `observer`
+  /// is that step's status.
+  bool odometry_rejected = false;
 };
 
 /// Observer (21)/(22) + path follower (2), (15)-(16) + attack alarm, fed back through the estimate.
@@ -46,8 +50,9 @@ struct TickResult {
 ///                                  elapsed interval (decide only).
 ///
 /// A simulator calls decide(), moves the plant over [k, k+1], measures the odometry of that interval
-/// and calls observe(y_k, odometry): the numbers of the odometry tick. Gains and path must outlive
-/// the loop. No heap, no exceptions: every failure is a StepStatus in the TickResult.
+/// and calls observe(y_k, odometry): the numbers of the odometry tick. The gains are copied; the path
+/// must outlive the loop. No heap, no exceptions: every failure is a StepStatus in the TickResult.
+/// Use one kind of tick per run: tick(y) and observe() forget the measurement an odometry tick keeps.
 template <typename Scalar, int N, int M, int Q, std::size_t PathCapacity>
 class ControlLoop {
  public:
@@ -89,7 +94,10 @@ class ControlLoop {
   /// The second half: observer.step(y_k, input), input = what moved the vehicle over [k, k+1]
   /// (the command, or the odometry of that interval). y_k may hold NaN for a dropped sample: the
   /// observer then predicts only (kMeasurementNotFinite).
-  StepStatus observe(const OutputVector& y, const Input& input) noexcept { return observer_.step(y, input); }
+  StepStatus observe(const OutputVector& y, const Input& input) noexcept {
+    has_kept_measurement_ = false;  // stepped by hand: a kept y_{k-1} would be stale
+    return observer_.step(y, input);
+  }
 
   /// One tick with the commanded input as odometry: decide(), then observe(y_k, u_k). y_k may hold
   /// NaN for a dropped sample: the observer then predicts and the command still comes.
@@ -103,17 +111,16 @@ class ControlLoop {
   /// One tick with measured odometry over the interval that just elapsed (the class comment): the
   /// deferred observer step with the kept measurement, decide(), keep y. result.observer is the
   /// deferred step's status (kOk on the first tick after start(), which has no step).
+  /// A non-finite odometry loses no interval: the deferred step then uses the command applied over
+  /// it (result.odometry_rejected).
   TickResult<Scalar> tick(const OutputVector& y, const Input& odometry_over_elapsed_interval) noexcept {
-    StepStatus stepped = StepStatus::kOk;
-    if (observer_.initialized() && has_kept_measurement_) {
-      stepped = observe(kept_measurement_, odometry_over_elapsed_interval);
-    }
-    TickResult<Scalar> result = decide();
-    if (result.follower == StepStatus::kNotInitialized) return result;
-    result.observer = stepped;
-    kept_measurement_ = y;
-    has_kept_measurement_ = true;
-    return result;
+    return odometry_tick(y, odometry_over_elapsed_interval, nullptr);
+  }
+
+  /// The odometry tick steering by a pose the caller gives (measurement feedback), as decide(pose).
+  TickResult<Scalar> tick(const OutputVector& y, const Input& odometry_over_elapsed_interval,
+                          const StateVector& steering_pose) noexcept {
+    return odometry_tick(y, odometry_over_elapsed_interval, &steering_pose);
   }
 
   const ObserverType& observer() const noexcept { return observer_; }
@@ -122,6 +129,27 @@ class ControlLoop {
   const AttackAlarm<Scalar>& alarm() const noexcept { return alarm_; }
 
  private:
+  TickResult<Scalar> odometry_tick(const OutputVector& y, const Input& odometry,
+                                   const StateVector* steering_pose) noexcept {
+    StepStatus stepped = StepStatus::kOk;
+    bool rejected = false;
+    if (observer_.initialized() && has_kept_measurement_) {
+      stepped = observer_.step(kept_measurement_, odometry);
+      if (stepped == StepStatus::kInputNotFinite) {  // the state is unchanged: step on the command
+        rejected = true;
+        stepped = observer_.step(kept_measurement_, applied_command_);
+      }
+    }
+    TickResult<Scalar> result = steering_pose ? decide_on(*steering_pose) : decide();
+    if (result.follower == StepStatus::kNotInitialized) return result;
+    result.observer = stepped;
+    result.odometry_rejected = rejected;
+    kept_measurement_ = y;
+    applied_command_ = Input{result.command.v, result.command.delta};
+    has_kept_measurement_ = true;
+    return result;
+  }
+
   TickResult<Scalar> decide_on(const StateVector& steering_pose) noexcept {
     TickResult<Scalar> result;
     if (!observer_.initialized()) {
@@ -139,6 +167,7 @@ class ControlLoop {
   PathFollower<Scalar, PathCapacity> follower_;
   AttackAlarm<Scalar> alarm_;
   OutputVector kept_measurement_{};  ///< y_{k-1} for the deferred step of the odometry tick (NaN: dropped)
+  Input applied_command_{};          ///< u_{k-1}, the command over the elapsed interval (odometry fallback)
   bool has_kept_measurement_ = false;
 };
 
