@@ -310,7 +310,9 @@ TEST(ControlLoop, OdometryTickOnAPoseIsTheDeferredStepThenDecideOnThePose) {
     const auto y = measure(x, k);
     const std::array<double, 3> pose{x[0] + 0.01, x[1] - 0.02, x[2]};  // a measured pose, not x^
     const rt::TickResult<double> a = loop.tick(y, odometry, pose);
-    if (k > 0) ASSERT_EQ(by_hand.observe(kept, odometry), rt::StepStatus::kOk);
+    if (k > 0) {
+      ASSERT_EQ(by_hand.observe(kept, odometry), rt::StepStatus::kOk);
+    }
     const rt::TickResult<double> b = by_hand.decide(pose);
     kept = y;
     ASSERT_EQ(a.command.v, b.command.v) << "step " << k;
