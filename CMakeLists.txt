@@ -26,6 +26,7 @@ endif()
 
 include(SpoofguardWarnings)
 include(SpoofguardGenerateGains)
+include(SpoofguardArea)
 
 find_package(Eigen3 3.4 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)

@@ -1,6 +1,7 @@
 # verify: the checks only: (27) and its certificate, Assumption 3, detectability, alpha (32),
 # the simulation evidence on runtime::Observer, identifiability.
-add_library(spoofguard_verify
+spoofguard_add_area(verify
+  SOURCES
   src/lmi.cpp
   src/negative_definite.cpp
   src/cholmod_cholesky.cpp
@@ -13,14 +14,7 @@ add_library(spoofguard_verify
   src/identifiability.cpp
   src/verification.cpp
   src/verification_report.cpp
-)
-add_library(spoofguard::verify ALIAS spoofguard_verify)
-target_compile_features(spoofguard_verify PUBLIC cxx_std_17)
-target_include_directories(spoofguard_verify PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(spoofguard_verify
   PUBLIC spoofguard::sim spoofguard::models spoofguard::runtime spoofguard::common Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json NLopt::nlopt CHOLMOD::CHOLMOD)
-spoofguard_warnings(spoofguard_verify)
+  PRIVATE nlohmann_json::nlohmann_json NLopt::nlopt CHOLMOD::CHOLMOD
+)
 

@@ -23,7 +23,7 @@ ALLOWED = {
 # CMake targets (spoofguard::<name>) that belong to an area without carrying its name.
 TARGET_AREA = {"tool_support": "tools", "paper_gains": "tools", "heading_gains": "tools"}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]spoofguard/(\w+)/', re.M)
-LINK = re.compile(r"target_link_libraries\(([^)]*)\)", re.S)
+LINK = re.compile(r"(?:target_link_libraries|spoofguard_add_area)\(([^)]*)\)", re.S)
 TARGET = re.compile(r"\bspoofguard(?:::|_)(\w+)")
 SOLVER_TYPE = re.compile(r"\bIpopt::|\bnlopt::|\bcholmod_|\bnlopt_opt\b|#\s*include\s*[<\"](?:coin/|coin-or/)?(?:Ip\w+\.hpp|nlopt\.hpp?|cholmod\.h|suitesparse/)")
 

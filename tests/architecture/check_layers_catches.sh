@@ -28,4 +28,5 @@ make_tree; echo 'Ipopt::TNLP* p;' > "$tmp/tree/synth/include/spoofguard/synth/x.
 make_tree; mkdir -p "$tmp/tree/models/sub"; echo 'target_link_libraries(w PRIVATE spoofguard_verify)' > "$tmp/tree/models/sub/CMakeLists.txt"; expect 1 "a nested CMakeLists links verify by its plain target name"
 make_tree; echo 'target_link_libraries(v PRIVATE spoofguard::nowhere)' >> "$tmp/tree/sim/CMakeLists.txt"; expect 1 "a link to a target of no known area"
 make_tree; echo '#include <nlopt.hpp>' > "$tmp/tree/verify/include/spoofguard/verify/y.hpp"; expect 1 "a solver header in a public header"
+make_tree; printf 'spoofguard_add_area(models\n  SOURCES src/a.cpp\n  PUBLIC spoofguard::sim)\n' > "$tmp/tree/models/CMakeLists.txt"; expect 1 "an area declared with spoofguard_add_area links sim"
 make_tree; rm -rf "$tmp/tree/codegen"; expect 1 "an area missing"
