@@ -22,3 +22,13 @@ target_compile_options(firmware PRIVATE -Os -Wall -Wextra -Werror
 target_link_options(firmware PRIVATE "-T${CMAKE_CURRENT_SOURCE_DIR}/stm32f4.ld"
   "-Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/firmware.map" -Wl,--print-memory-usage)
 target_link_libraries(firmware PRIVATE m)
+
+# The same build replaying a scenario on an emulated board (qemu-system-arm -M netduinoplus2,
+# semihosting): qemu_replay.cpp instead of main.cpp and firmware_loop.cpp, with the scenario's path.
+add_executable(qemu_replay qemu_replay.cpp semihosting.c startup.c)
+set_target_properties(qemu_replay PROPERTIES SUFFIX ".elf")
+target_link_libraries(qemu_replay PRIVATE vehicle_gains m)
+target_compile_options(qemu_replay PRIVATE -Os -Wall -Wextra -Werror
+  $<$<COMPILE_LANGUAGE:CXX>:-Wdouble-promotion -Wconversion -Wshadow>)
+target_link_options(qemu_replay PRIVATE "-T${CMAKE_CURRENT_SOURCE_DIR}/stm32f4.ld"
+  "-Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/qemu_replay.map")

@@ -1,9 +1,11 @@
 # The firmware path (docs/firmware.md): the installed package, the host example against it, the
-# runtime by add_subdirectory, the Cortex-M4 image and its checks, the float replay on ARM under
-# qemu-arm. Each test is one step of firmware_test.sh; the install runs once, as a fixture.
+# runtime by add_subdirectory, the Cortex-M4 image and its checks, the image replaying a scenario on
+# an emulated Cortex-M4F (qemu-system-arm), the float replay on ARM under qemu-arm. Each test is one
+# step of firmware_test.sh; the install runs once, as a fixture.
 find_program(SPOOFGUARD_BASH bash REQUIRED)
 set(_firmware_work "${CMAKE_CURRENT_BINARY_DIR}/work")
-set(_firmware_steps install host_app runtime_only cortex_m4 cortex_m4_violations replay_paper replay_heading)
+set(_firmware_steps install host_app runtime_only cortex_m4 cortex_m4_violations cortex_m4_qemu replay_paper
+                    replay_heading)
 foreach(step IN LISTS _firmware_steps)
   add_test(NAME firmware_${step}
            COMMAND "${SPOOFGUARD_BASH}" "${CMAKE_CURRENT_SOURCE_DIR}/firmware_test.sh" ${step}

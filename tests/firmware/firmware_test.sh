@@ -6,6 +6,10 @@
 # runtime_only  add_subdirectory(SOURCE_DIR) with SPOOFGUARD_RUNTIME_ONLY=ON: no solver looked for
 # cortex_m4     examples/cortex_m4 with arm-none-eabi: links; check_image.py (symbols, sizes, budgets)
 # cortex_m4_violations  check_image.py fails an image with heap, double math and a big state
+# cortex_m4_qemu  the Cortex-M4F image (examples/cortex_m4, qemu_replay.elf) on an emulated STM32F405
+#               (qemu-system-arm -M netduinoplus2), the heading scenario by semihosting: within the
+#               float tolerances of spoofguard-sim's run; instructions per tick by -icount, checked
+#               against an instruction trace of the first ticks; the cycle estimate against budgets
 # replay_paper  the paper's observer scenario: host double replay == spoofguard-sim; the float
 #               runtime on ARM (arm-linux-gnueabihf, qemu-arm) within the stated tolerances
 # replay_heading  the same with gains synthesized and certified for float; spoofguard-verify
@@ -124,6 +128,31 @@ case "$step" in
     # The tail-called function is on the step path (the traversal followed b.w).
     grep -qF "finish_in_double" "$dir/check.log" || { log "the tail call was not followed"; exit 1; }
     log "every violation reported"
+    ;;
+  cortex_m4_qemu)
+    dir="$work/cortex_m4_qemu"
+    configure_and_build "$dir" "$source/examples/cortex_m4" \
+      -DCMAKE_TOOLCHAIN_FILE="$source/examples/cortex_m4/arm-none-eabi.cmake"
+    scenario="$prefix/share/spoofguard/models/scenarios/heading_observer_feedback.toml"
+    record="$dir/generated/vehicle_gains/car_like_heading_gains.json"
+    "$prefix/bin/spoofguard-sim" "$scenario" --gains "$record" --out "$dir/sim" --quiet  # figures: path.csv
+    host="$source/tests/firmware/semihosted_replay.py"
+    # netduinoplus2's SysTick runs on the 168 MHz core clock; -icount shift=5 makes every instruction
+    # 2^5 ns of virtual time, so SysTick counts 168e6 * 32 / 1e9 = 5.376 per instruction.
+    emulate=(timeout 300 qemu-system-arm -M netduinoplus2 -nographic -monitor none -serial none
+             -semihosting-config enable=on,target=native -kernel "$dir/qemu_replay.elf")
+    python3 "$host" pack "$dir/sim/trajectory.csv" "$dir/sim/path.csv" closed "$dir/replay.in"
+    (cd "$dir" && "${emulate[@]}" -icount shift=5,align=off,sleep=off)
+    python3 "$host" unpack "$dir/replay.in" "$dir/replay.out" "$dir/replay.csv" --counts-per-instruction 5.376 \
+      --ticks "$dir/ticks.csv"
+    python3 "$source/tests/firmware/compare_replay.py" "$dir/sim/trajectory.csv" "$dir/replay.csv" \
+      "${float_tolerances[@]}" --label "Cortex-M4F image (qemu-system-arm netduinoplus2)"
+    # The second route to the instruction counts: a trace of every instruction of the first 40 ticks.
+    python3 "$host" pack "$dir/sim/trajectory.csv" "$dir/sim/path.csv" closed "$dir/replay.in" --rows 40 --no-truth
+    (cd "$dir" && "${emulate[@]}" -singlestep -d exec,nochain -D "$dir/trace.log")
+    python3 "$source/tests/firmware/count_instructions.py" "$dir/qemu_replay.elf" "$dir/trace.log" \
+      --icount-ticks "$dir/ticks.csv" --json "$work/cortex_m4_cycles.json"
+    rm -f "$dir/trace.log"
     ;;
   replay_paper|replay_heading)
     if [ "$step" = replay_paper ]; then
