@@ -19,6 +19,10 @@
    objects is listed. The worst-case stack of one tick: the deepest chain of prologue frames
    (push, vpush, sub sp) over the reachable call graph, library functions included.
    Budgets: step code <= --max-step-code, state <= --max-state bytes.
+4. No recursion on the step path: no cycle in the reachable call graph (calls and tail calls, a
+   function calling itself included), each cycle named by its functions. The runtime keeps to
+   bounded loops and no recursion (docs/firmware.md, "Coding rules"), so its worst-case stack is
+   the deepest chain of frames.
 
 Exit 0 when everything holds, 1 when a check fails, 2 on bad usage or a missing tool.
 """
@@ -162,11 +166,17 @@ def main():
         functions[current]["lines"].append(line)
         branch = BRANCH.match(line)
         if branch:
-            functions[current]["calls"].add(int(branch.group(3), 16))
+            target = int(branch.group(3), 16)
+            functions[current]["calls"].add(target)
+            if branch.group(2) in ("bl", "blx") and target == current:
+                functions[current]["calls_itself"] = True
     # Only a branch to another function's start is a call (or a tail call); a branch into the
-    # middle of a function is a local jump.
+    # middle of a function is a local jump. A plain branch to its own start is a loop; a call of
+    # its own start (bl) is recursion, kept as a self-edge.
     for address, function in functions.items():
         function["calls"] = {t for t in function["calls"] if t in functions and t != address}
+        if function.get("calls_itself"):
+            function["calls"].add(address)
 
     entry = next((a for a, f in functions.items() if f["name"] == args.entry), None)
     if entry is None:
@@ -204,6 +214,11 @@ def main():
                                 "(the call graph cannot be followed through it)")
                 break
 
+    # --- recursion: every cycle of the call graph reachable from the entry, named ---
+    for cycle in call_cycles(functions, entry):
+        path = " -> ".join(names.get(functions[a]["name"], functions[a]["name"]) for a in cycle + [cycle[0]])
+        failures.append(f"recursion on the step path (a cycle in the call graph, no stack bound): {path}")
+
     # --- stack: prologue frames, deepest chain of calls ---
     def frame(lines):
         total = 0
@@ -226,8 +241,7 @@ def main():
     def deepest(address, trail=()):
         if address in depth_memo:
             return depth_memo[address]
-        if address in trail:  # recursion: not expected on the step path
-            failures.append(f"recursion on the step path through {functions[address]['name']}")
+        if address in trail:  # a cycle: reported above; the stack is then bounded by nothing
             return 0
         own_frame = frame(functions[address]["lines"])
         below = max((deepest(c, trail + (address,)) for c in functions[address]["calls"]), default=0)
@@ -312,9 +326,41 @@ def main():
         for failure in failures:
             print(f"FAIL: {failure}")
         return 1
-    print("PASS: no heap, exceptions or RTTI; no double precision and no indirect call on the step path; "
-          "within budget")
+    print("PASS: no heap, exceptions or RTTI; no double precision, no indirect call and no recursion on the "
+          "step path; within budget")
     return 0
+
+
+def call_cycles(functions, entry):
+    """The cycles of the call graph reachable from entry, each once, found by a depth-first search:
+    a call back to a function on the current call chain closes a cycle, listed from the function
+    of the cycle the entry reaches first."""
+    cycles, seen, done = [], set(), set()
+    chain, on_chain = [], {}
+    stack = [(entry, iter(sorted(functions[entry]["calls"])))]
+    chain.append(entry)
+    on_chain[entry] = 0
+    while stack:
+        address, callees = stack[-1]
+        callee = next(callees, None)
+        if callee is None:
+            stack.pop()
+            chain.pop()
+            del on_chain[address]
+            done.add(address)
+            continue
+        if callee in on_chain:
+            cycle = chain[on_chain[callee]:]
+            lowest = cycle.index(min(cycle))
+            key = tuple(cycle[lowest:] + cycle[:lowest])
+            if key not in seen:
+                seen.add(key)
+                cycles.append(cycle)
+        elif callee not in done:
+            on_chain[callee] = len(chain)
+            chain.append(callee)
+            stack.append((callee, iter(sorted(functions[callee]["calls"]))))
+    return cycles
 
 
 def count_registers(text):

@@ -5,7 +5,7 @@
 # host_app      examples/host_app against the prefix: configure, build (synth at build time), run
 # runtime_only  add_subdirectory(SOURCE_DIR) with SPOOFGUARD_RUNTIME_ONLY=ON: no solver looked for
 # cortex_m4     examples/cortex_m4 with arm-none-eabi: links; check_image.py (symbols, sizes, budgets)
-# cortex_m4_violations  check_image.py fails an image with heap, double math and a big state
+# cortex_m4_violations  check_image.py fails an image with heap, double math, recursion and a big state
 # cortex_m4_qemu  the Cortex-M4F image (examples/cortex_m4, qemu_replay.elf) on an emulated STM32F405
 #               (qemu-system-arm -M netduinoplus2), the heading scenario by semihosting: within the
 #               float tolerances of spoofguard-sim's run; instructions per tick by -icount, checked
@@ -122,6 +122,8 @@ case "$step" in
                     "double-precision soft-float helper on the step path: __aeabi_dmul" \
                     "double-precision libm function on the step path: sqrt" \
                     "indirect branch on the step path in spoofguard_tick" \
+                    "recursion on the step path (a cycle in the call graph, no stack bound): walk_tree -> walk_tree" \
+                    "recursion on the step path (a cycle in the call graph, no stack bound): ping -> pong -> ping" \
                     "state 2048 B exceeds the budget of 512 B"; do
       grep -qF "$expected" "$dir/check.log" || { log "check_image.py did not report: $expected"; exit 1; }
     done

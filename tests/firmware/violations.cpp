@@ -1,7 +1,7 @@
 // An image that breaks every rule check_image.py enforces (tests/firmware/firmware_test.sh,
 // cortex_m4_violations): heap allocation and operator new/delete; on the step path double-precision
-// arithmetic in a callee reached by a tail call, a double-precision libm call, and an indirect
-// call; a 2 KiB state object; and, in violations_eh.cpp, exceptions and RTTI. check_image.py must
+// arithmetic in a callee reached by a tail call, a double-precision libm call, an indirect
+// call, a function that calls itself and two that call each other; a 2 KiB state object; and, in violations_eh.cpp, exceptions and RTTI. check_image.py must
 // fail it and name each violation.
 #include <cmath>
 #include <cstdlib>
@@ -31,12 +31,36 @@ __attribute__((noinline)) void finish_in_double(void) {
   g_output = static_cast<float>(std::sqrt(scaled));
 }
 
+// Recursion on the step path: a function calling itself, and a cycle of two. The work after
+// each call keeps it a call (no tail call the compiler could turn into a loop).
+__attribute__((noinline)) void walk_tree(int depth) {
+  if (depth > 0) {
+    walk_tree(depth - 1);
+    g_output = g_output + 1.0f;
+  }
+}
+__attribute__((noinline)) void pong(int depth);
+__attribute__((noinline)) void ping(int depth) {
+  if (depth > 0) {
+    pong(depth - 1);
+    g_output = g_output + 2.0f;
+  }
+}
+__attribute__((noinline)) void pong(int depth) {
+  if (depth > 0) {
+    ping(depth - 1);
+    g_output = g_output + 3.0f;
+  }
+}
+
 __attribute__((noinline)) void spoofguard_tick(void) {
   g_scratch = new double[4];  // operator new[] (and malloc underneath)
   firmware::g_spoofguard_loop[0] = 1.0;
   delete[] g_scratch;
   g_block = std::malloc(16);
   std::free(g_block);
+  walk_tree(static_cast<int>(g_input));
+  ping(static_cast<int>(g_input));
   g_hook();            // an indirect call: blx rN
   finish_in_double();  // a tail call: b.w
 }
