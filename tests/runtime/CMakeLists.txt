@@ -13,3 +13,28 @@ add_library(runtime_freestanding_check OBJECT freestanding_check.cpp)
 target_link_libraries(runtime_freestanding_check PRIVATE spoofguard::runtime)
 target_compile_options(runtime_freestanding_check PRIVATE -fno-exceptions -fno-rtti
   -Wall -Wextra -Wpedantic -Werror -Wshadow -Wconversion -Wdouble-promotion -Wold-style-cast -Wfloat-equal)
+
+# Static analysis of the runtime, zero findings (docs/firmware.md, "Static analysis"); the
+# _catches tests run the same configuration on planted findings, which it must name.
+find_program(SPOOFGUARD_CLANG_TIDY NAMES clang-tidy clang-tidy-14)
+find_program(SPOOFGUARD_CPPCHECK NAMES cppcheck)
+set(_static_analysis "${CMAKE_CURRENT_SOURCE_DIR}/static_analysis")
+foreach(tool clang-tidy cppcheck)
+  set(executable "${SPOOFGUARD_CLANG_TIDY}")
+  set(planted bugprone-integer-division cert-flp30-c performance-move-const-arg cppcoreguidelines-no-malloc
+              cppcoreguidelines-init-variables)
+  if(tool STREQUAL "cppcheck")
+    set(executable "${SPOOFGUARD_CPPCHECK}")
+    set(planted uninitvar arrayIndexOutOfBounds)
+  endif()
+  if(NOT executable)  # the test then fails, naming what is missing
+    set(executable "${tool}-not-found-run-scripts-install-deps")
+  endif()
+  string(REPLACE "-" "_" name "${tool}")
+  add_test(NAME runtime_${name}
+           COMMAND bash "${_static_analysis}/run.sh" ${tool} "${PROJECT_SOURCE_DIR}" "${executable}")
+  add_test(NAME runtime_${name}_catches
+           COMMAND bash "${_static_analysis}/run.sh" ${tool} "${PROJECT_SOURCE_DIR}" "${executable}"
+                   "${_static_analysis}/planted_findings.cpp" ${planted})
+  set_tests_properties(runtime_${name} runtime_${name}_catches PROPERTIES LABELS static_analysis)
+endforeach()

@@ -205,6 +205,7 @@ class PathTracker {
       if (closed) {
         const std::size_t count = window < n ? window : n;
         std::size_t i = (last_ + n - (kWindowBehind % n)) % n;
+        // cppcheck-suppress knownConditionTrueFalse ; a false positive: here last_ < n, so count >= 1
         for (std::size_t k = 0; k < count; ++k) {
           consider(path, i, x, y, best);
           i = (i + 1 == n) ? 0 : i + 1;
@@ -272,7 +273,7 @@ class PathTracker {
                       Candidate& best) noexcept {
     Candidate cur = best;
     for (std::size_t k = 0; k < kMaxDescent; ++k) {
-      std::size_t next;
+      std::size_t next = 0;
       if (cur.index + 1 < n) {
         next = cur.index + 1;
       } else if (closed) {
@@ -287,7 +288,7 @@ class PathTracker {
     }
     cur = best;
     for (std::size_t k = 0; k < kMaxDescent; ++k) {
-      std::size_t prev;
+      std::size_t prev = 0;
       if (cur.index > 0) {
         prev = cur.index - 1;
       } else if (closed) {

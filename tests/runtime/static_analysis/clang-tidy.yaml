@@ -1,0 +1,28 @@
+# clang-tidy over the runtime (tests/runtime/static_analysis/run.sh; docs/firmware.md, "Static
+# analysis"): bugprone, cert, performance and cppcoreguidelines, every finding an error. The
+# cppcoreguidelines checks left out, and why:
+#   pro-bounds-constant-array-index  every index of the runtime runs over a compile-time size
+#       (for i < N on std::array<Scalar, N>); the remedy it asks for, gsl::at, is a checked access
+#       from the GSL, which the runtime does not depend on and which would add a branch per access.
+#   avoid-c-arrays  runtime::Gains and the path's segment storage are aggregates of built-in arrays
+#       on purpose: the generated gain header is a brace-initialized constexpr literal of them.
+#   avoid-magic-numbers  (an alias of readability-magic-numbers) the literals it flags are the
+#       coefficients of formulas (the Taylor series of sinc in controller.hpp), named in comments.
+#   prefer-member-initializer  it asks for Observer::valid_ = check_gains() in the initializer list,
+#       where it would depend on the declaration order of the members check_gains() reads.
+# And from bugprone:
+#   easily-swappable-parameters  the math takes coordinates and scalars (x, y; dt, wheelbase) in
+#       the order of the paper's notation; a strong type for each would change every caller.
+Checks: >-
+  -*,
+  bugprone-*,
+  cert-*,
+  performance-*,
+  cppcoreguidelines-*,
+  -cppcoreguidelines-pro-bounds-constant-array-index,
+  -cppcoreguidelines-avoid-c-arrays,
+  -cppcoreguidelines-avoid-magic-numbers,
+  -cppcoreguidelines-prefer-member-initializer,
+  -bugprone-easily-swappable-parameters
+WarningsAsErrors: '*'
+HeaderFilterRegex: 'runtime/include/spoofguard/runtime/'
