@@ -301,9 +301,10 @@ class ClosedLoop {
         model_(scenario.model),
         options_(options),
         matrices_(matrices_of(gains)),
+        gains_(gains),
         path_(make_path(scenario)),
         true_tracker_(*path_),
-        loop_(gains, *path_),
+        loop_(gains_, *path_),
         steps_(static_cast<int>(std::floor(scenario.duration / scenario.model.dt + 1e-9)) + 1),
         disturbances_(scenario),
         replay_(scenario),
@@ -519,6 +520,7 @@ class ClosedLoop {
   const models::Model& model_;
   const SimulationOptions& options_;
   const models::ObserverMatrices matrices_;
+  const runtime::Gains<double, kStates, M, Q> gains_;  // loop_ refers to it: the caller's may be a temporary
   const std::unique_ptr<runtime::Path<double, kPathCapacity>> path_;
   runtime::PathTracker<double, kPathCapacity> true_tracker_;
   Loop loop_;

@@ -55,7 +55,8 @@ TEST(Calibration, FirstRaiseIsTheRuntimeAlarmRule) {
     for (double& v : trace) v = value(generator);
     const int persistence = 1 + trial % 6;
     const double threshold = 0.3 + 0.1 * (trial % 5);
-    spoofguard::runtime::AttackAlarm<double> alarm({threshold, 0.0, persistence, 1000000});
+    const spoofguard::runtime::AlarmParameters<double> parameters{threshold, 0.0, persistence, 1000000};
+    spoofguard::runtime::AttackAlarm<double> alarm(parameters);
     std::optional<std::size_t> expected;
     for (std::size_t k = 0; k < trace.size() && !expected; ++k) {
       if (alarm.update_norm(trace[k])) expected = k;

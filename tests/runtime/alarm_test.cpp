@@ -5,6 +5,7 @@
 
 #include <array>
 #include <limits>
+#include <type_traits>
 
 namespace {
 
@@ -17,7 +18,8 @@ TYPED_TEST_SUITE(AlarmTest, Scalars);
 
 TYPED_TEST(AlarmTest, RaisesAfterOnStepsConsecutiveSteps) {
   using T = TypeParam;
-  rt::AttackAlarm<T> alarm({T(1), T(0.5), 3, 2});
+  const rt::AlarmParameters<T> alarm_parameters{T(1), T(0.5), 3, 2};
+  rt::AttackAlarm<T> alarm(alarm_parameters);
   EXPECT_FALSE(alarm.update_norm(T(2)));
   EXPECT_FALSE(alarm.update_norm(T(2)));
   EXPECT_FALSE(alarm.update_norm(T(0.9)));  // interruption restarts the count
@@ -29,7 +31,8 @@ TYPED_TEST(AlarmTest, RaisesAfterOnStepsConsecutiveSteps) {
 
 TYPED_TEST(AlarmTest, ThresholdIsStrict) {
   using T = TypeParam;
-  rt::AttackAlarm<T> alarm({T(1), T(0.5), 1, 1});
+  const rt::AlarmParameters<T> alarm_parameters{T(1), T(0.5), 1, 1};
+  rt::AttackAlarm<T> alarm(alarm_parameters);
   EXPECT_FALSE(alarm.update_norm(T(1)));
   EXPECT_TRUE(alarm.update_norm(T(1.0001)));
   EXPECT_TRUE(alarm.update_norm(T(0.5)));  // not below clear_threshold
@@ -38,7 +41,8 @@ TYPED_TEST(AlarmTest, ThresholdIsStrict) {
 
 TYPED_TEST(AlarmTest, ClearsWithHysteresis) {
   using T = TypeParam;
-  rt::AttackAlarm<T> alarm({T(1), T(0.5), 1, 3});
+  const rt::AlarmParameters<T> alarm_parameters{T(1), T(0.5), 1, 3};
+  rt::AttackAlarm<T> alarm(alarm_parameters);
   ASSERT_TRUE(alarm.update_norm(T(5)));
   // between the thresholds: stays raised however long
   for (int i = 0; i < 10; ++i) EXPECT_TRUE(alarm.update_norm(T(0.7)));
@@ -54,9 +58,11 @@ TYPED_TEST(AlarmTest, ClearsWithHysteresis) {
 
 TYPED_TEST(AlarmTest, UsesEuclideanNorm) {
   using T = TypeParam;
-  rt::AttackAlarm<T> alarm({T(4.9), T(1), 1, 1});
+  const rt::AlarmParameters<T> alarm_parameters{T(4.9), T(1), 1, 1};
+  rt::AttackAlarm<T> alarm(alarm_parameters);
   EXPECT_TRUE(alarm.update(std::array<T, 2>{T(3), T(-4)}));  // |.| = 5 > 4.9 (max-norm 4 would not)
-  rt::AttackAlarm<T> a2({T(5.1), T(1), 1, 1});
+  const rt::AlarmParameters<T> a2_parameters{T(5.1), T(1), 1, 1};
+  rt::AttackAlarm<T> a2(a2_parameters);
   EXPECT_FALSE(a2.update(std::array<T, 2>{T(3), T(4)}));  // 5 < 5.1 (1-norm 7 would)
   const T big = std::numeric_limits<T>::max() / T(2);
   EXPECT_TRUE(a2.update(std::array<T, 3>{big, big, T(0)}));  // overflowing sum of squares still counts
@@ -66,7 +72,8 @@ TYPED_TEST(AlarmTest, NonFiniteInputChangesNothing) {
   using T = TypeParam;
   const T nan = std::numeric_limits<T>::quiet_NaN();
   const T inf = std::numeric_limits<T>::infinity();
-  rt::AttackAlarm<T> alarm({T(1), T(0.5), 2, 2});
+  const rt::AlarmParameters<T> alarm_parameters{T(1), T(0.5), 2, 2};
+  rt::AttackAlarm<T> alarm(alarm_parameters);
   EXPECT_FALSE(alarm.update_norm(T(2)));
   EXPECT_EQ(alarm.pending_steps(), 1);
   EXPECT_FALSE(alarm.update_norm(nan));
@@ -81,9 +88,21 @@ TYPED_TEST(AlarmTest, NonFiniteInputChangesNothing) {
   EXPECT_EQ(alarm.pending_steps(), 0);
 }
 
+// The alarm refers to its parameters (in flash in firmware): a temporary would dangle.
+static_assert(!std::is_constructible_v<rt::AttackAlarm<double>, rt::AlarmParameters<double>&&>);
+static_assert(std::is_constructible_v<rt::AttackAlarm<double>, const rt::AlarmParameters<double>&>);
+
+TYPED_TEST(AlarmTest, ReadsItsParametersWhereTheyAre) {
+  using T = TypeParam;
+  rt::AlarmParameters<T> parameters{T(1), T(0.5), 1, 1};
+  rt::AttackAlarm<T> alarm(parameters);
+  EXPECT_EQ(&alarm.parameters(), &parameters);  // referred to, not copied
+}
+
 TYPED_TEST(AlarmTest, NonPositiveStepCountsMeanOne) {
   using T = TypeParam;
-  rt::AttackAlarm<T> alarm({T(1), T(0.5), 0, -3});
+  const rt::AlarmParameters<T> alarm_parameters{T(1), T(0.5), 0, -3};
+  rt::AttackAlarm<T> alarm(alarm_parameters);
   EXPECT_TRUE(alarm.update_norm(T(2)));
   EXPECT_FALSE(alarm.update_norm(T(0.1)));
 }

@@ -364,10 +364,31 @@ TEST(ControlLoop, FailedStartChangesNothing) {
   EXPECT_FALSE(loop.alarm().raised());
 }
 
+TEST(ControlLoop, RefersToTheGainsItWasGivenAndCopiesNone) {
+  const auto gains = paper_gains_by_hand<double>();
+  const auto path = square_path();
+  const rt::ControlLoop<double, 3, 2, 2, kCapacity> loop(gains, path);
+  EXPECT_EQ(&loop.observer().gains(), &gains);
+  EXPECT_EQ(&loop.alarm().parameters(), &gains.alarm);
+  EXPECT_EQ(&loop.follower().tracker().path(), &path);
+  // What is left of the loop is its state: far less than one copy of the gains.
+  EXPECT_LT(sizeof(loop), sizeof(gains));
+}
+
 // A loop built on a temporary path would dangle: that does not compile.
 static_assert(!std::is_constructible_v<rt::ControlLoop<double, 3, 2, 2, kCapacity>,
                                        const rt::Gains<double, 3, 2, 2>&, rt::Path<double, kCapacity>&&>);
 static_assert(std::is_constructible_v<rt::ControlLoop<double, 3, 2, 2, kCapacity>,
                                       const rt::Gains<double, 3, 2, 2>&, const rt::Path<double, kCapacity>&>);
+// The loop refers to the gains (the constexpr kGains in flash, in firmware): temporary gains would
+// dangle, so they do not compile either, alone or with a temporary path.
+static_assert(!std::is_constructible_v<rt::ControlLoop<double, 3, 2, 2, kCapacity>,
+                                       rt::Gains<double, 3, 2, 2>&&, const rt::Path<double, kCapacity>&>);
+static_assert(!std::is_constructible_v<rt::ControlLoop<double, 3, 2, 2, kCapacity>,
+                                       rt::Gains<double, 3, 2, 2>&&, rt::Path<double, kCapacity>&&>);
+static_assert(!std::is_constructible_v<rt::Observer<double, 3, 2, 2>, rt::Gains<double, 3, 2, 2>&&>);
+static_assert(!std::is_constructible_v<rt::Observer<double, 3, 2, 2>, rt::Gains<double, 3, 2, 2>&&,
+                                       const rt::CarLikeDynamics<double>&>);
+static_assert(std::is_constructible_v<rt::Observer<double, 3, 2, 2>, const rt::Gains<double, 3, 2, 2>&>);
 
 }  // namespace

@@ -29,6 +29,7 @@ static_assert(noexcept(std::declval<rt::AttackAlarm<float>&>().update(std::array
 static_assert(noexcept(rt::sinc(1.0f)) && noexcept(rt::wrap_angle(1.0)));
 
 float freestanding_check_alarm(const std::array<float, 2>& t) {
-  rt::AttackAlarm<float> a({1.0f, 0.5f, 2, 2});
+  static constexpr rt::AlarmParameters<float> kParameters{1.0f, 0.5f, 2, 2};
+  rt::AttackAlarm<float> a(kParameters);
   return a.update(t) ? 1.0f : 0.0f;
 }

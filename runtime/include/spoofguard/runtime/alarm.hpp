@@ -16,23 +16,23 @@ namespace spoofguard::runtime {
 template <typename Scalar>
 class AttackAlarm {
  public:
-  explicit AttackAlarm(const AlarmParameters<Scalar>& params) noexcept
-      : params_(params),
-        on_steps_(params.on_steps < 1 ? 1 : params.on_steps),
-        off_steps_(params.off_steps < 1 ? 1 : params.off_steps) {}
+  /// The alarm refers to `params` (the gains' `alarm`, in flash in firmware), it does not copy
+  /// them: they must outlive the alarm, and a temporary does not compile.
+  explicit AttackAlarm(const AlarmParameters<Scalar>& params) noexcept : params_(&params) {}
+  explicit AttackAlarm(const AlarmParameters<Scalar>&& params) = delete;
 
   /// Update with the norm |theta^|. Returns raised().
   bool update_norm(Scalar norm) noexcept {
     if (!std::isfinite(norm)) return raised_;
     if (!raised_) {
-      count_ = norm > params_.threshold ? count_ + 1 : 0;
-      if (count_ >= on_steps_) {
+      count_ = norm > params_->threshold ? count_ + 1 : 0;
+      if (count_ >= at_least_one(params_->on_steps)) {
         raised_ = true;
         count_ = 0;
       }
     } else {
-      count_ = norm < params_.clear_threshold ? count_ + 1 : 0;
-      if (count_ >= off_steps_) {
+      count_ = norm < params_->clear_threshold ? count_ + 1 : 0;
+      if (count_ >= at_least_one(params_->off_steps)) {
         raised_ = false;
         count_ = 0;
       }
@@ -63,12 +63,12 @@ class AttackAlarm {
     raised_ = false;
     count_ = 0;
   }
-  const AlarmParameters<Scalar>& parameters() const noexcept { return params_; }
+  const AlarmParameters<Scalar>& parameters() const noexcept { return *params_; }
 
  private:
-  AlarmParameters<Scalar> params_;
-  int on_steps_;
-  int off_steps_;
+  static int at_least_one(int steps) noexcept { return steps < 1 ? 1 : steps; }
+
+  const AlarmParameters<Scalar>* params_;  // not owned (flash in firmware)
   int count_ = 0;
   bool raised_ = false;
 };

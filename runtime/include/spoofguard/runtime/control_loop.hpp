@@ -50,8 +50,8 @@ struct TickResult {
 ///                                  elapsed interval (decide only).
 ///
 /// A simulator calls decide(), moves the plant over [k, k+1], measures the odometry of that interval
-/// and calls observe(y_k, odometry): the numbers of the odometry tick. The gains are copied; the path
-/// must outlive the loop. No heap, no exceptions: every failure is a StepStatus in the TickResult.
+/// and calls observe(y_k, odometry): the numbers of the odometry tick. The loop refers to the gains
+/// and the path (neither is copied): both must outlive it. No heap, no exceptions: every failure is a StepStatus in the TickResult.
 /// Use one kind of tick per run: tick(y) and observe() forget the measurement an odometry tick keeps.
 template <typename Scalar, int N, int M, int Q, std::size_t PathCapacity>
 class ControlLoop {
@@ -63,10 +63,14 @@ class ControlLoop {
   using StateVector = typename ObserverType::StateVector;
   using Input = typename ObserverType::Input;
 
+  /// The loop refers to the gains and to the path, it copies neither: in firmware the gains are
+  /// the constexpr kGains of the generated header (flash), the path a static object. Both must
+  /// outlive the loop; a temporary of either does not compile.
   ControlLoop(const GainsType& gains, const PathType& path) noexcept
       : observer_(gains), follower_(path, gains.vehicle, gains.controller), alarm_(gains.alarm) {}
-  /// The loop keeps a reference to the path: a temporary would dangle.
   ControlLoop(const GainsType& gains, const PathType&& path) = delete;
+  ControlLoop(const GainsType&& gains, const PathType& path) = delete;
+  ControlLoop(const GainsType&& gains, const PathType&& path) = delete;
 
   /// Observer::initialize from the first (unattacked) measurement and a prior pose; on success the
   /// alarm and the follower start afresh and no measurement is kept (the next odometry tick has no

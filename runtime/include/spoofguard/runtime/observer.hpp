@@ -50,14 +50,19 @@ class Observer {
   static constexpr int kAugmented = N + M;
 
   /// Dynamics built as Dynamics(gains.dt, gains.vehicle.wheelbase) (CarLikeDynamics).
+  /// The observer refers to `gains` (it does not copy them): in firmware, the constexpr kGains of
+  /// the generated header, which stays in flash; on a host, a Gains that outlives the observer.
   explicit Observer(const GainsType& gains) noexcept
-      : gains_(gains), dynamics_(gains.dt, gains.vehicle.wheelbase) {
+      : gains_(&gains), dynamics_(gains.dt, gains.vehicle.wheelbase) {
     valid_ = check_gains();
   }
   Observer(const GainsType& gains, const Dynamics& dynamics) noexcept
-      : gains_(gains), dynamics_(dynamics) {
+      : gains_(&gains), dynamics_(dynamics) {
     valid_ = check_gains();
   }
+  /// Temporary gains would dangle: a Gains rvalue does not compile.
+  explicit Observer(const GainsType&& gains) = delete;
+  Observer(const GainsType&& gains, const Dynamics& dynamics) = delete;
 
   /// Initialization from the first (unattacked) measurement y_0 and a prior x_prior:
   /// x^_0 = x_prior + C^+ (y_0 - C x_prior) (gains.initial_state_map = C^+), w^_0 = C x^_0
@@ -72,7 +77,7 @@ class Observer {
     StateVector x0;
     for (int i = 0; i < N; ++i) {
       Scalar acc = x_prior[ix(i)];
-      for (int j = 0; j < M; ++j) acc += gains_.initial_state_map[i][j] * (y0[ix(j)] - cx_prior[ix(j)]);
+      for (int j = 0; j < M; ++j) acc += gains_->initial_state_map[i][j] * (y0[ix(j)] - cx_prior[ix(j)]);
       x0[ix(i)] = acc;
     }
     const OutputVector wh0 = mul_C(x0);
@@ -120,7 +125,7 @@ class Observer {
     OutputVector y_hat;
     for (int i = 0; i < M; ++i) {
       Scalar acc = cx[ix(i)];
-      for (int j = 0; j < Q; ++j) acc += gains_.Phi[i][j] * theta_hat_[ix(j)];
+      for (int j = 0; j < Q; ++j) acc += gains_->Phi[i][j] * theta_hat_[ix(j)];
       y_hat[ix(i)] = acc;
     }
     // innovation of (21): h_k - Ca z^_k = w_k - w^_k (zero when the measurement is unusable)
@@ -132,8 +137,8 @@ class Observer {
     StateVector x_next;
     for (int i = 0; i < N; ++i) {
       Scalar acc = fx[ix(i)];
-      for (int j = 0; j < N; ++j) acc += gains_.A[i][j] * x_hat_[ix(j)];
-      for (int j = 0; j < M; ++j) acc += gains_.correction_gain[i][j] * e[ix(j)];
+      for (int j = 0; j < N; ++j) acc += gains_->A[i][j] * x_hat_[ix(j)];
+      for (int j = 0; j < M; ++j) acc += gains_->correction_gain[i][j] * e[ix(j)];
       x_next[ix(i)] = acc;
     }
     // (21), w-block: A_ft C x^ + (I - A_ft) w^ + A_ft Phi theta^ + [K^-1 L^T]_w (w - w^)
@@ -142,8 +147,8 @@ class Observer {
     for (int i = 0; i < M; ++i) {
       Scalar acc = w_hat_[ix(i)];
       for (int j = 0; j < M; ++j) {
-        acc += gains_.A_ft[i][j] * (y_hat[ix(j)] - w_hat_[ix(j)]) +
-               gains_.correction_gain[N + i][j] * e[ix(j)];
+        acc += gains_->A_ft[i][j] * (y_hat[ix(j)] - w_hat_[ix(j)]) +
+               gains_->correction_gain[N + i][j] * e[ix(j)];
       }
       w_hat_next[ix(i)] = acc;
     }
@@ -153,12 +158,12 @@ class Observer {
       OutputVector r;
       for (int i = 0; i < M; ++i) {
         Scalar acc = Scalar(0);
-        for (int j = 0; j < M; ++j) acc += gains_.A_ft[i][j] * (y[ix(j)] - y_hat[ix(j)]);
+        for (int j = 0; j < M; ++j) acc += gains_->A_ft[i][j] * (y[ix(j)] - y_hat[ix(j)]);
         r[ix(i)] = acc;
       }
       for (int q = 0; q < Q; ++q) {
         Scalar acc = theta_hat_[ix(q)];
-        for (int j = 0; j < M; ++j) acc += gains_.attack_gain[q][N + j] * r[ix(j)];
+        for (int j = 0; j < M; ++j) acc += gains_->attack_gain[q][N + j] * r[ix(j)];
         theta_next[ix(q)] = acc;
       }
     }
@@ -168,7 +173,7 @@ class Observer {
       Scalar acc = w_[ix(i)];
       for (int j = 0; j < M; ++j) {
         const Scalar yj = y_ok ? y[ix(j)] : y_hat[ix(j)];
-        acc += gains_.A_ft[i][j] * (yj - w_[ix(j)]);
+        acc += gains_->A_ft[i][j] * (yj - w_[ix(j)]);
       }
       w_next[ix(i)] = acc;
     }
@@ -201,7 +206,7 @@ class Observer {
   OutputVector predicted_measurement() const noexcept {
     OutputVector out = mul_C(x_hat_);
     for (int i = 0; i < M; ++i) {
-      for (int j = 0; j < Q; ++j) out[ix(i)] += gains_.Phi[i][j] * theta_hat_[ix(j)];
+      for (int j = 0; j < Q; ++j) out[ix(i)] += gains_->Phi[i][j] * theta_hat_[ix(j)];
     }
     return out;
   }
@@ -209,7 +214,7 @@ class Observer {
   bool initialized() const noexcept { return initialized_; }
   /// All gains finite and dt > 0 (checked once at construction).
   bool parameters_valid() const noexcept { return valid_; }
-  const GainsType& gains() const noexcept { return gains_; }
+  const GainsType& gains() const noexcept { return *gains_; }
   const Dynamics& dynamics() const noexcept { return dynamics_; }
 
  private:
@@ -219,21 +224,21 @@ class Observer {
     OutputVector out;
     for (int i = 0; i < M; ++i) {
       Scalar acc = Scalar(0);
-      for (int j = 0; j < N; ++j) acc += gains_.C[i][j] * x[ix(j)];
+      for (int j = 0; j < N; ++j) acc += gains_->C[i][j] * x[ix(j)];
       out[ix(i)] = acc;
     }
     return out;
   }
 
   bool check_gains() const noexcept {
-    const GainsType& g = gains_;
+    const GainsType& g = *gains_;
     return std::isfinite(g.dt) && g.dt > Scalar(0) && detail::all_finite(g.A) &&
            detail::all_finite(g.C) && detail::all_finite(g.Phi) && detail::all_finite(g.A_ft) &&
            detail::all_finite(g.correction_gain) && detail::all_finite(g.attack_gain) &&
            detail::all_finite(g.initial_state_map);
   }
 
-  GainsType gains_;
+  const GainsType* gains_;  // not owned: the gains outlive the observer (flash in firmware)
   Dynamics dynamics_;
   StateVector x_hat_{};
   OutputVector w_{};
