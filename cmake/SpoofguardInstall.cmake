@@ -1,5 +1,5 @@
 # `cmake --install <build> --prefix P` (docs/firmware.md):
-#   P/include/spoofguard/runtime/*.hpp            the header-only runtime
+#   P/include/spoofguard/runtime/*.hpp, c_api.h   the header-only runtime and its C API
 #   P/bin/spoofguard-{synth,verify,sim,emit}      the tools
 #   P/share/cmake/spoofguard/                     spoofguardConfig.cmake + version file, exporting
 #                                                 spoofguard::runtime and spoofguard_generate_gains()
@@ -15,7 +15,7 @@ set(SPOOFGUARD_INSTALL_CMAKEDIR "${CMAKE_INSTALL_DATADIR}/cmake/spoofguard" CACH
 
 install(TARGETS spoofguard_runtime EXPORT spoofguardTargets INCLUDES DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/runtime/include/" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
-        FILES_MATCHING PATTERN "*.hpp")
+        FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")
 install(TARGETS spoofguard-synth spoofguard-verify spoofguard-sim spoofguard-emit
         RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/models/" DESTINATION "${CMAKE_INSTALL_DATADIR}/spoofguard/models"
