@@ -1,7 +1,9 @@
 // Compile-only check (tests/firmware/CMakeLists.txt): the generated gain headers under the
-// firmware's warnings, for float and double, with the control loop instantiated on them.
+// firmware's warnings, for float and double, with the control loop instantiated on them, and the
+// C API (c_api.h) defined on the heading gains as a firmware defines it.
 #include "car_like_heading_gains.hpp"
 #include "car_like_paper_gains.hpp"
+#include "spoofguard/runtime/c_api_loop.hpp"
 #include "spoofguard/runtime/control_loop.hpp"
 
 namespace rt = spoofguard::runtime;
@@ -10,6 +12,7 @@ namespace paper = spoofguard::gains::car_like_paper;
 
 template class rt::ControlLoop<float, heading::kStates, heading::kOutputs, heading::kAttacks, 16>;
 template class rt::ControlLoop<double, paper::kStates, paper::kOutputs, paper::kAttacks, 16>;
+SPOOFGUARD_DEFINE_C_API(heading, 16)
 
 float generated_header_check_dt() {
   constexpr float heading_dt = heading::kGains<float>.dt;

@@ -13,3 +13,11 @@ add_library(runtime_freestanding_check OBJECT freestanding_check.cpp)
 target_link_libraries(runtime_freestanding_check PRIVATE spoofguard::runtime)
 target_compile_options(runtime_freestanding_check PRIVATE -fno-exceptions -fno-rtti
   -Wall -Wextra -Wpedantic -Werror -Wshadow -Wconversion -Wdouble-promotion -Wold-style-cast -Wfloat-equal)
+
+# The C API (c_api.h) from C99, as a C firmware compiles it, against the C++ ControlLoop.
+enable_language(C)
+add_library(runtime_c_api_client OBJECT c_api_client.c)
+target_include_directories(runtime_c_api_client PRIVATE "${PROJECT_SOURCE_DIR}/runtime/include")
+target_compile_options(runtime_c_api_client PRIVATE -std=c99 -Wall -Wextra -Werror -pedantic)
+spoofguard_add_test(runtime_c_api_test SOURCES c_api_test.cpp $<TARGET_OBJECTS:runtime_c_api_client>
+                    LIBS spoofguard::runtime spoofguard::paper_gains)
