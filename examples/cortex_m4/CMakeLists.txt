@@ -13,7 +13,9 @@ set(FIRMWARE_MODEL "${spoofguard_MODELS_DIR}/car_like_heading.toml" CACHE FILEPA
 # Float gains, certified for float: what the firmware holds is what spoofguard-verify checked.
 spoofguard_generate_gains(TARGET vehicle_gains MODEL "${FIRMWARE_MODEL}" SCALAR float)
 
-add_executable(firmware main.cpp firmware_loop.cpp startup.c)
+# main.c is C99 against spoofguard's C API; spoofguard_c_api.cpp, the one C++ file, defines it.
+add_executable(firmware main.c spoofguard_c_api.cpp startup.c)
+set_source_files_properties(main.c PROPERTIES COMPILE_OPTIONS "-std=c99;-pedantic;-Wdouble-promotion;-Wconversion;-Wshadow")
 set_target_properties(firmware PROPERTIES SUFFIX ".elf")
 target_link_libraries(firmware PRIVATE vehicle_gains)
 # -Os here, after any CMAKE_BUILD_TYPE flags: the documented sizes are for -Os whatever the build type.

@@ -4,7 +4,8 @@
 # install       cmake --install BUILD_DIR into WORK_DIR/prefix; the package's files are there
 # host_app      examples/host_app against the prefix: configure, build (synth at build time), run
 # runtime_only  add_subdirectory(SOURCE_DIR) with SPOOFGUARD_RUNTIME_ONLY=ON: no solver looked for
-# cortex_m4     examples/cortex_m4 with arm-none-eabi: links; check_image.py (symbols, sizes, budgets)
+# cortex_m4     examples/cortex_m4 (C99 main on the C API) with arm-none-eabi: links; check_image.py
+#               (symbols, sizes; budgets: state <= 160 B, step code <= 4096 B)
 # cortex_m4_violations  check_image.py fails an image with heap, double math and a big state
 # replay_paper  the paper's observer scenario: host double replay == spoofguard-sim; the float
 #               runtime on ARM (arm-linux-gnueabihf, qemu-arm) within the stated tolerances
@@ -93,8 +94,10 @@ case "$step" in
     configure_and_build "$dir" "$source/examples/cortex_m4" \
       -DCMAKE_TOOLCHAIN_FILE="$source/examples/cortex_m4/arm-none-eabi.cmake"
     grep -A3 'Memory region' "$dir.build.log" || true
+    # The goals of docs/firmware.md: the ControlLoop refers to the gains in flash (state <= 160 B),
+    # step code <= 4 KiB; check_image.py fails above either.
     python3 "$source/examples/cortex_m4/check_image.py" "$dir/firmware.elf" --map "$dir/firmware.map" \
-      --json "$work/cortex_m4_sizes.json"
+      --max-state 160 --max-step-code 4096 --json "$work/cortex_m4_sizes.json"
     ;;
   cortex_m4_violations)
     # An image that breaks every rule: check_image.py must fail it and name each violation.

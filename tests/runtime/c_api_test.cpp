@@ -130,6 +130,7 @@ TEST(CApi, SizesAreTheGains) {
   EXPECT_EQ(sizes.outputs, static_cast<std::size_t>(paper::kOutputs));
   EXPECT_EQ(sizes.attacks, static_cast<std::size_t>(paper::kAttacks));
   EXPECT_EQ(sizes.path_capacity, kPathCapacity);
+  EXPECT_EQ(spoofguard_dt(), static_cast<float>(paper::kGains<double>.dt));
 }
 
 TEST(CApi, WrongCountsAndMissingArraysAreRefusedAndWriteNothing) {

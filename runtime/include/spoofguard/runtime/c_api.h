@@ -62,6 +62,9 @@ typedef struct spoofguard_tick_result {
 
 spoofguard_sizes spoofguard_get_sizes(void);
 
+/* The sample time dt of the gains [s]: call spoofguard_tick every dt. */
+float spoofguard_dt(void);
+
 /* Loads the path: waypoint_count points, xy = {x0, y0, x1, y1, ...} [m]; closed != 0 joins the
    last point to the first. The loop then needs spoofguard_start again (ticks report
    SPOOFGUARD_NOT_INITIALIZED until then). SPOOFGUARD_INVALID_PARAMETERS when xy is NULL, there are

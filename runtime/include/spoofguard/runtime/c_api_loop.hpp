@@ -55,6 +55,8 @@ class CApiLoop {
                             static_cast<std::size_t>(kAttacks), PathCapacity};
   }
 
+  static float dt() noexcept { return kGains.dt; }
+
   spoofguard_status set_path(const float* xy, std::size_t waypoint_count, int closed) noexcept {
     Loop& control_loop = loop();
     control_loop.observer().reset();  // a new path needs a new start
@@ -86,10 +88,15 @@ class CApiLoop {
       stop.follower = stop.observer = invalid();
       return stop;
     }
+    if (!constructed_) {  // neither set_path nor start yet: the loop's own answer before a start
+      spoofguard_tick_result stop{};
+      stop.follower = stop.observer = status(StepStatus::kNotInitialized);
+      return stop;
+    }
     const typename Loop::OutputVector measurement = read<kOutputs>(y);
     const TickResult<float> result = odometry == nullptr
-                                         ? loop().tick(measurement)
-                                         : loop().tick(measurement, typename Loop::Input{odometry[0], odometry[1]});
+                                         ? built().tick(measurement)
+                                         : built().tick(measurement, typename Loop::Input{odometry[0], odometry[1]});
     spoofguard_tick_result out{};
     out.v = result.command.v;
     out.delta = result.command.delta;
@@ -104,27 +111,30 @@ class CApiLoop {
   }
 
   spoofguard_status estimate(float* x_hat, std::size_t state_count) noexcept {
-    return write(loop().observer().state_estimate(), x_hat, state_count);
+    return write<kStates>(x_hat, state_count, [this]() -> const auto& { return built().observer().state_estimate(); });
   }
 
   spoofguard_status attack_estimate(float* theta_hat, std::size_t attack_count) noexcept {
-    return write(loop().observer().attack_estimate(), theta_hat, attack_count);
+    return write<kAttacks>(theta_hat, attack_count, [this]() -> const auto& { return built().observer().attack_estimate(); });
   }
 
-  std::uint8_t alarm() noexcept { return flag(loop().alarm().raised()); }
+  std::uint8_t alarm() noexcept { return flag(constructed_ && built().alarm().raised()); }
 
   static const char* status_name(spoofguard_status code) noexcept {
     return code <= SPOOFGUARD_PATH_END ? to_string(static_cast<StepStatus>(code)) : "unknown";
   }
 
  private:
+  // The loop, constructed in place by the first set_path or start (so the constructor, with its
+  // check of the gains, is not on the tick's code path).
   Loop& loop() noexcept {
     if (!constructed_) {
       ::new (static_cast<void*>(storage_)) Loop(kGains, path_);
       constructed_ = true;
     }
-    return *std::launder(reinterpret_cast<Loop*>(storage_));
+    return built();
   }
+  Loop& built() noexcept { return *std::launder(reinterpret_cast<Loop*>(storage_)); }
 
   template <int K>
   static Vector<float, K> read(const float* values) noexcept {
@@ -133,11 +143,12 @@ class CApiLoop {
     return out;
   }
 
-  template <std::size_t K>
-  spoofguard_status write(const std::array<float, K>& from, float* to, std::size_t count) noexcept {
-    if (to == nullptr || count != K) return invalid();
-    if (!loop().observer().initialized()) return status(StepStatus::kNotInitialized);
-    for (std::size_t i = 0; i < K; ++i) to[i] = from[i];
+  template <int K, typename Read>
+  spoofguard_status write(float* to, std::size_t count, Read read_estimate) noexcept {
+    if (to == nullptr || count != static_cast<std::size_t>(K)) return invalid();
+    if (!constructed_ || !built().observer().initialized()) return status(StepStatus::kNotInitialized);
+    const Vector<float, K>& from = read_estimate();
+    for (std::size_t i = 0; i < from.size(); ++i) to[i] = from[i];
     return status(StepStatus::kOk);
   }
 
@@ -163,6 +174,7 @@ class CApiLoop {
   extern "C" spoofguard_sizes spoofguard_get_sizes(void) {                                                \
     return spoofguard_c_api::g_spoofguard_loop.sizes();                                                   \
   }                                                                                                       \
+  extern "C" float spoofguard_dt(void) { return spoofguard_c_api::g_spoofguard_loop.dt(); }                \
   extern "C" spoofguard_status spoofguard_set_path(const float* xy, size_t waypoint_count, int closed) {  \
     return spoofguard_c_api::g_spoofguard_loop.set_path(xy, waypoint_count, closed);                      \
   }                                                                                                       \
