@@ -14,6 +14,14 @@ target_link_libraries(runtime_freestanding_check PRIVATE spoofguard::runtime)
 target_compile_options(runtime_freestanding_check PRIVATE -fno-exceptions -fno-rtti
   -Wall -Wextra -Wpedantic -Werror -Wshadow -Wconversion -Wdouble-promotion -Wold-style-cast -Wfloat-equal)
 
+# The C API (c_api.h) from C99, as a C firmware compiles it, against the C++ ControlLoop.
+enable_language(C)
+add_library(runtime_c_api_client OBJECT c_api_client.c)
+target_include_directories(runtime_c_api_client PRIVATE "${PROJECT_SOURCE_DIR}/runtime/include")
+target_compile_options(runtime_c_api_client PRIVATE -std=c99 -Wall -Wextra -Werror -pedantic)
+spoofguard_add_test(runtime_c_api_test SOURCES c_api_test.cpp $<TARGET_OBJECTS:runtime_c_api_client>
+                    LIBS spoofguard::runtime spoofguard::paper_gains)
+
 # Static analysis of the runtime, zero findings (docs/firmware.md, "Static analysis"); the
 # _catches tests run the same configuration on planted findings, which it must name.
 find_program(SPOOFGUARD_CLANG_TIDY NAMES clang-tidy clang-tidy-14)
