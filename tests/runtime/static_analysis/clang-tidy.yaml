@@ -8,6 +8,9 @@
 #       on purpose: the generated gain header is a brace-initialized constexpr literal of them.
 #   avoid-magic-numbers  (an alias of readability-magic-numbers) the literals it flags are the
 #       coefficients of formulas (the Taylor series of sinc in controller.hpp), named in comments.
+#   pro-bounds-pointer-arithmetic  the C API (c_api_loop.hpp) reads and writes the C arrays its
+#       caller passes as a pointer and a count (C++17 has no std::span); each count is checked
+#       against the gains' sizes before the first access.
 #   prefer-member-initializer  it asks for Observer::valid_ = check_gains() in the initializer list,
 #       where it would depend on the declaration order of the members check_gains() reads.
 # And from bugprone:
@@ -23,6 +26,11 @@ Checks: >-
   -cppcoreguidelines-avoid-c-arrays,
   -cppcoreguidelines-avoid-magic-numbers,
   -cppcoreguidelines-prefer-member-initializer,
+  -cppcoreguidelines-pro-bounds-pointer-arithmetic,
   -bugprone-easily-swappable-parameters
 WarningsAsErrors: '*'
+CheckOptions:
+  # A class that deletes its copies has no implicit moves either: saying so again adds nothing.
+  - key: cppcoreguidelines-special-member-functions.AllowMissingMoveFunctionsWhenCopyIsDeleted
+    value: true
 HeaderFilterRegex: 'runtime/include/spoofguard/runtime/'

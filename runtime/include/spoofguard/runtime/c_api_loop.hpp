@@ -49,6 +49,7 @@ class CApiLoop {
   constexpr CApiLoop() noexcept = default;
   CApiLoop(const CApiLoop&) = delete;
   CApiLoop& operator=(const CApiLoop&) = delete;
+  ~CApiLoop() = default;  // the Loop in storage_ is never destroyed: it lives as long as the image
 
   static spoofguard_sizes sizes() noexcept {
     return spoofguard_sizes{static_cast<std::size_t>(kStates), static_cast<std::size_t>(kOutputs),
@@ -134,6 +135,7 @@ class CApiLoop {
     }
     return built();
   }
+  // NOLINTNEXTLINE(cppcoreguidelines-pro-type-reinterpret-cast): storage_ holds the Loop loop() constructed
   Loop& built() noexcept { return *std::launder(reinterpret_cast<Loop*>(storage_)); }
 
   template <int K>
@@ -156,6 +158,7 @@ class CApiLoop {
   static spoofguard_status invalid() noexcept { return status(StepStatus::kInvalidParameters); }
   static std::uint8_t flag(bool b) noexcept { return static_cast<std::uint8_t>(b ? 1 : 0); }
 
+  // NOLINTNEXTLINE(cppcoreguidelines-avoid-non-const-global-variables): the path of the API's one loop
   static inline PathType path_{};
   alignas(Loop) unsigned char storage_[sizeof(Loop)]{};
   bool constructed_ = false;
@@ -167,6 +170,7 @@ class CApiLoop {
 /// (its kGains<float>), with a path of at most `path_capacity` waypoints. Once per firmware, in a
 /// C++ translation unit that includes that header and this one. The loop object is
 /// spoofguard_c_api::g_spoofguard_loop (the name an image check finds the state by).
+// NOLINTNEXTLINE(cppcoreguidelines-macro-usage): no template can define extern "C" functions
 #define SPOOFGUARD_DEFINE_C_API(gains_namespace, path_capacity)                                            \
   namespace spoofguard_c_api {                                                                            \
   ::spoofguard::runtime::CApiLoop<gains_namespace::kGains<float>, (path_capacity)> g_spoofguard_loop;     \
