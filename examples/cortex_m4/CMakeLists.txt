@@ -26,9 +26,13 @@ target_link_options(firmware PRIVATE "-T${CMAKE_CURRENT_SOURCE_DIR}/stm32f4.ld"
 target_link_libraries(firmware PRIVATE m)
 
 # The same build replaying a scenario on an emulated board (qemu-system-arm -M netduinoplus2,
-# semihosting): qemu_replay.cpp instead of main.cpp and firmware_loop.cpp, with the scenario's path.
-add_executable(qemu_replay qemu_replay.cpp semihosting.c startup.c)
+# semihosting): qemu_replay.c (C99 on the C API, with the world in double of qemu_replay_world.cpp)
+# instead of main.c, and a path capacity for the scenario's path.
+add_executable(qemu_replay qemu_replay.c qemu_replay_world.cpp semihosting.c spoofguard_c_api.cpp startup.c)
+set_source_files_properties(qemu_replay.c semihosting.c PROPERTIES
+  COMPILE_OPTIONS "-std=c99;-pedantic;-Wdouble-promotion;-Wconversion;-Wshadow")
 set_target_properties(qemu_replay PROPERTIES SUFFIX ".elf")
+target_compile_definitions(qemu_replay PRIVATE FIRMWARE_PATH_CAPACITY=512)
 target_link_libraries(qemu_replay PRIVATE vehicle_gains m)
 target_compile_options(qemu_replay PRIVATE -Os -Wall -Wextra -Werror
   $<$<COMPILE_LANGUAGE:CXX>:-Wdouble-promotion -Wconversion -Wshadow>)

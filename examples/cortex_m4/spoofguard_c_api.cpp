@@ -11,4 +11,7 @@ namespace vehicle = spoofguard::gains::car_like_heading;
 static_assert(vehicle::kCertified, "the firmware must hold gains spoofguard-verify certified");
 static_assert(std::is_same_v<vehicle::Scalar, float>, "the gains must be certified for float (--scalar float)");
 
-SPOOFGUARD_DEFINE_C_API(vehicle, 16)  // a path of at most 16 waypoints
+#ifndef FIRMWARE_PATH_CAPACITY
+#define FIRMWARE_PATH_CAPACITY 16  // most waypoints of the path; the replay image (qemu_replay.c) sets 512
+#endif
+SPOOFGUARD_DEFINE_C_API(vehicle, FIRMWARE_PATH_CAPACITY)
