@@ -309,23 +309,54 @@ std::string header_provenance(const models::Model& model, const Eigen::MatrixXd&
   return h.str();
 }
 
-// The code: the sizes, kCertified and Scalar (synthesis only), and kGains<Scalar>, printed from the
-// runtime::Gains data of the one mapping (models::runtime_gains_data), field by field in its order.
-std::string header_code(const std::string& name, const models::RuntimeGainsData& g,
+// What the header says holds of the gains, as constexpr values a firmware can static_assert on
+// (synthesis only: spoofguard-emit verifies nothing). One bool per certificate, named after it, so
+// that a further certificate is one more line; kCertificates lists those that hold, for people.
+void certificate_constants(std::ostringstream& h, const SynthesisProvenance& s) {
+  struct Certificate {
+    const char* constant;
+    const char* meaning;
+    bool holds;
+  };
+  const Certificate certificates[] = {
+      {"kCertifiedByTheorem2", "Theorem 2: LMI (27) certified, with Assumption-3 constants verify accepts",
+       s.theorem2_holds},
+      {"kAlphaConditionHolds", "the alpha condition (32)", s.alpha_condition_holds},
+  };
+  std::string holding;
+  for (const Certificate& c : certificates) {
+    h << "// " << c.meaning << ", for Scalar.\n"
+      << "inline constexpr bool " << c.constant << " = " << (c.holds ? "true" : "false") << ";\n";
+    if (c.holds) holding += (holding.empty() ? "" : "; ") + std::string(c.meaning);
+  }
+  h << "// The certificates above that hold, in words.\n"
+    << "inline constexpr char kCertificates[] = \"" << (holding.empty() ? "none" : holding) << "\";\n";
+}
+
+// The code: the sizes, kModelSha256, the certificates and Scalar (synthesis only), and
+// kGains<Scalar>, printed from the runtime::Gains data of the one mapping
+// (models::runtime_gains_data), field by field in its order.
+std::string header_code(const std::string& name, const std::string& model_sha256, const models::RuntimeGainsData& g,
                         const SynthesisProvenance* synthesis) {
+  if (model_sha256.find_first_not_of("0123456789abcdef") != std::string::npos) {
+    throw common::InternalError("codegen/emitter: the model's SHA-256 is not lowercase hex: " + model_sha256);
+  }
   std::ostringstream h;
   h << "#pragma once\n"
     << "#include \"spoofguard/runtime/gains.hpp\"\n\n"
     << "namespace spoofguard::gains::" << name << " {\n\n"
     << "inline constexpr int kStates = " << g.A.rows() << ";\n"
     << "inline constexpr int kOutputs = " << g.C.rows() << ";\n"
-    << "inline constexpr int kAttacks = " << g.Phi.cols() << ";\n\n";
+    << "inline constexpr int kAttacks = " << g.Phi.cols() << ";\n\n"
+    << "// SHA-256 of the model file's bytes the gains were made for (empty: a model built in memory).\n"
+    << "inline constexpr char kModelSha256[] = \"" << model_sha256 << "\";\n\n";
   if (synthesis) {
     h << "// Whether every check of spoofguard-verify passed on the record, for Scalar below\n"
       << "// (when not, the reason is at the top of this file).\n"
       << "inline constexpr bool kCertified = " << (synthesis->certified ? "true" : "false")
-      << ";\n"
-      << "// The scalar the gains were checked for: use kGains<Scalar>.\n"
+      << ";\n";
+    certificate_constants(h, *synthesis);
+    h << "// The scalar the gains were checked for: use kGains<Scalar>.\n"
       << "using Scalar = " << synthesis->scalar << ";\n\n";
   }
   h << "template <typename Scalar>\n"
@@ -477,7 +508,7 @@ EmittedGains render_gains(const models::Model& model, const Eigen::MatrixXd& K,
   out.header_filename = model.name + "_gains.hpp";
   out.record_filename = model.name + "_gains.json";
   out.header_text = header_provenance(model, K, L, Q, provenance, out.record_filename) +
-                    header_code(model.name, gains, synthesis);
+                    header_code(model.name, model.source_sha256, gains, synthesis);
   out.record_text = record_text(model, K, L, Q, gains, derived.xi, provenance);
   return out;
 }

@@ -242,6 +242,8 @@ codegen::SynthesisProvenance dead_reckoning_provenance(const SynthesisOptions& o
   provenance.solver = to_string(options.solver);  // the emitter knows only the solvers; nothing was solved
   provenance.scalar = verify::to_string(options.scalar);
   provenance.certified = d.certified;
+  // Written certified only when every verify check passes on it, (32) among them (below).
+  provenance.theorem2_holds = provenance.alpha_condition_holds = d.certified;
   if (!d.certified) provenance.not_certified_reason =
       "dead-reckoning gains ([synthesis] dead_reckoning, --emit-dead-reckoning): (27) " +
       std::string(d.certified ? "certified at margin " + number(d.margin) + ", but the gains were not synthesized"
@@ -517,6 +519,10 @@ void render_and_verify(const models::Model& model, const SynthesisOptions& optio
   provenance.certified = r.outcome == SynthesisOutcome::kCertified;
   if (v.lmi) provenance.margin = v.lmi->margin;
   if (v.alpha) provenance.alpha_min = v.alpha->alpha_min;
+  provenance.theorem2_holds = v.lmi && v.lmi->verdict == verify::Verdict::kPass &&
+                              v.assumption3.verdict != verify::Verdict::kFail &&
+                              v.assumption3.verdict != verify::Verdict::kInconclusive;
+  provenance.alpha_condition_holds = v.alpha && v.alpha->verdict == verify::Verdict::kPass;
   if (!provenance.certified) {
     provenance.not_certified_reason =
         trusted ? "declared Assumption-3 constants that verify finds invalid were trusted (" +

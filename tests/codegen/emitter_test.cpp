@@ -258,6 +258,12 @@ TEST(Emitter, RecordLayoutAndProvenance) {
   EXPECT_THAT(h, HasSubstr("some/gains.json"));
   EXPECT_THAT(h, HasSubstr("feedbeef"));
   EXPECT_THAT(h, HasSubstr("//   K (6 x 6):"));
+  // The model's SHA-256 as a constexpr value; spoofguard-emit verifies nothing, so its header
+  // claims no certificate.
+  EXPECT_THAT(h, HasSubstr("\ninline constexpr char kModelSha256[] = \"" + std::string(64, 'a') + "\";\n"));
+  for (const char* claim : {"kCertified", "kCertifiedByTheorem2", "kAlphaConditionHolds", "kCertificates"}) {
+    EXPECT_THAT(h, Not(HasSubstr(claim))) << claim;
+  }
 }
 
 TEST(Emitter, RecordReadsBackThroughLoadGainsRecord) {
@@ -363,6 +369,15 @@ TEST(Emitter, ValuesOutsideFloatRangeAreNumericalErrors) {
   }
 }
 
+TEST(Emitter, ModelSha256IsEmptyForAModelBuiltInMemoryAndMustBeHex) {
+  Fixture f = fixture();
+  f.model.source_sha256.clear();
+  EXPECT_THAT(codegen::render_gains(f.model, f.K, f.L, f.Q, {}).header_text,
+              HasSubstr("\ninline constexpr char kModelSha256[] = \"\";\n"));
+  f.model.source_sha256 = "abc\"; int x = 1; //";  // never from a file: a bug, not bad input
+  EXPECT_THROW(codegen::render_gains(f.model, f.K, f.L, f.Q, {}), common::InternalError);
+}
+
 // ---- synthesis provenance (spoofguard-synth's outputs) ------------------------------------------
 
 struct SynthCase {
@@ -421,6 +436,9 @@ TEST(EmitterSynthesis, CertifiedHeaderNamesSynthAndEveryProvenanceItem) {
   EXPECT_THAT(h, HasSubstr("#pragma once\n"));
   EXPECT_THAT(h, HasSubstr("namespace spoofguard::gains::heading_random {"));
   EXPECT_THAT(h, HasSubstr("\ninline constexpr bool kCertified = true;\n"));
+  EXPECT_THAT(h, HasSubstr("\ninline constexpr bool kCertifiedByTheorem2 = true;\n"));
+  EXPECT_THAT(h, HasSubstr("\ninline constexpr bool kAlphaConditionHolds = true;\n"));
+  EXPECT_THAT(h, HasSubstr("\ninline constexpr char kModelSha256[] = \"" + std::string(64, 'a') + "\";\n"));
   EXPECT_THAT(h, HasSubstr("\nusing Scalar = double;\n"));
   EXPECT_THAT(h, HasSubstr("template <typename Scalar>\ninline constexpr GainsType<Scalar> kGains = {"));
 }
@@ -438,6 +456,8 @@ TEST(EmitterSynthesis, NotCertifiedExactlyWhenNotCertified) {
       EXPECT_THAT(h, HasSubstr(std::string("\ninline constexpr bool kCertified = ") +
                                (certified ? "true" : "false") + ";\n"));
       EXPECT_THAT(h, HasSubstr(std::string("\nusing Scalar = ") + scalar + ";\n"));
+      EXPECT_THAT(h, HasSubstr(std::string("\ninline constexpr bool kCertifiedByTheorem2 = ") +
+                               (certified ? "true" : "false") + ";\n"));
       if (!certified) {
         // Right below the generator line, where nobody can miss it.
         EXPECT_EQ(lines[1], "// NOT CERTIFIED: " + c.synthesis.not_certified_reason);

@@ -121,6 +121,7 @@ TEST(PaperHeader, ProvenanceNamesTheSourcesAndTheirHashes) {
   EXPECT_THAT(header, HasSubstr("paper_gains.json"));
   EXPECT_THAT(header, HasSubstr(model_sha));  // also proves the header is fresh
   EXPECT_THAT(header, HasSubstr(gains_sha));
+  EXPECT_EQ(std::string(paper::kModelSha256), model_sha);  // the constexpr a firmware can check
   const nlohmann::json& prov = record.at("provenance");
   EXPECT_EQ(prov.at("model_sha256"), model_sha);
   EXPECT_EQ(prov.at("gains_sha256"), gains_sha);

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <type_traits>
 
 #include "header_literals.hpp"
@@ -19,6 +20,13 @@ namespace not_certified = spoofguard::gains::synth_not_certified;
 
 static_assert(certified::kCertified);
 static_assert(!not_certified::kCertified);
+// Which certificates hold, one constant each (the fixture's not-certified gains fail Assumption 3,
+// so Theorem 2 does not hold for them, while (32) does), and the model file's SHA-256.
+static_assert(certified::kCertifiedByTheorem2 && certified::kAlphaConditionHolds);
+static_assert(!not_certified::kCertifiedByTheorem2 && not_certified::kAlphaConditionHolds);
+static_assert(std::string_view(certified::kModelSha256) ==
+              "aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa");
+static_assert(std::string_view(not_certified::kModelSha256).size() == 64);
 static_assert(std::is_same_v<certified::Scalar, double>);
 static_assert(std::is_same_v<not_certified::Scalar, float>);
 static_assert(std::is_same_v<decltype(certified::kGains<certified::Scalar>),
@@ -62,6 +70,12 @@ TEST(SynthProvenanceHeader, FloatInstantiationRoundsOnce) {
       EXPECT_EQ(f.correction_gain[i][j], static_cast<float>(d.correction_gain[i][j]));
     }
   }
+}
+
+TEST(SynthProvenanceHeader, CertificatesInWordsListExactlyThoseThatHold) {
+  EXPECT_STREQ(certified::kCertificates,
+               "Theorem 2: LMI (27) certified, with Assumption-3 constants verify accepts; the alpha condition (32)");
+  EXPECT_STREQ(not_certified::kCertificates, "the alpha condition (32)");
 }
 
 TEST(SynthProvenanceHeader, NotCertifiedIsSaidInTheHeaderAndTheRecord) {

@@ -58,6 +58,8 @@ inline codegen::SynthesisProvenance example_synthesis(std::mt19937_64& rng, bool
   s.scalar = scalar;
   s.certified = certified;
   if (!certified) s.not_certified_reason = "rho = -10 (declared) violates Assumption 3: witness z~ = (0.1, 0, 0)";
+  s.theorem2_holds = certified;    // the reason above: the constants are invalid, so Theorem 2 does not apply
+  s.alpha_condition_holds = true;  // (32) is a separate condition: it may hold either way
   s.margin = 1e-3 * u(rng);
   s.alpha_min = 1e2 * u(rng);
   s.epsilon1 = u(rng);

@@ -34,6 +34,10 @@ struct SynthesisProvenance {
   std::string scalar;                // "double" or "float": the scalar the gains were certified for
   bool certified = false;            // every verify check passed on exactly the written record
   std::string not_certified_reason;  // one line, when !certified
+  // Which certificates hold on the written record, one by one (the header's constexpr
+  // kCertifiedByTheorem2, kAlphaConditionHolds and the kCertificates text):
+  bool theorem2_holds = false;         // (27) certified, with Assumption-3 constants verify accepts
+  bool alpha_condition_holds = false;  // (32)
   double margin = 0;                 // t: -lambda_max of (27) for the written gains and constants
   double alpha_min = 0;              // (32)
   // margin and alpha_min may be NaN or infinite (not measured yet, (32) unbounded): the record
