@@ -1,9 +1,11 @@
 // Path and PathTracker: signed d (left positive), psi wrap, incremental window search against a
-// brute-force projection written here, path end (open / closed), degenerate segments, size.
+// brute-force projection written here, path end (open / closed), degenerate segments, size, and
+// the bounded re-acquisition of a vehicle pushed far from the segment it tracks.
 #include "spoofguard/runtime/path.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -444,6 +446,139 @@ TYPED_TEST(PathTest, FollowerWorksOnTenAndTenThousandPoints) {
   using T = TypeParam;
   drive_to_end<T, 10>(10, 10.0);         // 90 m, 10 m spacing
   drive_to_end<T, 10000>(10000, 0.05);   // 500 m, 5 cm spacing
+}
+
+// ---------- bounded re-acquisition ----------
+
+// An open spiral of two and a half laps, r = 40 - 10 theta / (2 pi) (laps 10 m apart, both
+// counter-clockwise), one waypoint per metre of arc: far more segments than the tracker's window.
+constexpr std::size_t kSpiralCapacity = 1024;
+struct Spiral {
+  std::vector<double> xs, ys;
+};
+template <typename T>
+Spiral spiral(rt::Path<T, kSpiralCapacity>& path) {
+  Spiral s;
+  for (double theta = 0; theta < 5 * kPi;) {
+    const double r = 40 - 10 * theta / (2 * kPi);
+    const T x = static_cast<T>(r * std::cos(theta)), y = static_cast<T>(r * std::sin(theta));
+    EXPECT_TRUE(path.push_back(x, y));
+    s.xs.push_back(x);
+    s.ys.push_back(y);
+    theta += 1.0 / r;  // 1 m of arc
+  }
+  return s;
+}
+
+TYPED_TEST(PathTest, FarFromTheTrackedSegmentTheTrackerTakesTheNearestOne) {
+  using T = TypeParam;
+  auto path = std::make_unique<rt::Path<T, kSpiralCapacity>>();
+  const Spiral s = spiral<T>(*path);
+  ASSERT_GT(s.xs.size(), 300u);
+  rt::PathTracker<T, kSpiralCapacity> tracker(*path), local(*path);
+  ASSERT_TRUE(local.set_reacquire_distance(std::numeric_limits<T>::infinity()));  // the old tracker
+  rt::PathProjection<T> p, q;
+  // on the outer lap at theta = 0, heading along it
+  ASSERT_EQ(tracker.project(T(40), T(0.2), T(kPi / 2), p), rt::StepStatus::kOk);
+  ASSERT_EQ(local.project(T(40), T(0.2), T(kPi / 2), q), rt::StepStatus::kOk);
+  EXPECT_FALSE(p.reacquired);
+  ASSERT_LT(p.segment, 5u);
+  // pushed 7 m inwards: 3 m from the second lap (r = 30 at theta = 2 pi), 7 m from the first
+  ASSERT_EQ(tracker.project(T(33), T(0), T(kPi / 2), p), rt::StepStatus::kOk);
+  ASSERT_EQ(local.project(T(33), T(0), T(kPi / 2), q), rt::StepStatus::kOk);
+  const Brute b = brute_force(s.xs, s.ys, false, 33, 0);
+  EXPECT_TRUE(p.reacquired);
+  EXPECT_EQ(p.segment, b.index);
+  EXPECT_NEAR(std::fabs(static_cast<double>(p.d)), b.dist, tol<T>());
+  EXPECT_NEAR(b.dist, 3.0, 0.05);
+  EXPECT_GT(static_cast<double>(p.s), 200.0) << "the second lap, one lap (about 250 m) further on";
+  // the purely local tracker stays on the first lap, 7 m away
+  EXPECT_FALSE(q.reacquired);
+  EXPECT_LT(q.segment, 5u);
+  EXPECT_NEAR(std::fabs(static_cast<double>(q.d)), 7.0, 0.05);
+  // and the next projection tracks locally again from the new segment
+  ASSERT_EQ(tracker.project(T(33), T(0.5), T(kPi / 2), p), rt::StepStatus::kOk);
+  EXPECT_FALSE(p.reacquired);
+  EXPECT_EQ(p.segment, brute_force(s.xs, s.ys, false, 33, 0.5).index);
+}
+
+TYPED_TEST(PathTest, WithinTheReacquireDistanceTheTrackerStaysLocal) {
+  using T = TypeParam;
+  auto path = std::make_unique<rt::Path<T, kSpiralCapacity>>();
+  const Spiral s = spiral<T>(*path);
+  rt::PathTracker<T, kSpiralCapacity> tracker(*path);
+  ASSERT_TRUE(tracker.set_reacquire_distance(T(8)));
+  EXPECT_EQ(tracker.reacquire_distance(), T(8));
+  rt::PathProjection<T> p;
+  ASSERT_EQ(tracker.project(T(40), T(0), T(kPi / 2), p), rt::StepStatus::kOk);
+  // the same push, 7 m: nearer the second lap, but within 8 m of the tracked segment
+  ASSERT_EQ(tracker.project(T(33), T(0), T(kPi / 2), p), rt::StepStatus::kOk);
+  EXPECT_FALSE(p.reacquired);
+  EXPECT_LT(p.segment, 5u);
+  EXPECT_NE(p.segment, brute_force(s.xs, s.ys, false, 33, 0).index);
+  // a useless distance is refused and changes nothing
+  EXPECT_FALSE(tracker.set_reacquire_distance(T(0)));
+  EXPECT_FALSE(tracker.set_reacquire_distance(std::numeric_limits<T>::quiet_NaN()));
+  EXPECT_EQ(tracker.reacquire_distance(), T(8));
+  EXPECT_EQ((rt::PathTracker<T, 4>::kDefaultReacquireDistance), T(5));
+}
+
+// Closed loop: the follower drives the car along the spiral's outer lap; 20 s in, the car is pushed
+// 7 m inwards (a disturbance, the pose jumps). With re-acquisition it takes the inner lap, 3 m
+// away, and follows it within a minute (|d| small, arc length beyond that lap's start); the old,
+// purely local tracker crawls back across to the outer lap instead (law (15) slows the car to
+// v_max / (1 + k_d |d|), 0.13 m/s at 7 m) and after 80 s is still far from any path it follows.
+template <typename T>
+struct PushedRun {
+  double s_after = 0;         // arc length of the foot point at the end
+  double d_max_late = 0;      // largest |d| over the last 20 s (60 s to 80 s after the push)
+  double radius_after = 0;    // distance of the car from the spiral's centre at the end
+  int reacquisitions = 0;
+};
+template <typename T>
+PushedRun<T> pushed_run(bool reacquire) {
+  auto path = std::make_unique<rt::Path<T, kSpiralCapacity>>();
+  spiral<T>(*path);
+  rt::PathFollower<T, kSpiralCapacity> follower(*path, {T(3), T(2), T(kPi / 5)}, {T(2), T(2)});
+  if (!reacquire) follower.tracker().set_reacquire_distance(std::numeric_limits<T>::infinity());
+  const rt::CarLikeDynamics<T> car(T(0.05), T(3));
+  typename rt::CarLikeDynamics<T>::State x{T(40), T(0), T(kPi / 2)};
+  PushedRun<T> run;
+  rt::Command<T> cmd;
+  rt::PathProjection<T> p;
+  constexpr int kPush = 400, kSteps = 2000;  // push at 20 s, run to 100 s
+  for (int k = 0; k < kSteps; ++k) {
+    if (k == kPush) {  // 7 m towards the centre
+      const double r = std::hypot(static_cast<double>(x[0]), static_cast<double>(x[1]));
+      x[0] = static_cast<T>(static_cast<double>(x[0]) * (r - 7) / r);
+      x[1] = static_cast<T>(static_cast<double>(x[1]) * (r - 7) / r);
+    }
+    EXPECT_EQ(follower.step(x, cmd, p), rt::StepStatus::kOk) << k;
+    run.reacquisitions += p.reacquired ? 1 : 0;
+    if (k >= kSteps - 400) run.d_max_late = std::max(run.d_max_late, std::fabs(static_cast<double>(p.d)));
+    x = car.step(x, {cmd.v, cmd.delta});
+  }
+  run.s_after = static_cast<double>(p.s);
+  run.radius_after = std::hypot(static_cast<double>(x[0]), static_cast<double>(x[1]));
+  return run;
+}
+
+TYPED_TEST(PathTest, APushedVehicleReacquiresTheNearerLapAndFollowsIt) {
+  using T = TypeParam;
+  const PushedRun<T> with = pushed_run<T>(true);
+  EXPECT_EQ(with.reacquisitions, 1);
+  EXPECT_LT(with.d_max_late, 0.2) << "follows the path again";
+  // Where the car is 80 s after the push, at most 2 m/s (v_max): the inner lap begins at the push's
+  // angle plus 2 pi, about 250 m of arc from the start, and has r <= 30 (r = 40 - 10 theta / 2 pi);
+  // the outer lap, within 160 m of the push (about 40 m from the start), has r > 31.
+  EXPECT_GT(with.s_after, 250.0);
+  EXPECT_LT(with.radius_after, 30.0) << "on the inner lap";
+
+  const PushedRun<T> without = pushed_run<T>(false);
+  EXPECT_EQ(without.reacquisitions, 0);
+  EXPECT_GT(without.d_max_late, 1.0) << "still crawling back to the segment it tracked";
+  EXPECT_LT(without.s_after, 200.0) << "still on the outer lap";
+  EXPECT_GT(without.radius_after, 31.0) << "steered back across to the outer lap";
 }
 
 }  // namespace

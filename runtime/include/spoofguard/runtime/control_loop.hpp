@@ -130,6 +130,8 @@ class ControlLoop {
   const ObserverType& observer() const noexcept { return observer_; }
   ObserverType& observer() noexcept { return observer_; }
   const PathFollower<Scalar, PathCapacity>& follower() const noexcept { return follower_; }
+  /// The follower, to tune its tracker (PathTracker::set_reacquire_distance).
+  PathFollower<Scalar, PathCapacity>& follower() noexcept { return follower_; }
   const AttackAlarm<Scalar>& alarm() const noexcept { return alarm_; }
 
  private:

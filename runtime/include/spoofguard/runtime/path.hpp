@@ -36,6 +36,7 @@ struct PathProjection {
   Scalar y_p = 0;
   std::size_t segment = 0; ///< index of the segment holding the foot point
   bool at_end = false;     ///< open path only: the projection reached the end of the last segment
+  bool reacquired = false; ///< this projection left the tracked segment for a nearer one (re-acquisition)
 };
 
 /// Polyline of at most Capacity waypoints. Open: segments 0 .. size()-2. Closed: one more segment
@@ -160,6 +161,13 @@ class Path {
 /// locked on and does not jump to a distant part of the path that happens to come close (a
 /// self-approaching path is followed in order), which is what a path follower wants.
 ///
+/// Re-acquisition (bounded): when the local search ends farther than reacquire_distance() from
+/// the path (the vehicle was pushed away from the segment it tracks), every segment is evaluated
+/// once more (at most Capacity - 1 + closed, a compile-time bound) and a strictly nearer one, if
+/// any, is taken (PathProjection::reacquired). Within that distance the local rule above holds
+/// unchanged. Worst case per projection: kWindowBehind + kWindowAhead + 1 + 2 kMaxDescent + Capacity
+/// segment evaluations, no allocation. set_reacquire_distance(+inf) restores the purely local tracker.
+///
 /// The path must outlive the tracker. Appending waypoints keeps the tracker valid; clear() needs
 /// reset().
 template <typename Scalar, std::size_t Capacity>
@@ -169,8 +177,21 @@ class PathTracker {
   static constexpr std::size_t kWindowBehind = 2;
   static constexpr std::size_t kWindowAhead = 8;
   static constexpr std::size_t kMaxDescent = 32;
+  /// [m]: farther than this from the tracked segment, the tracker looks for a nearer one. Well
+  /// above the cross-track errors of normal tracking, well below the spacing of a path's separate
+  /// parts it should not confuse.
+  static constexpr Scalar kDefaultReacquireDistance = Scalar(5);
 
   explicit PathTracker(const PathType& path) noexcept : path_(&path) {}
+
+  /// Sets the re-acquisition distance [m]: > 0, +inf for never. Returns false (unchanged) for NaN
+  /// or a value <= 0.
+  bool set_reacquire_distance(Scalar metres) noexcept {
+    if (!(metres > Scalar(0))) return false;
+    reacquire_distance_ = metres;
+    return true;
+  }
+  Scalar reacquire_distance() const noexcept { return reacquire_distance_; }
 
   /// Forget the last segment: the next projection is a full search.
   void reset() noexcept { locked_ = false; }
@@ -198,6 +219,7 @@ class PathTracker {
     const bool closed = path.closed();
 
     Candidate best;
+    bool reacquired = false;
     if (!locked_ || last_ >= n) {
       for (std::size_t i = 0; i < n; ++i) consider(path, i, x, y, best);
     } else {
@@ -216,6 +238,7 @@ class PathTracker {
       }
       if (best.set) {
         descend(path, n, closed, x, y, best);
+        reacquired = reacquire(path, n, x, y, best);
       } else {  // only after reset(segment) into a long run of repeated waypoints
         for (std::size_t i = 0; i < n; ++i) consider(path, i, x, y, best);
       }
@@ -224,6 +247,7 @@ class PathTracker {
     last_ = best.index;
     locked_ = true;
     fill(path, best, x, y, phi, out);
+    out.reacquired = reacquired;
     return StepStatus::kOk;
   }
 
@@ -263,6 +287,17 @@ class PathTracker {
     if (!(path.segment(i).length > Scalar(0))) return;
     const Candidate c = evaluate(path, i, x, y);
     if (!best.set || c.dist2 < best.dist2) best = c;
+  }
+
+  // Re-acquisition: the local result is farther than reacquire_distance_ from (x, y); a full pass
+  // over the n <= Capacity segments finds the nearest, taken only when strictly nearer.
+  bool reacquire(const PathType& path, std::size_t n, Scalar x, Scalar y, Candidate& best) const noexcept {
+    if (!(best.dist2 > reacquire_distance_ * reacquire_distance_)) return false;
+    Candidate nearest;
+    for (std::size_t i = 0; i < n; ++i) consider(path, i, x, y, nearest);
+    if (!nearest.set || !(nearest.dist2 < best.dist2)) return false;
+    best = nearest;
+    return true;
   }
 
   // Local descent from the best of the window, at most kMaxDescent segments each way: forward
@@ -325,6 +360,7 @@ class PathTracker {
 
   const PathType* path_;
   std::size_t last_ = 0;
+  Scalar reacquire_distance_ = kDefaultReacquireDistance;
   bool locked_ = false;
 };
 
