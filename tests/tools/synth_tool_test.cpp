@@ -16,6 +16,7 @@
 
 #include "tool_run.hpp"
 #include "dense_lmi27.hpp"
+#include "spoofguard/common/sha256.hpp"
 #include "spoofguard/models/model.hpp"
 
 namespace {
@@ -86,6 +87,9 @@ void expect_certified_heading(const std::string& solver, const std::string& scal
   EXPECT_THAT(header_text, Not(HasSubstr("NOT CERTIFIED")));
   EXPECT_THAT(header_text, HasSubstr("using Scalar = " + scalar + ";"));
   EXPECT_THAT(header_text, HasSubstr("kCertified = true"));
+  EXPECT_THAT(header_text, HasSubstr("kCertifiedByTheorem2 = true;"));
+  EXPECT_THAT(header_text, HasSubstr("kAlphaConditionHolds = true;"));
+  EXPECT_THAT(header_text, HasSubstr("kModelSha256[] = \"" + spoofguard::common::sha256_file_hex(model_file) + "\";"));
 
   // The record alone satisfies (27), recomputed here, by at least the reported margin's order.
   const auto model = spoofguard::models::load_model(model_file);
@@ -131,6 +135,8 @@ TEST(SynthTool, TrustedDeclaredConstantsWriteGainsMarkedNotCertified) {
   const std::string header_text = read(s.out / "car_like_paper_gains.hpp");
   EXPECT_THAT(header_text, HasSubstr("NOT CERTIFIED"));
   EXPECT_THAT(header_text, HasSubstr("kCertified = false"));
+  // (27) holds with the trusted constants, but they violate Assumption 3: Theorem 2 does not apply.
+  EXPECT_THAT(header_text, HasSubstr("kCertifiedByTheorem2 = false;"));
   const nlohmann::json record = nlohmann::json::parse(read(s.out / "car_like_paper_gains.json"));
   EXPECT_FALSE(record.at("certified").get<bool>());
   EXPECT_EQ(record.at("rho").get<double>(), -10.0);  // the declared value, trusted
