@@ -46,3 +46,12 @@ foreach(tool clang-tidy cppcheck)
                    "${_static_analysis}/planted_findings.cpp" ${planted})
   set_tests_properties(runtime_${name} runtime_${name}_catches PROPERTIES LABELS static_analysis)
 endforeach()
+# Bounded loops: no while, do or goto in the runtime; the planted file's while loop must be found.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME runtime_bounded_loops
+         COMMAND Python3::Interpreter "${_static_analysis}/check_loops.py" "${PROJECT_SOURCE_DIR}/runtime/include")
+add_test(NAME runtime_bounded_loops_catches
+         COMMAND Python3::Interpreter "${_static_analysis}/check_loops.py" "${_static_analysis}/planted_findings.cpp")
+set_tests_properties(runtime_bounded_loops_catches PROPERTIES
+                     PASS_REGULAR_EXPRESSION "planted_findings.cpp:[0-9]+: 'while': a loop bounded by a condition")
+set_tests_properties(runtime_bounded_loops runtime_bounded_loops_catches PROPERTIES LABELS static_analysis)

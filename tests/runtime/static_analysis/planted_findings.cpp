@@ -1,5 +1,6 @@
 // Code the runtime must never hold, one finding per kind the static analysis of the runtime
-// looks for (run.sh, tests runtime_clang_tidy_catches and runtime_cppcheck_catches): each must
+// looks for (run.sh and check_loops.py, tests runtime_clang_tidy_catches, runtime_cppcheck_catches
+// and runtime_bounded_loops_catches): each must
 // be reported by name, so that zero findings on the runtime means something. Never compiled.
 #include <cstdlib>
 #include <utility>
@@ -36,6 +37,16 @@ int uninitialized(bool flag) {
 int past_the_end() {
   int values[4] = {1, 2, 3, 4};
   return values[4];
+}
+
+// check_loops.py: a loop bounded by a condition on data.
+int halvings(unsigned value) {
+  int count = 0;
+  while (value > 1u) {
+    value /= 2u;
+    ++count;
+  }
+  return count;
 }
 
 }  // namespace planted
