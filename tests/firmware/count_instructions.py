@@ -16,8 +16,9 @@ and "FPU instruction set" tables), and given as a range:
   lower: a taken branch, call or return costs 1 + P with pipeline refill P = 1; loads, stores 1 or
          2 as listed; no flash wait state (code in the ART cache or in RAM);
   upper: P = 3, loads and stores 2 (none pipelined), an integer divide 12, and 5 flash wait states
-         (the STM32F4 at 168 MHz) added to every taken branch and every literal load from flash,
-         as if the ART accelerator missed on each.
+         (the STM32F4 at 168 MHz) added to every taken branch and to every load (the gains are
+         read from flash through a pointer, so any load may be a flash load), as if the ART
+         accelerator missed on each.
 The worst tick's cycles are estimated as the most instructions of any tick of the -icount run (all
 of TICKS.csv) times the largest upper cycles per instruction of the traced ticks, and set against
 the cycle budgets of a --clock-hz core (default 168 MHz) at 100 Hz and 1 kHz.
@@ -94,20 +95,24 @@ def registers(operands):
 
 def cycles(mnemonic, operands, taken):
     """(lower, upper) cycles of one executed instruction."""
-    op, literal = base(mnemonic), "[pc" in operands
+    op = base(mnemonic)
     refill = (1, 3)
     wait = FLASH_WAIT_STATES
     if op in ("b", "bl", "blx", "bx", "cbz", "cbnz"):
         return (1 + refill[0], 1 + refill[1] + wait) if taken else (1, 1)
     if op in ("pop", "ldmia", "ldm", "ldmdb", "ldmfd"):
         n = registers(operands)
-        return (1 + n + refill[0], 1 + n + refill[1] + wait) if "pc" in operands else (1 + n, 1 + n)
-    if op in ("push", "stmdb", "stmia", "stm", "stmfd", "vpush", "vpop", "vldmia", "vldmdb", "vstmia", "vstmdb"):
+        return (1 + n + refill[0], 1 + n + refill[1] + 2 * wait) if "pc" in operands else (1 + n, 1 + n + wait)
+    if op in ("vpop", "vldmia", "vldmdb"):
+        return (1 + registers(operands), 1 + registers(operands) + wait)
+    if op in ("push", "stmdb", "stmia", "stm", "stmfd", "vpush", "vstmia", "vstmdb"):
         return (1 + registers(operands),) * 2
-    if op in ("ldrd", "strd"):
-        return (3, 3 + (wait if literal else 0))
+    if op == "strd":
+        return (3, 3)
+    if op == "ldrd":
+        return (3, 3 + wait)
     if op.startswith("ldr") or op == "vldr":
-        return (2 if op == "vldr" else 1, 2 + (wait if literal else 0))
+        return (2 if op == "vldr" else 1, 2 + wait)
     if op.startswith("str") or op == "vstr":
         return (1, 2)
     if op in ("sdiv", "udiv"):
