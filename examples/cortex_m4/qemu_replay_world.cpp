@@ -12,7 +12,7 @@ namespace rt = spoofguard::runtime;
 namespace vehicle = spoofguard::gains::car_like_heading;
 
 namespace {
-constexpr std::size_t kTruePathCapacity = 512;  // the paper path at 0.5 m spacing: 433 waypoints
+constexpr std::size_t kTruePathCapacity = 512;  // the paper path at 0.5 m spacing: 436 waypoints
 static_assert(vehicle::kStates == REPLAY_WORLD_STATES, "the replay's world is the car-like vehicle");
 rt::Path<double, kTruePathCapacity> g_true_path;
 rt::PathTracker<double, kTruePathCapacity> g_true_tracker(g_true_path);
