@@ -69,16 +69,32 @@ def function_range(text, name):
     return range(addresses[0], addresses[-1] + 1)
 
 
+# The operations the weights below name, and the single-cycle data-processing ones; a mnemonic
+# is one of these, optionally with the flag-setting s, a condition code (inside an IT block, or
+# a conditional branch b<cond>) and a width or data-type suffix.
+OPERATIONS = {"b", "bl", "blx", "bx", "cbz", "cbnz", "pop", "push", "ldm", "ldmia", "ldmdb", "stm", "stmia",
+              "stmdb", "ldr", "ldrb", "ldrh", "ldrsb", "ldrsh", "ldrd", "str", "strb", "strh", "strd", "sdiv",
+              "udiv", "mul", "mla", "mls", "umull", "smull", "umlal", "smlal", "it", "nop", "mov", "movw", "movt",
+              "mvn", "add", "addw", "adc", "sub", "subw", "sbc", "rsb", "neg", "cmp", "cmn", "tst", "teq", "and",
+              "orr", "orn", "eor", "bic", "lsl", "lsr", "asr", "ror", "rrx", "ubfx", "sbfx", "bfi", "bfc", "uxtb",
+              "uxth", "sxtb", "sxth", "clz", "rev", "rbit", "sel", "uadd8", "usat", "ssat", "pld", "dsb", "isb",
+              "dmb", "bkpt", "vldr", "vstr", "vldmia", "vldmdb", "vstmia", "vstmdb", "vpush", "vpop", "vmov",
+              "vmrs", "vmsr", "vadd", "vsub", "vmul", "vnmul", "vdiv", "vsqrt", "vabs", "vneg", "vcmp", "vcmpe",
+              "vcvt", "vmla", "vmls", "vnmla", "vnmls", "vfma", "vfms", "vfnma", "vfnms"}
+
+
 def base(mnemonic):
-    """The operation: no .w/.n width, no data type, no condition code (inside an IT block)."""
+    """The operation of a mnemonic: no width or data type, no s, no condition code."""
     op = mnemonic.split(".")[0]
-    known = re.compile(r"^(b|bl|blx|bx|cbn?z|pop|push|ldm\w*|stm\w*|ldrd|strd|ldr\w*|str\w*|v\w+|s?div|udiv|"
-                       r"mul|mla|mls|[us]mull|[us]mlal|it\w*|nop|\w+)$")
-    stripped = re.sub(rf"{CONDITION}$", "", op)
     if op.startswith("it"):
         return "it"
-    if stripped and stripped != op and stripped not in ("b", "t", "te") and known.match(stripped):
-        return stripped
+    if re.fullmatch(rf"b{CONDITION}", op):  # bls is b + ls, not bl + s
+        return "b"
+    for candidate in (op, op[:-2] if re.fullmatch(rf"\w+{CONDITION}", op) else None):
+        if candidate in OPERATIONS:
+            return candidate
+        if candidate and candidate.endswith("s") and candidate[:-1] in OPERATIONS:
+            return candidate[:-1]
     return op
 
 
