@@ -24,3 +24,9 @@ add_library(firmware_generated_header_check OBJECT generated_header_check.cpp)
 target_link_libraries(firmware_generated_header_check PRIVATE spoofguard_heading_gains spoofguard_paper_gains)
 target_compile_options(firmware_generated_header_check PRIVATE -fno-exceptions -fno-rtti
   -Wall -Wextra -Wpedantic -Werror -Wshadow -Wconversion -Wdouble-promotion -Wold-style-cast -Wfloat-equal)
+
+# count_instructions.py (the cycle estimate of firmware_cortex_m4_qemu) on cases worked out by hand.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME firmware_count_instructions
+         COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/count_instructions_test.py")
+set_tests_properties(firmware_count_instructions PROPERTIES LABELS firmware)

@@ -158,10 +158,12 @@ def trace_addresses(trace):
         fail(f"{trace}: {error.strerror}")
 
 
-def ticks_from_trace(instructions, read, trace):
-    """[(instructions, lower cycles, upper cycles)] of each window between two SysTick reads."""
+def ticks_from_trace(instructions, read, addresses):
+    """[(instructions, lower cycles, upper cycles)] of each window between two SysTick reads, from
+    the executed addresses in order; an instruction's branch was taken when the next address is
+    not the one after it."""
     ticks, window, previous, inside = [], None, None, False
-    for address in trace_addresses(trace):
+    for address in addresses:
         if previous is not None and window is not None:
             mnemonic, operands, size = instructions.get(previous, ("?", "", 2))
             taken = address != previous + size
@@ -189,7 +191,7 @@ def main():
     parser.add_argument("--json")
     args = parser.parse_args()
     instructions, read = disassemble(args.elf)
-    traced = ticks_from_trace(instructions, read, args.trace)
+    traced = ticks_from_trace(instructions, read, trace_addresses(args.trace))
     if not traced:
         fail(f"{args.trace}: no tick between two SysTick reads")
     try:
