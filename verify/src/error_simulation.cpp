@@ -141,7 +141,7 @@ class RuntimeRealizable {
 
  private:
   static double square(double x) { return x * x; }
-  typename Observer::GainsType gains_;
+  typename Observer::GainsType gains_;  // the observers run() builds refer to it: it outlives them
 };
 
 // Calls visit(RuntimeSizes<M, Q>{}) for the compile-time sizes of the model; false when the runtime
