@@ -1,5 +1,6 @@
 // One runtime step as firmware runs it each tick: path projection + controller (15)-(16) on the
 // estimate, observer (21) with the realizable (22), attack alarm. Gains: the generated paper header.
+// And the path projection alone, on the path and in its re-acquisition worst case.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -70,6 +71,31 @@ void BM_ObserverStepOnly(benchmark::State& state) {
 }
 BENCHMARK_TEMPLATE(BM_ObserverStepOnly, double);
 BENCHMARK_TEMPLATE(BM_ObserverStepOnly, float);
+
+// One projection on a circle of state.range(0) waypoints, radius 20 m: a pose on the path (the
+// local window search), or the tracker's worst case, a pose at the centre, 20 m from every segment
+// and so farther than the re-acquisition distance: every projection then also passes over the
+// whole path (docs/firmware.md, "Path tracking and re-acquisition").
+template <typename Scalar>
+void BM_PathProjection(benchmark::State& state) {
+  const auto points = static_cast<std::size_t>(state.range(0));
+  const bool far = state.range(1) != 0;
+  rt::Path<Scalar, kPathCapacity> path(true);
+  const double radius = 20.0;
+  for (std::size_t i = 0; i < points; ++i) {
+    const double a = 2 * M_PI * static_cast<double>(i) / static_cast<double>(points);
+    path.push_back(static_cast<Scalar>(radius * std::cos(a)), static_cast<Scalar>(radius * std::sin(a)));
+  }
+  rt::PathTracker<Scalar, kPathCapacity> tracker(path);
+  rt::PathProjection<Scalar> projection;
+  tracker.project(Scalar(radius), Scalar(0.1), Scalar(M_PI / 2), projection);  // locked on segment 0
+  const Scalar x = far ? Scalar(0) : Scalar(radius);
+  for (auto _ : state) {
+    tracker.project(x, Scalar(0.1), Scalar(M_PI / 2), projection);
+    benchmark::DoNotOptimize(projection.d);
+  }
+}
+BENCHMARK_TEMPLATE(BM_PathProjection, float)->Args({16, 0})->Args({16, 1})->Args({10000, 0})->Args({10000, 1});
 
 }  // namespace
 

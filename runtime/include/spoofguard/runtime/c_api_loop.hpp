@@ -31,8 +31,8 @@ static_assert(SPOOFGUARD_OK == static_cast<int>(StepStatus::kOk) &&
 ///
 /// Why the storage is what it is: the object is constant-initialized (a constexpr constructor:
 /// zeroed bytes and a flag, in .bss), so it needs no C++ static constructor, which a C firmware's
-/// startup code may never run; the ControlLoop is constructed in that storage on first use (placement
-/// new: no heap). The path is a static member, apart from the loop's state, so that an image's state
+/// startup code may never run; the ControlLoop is constructed in that storage (a union member) by
+/// the first set_path or start (placement new: no heap). The path is a static member, apart from the loop's state, so that an image's state
 /// figure is the loop alone.
 template <const auto& kGains, std::size_t PathCapacity>
 class CApiLoop {
@@ -129,12 +129,12 @@ class CApiLoop {
   // check of the gains, is not on the tick's code path).
   Loop& loop() noexcept {
     if (!constructed_) {
-      ::new (static_cast<void*>(storage_)) Loop(kGains, path_);
+      ::new (static_cast<void*>(&storage_.loop)) Loop(kGains, path_);  // makes `loop` the active member
       constructed_ = true;
     }
-    return built();
+    return storage_.loop;
   }
-  Loop& built() noexcept { return *std::launder(reinterpret_cast<Loop*>(storage_)); }
+  Loop& built() noexcept { return storage_.loop; }
 
   template <int K>
   static Vector<float, K> read(const float* values) noexcept {
@@ -156,8 +156,16 @@ class CApiLoop {
   static spoofguard_status invalid() noexcept { return status(StepStatus::kInvalidParameters); }
   static std::uint8_t flag(bool b) noexcept { return static_cast<std::uint8_t>(b ? 1 : 0); }
 
+  // Room for the loop, constant-initialized with no Loop in it (Loop has no constexpr constructor).
+  union Storage {
+    constexpr Storage() noexcept : unused(0) {}
+    unsigned char unused;
+    Loop loop;
+  };
+  static_assert(std::is_trivially_destructible_v<Loop>, "the storage never destroys the loop");
+
   static inline PathType path_{};
-  alignas(Loop) unsigned char storage_[sizeof(Loop)]{};
+  Storage storage_{};
   bool constructed_ = false;
 };
 
