@@ -4,7 +4,6 @@
 // translation unit, instantiates CApiLoop for that header's kGains<float> and defines the extern "C"
 // functions of c_api.h, each a forward to it. No exception crosses the C boundary: every member is
 // noexcept, as the runtime is.
-#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -32,8 +31,8 @@ static_assert(SPOOFGUARD_OK == static_cast<int>(StepStatus::kOk) &&
 /// Why the storage is what it is: the object is constant-initialized (a constexpr constructor:
 /// zeroed bytes and a flag, in .bss), so it needs no C++ static constructor, which a C firmware's
 /// startup code may never run; the ControlLoop is constructed in that storage (a union member) by
-/// the first set_path or start (placement new: no heap). The path is a static member, apart from the loop's state, so that an image's state
-/// figure is the loop alone.
+/// the first set_path or start (placement new: no heap). The path is a static member, apart from
+/// the loop's state, so that an image's state figure is the loop alone.
 template <const auto& kGains, std::size_t PathCapacity>
 class CApiLoop {
  public:
