@@ -11,6 +11,9 @@
 #   pro-bounds-pointer-arithmetic  the C API (c_api_loop.hpp) reads and writes the C arrays its
 #       caller passes as a pointer and a count (C++17 has no std::span); each count is checked
 #       against the gains' sizes before the first access.
+#   pro-type-union-access  the one union of the runtime is the C API's storage (c_api_loop.hpp):
+#       one byte or the loop, constant-initialized with the byte active, the loop made active once
+#       by placement new; std::variant, the check's remedy, would add an index and its checks.
 #   prefer-member-initializer  it asks for Observer::valid_ = check_gains() in the initializer list,
 #       where it would depend on the declaration order of the members check_gains() reads.
 # And from bugprone:
@@ -27,6 +30,7 @@ Checks: >-
   -cppcoreguidelines-avoid-magic-numbers,
   -cppcoreguidelines-prefer-member-initializer,
   -cppcoreguidelines-pro-bounds-pointer-arithmetic,
+  -cppcoreguidelines-pro-type-union-access,
   -bugprone-easily-swappable-parameters
 WarningsAsErrors: '*'
 CheckOptions:

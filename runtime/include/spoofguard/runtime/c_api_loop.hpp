@@ -4,7 +4,6 @@
 // translation unit, instantiates CApiLoop for that header's kGains<float> and defines the extern "C"
 // functions of c_api.h, each a forward to it. No exception crosses the C boundary: every member is
 // noexcept, as the runtime is.
-#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -31,9 +30,9 @@ static_assert(SPOOFGUARD_OK == static_cast<int>(StepStatus::kOk) &&
 ///
 /// Why the storage is what it is: the object is constant-initialized (a constexpr constructor:
 /// zeroed bytes and a flag, in .bss), so it needs no C++ static constructor, which a C firmware's
-/// startup code may never run; the ControlLoop is constructed in that storage on first use (placement
-/// new: no heap). The path is a static member, apart from the loop's state, so that an image's state
-/// figure is the loop alone.
+/// startup code may never run; the ControlLoop is constructed in that storage (a union member) by
+/// the first set_path or start (placement new: no heap). The path is a static member, apart from
+/// the loop's state, so that an image's state figure is the loop alone.
 template <const auto& kGains, std::size_t PathCapacity>
 class CApiLoop {
  public:
@@ -130,13 +129,12 @@ class CApiLoop {
   // check of the gains, is not on the tick's code path).
   Loop& loop() noexcept {
     if (!constructed_) {
-      ::new (static_cast<void*>(storage_)) Loop(kGains, path_);
+      ::new (static_cast<void*>(&storage_.loop)) Loop(kGains, path_);  // makes `loop` the active member
       constructed_ = true;
     }
-    return built();
+    return storage_.loop;
   }
-  // NOLINTNEXTLINE(cppcoreguidelines-pro-type-reinterpret-cast): storage_ holds the Loop loop() constructed
-  Loop& built() noexcept { return *std::launder(reinterpret_cast<Loop*>(storage_)); }
+  Loop& built() noexcept { return storage_.loop; }
 
   template <int K>
   static Vector<float, K> read(const float* values) noexcept {
@@ -158,9 +156,17 @@ class CApiLoop {
   static spoofguard_status invalid() noexcept { return status(StepStatus::kInvalidParameters); }
   static std::uint8_t flag(bool b) noexcept { return static_cast<std::uint8_t>(b ? 1 : 0); }
 
+  // Room for the loop, constant-initialized with no Loop in it (Loop has no constexpr constructor).
+  union Storage {
+    constexpr Storage() noexcept : unused(0) {}
+    unsigned char unused;
+    Loop loop;
+  };
+  static_assert(std::is_trivially_destructible_v<Loop>, "the storage never destroys the loop");
+
   // NOLINTNEXTLINE(cppcoreguidelines-avoid-non-const-global-variables): the path of the API's one loop
   static inline PathType path_{};
-  alignas(Loop) unsigned char storage_[sizeof(Loop)]{};
+  Storage storage_{};
   bool constructed_ = false;
 };
 
