@@ -135,6 +135,7 @@ case "$step" in
     log "every violation reported"
     ;;
   cortex_m4_qemu)
+    command -v qemu-system-arm >/dev/null || { log "qemu-system-arm not found (scripts/install-deps installs it)"; exit 1; }
     dir="$work/cortex_m4_qemu"
     configure_and_build "$dir" "$source/examples/cortex_m4" \
       -DCMAKE_TOOLCHAIN_FILE="$source/examples/cortex_m4/arm-none-eabi.cmake"
