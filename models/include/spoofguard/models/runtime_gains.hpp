@@ -80,7 +80,7 @@ runtime::Gains<Scalar, N, M, Q> make_runtime_gains(const RuntimeGainsData& data)
   return gains;
 }
 
-/// runtime::Gains of the model and its derived matrices, at run time (the simulator, the verifier).
+/// runtime::Gains at run time (simulator, verifier). An Observer or ControlLoop refers to it: keep it alive.
 template <typename Scalar, int N, int M, int Q>
 runtime::Gains<Scalar, N, M, Q> make_runtime_gains(const Model& model, const ObserverMatrices& matrices) {
   return make_runtime_gains<Scalar, N, M, Q>(runtime_gains_data(model, matrices));
