@@ -15,7 +15,8 @@
 
    Sequence: spoofguard_set_path once (or again to change the path), spoofguard_start with the
    first measurement, then spoofguard_tick every dt of the gains, applying the command until the
-   next tick. Use one kind of tick per run: always with odometry, or always without. */
+   next tick. Use one kind of tick per run: always with odometry, or always without. The functions
+   are not reentrant: call them from one task (not also from an interrupt that preempts it). */
 #ifndef SPOOFGUARD_RUNTIME_C_API_H
 #define SPOOFGUARD_RUNTIME_C_API_H
 
