@@ -20,7 +20,8 @@
    (push, vpush, sub sp) over the reachable call graph, library functions included.
    Budgets: step code <= --max-step-code, state <= --max-state bytes.
 4. No recursion on the step path: no cycle in the reachable call graph (calls and tail calls, a
-   function calling itself included), each cycle named by its functions. The runtime keeps to
+   function calling itself included), each cycle named by its functions; --no-recursion-from
+   FUNCTION extends the check to what FUNCTION reaches (the firmware's start and path loading). The runtime keeps to
    bounded loops and no recursion (docs/firmware.md, "Coding rules"), so its worst-case stack is
    the deepest chain of frames.
 
@@ -112,6 +113,8 @@ def main():
     parser.add_argument("--map", required=True, help="the linker map of the image (-Wl,-Map=...)")
     parser.add_argument("--prefix", default="arm-none-eabi-", help="binutils prefix (default arm-none-eabi-)")
     parser.add_argument("--entry", default="spoofguard_tick", help="the tick function (default spoofguard_tick)")
+    parser.add_argument("--no-recursion-from", action="append", default=[], metavar="FUNCTION",
+                        help="also refuse a cycle of the call graph reachable from FUNCTION (repeatable)")
     parser.add_argument("--state", default="g_spoofguard_loop",
                         help="substring of the state object's demangled name (default g_spoofguard_loop)")
     parser.add_argument("--max-step-code", type=int, default=4096)
@@ -214,10 +217,18 @@ def main():
                                 "(the call graph cannot be followed through it)")
                 break
 
-    # --- recursion: every cycle of the call graph reachable from the entry, named ---
-    for cycle in call_cycles(functions, entry):
-        path = " -> ".join(names.get(functions[a]["name"], functions[a]["name"]) for a in cycle + [cycle[0]])
-        failures.append(f"recursion on the step path (a cycle in the call graph, no stack bound): {path}")
+    # --- recursion: every cycle of the call graph reachable from the entry (and the other
+    # functions named by --no-recursion-from), named ---
+    seen_cycles = set()
+    for start in [args.entry] + args.no_recursion_from:
+        address = next((a for a, f in functions.items() if f["name"] == start), None)
+        if address is None:
+            print(f"check_image: {args.elf}: no function {start} in the image", file=sys.stderr)
+            return 2
+        where = "on the step path" if start == args.entry else f"reachable from {start}"
+        for cycle in call_cycles(functions, address, seen_cycles):
+            path = " -> ".join(names.get(functions[a]["name"], functions[a]["name"]) for a in cycle + [cycle[0]])
+            failures.append(f"recursion {where} (a cycle in the call graph, no stack bound): {path}")
 
     # --- stack: prologue frames, deepest chain of calls ---
     def frame(lines):
@@ -326,16 +337,17 @@ def main():
         for failure in failures:
             print(f"FAIL: {failure}")
         return 1
+    also = f" (nor from {', '.join(args.no_recursion_from)})" if args.no_recursion_from else ""
     print("PASS: no heap, exceptions or RTTI; no double precision, no indirect call and no recursion on the "
-          "step path; within budget")
+          f"step path{also}; within budget")
     return 0
 
 
-def call_cycles(functions, entry):
-    """The cycles of the call graph reachable from entry, each once, found by a depth-first search:
-    a call back to a function on the current call chain closes a cycle, listed from the function
-    of the cycle the entry reaches first."""
-    cycles, seen, done = [], set(), set()
+def call_cycles(functions, entry, seen):
+    """The cycles of the call graph reachable from entry and not in seen (which gains them), each
+    once, found by a depth-first search: a call back to a function on the current call chain
+    closes a cycle, listed from the function of the cycle the entry reaches first."""
+    cycles, done = [], set()
     chain, on_chain = [], {}
     stack = [(entry, iter(sorted(functions[entry]["calls"])))]
     chain.append(entry)

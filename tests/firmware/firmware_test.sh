@@ -101,7 +101,8 @@ case "$step" in
     # The goals of docs/firmware.md: the ControlLoop refers to the gains in flash (state <= 160 B),
     # step code <= 4 KiB; check_image.py fails above either.
     python3 "$source/examples/cortex_m4/check_image.py" "$dir/firmware.elf" --map "$dir/firmware.map" \
-      --max-state 160 --max-step-code 4096 --json "$work/cortex_m4_sizes.json"
+      --max-state 160 --max-step-code 4096 --no-recursion-from spoofguard_start --no-recursion-from spoofguard_set_path \
+      --json "$work/cortex_m4_sizes.json"
     ;;
   cortex_m4_violations)
     # An image that breaks every rule: check_image.py must fail it and name each violation.
@@ -116,7 +117,7 @@ case "$step" in
       "$dir/startup.o" "$dir/violations.o" "$dir/violations_eh.o" -lm -o "$dir/violations.elf"
     status=0
     python3 "$source/examples/cortex_m4/check_image.py" "$dir/violations.elf" --map "$dir/violations.map" \
-      >"$dir/check.log" 2>&1 || status=$?
+      --no-recursion-from spoofguard_start >"$dir/check.log" 2>&1 || status=$?
     cat "$dir/check.log"
     [ "$status" -eq 1 ] || { log "check_image.py exited $status on a violating image, expected 1"; exit 1; }
     for expected in "forbidden symbol (operator new)" "forbidden symbol (operator delete)" "forbidden symbol (heap): malloc" \
@@ -127,6 +128,7 @@ case "$step" in
                     "indirect branch on the step path in spoofguard_tick" \
                     "recursion on the step path (a cycle in the call graph, no stack bound): walk_tree -> walk_tree" \
                     "recursion on the step path (a cycle in the call graph, no stack bound): ping -> pong -> ping" \
+                    "recursion reachable from spoofguard_start (a cycle in the call graph, no stack bound): load_waypoints -> load_waypoints" \
                     "state 2048 B exceeds the budget of 512 B"; do
       grep -qF "$expected" "$dir/check.log" || { log "check_image.py did not report: $expected"; exit 1; }
     done

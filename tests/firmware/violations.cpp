@@ -1,7 +1,8 @@
 // An image that breaks every rule check_image.py enforces (tests/firmware/firmware_test.sh,
 // cortex_m4_violations): heap allocation and operator new/delete; on the step path double-precision
 // arithmetic in a callee reached by a tail call, a double-precision libm call, an indirect
-// call, a function that calls itself and two that call each other; a 2 KiB state object; and, in violations_eh.cpp, exceptions and RTTI. check_image.py must
+// call, a function that calls itself and two that call each other; off the step path, from the
+// start, another function that calls itself; a 2 KiB state object; and, in violations_eh.cpp, exceptions and RTTI. check_image.py must
 // fail it and name each violation.
 #include <cmath>
 #include <cstdlib>
@@ -65,7 +66,18 @@ __attribute__((noinline)) void spoofguard_tick(void) {
   finish_in_double();  // a tail call: b.w
 }
 
+// Off the step path, reached from the start (check_image.py --no-recursion-from spoofguard_start):
+// a recursion of its own.
+__attribute__((noinline)) void load_waypoints(int count) {
+  if (count > 0) {
+    load_waypoints(count - 1);
+    g_output = g_output + 4.0f;
+  }
+}
+__attribute__((noinline)) void spoofguard_start(void) { load_waypoints(static_cast<int>(g_input)); }
+
 int main(void) {
+  spoofguard_start();
   for (;;) {
     spoofguard_tick();
     g_output = static_cast<float>(spoofguard_eh_probe(static_cast<int>(g_input)));
