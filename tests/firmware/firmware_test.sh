@@ -4,8 +4,13 @@
 # install       cmake --install BUILD_DIR into WORK_DIR/prefix; the package's files are there
 # host_app      examples/host_app against the prefix: configure, build (synth at build time), run
 # runtime_only  add_subdirectory(SOURCE_DIR) with SPOOFGUARD_RUNTIME_ONLY=ON: no solver looked for
-# cortex_m4     examples/cortex_m4 with arm-none-eabi: links; check_image.py (symbols, sizes, budgets)
-# cortex_m4_violations  check_image.py fails an image with heap, double math and a big state
+# cortex_m4     examples/cortex_m4 (C99 main on the C API) with arm-none-eabi: links; check_image.py
+#               (symbols, sizes; budgets: state <= 160 B, step code <= 4096 B)
+# cortex_m4_violations  check_image.py fails an image with heap, double math, recursion and a big state
+# cortex_m4_qemu  the Cortex-M4F image (examples/cortex_m4, qemu_replay.elf) on an emulated STM32F405
+#               (qemu-system-arm -M netduinoplus2), the heading scenario by semihosting: within the
+#               float tolerances of spoofguard-sim's run; instructions per tick by -icount, checked
+#               against an instruction trace of the first ticks; the cycle estimate against budgets
 # replay_paper  the paper's observer scenario: host double replay == spoofguard-sim; the float
 #               runtime on ARM (arm-linux-gnueabihf, qemu-arm) within the stated tolerances
 # replay_heading  the same with gains synthesized and certified for float; spoofguard-verify
@@ -93,7 +98,10 @@ case "$step" in
     configure_and_build "$dir" "$source/examples/cortex_m4" \
       -DCMAKE_TOOLCHAIN_FILE="$source/examples/cortex_m4/arm-none-eabi.cmake"
     grep -A3 'Memory region' "$dir.build.log" || true
+    # The goals of docs/firmware.md: the ControlLoop refers to the gains in flash (state <= 160 B),
+    # step code <= 4 KiB; check_image.py fails above either.
     python3 "$source/examples/cortex_m4/check_image.py" "$dir/firmware.elf" --map "$dir/firmware.map" \
+      --max-state 160 --max-step-code 4096 --no-recursion-from spoofguard_start --no-recursion-from spoofguard_set_path \
       --json "$work/cortex_m4_sizes.json"
     ;;
   cortex_m4_violations)
@@ -109,7 +117,7 @@ case "$step" in
       "$dir/startup.o" "$dir/violations.o" "$dir/violations_eh.o" -lm -o "$dir/violations.elf"
     status=0
     python3 "$source/examples/cortex_m4/check_image.py" "$dir/violations.elf" --map "$dir/violations.map" \
-      >"$dir/check.log" 2>&1 || status=$?
+      --no-recursion-from spoofguard_start >"$dir/check.log" 2>&1 || status=$?
     cat "$dir/check.log"
     [ "$status" -eq 1 ] || { log "check_image.py exited $status on a violating image, expected 1"; exit 1; }
     for expected in "forbidden symbol (operator new)" "forbidden symbol (operator delete)" "forbidden symbol (heap): malloc" \
@@ -118,12 +126,41 @@ case "$step" in
                     "double-precision soft-float helper on the step path: __aeabi_dmul" \
                     "double-precision libm function on the step path: sqrt" \
                     "indirect branch on the step path in spoofguard_tick" \
+                    "recursion on the step path (a cycle in the call graph, no stack bound): walk_tree -> walk_tree" \
+                    "recursion on the step path (a cycle in the call graph, no stack bound): ping -> pong -> ping" \
+                    "recursion reachable from spoofguard_start (a cycle in the call graph, no stack bound): load_waypoints -> load_waypoints" \
                     "state 2048 B exceeds the budget of 512 B"; do
       grep -qF "$expected" "$dir/check.log" || { log "check_image.py did not report: $expected"; exit 1; }
     done
     # The tail-called function is on the step path (the traversal followed b.w).
     grep -qF "finish_in_double" "$dir/check.log" || { log "the tail call was not followed"; exit 1; }
     log "every violation reported"
+    ;;
+  cortex_m4_qemu)
+    command -v qemu-system-arm >/dev/null || { log "qemu-system-arm not found (scripts/install-deps installs it)"; exit 1; }
+    dir="$work/cortex_m4_qemu"
+    configure_and_build "$dir" "$source/examples/cortex_m4" \
+      -DCMAKE_TOOLCHAIN_FILE="$source/examples/cortex_m4/arm-none-eabi.cmake"
+    scenario="$prefix/share/spoofguard/models/scenarios/heading_observer_feedback.toml"
+    record="$dir/generated/vehicle_gains/car_like_heading_gains.json"
+    "$prefix/bin/spoofguard-sim" "$scenario" --gains "$record" --out "$dir/sim" --quiet  # figures: path.csv
+    host="$source/tests/firmware/semihosted_replay.py"
+    # netduinoplus2's SysTick runs on the 168 MHz core clock; -icount shift=5 makes every instruction
+    # 2^5 ns of virtual time, so SysTick counts 168e6 * 32 / 1e9 = 5.376 per instruction.
+    emulate=(timeout 300 qemu-system-arm -M netduinoplus2 -nographic -monitor none -serial none
+             -semihosting-config enable=on,target=native -kernel "$dir/qemu_replay.elf")
+    python3 "$host" pack "$dir/sim/trajectory.csv" "$dir/sim/path.csv" closed "$dir/replay.in"
+    (cd "$dir" && "${emulate[@]}" -icount shift=5,align=off,sleep=off)
+    python3 "$host" unpack "$dir/replay.in" "$dir/replay.out" "$dir/replay.csv" --counts-per-instruction 5.376 \
+      --ticks "$dir/ticks.csv"
+    python3 "$source/tests/firmware/compare_replay.py" "$dir/sim/trajectory.csv" "$dir/replay.csv" \
+      "${float_tolerances[@]}" --label "Cortex-M4F image (qemu-system-arm netduinoplus2)"
+    # The second route to the instruction counts: a trace of every instruction of the first 40 ticks.
+    python3 "$host" pack "$dir/sim/trajectory.csv" "$dir/sim/path.csv" closed "$dir/replay.in" --rows 40 --no-truth
+    (cd "$dir" && "${emulate[@]}" -singlestep -d exec,nochain -D "$dir/trace.log")
+    python3 "$source/tests/firmware/count_instructions.py" "$dir/qemu_replay.elf" "$dir/trace.log" \
+      --icount-ticks "$dir/ticks.csv" --json "$work/cortex_m4_cycles.json"
+    rm -f "$dir/trace.log"
     ;;
   replay_paper|replay_heading)
     if [ "$step" = replay_paper ]; then
