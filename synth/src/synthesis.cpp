@@ -100,7 +100,9 @@ void explain_infeasible(SynthesisReport& r) {
       << " I make M(K, L) + t I <= 0 with t > 0: the best margin found is t = " << number(sol.margin) << " ("
       << to_string(sol.solver) << ", " << to_string(sol.status) << ": " << sol.solver_status << ")";
     if (std::isfinite(sol.margin_upper_estimate)) {
-      e << "; Ipopt's central-path estimate puts the optimum near or below " << number(sol.margin_upper_estimate);
+      e << (sol.solver == Solver::kIpopt ? "; Ipopt's central-path estimate puts the optimum near or below "
+                                         : "; NLopt's bound from its soft-min weights puts the optimum at or below ")
+        << number(sol.margin_upper_estimate);
     }
     e << ".\n";
   }

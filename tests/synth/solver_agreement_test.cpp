@@ -7,7 +7,7 @@
 //     model's A, C, A_f, dt, per docs/math.md (27)) has lambda_max < 0 there;
 //   * infeasible (t_csdp < 0): Ipopt's margin is negative;
 //   * Ipopt's margin is within the two solvers' gaps of CSDP's;
-//   * NLopt agrees with Ipopt on feasibility.
+//   * NLopt's margin is within the gap asked for of CSDP's, and its bound on the optimum is valid.
 // An undetectable mode forces infeasibility (docs/math.md 7.2): CSDP must never call one feasible.
 #include <gtest/gtest.h>
 
@@ -110,23 +110,31 @@ std::string describe(const Instance& in) {
   return s.str();
 }
 
-// |t_ipopt - t_csdp| may be as large as: Ipopt's stopping gap max(1e-4 |t|, 1e-10 k_max) (the
-// optimum exceeds its t by at most mu theta k_max on the central path, and its margin lies in
-// between), plus CSDP's duality gap |pobj - dobj| and its dual infeasibility (its y may violate
-// the LMI by ||A^T y - Z - C||_F = dual_infeasibility (1 + ||F_0||_F)); twice the sum allows for
-// Ipopt's inexact centering.
-double agreement_tolerance(const Instance& in, double t_ipopt) {
-  const double k_max = in.problem.normalization().k_max;
+// How far CSDP's t may be from the optimum t*: its duality gap |pobj - dobj| plus its dual
+// infeasibility (its y may violate the LMI by ||A^T y - Z - C||_F = dual_infeasibility (1 + ||F_0||_F)).
+double csdp_error(const Instance& in) {
   const Normalization& nz = in.problem.normalization();
   double f0 = in.problem.lmi(Eigen::VectorXd::Zero(in.problem.size())).squaredNorm() +  // ||F_0||_F^2
-              static_cast<double>(in.problem.p()) * (nz.k_min * nz.k_min + k_max * k_max);
+              static_cast<double>(in.problem.p()) * (nz.k_min * nz.k_min + nz.k_max * nz.k_max);
   for (const Eigen::Index e : {in.problem.epsilon1_index(), in.problem.epsilon2_index()}) {
     if (e >= 0) f0 += nz.multiplier_min * nz.multiplier_min + nz.multiplier_max * nz.multiplier_max;
   }
-  const double barrier_gap = std::max(1e-4 * std::abs(t_ipopt), 1e-10 * k_max);
-  const double csdp_gap = std::abs(in.csdp.primal_objective - in.csdp.dual_objective) +
-                          in.csdp.dual_infeasibility * (1.0 + std::sqrt(f0));
-  return 2.0 * (barrier_gap + csdp_gap) + 1e-12;
+  return std::abs(in.csdp.primal_objective - in.csdp.dual_objective) +
+         in.csdp.dual_infeasibility * (1.0 + std::sqrt(f0));
+}
+
+// The stopping gap both solvers are asked for: max(relative_gap |t|, absolute_gap k_max) with the
+// default SolverOptions (docs/synth.md, "Solvers").
+double solver_gap(const Instance& in, double t) {
+  const SolverOptions options;
+  return std::max(options.relative_gap * std::abs(t), options.absolute_gap * in.problem.normalization().k_max);
+}
+
+// |t_ipopt - t_csdp| may be as large as: Ipopt's stopping gap (the optimum exceeds its t by at most
+// mu theta k_max on the central path, and its margin lies in between), plus CSDP's error; twice the
+// sum allows for Ipopt's inexact centering.
+double agreement_tolerance(const Instance& in, double t_ipopt) {
+  return 2.0 * (solver_gap(in, t_ipopt) + csdp_error(in)) + 1e-12;
 }
 
 double elapsed(std::chrono::steady_clock::time_point since) {
@@ -217,10 +225,18 @@ TEST(SolverAgreement, IpoptAgreesWithCsdpAndItsPointsAreCertified) {
   EXPECT_EQ(certified, feasible);
 }
 
-TEST(SolverAgreement, NloptAgreesWithIpoptOnFeasibility) {
+// NLopt stops when its margin is within the gap asked for (SolverOptions: max(relative_gap |t|,
+// absolute_gap k_max)) of its own upper bound on the optimum, or when that bound is negative
+// (docs/synth.md, "NLopt: the smallest eigenvalue"). Both are checked against CSDP:
+//   * the bound: t* >= t_csdp - csdp_error, so a valid bound is >= that;
+//   * the margin: t* - t_nlopt <= the gap, so t_csdp - t_nlopt <= gap + csdp_error on the feasible
+//     instances (its point has K inside the box, so it cannot beat the optimum either);
+//   * infeasible instances: a negative bound and a negative margin, as CSDP and Ipopt say.
+TEST(SolverAgreement, NloptReachesCsdpsMarginWithinTheGapAskedFor) {
   const std::vector<const Instance*> subset = instances(kNloptMaxP);
-  int compared = 0, outside_box = 0;
+  int compared = 0, outside_box = 0, nlopt_evaluations = 0;
   double nlopt_seconds = 0, ipopt_seconds = 0, max_shortfall = 0;
+  std::string worst;
   for (const Instance* instance : subset) {
     const Instance& in = *instance;
     if (in.verdict == CsdpVerdict::kUnclear) continue;
@@ -229,28 +245,37 @@ TEST(SolverAgreement, NloptAgreesWithIpoptOnFeasibility) {
     const MarginSolution nlopt = solve_margin(in.problem, Solver::kNlopt);
     ipopt_seconds += ipopt.seconds;
     nlopt_seconds += nlopt.seconds;
+    nlopt_evaluations += nlopt.iterations;
     ++compared;
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> k_eig(in.problem.K(nlopt.x), Eigen::EigenvaluesOnly);
     const Normalization& nz = in.problem.normalization();
     if (!(k_eig.eigenvalues().minCoeff() > nz.k_min && k_eig.eigenvalues().maxCoeff() < nz.k_max)) ++outside_box;
+    const double t_csdp = in.csdp.margin();
+    EXPECT_EQ(nlopt.status, SolveStatus::kConverged) << nlopt.solver_status << ", t_nlopt " << nlopt.margin
+                                                     << ", bound " << nlopt.margin_upper_estimate;
+    EXPECT_GE(nlopt.margin_upper_estimate, t_csdp - csdp_error(in)) << "t_nlopt " << nlopt.margin;
     if (in.verdict == CsdpVerdict::kInfeasible) {
-      // No false "feasible": also where NLopt's point leaves the K box (see the summary).
+      EXPECT_LT(nlopt.margin_upper_estimate, 0.0) << "t_nlopt " << nlopt.margin;
       EXPECT_LT(nlopt.margin, 0.0) << "t_ipopt " << ipopt.margin;
       EXPECT_LT(ipopt.margin, 0.0);
       continue;
     }
-    const bool agrees = (nlopt.margin > 0) == (ipopt.margin > 0);
-    EXPECT_TRUE(agrees) << "t_ipopt " << ipopt.margin << ", t_nlopt " << nlopt.margin << " (" << nlopt.solver_status
-                        << ")";
-    // A positive soft-min keeps NLopt's K inside the box, so its point is feasible for the same
-    // problem and cannot beat the optimum.
-    EXPECT_LE(nlopt.margin, in.csdp.margin() + agreement_tolerance(in, ipopt.margin));
-    max_shortfall = std::max(max_shortfall, (ipopt.margin - nlopt.margin) / ipopt.margin);
+    EXPECT_GT(nlopt.margin, 0.0) << "t_ipopt " << ipopt.margin;
+    EXPECT_LE(t_csdp - nlopt.margin, solver_gap(in, nlopt.margin) + csdp_error(in))
+        << "t_nlopt " << nlopt.margin << " (" << nlopt.solver_status << "), bound " << nlopt.margin_upper_estimate;
+    EXPECT_LE(nlopt.margin, t_csdp + agreement_tolerance(in, ipopt.margin));
+    const double shortfall = (t_csdp - nlopt.margin) / t_csdp;
+    if (shortfall > max_shortfall) {
+      max_shortfall = shortfall;
+      worst = in.generated.label;
+    }
   }
-  std::cout << "[ summary  ] NLopt vs Ipopt on the " << compared << " clear instances with p <= " << kNloptMaxP
-            << ": largest relative shortfall (t_ipopt - t_nlopt) / t_ipopt on the feasible ones " << max_shortfall
-            << "; NLopt's K outside the box on " << outside_box << "; NLopt " << nlopt_seconds << " s, Ipopt "
-            << ipopt_seconds << " s\n";
+  std::cout << "[ summary  ] NLopt on the " << compared << " clear instances with p <= " << kNloptMaxP
+            << ": largest relative shortfall (t_csdp - t_nlopt) / t_csdp on the feasible ones " << max_shortfall
+            << " (" << worst << "); NLopt's K outside the box on " << outside_box << "; NLopt " << nlopt_seconds
+            << " s (" << nlopt_evaluations << " evaluations), Ipopt " << ipopt_seconds << " s\n";
+  RecordProperty("nlopt_max_shortfall", std::to_string(max_shortfall));
+  RecordProperty("nlopt_seconds", std::to_string(nlopt_seconds));
   EXPECT_GE(compared, 10);
 }
 

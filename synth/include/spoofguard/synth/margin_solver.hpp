@@ -5,8 +5,9 @@
 //          derivatives for a decreasing sequence of barrier weights (a path-following barrier
 //          method with Ipopt's Newton steps), warm-started from stage to stage.
 //   NLopt: an independent route: the smallest eigenvalue of blockdiag(-M(x), g (K - k_min I),
-//          g (k_max I - K)), smoothed by a soft-min whose sharpness increases, maximized with
-//          NLopt's L-BFGS (LD_LBFGS) from stage to stage.
+//          g (k_max I - K)), smoothed by a soft-min whose sharpness (and g) increases, maximized
+//          with NLopt's L-BFGS (LD_LBFGS) from stage to stage until the margin and a bound on the
+//          optimum from the soft-min's weights agree to the gap.
 #include <Eigen/Dense>
 #include <iosfwd>
 #include <string>
@@ -47,7 +48,8 @@ struct MarginSolution {
   Eigen::VectorXd x;
   double margin = 0;          ///< -lambda_max(M(x)), computed in double (not certified)
   /// An estimate of the optimal margin from above: Ipopt: t + mu * theta (theta: the barrier's
-  /// parameter, the summed sizes of the blocks), valid on the central path; NLopt: NaN.
+  /// parameter, the summed sizes of the blocks), valid on the central path; NLopt: a proven bound
+  /// from the soft-min's weights (docs/synth.md, "NLopt: the smallest eigenvalue"). NaN when none.
   double margin_upper_estimate = 0;
   int iterations = 0;         ///< Ipopt iterations, or NLopt objective evaluations
   int stages = 0;             ///< barrier weights / soft-min sharpnesses used
