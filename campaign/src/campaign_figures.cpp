@@ -133,9 +133,10 @@ void remove_campaign_figures(const std::filesystem::path& dir) {
 sim::FigureOutcome draw_campaign_figures(const std::vector<RunRecord>& records, const std::filesystem::path& dir,
                                     const std::string& title) {
   remove_campaign_figures(dir);
-  common::write_file_atomically(dir / "summary_histograms.dat", histogram_data(records));
+  // "out_dir": the key every tool translates to its output flag (dir is the output directory).
+  common::write_file_atomically(dir / "summary_histograms.dat", histogram_data(records), "out_dir");
   const std::filesystem::path gp = dir / "campaign_figures.gp";
-  common::write_file_atomically(gp, script(records, dir, title));
+  common::write_file_atomically(gp, script(records, dir, title), "out_dir");
   const std::string failure = common::render(gp, dir, remove_campaign_figures, "runs.csv and summary.json");
   return {failure.empty(), failure};
 }

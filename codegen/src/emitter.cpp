@@ -502,11 +502,11 @@ WrittenFiles write_emitted(const EmittedGains& emitted, const std::filesystem::p
     written.header = out_dir / emitted.header_filename;
     // Stage everything first: a failure here removes the temporaries and leaves the targets as
     // they were.
-    common::StagedFile header(written.header, emitted.header_text);
+    common::StagedFile header(written.header, emitted.header_text, "out_dir");
     std::optional<common::StagedFile> record;
     if (!header_only) {
       written.record = out_dir / emitted.record_filename;
-      record.emplace(written.record, emitted.record_text);
+      record.emplace(written.record, emitted.record_text, "out_dir");
     }
     header.commit();
     if (record) record->commit();

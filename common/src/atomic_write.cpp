@@ -17,9 +17,9 @@
 namespace spoofguard::common {
 namespace {
 
-[[noreturn]] void fail(const std::filesystem::path& target, const std::string& option,
+[[noreturn]] void fail(const std::filesystem::path& target, const std::string& key,
                        const std::string& what, int err) {
-  throw common::InputError(target.string(), option,
+  throw common::InputError(target.string(), key,
                            "expected a writable output directory, got " + what + ": " +
                                std::strerror(err));
 }
@@ -27,12 +27,12 @@ namespace {
 }  // namespace
 
 StagedFile::StagedFile(const std::filesystem::path& target, std::string_view contents,
-                       std::string option)
-    : target_(target), option_(std::move(option)) {
+                       std::string key)
+    : target_(target), key_(std::move(key)) {
   // rename(2) onto a directory fails only at commit(), after other files may have been committed:
   // refuse it here, while nothing is written yet.
   std::error_code ec;
-  if (std::filesystem::is_directory(target, ec)) fail(target, option_, "a directory in its place", EISDIR);
+  if (std::filesystem::is_directory(target, ec)) fail(target, key_, "a directory in its place", EISDIR);
   std::filesystem::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
   std::string pattern = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
@@ -41,7 +41,7 @@ StagedFile::StagedFile(const std::filesystem::path& target, std::string_view con
   const int fd = ::mkstemp(buffer.data());
   if (fd < 0) {
     const int err = errno;
-    fail(target, option_, "cannot create a temporary file in " + dir.string(), err);
+    fail(target, key_, "cannot create a temporary file in " + dir.string(), err);
   }
   temp_ = std::filesystem::path(buffer.data());
 
@@ -50,7 +50,7 @@ StagedFile::StagedFile(const std::filesystem::path& target, std::string_view con
     ::close(fd);
     std::error_code ignored;
     std::filesystem::remove(temp_, ignored);
-    fail(target, option_, what + " " + temp_.string(), err);
+    fail(target, key_, what + " " + temp_.string(), err);
   };
   // mkstemp creates 0600; generated sources are ordinary files (0644, less the umask).
   const mode_t mask = ::umask(0);
@@ -72,12 +72,12 @@ StagedFile::StagedFile(const std::filesystem::path& target, std::string_view con
     const int err = errno;
     std::error_code ignored;
     std::filesystem::remove(temp_, ignored);
-    fail(target, option_, "cannot close " + temp_.string(), err);
+    fail(target, key_, "cannot close " + temp_.string(), err);
   }
 }
 
 StagedFile::StagedFile(StagedFile&& other) noexcept
-    : target_(std::move(other.target_)), temp_(std::move(other.temp_)), option_(std::move(other.option_)),
+    : target_(std::move(other.target_)), temp_(std::move(other.temp_)), key_(std::move(other.key_)),
       committed_(other.committed_) {
   other.committed_ = true;  // the moved-from object owns nothing
   other.temp_.clear();
@@ -94,13 +94,13 @@ void StagedFile::commit() {
   if (committed_) return;
   if (std::rename(temp_.c_str(), target_.c_str()) != 0) {
     const int err = errno;
-    fail(target_, option_, "cannot rename " + temp_.string() + " to " + target_.string(), err);
+    fail(target_, key_, "cannot rename " + temp_.string() + " to " + target_.string(), err);
   }
   committed_ = true;
 }
 
-void write_file_atomically(const std::filesystem::path& target, std::string_view contents) {
-  StagedFile staged(target, contents);
+void write_file_atomically(const std::filesystem::path& target, std::string_view contents, const std::string& key) {
+  StagedFile staged(target, contents, key);
   staged.commit();
 }
 

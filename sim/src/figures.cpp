@@ -81,9 +81,10 @@ FigureOutcome draw_figures(const SimulationResult& result, const std::filesystem
                            const std::string& title) {
   // Figures of an earlier run into the same folder must not survive next to a new CSV.
   remove_figures(dir);
-  common::write_file_atomically(dir / "path.csv", path_csv(result));
+  // "out_dir": the key every tool translates to its output flag (dir is the output directory).
+  common::write_file_atomically(dir / "path.csv", path_csv(result), "out_dir");
   const std::filesystem::path script = dir / "figures.gp";
-  common::write_file_atomically(script, gnuplot_script(result, dir, title));
+  common::write_file_atomically(script, gnuplot_script(result, dir, title), "out_dir");
   const std::string failure = common::render(script, dir, remove_figures, "CSV and metrics");
   return {failure.empty(), failure};
 }

@@ -695,12 +695,12 @@ TEST(WriteEmitted, StagedFileIsRemovedUnlessCommitted) {
   const fs::path dir = fresh_dir("staged");
   fs::create_directories(dir);
   {
-    common::StagedFile staged(dir / "target.txt", "contents");
+    common::StagedFile staged(dir / "target.txt", "contents", "out_dir");
     EXPECT_EQ(listing(dir).size(), 1u);  // the temporary, under a hidden name
     EXPECT_FALSE(fs::exists(dir / "target.txt"));
   }
   EXPECT_TRUE(listing(dir).empty());
-  common::write_file_atomically(dir / "target.txt", "contents");
+  common::write_file_atomically(dir / "target.txt", "contents", "out_dir");
   EXPECT_EQ(listing(dir), (std::vector<std::string>{"target.txt"}));
   EXPECT_EQ(read_text(dir / "target.txt"), "contents");
   fs::remove_all(dir);

@@ -133,7 +133,9 @@ TEST(SimTool, AFailedWriteLeavesNoFileBehind) {
   fs::create_directories(work / "out" / "metrics.json");  // a directory where a file must go
   const ToolRun run = sim("'" + scenario("paper_no_attack") + "' --out '" + (work / "out").string() + "'", work);
   EXPECT_EQ(run.exit_code, 2);
-  EXPECT_THAT(run.stderr_text, HasSubstr("metrics.json"));
+  // The library names the output folder "out_dir"; the tool's table says which flag chose it.
+  EXPECT_THAT(run.stderr_text, HasSubstr("metrics.json: --out: expected a writable output directory, got a "
+                                         "directory in its place"));
   EXPECT_EQ(lines(run.stderr_text), 1) << run.stderr_text;
   std::vector<std::string> left;
   for (const auto& entry : fs::directory_iterator(work / "out")) left.push_back(entry.path().filename().string());

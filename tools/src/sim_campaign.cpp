@@ -87,9 +87,9 @@ void write_campaign_output(const fs::path& dir, const std::vector<spoofguard::ca
                            int shard, int shards, const CampaignCommand& command) {
   const std::string summary = spoofguard::campaign::summary_json(identity, records);
   OutputDirectory output(dir);
-  spoofguard::common::StagedFile runs_file(dir / "runs.csv", spoofguard::campaign::runs_csv(records));
-  spoofguard::common::StagedFile summary_file(dir / "summary.json", summary);
-  spoofguard::common::StagedFile campaign_file(dir / "campaign.json", spoofguard::campaign::campaign_json(identity, shard, shards));
+  spoofguard::common::StagedFile runs_file(dir / "runs.csv", spoofguard::campaign::runs_csv(records), "out_dir");
+  spoofguard::common::StagedFile summary_file(dir / "summary.json", summary, "out_dir");
+  spoofguard::common::StagedFile campaign_file(dir / "campaign.json", spoofguard::campaign::campaign_json(identity, shard, shards), "out_dir");
   runs_file.commit();
   summary_file.commit();
   campaign_file.commit();
@@ -189,9 +189,9 @@ int calibrate_command(const std::string& campaign_file, const CampaignCommand& c
   const fs::path dir(command.out_dir);
   OutputDirectory output(dir);
   const std::string model_name = campaign.base.model_file.filename().string();
-  spoofguard::common::StagedFile calibration_file(dir / "calibration.json", report);
-  spoofguard::common::StagedFile calibrated_model(dir / model_name, model_text);
-  spoofguard::common::StagedFile runs_file(dir / "runs.csv", spoofguard::campaign::runs_csv(records));
+  spoofguard::common::StagedFile calibration_file(dir / "calibration.json", report, "out_dir");
+  spoofguard::common::StagedFile calibrated_model(dir / model_name, model_text, "out_dir");
+  spoofguard::common::StagedFile runs_file(dir / "runs.csv", spoofguard::campaign::runs_csv(records), "out_dir");
   calibration_file.commit();
   calibrated_model.commit();
   runs_file.commit();

@@ -40,6 +40,7 @@ namespace sm = spoofguard::models;
 const spoofguard::tools::OptionFlags kOptionFlags{
     {"CampaignRunOptions::jobs", "--jobs"},
     {"CampaignRunOptions::indices", "--shard"},
+    {"out_dir", "--out"},  // the output folder, as the libraries (sim's and campaign's figures) and StagedFile name it
 };
 
 /// What the command line asked for.
@@ -217,8 +218,8 @@ int scenario_command(const SimCommand& c) {
   // complete before the first one is renamed into place; a failure removes a folder this run made.
   const fs::path dir(c.out_dir);
   OutputDirectory output(dir);
-  spoofguard::common::StagedFile trajectory(dir / "trajectory.csv", spoofguard::sim::trajectory_csv(result));
-  spoofguard::common::StagedFile metrics_file(dir / "metrics.json", metrics);
+  spoofguard::common::StagedFile trajectory(dir / "trajectory.csv", spoofguard::sim::trajectory_csv(result), "out_dir");
+  spoofguard::common::StagedFile metrics_file(dir / "metrics.json", metrics, "out_dir");
   std::optional<spoofguard::common::StagedFile> json_copy;
   if (!c.json_file.empty()) json_copy.emplace(fs::path(c.json_file), metrics, "--json");
   trajectory.commit();

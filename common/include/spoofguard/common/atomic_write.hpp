@@ -11,9 +11,9 @@ namespace spoofguard::common {
 class StagedFile {
  public:
   /// Creates "<dir>/.<name>.XXXXXX" (mkstemp), writes `contents`, fsyncs and closes it.
-  /// Throws common::InputError(target, option, ...) when any of that fails; `option` names the
-  /// command-line option that chose the target.
-  StagedFile(const std::filesystem::path& target, std::string_view contents, std::string option = "--out");
+  /// Throws common::InputError(target, key, ...) when any of that fails; `key` names the argument
+  /// or option field that chose the target ("out_dir"), which a tool's table turns into its flag.
+  StagedFile(const std::filesystem::path& target, std::string_view contents, std::string key);
   ~StagedFile();
   StagedFile(const StagedFile&) = delete;
   StagedFile& operator=(const StagedFile&) = delete;
@@ -27,11 +27,11 @@ class StagedFile {
  private:
   std::filesystem::path target_;
   std::filesystem::path temp_;
-  std::string option_;
+  std::string key_;
   bool committed_ = false;
 };
 
-/// Stages and commits one file.
-void write_file_atomically(const std::filesystem::path& target, std::string_view contents);
+/// Stages and commits one file (`key` as for StagedFile).
+void write_file_atomically(const std::filesystem::path& target, std::string_view contents, const std::string& key);
 
 }  // namespace spoofguard::common
