@@ -202,7 +202,7 @@ std::string calibrated_model_text(const std::string& model_text, const std::stri
   const std::regex table(R"(^\s*\[\s*([A-Za-z0-9_.]+)\s*\].*)");
   auto flush_missing = [&] {
     for (std::size_t i = 0; i < values.size(); ++i) {
-      if (!written[i]) out += values[i].first + " = " + values[i].second + "  # spoofguard-sim --calibrate\n";
+      if (!written[i]) out += values[i].first + " = " + values[i].second + "  # alarm calibration (calibration.json)\n";
       written[i] = true;
     }
   };
@@ -217,7 +217,7 @@ std::string calibrated_model_text(const std::string& model_text, const std::stri
       for (std::size_t i = 0; i < values.size() && !replaced; ++i) {
         const std::regex key("^(\\s*" + values[i].first + "\\s*=\\s*)[^#]*(#.*)?$");
         if (std::regex_match(line, match, key)) {
-          line = match[1].str() + values[i].second + "  # spoofguard-sim --calibrate" +
+          line = match[1].str() + values[i].second + "  # alarm calibration (calibration.json)" +
                  (match[2].matched ? " (was: " + match[2].str().substr(1) + ")" : "");
           written[i] = replaced = true;
         }

@@ -355,7 +355,7 @@ std::vector<RunRecord> parse_runs_csv(const std::string& text, const std::string
   std::istringstream stream(text);
   std::string line;
   if (!std::getline(stream, line) || line != kCsvHeader) {
-    throw common::InputError(label, "line 1", "expected the runs.csv header of spoofguard-sim --campaign");
+    throw common::InputError(label, "line 1", "expected the runs.csv header a campaign writes");
   }
   std::vector<RunRecord> records;
   for (int line_number = 2; std::getline(stream, line); ++line_number) {
@@ -476,7 +476,7 @@ CampaignIdentity parse_campaign_json(const std::string& text, const std::string&
     for (const auto& [name, hash] : j.at("inputs_sha256").items()) identity.inputs.emplace_back(name, hash.get<std::string>());
     return identity;
   } catch (const std::exception& e) {
-    throw common::InputError(label, "campaign", std::string("expected the campaign.json of spoofguard-sim --campaign (") + e.what() + ")");
+    throw common::InputError(label, "campaign", std::string("expected the campaign.json a campaign writes (") + e.what() + ")");
   }
 }
 

@@ -14,6 +14,7 @@
 
 #include "spoofguard/models/campaign.hpp"
 #include "spoofguard/common/input_file.hpp"
+#include "spoofguard/common/number_text.hpp"
 #include "spoofguard/runtime/alarm.hpp"
 #include "spoofguard/sim/simulation.hpp"
 
@@ -88,6 +89,9 @@ TEST(Calibration, ReachesItsTargetOnHeldOutRunsAndTheWrittenModelAgrees) {
   const std::string text = spoofguard::campaign::calibrated_model_text(spoofguard::common::read_input_file(campaign.base.model_file),
                                                      campaign.base.model_file.string(), campaign.base.model,
                                                      result.alarm.threshold, result.alarm.persistence);
+  // Each calibrated value says where it came from, in words that name no tool's flag.
+  EXPECT_THAT(text, ::testing::HasSubstr(spoofguard::common::text::exact(result.alarm.threshold) +
+                                         "  # alarm calibration (calibration.json)"));
   const fs::path model_file = fs::temp_directory_path() / "spoofguard_calibration_test" / "car_like_paper.toml";
   std::ofstream(model_file) << text;
   sm::replace_model(calibrated, model_file, model_file.string(), "model");
