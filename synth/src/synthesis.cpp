@@ -245,7 +245,7 @@ codegen::SynthesisProvenance dead_reckoning_provenance(const SynthesisOptions& o
   provenance.scalar = verify::to_string(options.scalar);
   provenance.certified = d.certified;
   if (!d.certified) provenance.not_certified_reason =
-      "dead-reckoning gains ([synthesis] dead_reckoning, --emit-dead-reckoning): (27) " +
+      "dead-reckoning gains ([synthesis] dead_reckoning, written with consent): (27) " +
       std::string(d.certified ? "certified at margin " + number(d.margin) + ", but the gains were not synthesized"
                               : "cannot hold for them (forced c1 < 0)") +
       ", no solve; leak " + number(d.max_leak);
@@ -275,7 +275,8 @@ void synthesize_dead_reckoning(const models::Model& model, const SynthesisOption
   if (!d.certified && !options.accept_dead_reckoning) {
     r.outcome = SynthesisOutcome::kInfeasible;
     r.summary = "LMI (27) is infeasible for dead-reckoning gains (the paper's structure)";
-    r.explanation = why + "\nPass --emit-dead-reckoning to write them marked NOT CERTIFIED.";
+    r.explanation = why + "\nWith " + std::string(kAcceptDeadReckoning) + " they are written marked NOT CERTIFIED.";
+    r.options = {kAcceptDeadReckoning};
     return;
   }
   codegen::GainsProvenance gains_provenance;
@@ -299,7 +300,9 @@ void synthesize_dead_reckoning(const models::Model& model, const SynthesisOption
   }
   r.emitted = std::move(output);
   r.outcome = SynthesisOutcome::kNotCertified;
-  r.summary = "written NOT CERTIFIED: dead-reckoning gains (--emit-dead-reckoning), leak " + number(d.max_leak);
+  r.summary = "written NOT CERTIFIED: dead-reckoning gains (" + std::string(kAcceptDeadReckoning) + "), leak " +
+              number(d.max_leak);
+  r.options = {kAcceptDeadReckoning};
   r.explanation = why + "\nFailed checks: " + failed_checks(*r.verification) + ".";
 }
 
@@ -330,8 +333,9 @@ void refuse_invalid_constants(SynthesisReport& r) {
   r.outcome = SynthesisOutcome::kInvalidConstants;
   r.summary = "a declared constant of Assumption 3 is invalid for this model";
   r.explanation = r.assumption3.reason +
-                  "\n(27) built on it would certify nothing. Declare valid constants, write \"auto\", or "
-                  "pass --trust-declared-constants to write gains marked NOT CERTIFIED.";
+                  "\n(27) built on it would certify nothing. Declare valid constants, or write \"auto\"; with " +
+                  std::string(kTrustDeclaredConstants) + " the gains are written marked NOT CERTIFIED.";
+  r.options = {kTrustDeclaredConstants};
 }
 
 // 2. The margin problem of (27) solved and its K, L certified by verify. False when the run stops
@@ -357,7 +361,9 @@ bool solve_and_certify(const models::Model& model, const SynthesisOptions& optio
                 to_string(sol.status) + ") at margin t = " + number(sol.margin) +
                 ", which decides nothing about feasibility";
     r.explanation = "Check the [synthesis] normalization (k_min, k_max, the multiplier box) for extreme values, "
-                    "or try the other solver; --export-sdpa gives the problem to an SDP solver.";
+                    "or try the other solver (" + std::string(kSolver) + "); " + kExportSdpa +
+                    " gives the problem to an SDP solver.";
+    r.options = {kSolver, kExportSdpa};
     return false;
   }
   r.outcome = SynthesisOutcome::kInfeasible;
@@ -480,7 +486,8 @@ void summarize_outcome(const verify::VerificationReport& v, SynthesisReport& r) 
       r.summary = "every verify check passed on the record";
       break;
     case SynthesisOutcome::kNotCertified:
-      r.summary = "written NOT CERTIFIED: declared constants trusted (--trust-declared-constants)";
+      r.summary = "written NOT CERTIFIED: declared constants trusted (" + std::string(kTrustDeclaredConstants) + ")";
+      r.options = {kTrustDeclaredConstants};
       r.explanation = "(27) holds with the declared constants, but verify finds them invalid for this model: " +
                       r.assumption3.reason + "\nFailed checks: " + failed_checks(v) + ".";
       break;

@@ -2,8 +2,10 @@
 // the report"). Formatting only: every number comes from synthesize().
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "spoofguard/synth/synthesis.hpp"
 #include "spoofguard/common/gnuplot.hpp"
@@ -99,6 +101,19 @@ json gains_json(const SynthesisReport& r) {
   return gains;
 }
 
+// `text` with each of `options` (SynthesisOptions fields) that `names` maps replaced by its name there.
+std::string with_option_names(std::string text, const std::vector<std::string>& options,
+                              const std::map<std::string, std::string>& names) {
+  for (const std::string& option : options) {
+    const auto name = names.find(option);
+    if (name == names.end()) continue;
+    for (std::size_t at = text.find(option); at != std::string::npos; at = text.find(option, at + name->second.size())) {
+      text.replace(at, option.size(), name->second);
+    }
+  }
+  return text;
+}
+
 }  // namespace
 
 std::string synthesis_report_json(const SynthesisReport& r) {
@@ -111,6 +126,7 @@ std::string synthesis_report_json(const SynthesisReport& r) {
   d["outcome"] = to_string(r.outcome);
   d["summary"] = r.summary;
   d["explanation"] = r.explanation;
+  d["options"] = r.options;
   d["constants"] = {{"rho", constant(r.constants.rho, r.sources.rho)},
                     {"beta", constant(r.constants.beta, r.sources.beta)},
                     {"eta", constant(r.constants.eta, r.sources.eta)},
@@ -189,7 +205,7 @@ std::string tradeoff_gnuplot_script(const SynthesisReport& r, const std::filesys
   return s.str();
 }
 
-std::string synthesis_report_table(const SynthesisReport& r) {
+std::string synthesis_report_table(const SynthesisReport& r, const std::map<std::string, std::string>& option_names) {
   std::ostringstream t;
   const verify::LmiConstants& c = r.constants;
   const verify::LmiConstantSources& s = r.sources;
@@ -252,9 +268,10 @@ std::string synthesis_report_table(const SynthesisReport& r) {
     if (v.identifiability) t << ", identifiability " << verify::to_string(v.identifiability->verdict);
     t << "\n";
   }
-  t << "  outcome        " << to_string(r.outcome) << ": " << r.summary << " (" << g(r.wall_time_s, 3) << " s)\n";
+  t << "  outcome        " << to_string(r.outcome) << ": " << with_option_names(r.summary, r.options, option_names)
+    << " (" << g(r.wall_time_s, 3) << " s)\n";
   if (!r.explanation.empty()) {
-    std::istringstream lines(r.explanation);
+    std::istringstream lines(with_option_names(r.explanation, r.options, option_names));
     std::string line;
     while (std::getline(lines, line)) t << "  | " << line << "\n";
   }

@@ -122,12 +122,17 @@ TEST(SynthTool, PaperModelWithDeclaredConstantsFailsWithTheWitness) {
   EXPECT_TRUE(empty_dir(s.out));
   EXPECT_EQ(s.report.at("outcome"), "invalid_constants");
   EXPECT_EQ(s.report.at("assumption3").at("verdict"), "fail");
+  // The way out, as the flag on the console and as the options field in the JSON report.
+  EXPECT_THAT(s.run.stdout_text, HasSubstr("with --trust-declared-constants the gains are written marked NOT CERTIFIED"));
+  EXPECT_THAT(s.report.at("explanation").get<std::string>(),
+              HasSubstr("with SynthesisOptions::trust_declared_constants the gains are written marked NOT CERTIFIED"));
+  EXPECT_EQ(s.report.at("options"), nlohmann::json::array({"SynthesisOptions::trust_declared_constants"}));
 }
 
 TEST(SynthTool, TrustedDeclaredConstantsWriteGainsMarkedNotCertified) {
   const Synthesized s = synthesize("paper_trusted", source("models/car_like_paper.toml"), "--trust-declared-constants");
   ASSERT_EQ(s.run.exit_code, 0) << s.run.stdout_text << s.run.stderr_text;
-  EXPECT_THAT(s.run.stdout_text, HasSubstr("NOT CERTIFIED"));
+  EXPECT_THAT(s.run.stdout_text, HasSubstr("written NOT CERTIFIED: declared constants trusted (--trust-declared-constants)"));
   const std::string header_text = read(s.out / "car_like_paper_gains.hpp");
   EXPECT_THAT(header_text, HasSubstr("NOT CERTIFIED"));
   EXPECT_THAT(header_text, HasSubstr("kCertified = false"));
@@ -265,11 +270,16 @@ TEST(SynthTool, DeadReckoningIsRefusedThenWrittenNotCertifiedWithConsent) {
   const Synthesized refused = synthesize("dead_reckoning_refused", model.string(), "");
   EXPECT_EQ(refused.run.exit_code, 1) << refused.run.stdout_text << refused.run.stderr_text;
   EXPECT_THAT(refused.run.stdout_text, HasSubstr("c1 = nu + epsilon1 rho + epsilon2 beta < 0"));
+  EXPECT_THAT(refused.run.stdout_text, HasSubstr("| With --emit-dead-reckoning they are written marked NOT CERTIFIED."));
+  EXPECT_THAT(refused.report.at("explanation").get<std::string>(),
+              HasSubstr("With SynthesisOptions::accept_dead_reckoning they are written marked NOT CERTIFIED."));
+  EXPECT_EQ(refused.report.at("options"), nlohmann::json::array({"SynthesisOptions::accept_dead_reckoning"}));
   EXPECT_TRUE(empty_dir(refused.out));
   const Synthesized written = synthesize("dead_reckoning_written", model.string(), "--emit-dead-reckoning");
   ASSERT_EQ(written.run.exit_code, 0) << written.run.stdout_text << written.run.stderr_text;
   EXPECT_THAT(read(written.out / "car_like_heading_gains.hpp"), HasSubstr("NOT CERTIFIED"));
   EXPECT_EQ(written.report.at("outcome"), "not_certified");
+  EXPECT_THAT(written.run.stdout_text, HasSubstr("written NOT CERTIFIED: dead-reckoning gains (--emit-dead-reckoning)"));
   EXPECT_LE(written.report.at("dead_reckoning").at("max_leak").get<double>(), 1e-14);
 }
 

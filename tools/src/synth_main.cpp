@@ -183,7 +183,7 @@ void write_outputs(const SynthCommand& c, const OutputFiles& files, const ss::Sy
 /// The table, what was written, and the trade-off figure (drawn after the files are in place).
 int report_outcome(const SynthCommand& c, const OutputFiles& files, const ss::SynthesisReport& report) {
   const bool writes = ss::writes_output(report.outcome);
-  std::fputs(ss::synthesis_report_table(report).c_str(), stdout);
+  std::fputs(ss::synthesis_report_table(report, kOptionFlags).c_str(), stdout);
   if (writes && !report.tradeoff.empty()) {
     std::printf("spoofguard-synth: wrote %s (%zu margins)\n", files.tradeoff_csv.c_str(), report.tradeoff.size());
     const int status = spoofguard::common::run_gnuplot(files.tradeoff_gp, fs::path(c.out_dir) / "gnuplot.log");

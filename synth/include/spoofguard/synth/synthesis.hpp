@@ -5,8 +5,10 @@
 #include <filesystem>
 #include <iosfwd>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/codegen/emitter.hpp"
@@ -17,6 +19,13 @@
 #include "spoofguard/verify/verification.hpp"
 
 namespace spoofguard::synth {
+
+/// The options a report's summary and explanation name, as the SynthesisOptions fields they are
+/// (SynthesisReport::options); a tool renders each as its flag (synthesis_report_table).
+inline constexpr const char* kSolver = "SynthesisOptions::solver";
+inline constexpr const char* kTrustDeclaredConstants = "SynthesisOptions::trust_declared_constants";
+inline constexpr const char* kExportSdpa = "SynthesisOptions::export_sdpa";
+inline constexpr const char* kAcceptDeadReckoning = "SynthesisOptions::accept_dead_reckoning";
 
 struct SynthesisOptions {
   static constexpr int kMaxSweepMargins = 200;
@@ -29,7 +38,7 @@ struct SynthesisOptions {
   bool trust_declared_constants = false;
   SolverOptions solver_options;
   verify::VerifyOptions verify;  ///< scalar is overwritten by `scalar`
-  /// Fill SynthesisReport::sdpa with the margin problem in SDPA format (--export-sdpa).
+  /// Fill SynthesisReport::sdpa with the margin problem in SDPA format.
   bool export_sdpa = false;
   /// Also minimize the leak at N margins from t*/N to t* (t* the largest) and fill
   /// SynthesisReport::tradeoff: 0 (no sweep) or N in [2, kMaxSweepMargins]; not with a model's
@@ -65,7 +74,7 @@ struct DesignPoint {
 
 enum class SynthesisOutcome {
   kCertified,          ///< every verify check passed on the record: written, exit 0
-  kNotCertified,       ///< --trust-declared-constants: written, marked NOT CERTIFIED, exit 0
+  kNotCertified,       ///< trusted constants or accepted dead reckoning: written, marked NOT CERTIFIED, exit 0
   kInvalidConstants,   ///< a declared constant of Assumption 3 is invalid (witness): exit 1
   kInfeasible,         ///< no certified margin within the normalization: exit 1
   kQTargetMissed,      ///< no diagonal Q reaches the attack contraction target: exit 1
@@ -114,7 +123,7 @@ struct SynthesisReport {
   /// [synthesis] dead_reckoning: the paper-structure gains (K = k_max I, K^-1 L^T = [0; 0.2 (I - A_ft)]):
   /// their (27) margin (negative: infeasible for every gain of this structure) and leak (0).
   std::optional<DesignPoint> dead_reckoning;
-  /// --sweep-margin: the leak-optimal design at each margin (increasing margin).
+  /// SynthesisOptions::sweep_margins: the leak-optimal design at each margin (increasing margin).
   std::vector<DesignPoint> tradeoff;
 
   /// verify_gains on the record text exactly as written (absent when the run stopped earlier).
@@ -127,6 +136,10 @@ struct SynthesisReport {
   SynthesisOutcome outcome = SynthesisOutcome::kInfeasible;
   std::string summary;                     ///< one line: what happened
   std::string explanation;                 ///< why, and what it means (may span lines)
+  /// The SynthesisOptions fields (kTrustDeclaredConstants, ...) that summary and explanation name,
+  /// in the library's terms: the option that decided the outcome or would change it. A tool shows
+  /// them as its flags (synthesis_report_table's `option_names`).
+  std::vector<std::string> options;
   double wall_time_s = 0;
 };
 
@@ -136,19 +149,22 @@ struct SynthesisReport {
 /// trouble outside the solvers (e.g. a singular matrix while deriving the gains).
 SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& options = {});
 
-/// The margin problem synthesize() solves (for --export-sdpa): same constants, freedom, normalization.
+/// The margin problem synthesize() solves (for the SDPA export): same constants, freedom, normalization.
 /// `assumption3` is the check synthesize() ran (its tight values fill the "auto" constants).
 MarginProblem margin_problem_for(const models::Model& model, const verify::Assumption3Check& assumption3);
 
-/// --sweep-margin: the trade-off as CSV (header margin_t,certified,max_leak,leak_theta1..; one row
+/// SynthesisOptions::sweep_margins: the trade-off as CSV (header margin_t,certified,max_leak,leak_theta1..; one row
 /// per point of SynthesisReport::tradeoff) and a gnuplot script that draws `csv` into `png`
 /// (certified margin against the largest leak).
 std::string tradeoff_csv(const SynthesisReport& report);
 std::string tradeoff_gnuplot_script(const SynthesisReport& report, const std::filesystem::path& csv,
                                     const std::filesystem::path& png);
 
-/// The report as JSON (docs/synth.md lists every field) and as the table the tool prints.
+/// The report as JSON (docs/synth.md lists every field) and as the table the tool prints. In the
+/// table, each of report.options that `option_names` maps (a tool's field -> flag table) appears
+/// under that name in the summary and the explanation; the JSON keeps the fields.
 std::string synthesis_report_json(const SynthesisReport& report);
-std::string synthesis_report_table(const SynthesisReport& report);
+std::string synthesis_report_table(const SynthesisReport& report,
+                                   const std::map<std::string, std::string>& option_names = {});
 
 }  // namespace spoofguard::synth
