@@ -10,3 +10,9 @@ add_test(NAME architecture_function_length
   COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/check_function_length.py" "${PROJECT_SOURCE_DIR}" 100)
 add_test(NAME architecture_function_length_check_catches_long_functions
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_function_length_catches.sh" "${CMAKE_CURRENT_SOURCE_DIR}/check_function_length.py")
+
+# Library code never names a command-line flag; the tools translate fields to flags (docs/design.md).
+add_test(NAME architecture_library_flags
+  COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/check_library_flags.py" "${PROJECT_SOURCE_DIR}")
+add_test(NAME architecture_library_flags_check_catches_flags
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_library_flags_catches.sh" "${CMAKE_CURRENT_SOURCE_DIR}/check_library_flags.py")
