@@ -5,8 +5,8 @@
 // normalization; at the maximum, -lambda_max(M) is the margin (the K blocks hold K in its box).
 // lambda_min is not smooth where eigenvalues cross, so it is replaced by the soft-min
 // -1/s log sum_i exp(-s lambda_i) (within log(N)/s below it, smooth, with gradient
-// sum_i pi_i v_i^T dB v_i, pi = softmax(-s lambda)), and s and g grow tenfold per stage, each stage
-// an L-BFGS run (NLopt LD_LBFGS) warm-started from the last. The run stops when the margin at the
+// sum_i pi_i v_i^T dB v_i, pi = softmax(-s lambda)); s grows tenfold and g threefold per stage, each
+// stage an L-BFGS run (NLopt LD_LBFGS) warm-started from the last. The run stops when the margin at the
 // point and an upper bound on the optimal margin, built from the soft-min's weights (a dual point
 // of the margin problem, docs/synth.md), agree to the gap of SolverOptions.
 #include <Eigen/Eigenvalues>
@@ -199,7 +199,6 @@ std::string nlopt_result_text(nlopt::result r) {
 }
 
 struct StageResult {
-  SolveStatus status = SolveStatus::kConverged;
   std::string solver_status;
   double value = 0;  // the soft-min at the end
 };
@@ -220,13 +219,16 @@ StageResult run_stage(SoftMinObjective& objective, std::vector<double>& y, const
   opt.set_maxeval(remaining);
   std::vector<double> trial = y;
   const unsigned n = static_cast<unsigned>(y.size());
+  // NLopt sees the soft-min divided by its size at the start (about 1): the line search of its
+  // L-BFGS has absolute thresholds, and on small margins (random_20240611_46 of the solver-agreement
+  // test, t = 3.6e-4 k_max) the unscaled stages stalled with the margin 1.1e-4 relative below the
+  // bound, short of the default gap of 1e-4.
   objective.value_scale = 1.0;
   const double start_value = std::abs(nlopt_callback(n, y.data(), nullptr, &objective));
   objective.value_scale = 1.0 / std::max(start_value, 1e-6 * objective.problem.normalization().k_max);
   try {
     const nlopt::result r = opt.optimize(trial, result.value);
-    result.solver_status = nlopt_result_text(r);
-    if (r == nlopt::MAXEVAL_REACHED) result.status = SolveStatus::kIterationLimit;
+    result.solver_status = nlopt_result_text(r);  // MAXEVAL_REACHED: the caller sees the budget spent
     y = trial;
   } catch (const nlopt::roundoff_limited&) {
     result.solver_status = "NLOPT_ROUNDOFF_LIMITED";
