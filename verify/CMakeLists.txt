@@ -12,6 +12,8 @@ spoofguard_add_area(verify
   src/alpha_check.cpp
   src/error_simulation.cpp
   src/identifiability.cpp
+  src/realizable_quotient.cpp
+  src/sdpa_writer.cpp
   src/verification.cpp
   src/verification_report.cpp
   PUBLIC spoofguard::sim spoofguard::models spoofguard::runtime spoofguard::common Eigen3::Eigen

@@ -6,28 +6,10 @@
 
 #include "spoofguard/common/atomic_write.hpp"
 #include "spoofguard/common/number_text.hpp"
+#include "spoofguard/verify/sdpa_writer.hpp"
 
 namespace spoofguard::synth {
 namespace {
-
-class SdpaWriter {
- public:
-  explicit SdpaWriter(std::ostringstream& out) : out_(out) {}
-
-  // The nonzero upper-triangle entries of the symmetric block `S` of matrix `matrix` (0 = F_0).
-  void block(Eigen::Index matrix, int block, const Eigen::MatrixXd& S) {
-    for (Eigen::Index i = 0; i < S.rows(); ++i) {
-      for (Eigen::Index j = i; j < S.cols(); ++j) entry(matrix, block, i, j, S(i, j));
-    }
-  }
-  void entry(Eigen::Index matrix, int block, Eigen::Index i, Eigen::Index j, double value) {
-    if (value == 0.0) return;
-    out_ << matrix << ' ' << block << ' ' << i + 1 << ' ' << j + 1 << ' ' << common::text::exact(value) << '\n';
-  }
-
- private:
-  std::ostringstream& out_;
-};
 
 std::string range(Eigen::Index first, Eigen::Index count) {  // 1-based y indices
   if (count == 0) return "none";
@@ -75,7 +57,7 @@ std::string sdpa_text(const MarginProblem& problem, const std::string& comment) 
   for (Eigen::Index i = 0; i < size; ++i) out << "0 ";
   out << "-1\n";
 
-  SdpaWriter w(out);
+  verify::SdpaWriter w(out);
   const Eigen::MatrixXd Ip = Eigen::MatrixXd::Identity(p, p);
   // F_0
   w.block(0, 1, problem.lmi(Eigen::VectorXd::Zero(size)));
@@ -105,8 +87,7 @@ std::string sdpa_text(const MarginProblem& problem, const std::string& comment) 
 }
 
 void write_sdpa(const MarginProblem& problem, const std::filesystem::path& file, const std::string& comment) {
-  common::StagedFile staged(file, sdpa_text(problem, comment), kSdpaFileKey);
-  staged.commit();
+  verify::write_sdpa_text(sdpa_text(problem, comment), file);
 }
 
 }  // namespace spoofguard::synth

@@ -1,6 +1,7 @@
 #pragma once
-// The margin problem (margin_problem.hpp) in SDPA sparse format (.dat-s), the input of CSDP, SDPA,
-// DSDP and MOSEK, so that any SDP solver can cross-check synth (docs/synth.md, "--export-sdpa").
+// The margin problem (margin_problem.hpp) in SDPA sparse format (.dat-s; the writer is verify's,
+// spoofguard/verify/sdpa_writer.hpp), the input of CSDP, SDPA, DSDP and MOSEK, so that any SDP
+// solver can cross-check synth (docs/synth.md, "--export-sdpa").
 //
 // SDPA's standard form: minimize c^T y subject to sum_{i=1}^{mDIM} y_i F_i - F_0 >= 0 (blockwise
 // positive semidefinite). The mapping, with N = problem.size(), p = problem.p(), F^M_i =
@@ -24,6 +25,7 @@
 #include <string>
 
 #include "spoofguard/synth/margin_problem.hpp"
+#include "spoofguard/verify/sdpa_writer.hpp"
 
 namespace spoofguard::synth {
 
@@ -34,7 +36,7 @@ namespace spoofguard::synth {
 std::string sdpa_text(const MarginProblem& problem, const std::string& comment);
 
 /// The key of the common::InputError write_sdpa throws (a tool translates it to its flag).
-inline constexpr const char* kSdpaFileKey = "SDPA file";
+inline constexpr const char* kSdpaFileKey = verify::kSdpaFileKey;
 
 /// Writes sdpa_text(problem, comment) to `file` atomically (a temporary file beside it, then
 /// rename(2); common::StagedFile). Throws common::InputError naming the file and kSdpaFileKey

@@ -1,0 +1,135 @@
+#pragma once
+// Check `realizable` of spoofguard-verify: Theorem R of docs/math.md section 10, the certificate of
+// the observer that runs (the realizable (22), (D12)). The joint error xi = (x~, w~, theta~) of
+// (D22) has a structural neutral subspace N (D24) that is a fixed set for every choice of gains;
+// the error dynamics pass exactly to the quotient by N (D25), and the check looks for a quadratic
+// Lyapunov function of the quotient that decreases at a stated rate for every admissible Delta f:
+//   - car_like: the polytope of heading linearizations (D27), whose vertices are the matrices
+//     quotient_vertex_matrices returns;
+//   - generic with beta = eta = 0 declared: Delta f = 0 by (14), one vertex (the linear part);
+//   - generic otherwise: the S-procedure with the Assumption-3 constants (13)-(14) (D26).
+// For fixed gains the condition is an LMI in the Lyapunov matrix P (and the multipliers): it is
+// searched with Ipopt on its log-det barrier and the point found is certified with
+// certify_negative_definite (the rounding-proof certificate of (27)).
+#include <Eigen/Dense>
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "spoofguard/models/model.hpp"
+#include "spoofguard/verify/lmi.hpp"
+#include "spoofguard/verify/sdpa_writer.hpp"
+#include "spoofguard/verify/verdict.hpp"
+
+namespace spoofguard::verify {
+
+/// The states along which f is translation invariant, f(x + a e_i, u) = f(x, u) for every x, u, a:
+/// car_like: x and y (f depends on the heading and the input only, docs/math.md (D16)); generic
+/// with beta = eta = 0 declared: every state (Delta f = 0 by (14)); generic otherwise: none (f is
+/// unknown). N may only contain state errors along these states, or Delta f would move it.
+std::vector<int> translation_invariant_states(const models::Model& model);
+
+/// N = { (x~, 0, theta~) : (A - I) x~ = 0, x~ along translation_invariant_states, C x~ + Phi theta~ = 0 }
+/// (D24), in xi coordinates (n + m + q). It does not depend on the gains.
+struct NeutralSubspace {
+  Eigen::MatrixXd basis;       ///< orthonormal columns spanning N ((n + m + q) x k)
+  Eigen::MatrixXd complement;  ///< orthonormal columns spanning N's orthogonal complement (U of (D25))
+  std::string description;     ///< N in words, e.g. "x~ = (a, b, 0), w~ = 0, theta~ = -(a, b): ..."
+  int dimension() const { return static_cast<int>(basis.cols()); }
+};
+NeutralSubspace neutral_subspace(const models::Model& model);
+
+/// The heading-linearization polygon of (D27), car_like only: the mean-value form of Delta f is
+/// D x~ with D zero except its heading column, whose position rows d lie in the disc
+/// |d| <= dt v_max (any heading, any v in (0, v_max]); the returned matrices D_i (n x n) are the
+/// vertices of the regular polygon with `vertex_count` corners circumscribing that disc.
+/// Throws common::InternalError for a generic model or vertex_count < 3.
+std::vector<Eigen::MatrixXd> heading_linearization_vertices(const models::Model& model, int vertex_count);
+
+/// The default number of corners of the polygon (circumscribed radius 1 / cos(pi/8) = 1.082 the disc's).
+inline constexpr int kHeadingPolygonVertices = 8;
+
+/// The quotient vertex matrices J_q,i = U^T J(D_i) U of (D25) as a function of the gains as held
+/// (correction_gain = M = K^-1 L^T, p x m; attack_gain = Phi_a^T Xi, q x p), with J(D) the joint
+/// error matrix (D22) whose state block is A + D. car_like: one matrix per polygon vertex
+/// (heading_linearization_vertices(model, vertex_count)); generic: the single matrix of the
+/// linear part (D = 0). U = neutral_subspace(model).complement. This is the function a synthesis
+/// builds on: the quotient is affine in (M, Gamma_w).
+std::vector<Eigen::MatrixXd> quotient_vertex_matrices(const models::Model& model,
+                                                      const Eigen::MatrixXd& correction_gain,
+                                                      const Eigen::MatrixXd& attack_gain,
+                                                      int vertex_count = kHeadingPolygonVertices);
+
+/// Which form of Theorem R the check uses for Delta f.
+enum class RealizableRoute {
+  kPolytope,     ///< car_like: the polygon of heading linearizations (D27)
+  kLinear,       ///< generic, beta = eta = 0: Delta f = 0, one vertex
+  kSProcedure,   ///< generic: (13)-(14) with multipliers epsilon1, epsilon2 (D26)
+};
+std::string to_string(RealizableRoute route);  ///< "polytope", "linear", "s_procedure"
+
+/// The semidefinite program of Theorem R for fixed gains, in SDPA form (sdpa_writer.hpp):
+/// variables y = (P's upper triangle row by row, [epsilon1, epsilon2 for kSProcedure], t),
+/// minimize -t subject to
+///   per vertex i (kPolytope, kLinear):  -(J_q,i^T P J_q,i - P) - t I >= 0                  (D27)
+///   kSProcedure:                         -T(P, epsilon1, epsilon2) - t I >= 0               (D26)
+///   P >= 0,  I - P >= 0,  and for kSProcedure 0 <= epsilon_j <= kRealizableMultiplierMax.
+/// t > 0 at the optimum iff Theorem R holds for these gains at some rate below 1; a P with margin t
+/// certifies the rate sqrt(1 - t / lambda_max(P)) (D28).
+inline constexpr double kRealizableMultiplierMax = 1e3;
+struct RealizableProblem {
+  RealizableRoute route = RealizableRoute::kPolytope;
+  NeutralSubspace neutral;
+  std::vector<Eigen::MatrixXd> vertices;  ///< J_q,i (kSProcedure: the one linear part)
+  Eigen::MatrixXd input_map;              ///< B = U^T [I_n; 0; 0] (kSProcedure), (d x n)
+  LmiConstants constants;                 ///< rho, beta, eta used by kSProcedure
+  int quotient_dimension() const { return static_cast<int>(neutral.complement.cols()); }
+  int variable_count() const;             ///< of y, t included
+  SdpaProblem sdp() const;                ///< the program above
+};
+RealizableProblem realizable_problem(const models::Model& model, const Eigen::MatrixXd& correction_gain,
+                                     const Eigen::MatrixXd& attack_gain, const LmiConstants& constants,
+                                     int vertex_count = kHeadingPolygonVertices);
+
+/// An eigenvalue of a quotient matrix on or outside the unit circle: the gains cannot make the
+/// realizable error converge to N (Theorem R cannot hold, and the observer does not converge).
+struct QuotientWitness {
+  std::complex<double> eigenvalue;
+  int vertex = -1;              ///< which J_q,i (or -1: the genuine linearization at `heading_column`)
+  Eigen::VectorXd direction;    ///< the real part of its eigenvector mapped back to xi (n + m + q)
+  std::string description;      ///< in words: which errors do not converge
+};
+
+struct RealizableCheck {
+  Verdict verdict = Verdict::kInconclusive;  ///< pass: certified; fail: a witness; else inconclusive
+  RealizableRoute route = RealizableRoute::kPolytope;
+  int neutral_dimension = 0;
+  std::string neutral_description;
+  int quotient_dimension = 0;
+  int vertex_count = 0;
+  /// the largest spectral radius of the quotient over the genuine linearizations examined (the
+  /// circle |d| = dt v_max sampled, and d = 0; generic: the linear part): >= 1 refuses the gains
+  double quotient_spectral_radius = 0;
+  double vertex_spectral_radius = 0;         ///< the largest over the polygon's vertices
+  std::vector<QuotientWitness> witnesses;
+  /// the certificate: the matrix certified negative definite is each vertex's J^T P J - P + s I
+  /// (or T + s I), s = margin; rate = sqrt(1 - margin / lambda_max(P)) rounded up
+  double margin = 0;
+  double rate = 1;
+  double lyapunov_lambda_max = 0;            ///< an upper bound on lambda_max(P)
+  double lyapunov_lambda_min = 0;            ///< lambda_min(P) as computed
+  Eigen::MatrixXd lyapunov;                  ///< P (quotient coordinates)
+  double epsilon1 = 0, epsilon2 = 0;         ///< kSProcedure
+  std::vector<NegativeDefiniteCertificate> certificates;  ///< one per certified block
+  std::string solver_status;                 ///< Ipopt's last status, in its words
+  int solver_iterations = 0;
+  std::string reason;                        ///< the verdict in one sentence
+};
+
+/// Runs check `realizable` on the gains as held. `constants` supplies rho, beta, eta (the values
+/// check 2 used: declared, or the tight ones for "auto"); only kSProcedure reads them.
+RealizableCheck check_realizable(const models::Model& model, const Eigen::MatrixXd& correction_gain,
+                                 const Eigen::MatrixXd& attack_gain, const LmiConstants& constants,
+                                 int vertex_count = kHeadingPolygonVertices);
+
+}  // namespace spoofguard::verify

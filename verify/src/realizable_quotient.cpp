@@ -1,0 +1,134 @@
+// Theorem R's geometry (docs/math.md 10.2-10.4): the translation invariance of f, the neutral
+// subspace N (D24), the polygon of heading linearizations (D27) and the quotient matrices (D25).
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/verify/detectability.hpp"
+#include "spoofguard/verify/identifiability.hpp"
+#include "spoofguard/verify/realizable.hpp"
+
+namespace spoofguard::verify {
+namespace {
+
+using Eigen::MatrixXd;
+
+constexpr double kPi = 3.14159265358979323846;
+// N is structural: its equations have the model's entries (0, 1, A's). A singular value below
+// this, relative to the largest, is taken as zero.
+constexpr double kNullTolerance = 1e-10;
+
+std::string join(const std::vector<std::string>& parts) {
+  std::string out;
+  for (std::size_t i = 0; i < parts.size(); ++i) out += (i == 0 ? "" : ", ") + parts[i];
+  return out;
+}
+
+std::string describe(const models::Model& model, const MatrixXd& basis) {
+  if (basis.cols() == 0) {
+    return "N = {0}: the trusted channels and the dynamics tell every state error apart from the attack, "
+           "so Theorem R certifies full convergence";
+  }
+  const std::vector<std::string> names = augmented_state_names(model);
+  std::vector<std::string> states, attacks;
+  for (int i = 0; i < model.n(); ++i) {
+    if (basis.row(i).norm() > 1e-9) states.push_back(names[static_cast<std::size_t>(i)] + "^");
+  }
+  for (int j = 0; j < model.q(); ++j) {
+    if (basis.row(model.p() + j).norm() > 1e-9) attacks.push_back("theta" + std::to_string(j + 1));
+  }
+  return "N has dimension " + std::to_string(basis.cols()) + ": constant errors of " + join(states) +
+         " with w~ = 0 and an error of the attack estimate (" + join(attacks) +
+         ") that explains them (C x~ + Phi theta~ = 0); the measurement cannot tell them apart, "
+         "so no gains make them converge";
+}
+
+}  // namespace
+
+std::string to_string(RealizableRoute route) {
+  switch (route) {
+    case RealizableRoute::kPolytope: return "polytope";
+    case RealizableRoute::kLinear: return "linear";
+    case RealizableRoute::kSProcedure: return "s_procedure";
+  }
+  return "polytope";
+}
+
+std::vector<int> translation_invariant_states(const models::Model& model) {
+  std::vector<int> states;
+  if (model.kind == models::ModelKind::kCarLike) return {0, 1};  // f depends on phi and u only (D16)
+  const bool delta_f_zero = model.assumption3.beta && *model.assumption3.beta == 0.0 && model.assumption3.eta &&
+                            *model.assumption3.eta == 0.0;
+  if (delta_f_zero) {  // (14) with beta = eta = 0: |Delta f|^2 <= 0
+    for (int i = 0; i < model.n(); ++i) states.push_back(i);
+  }
+  return states;
+}
+
+NeutralSubspace neutral_subspace(const models::Model& model) {
+  const int n = model.n(), m = model.m(), q = model.q(), size = n + m + q;
+  const std::vector<int> invariant = translation_invariant_states(model);
+  // The equations of N (D24), one block of rows each: w~ = 0; (A - I) x~ = 0; x~_i = 0 off the
+  // invariant states; C x~ + Phi theta~ = 0.
+  const int fixed = n - static_cast<int>(invariant.size());
+  MatrixXd R = MatrixXd::Zero(m + n + fixed + m, size);
+  R.block(0, n, m, m) = MatrixXd::Identity(m, m);
+  R.block(m, 0, n, n) = model.A - MatrixXd::Identity(n, n);
+  int row = m + n;
+  for (int i = 0; i < n; ++i) {
+    if (std::find(invariant.begin(), invariant.end(), i) == invariant.end()) R(row++, i) = 1.0;
+  }
+  R.block(row, 0, m, n) = model.C;
+  R.block(row, n + m, m, q) = model.Phi;
+  const Eigen::JacobiSVD<MatrixXd> svd(R, Eigen::ComputeFullV);
+  const Eigen::VectorXd& sigma = svd.singularValues();
+  const double largest = sigma.size() > 0 ? sigma(0) : 0.0;
+  Eigen::Index rank = 0;
+  for (Eigen::Index i = 0; i < sigma.size(); ++i) {
+    if (sigma(i) > kNullTolerance * std::max(1.0, largest)) ++rank;
+  }
+  NeutralSubspace neutral;
+  neutral.complement = svd.matrixV().leftCols(rank);
+  neutral.basis = svd.matrixV().rightCols(size - rank);
+  neutral.description = describe(model, neutral.basis);
+  return neutral;
+}
+
+std::vector<MatrixXd> heading_linearization_vertices(const models::Model& model, int vertex_count) {
+  if (model.kind != models::ModelKind::kCarLike || vertex_count < 3) {
+    throw common::InternalError("verify/realizable: heading linearizations need a car_like model and >= 3 vertices");
+  }
+  // Delta f = dt v (cos phi - cos phi^, sin phi - sin phi^, 0) = D x~ with the heading column
+  // d = dt v sinc(e/2) (-sin phi_m, cos phi_m), phi_m the mean heading (D27): |d| <= dt v_max.
+  const double radius = model.dt * model.vehicle.v_max / std::cos(kPi / vertex_count);
+  std::vector<MatrixXd> vertices;
+  for (int i = 0; i < vertex_count; ++i) {
+    const double angle = 2.0 * kPi * i / vertex_count;
+    MatrixXd D = MatrixXd::Zero(model.n(), model.n());
+    D(0, 2) = radius * std::cos(angle);
+    D(1, 2) = radius * std::sin(angle);
+    vertices.push_back(D);
+  }
+  return vertices;
+}
+
+std::vector<MatrixXd> quotient_vertex_matrices(const models::Model& model, const MatrixXd& correction_gain,
+                                               const MatrixXd& attack_gain, int vertex_count) {
+  const MatrixXd U = neutral_subspace(model).complement;
+  std::vector<MatrixXd> linearizations;
+  if (model.kind == models::ModelKind::kCarLike) {
+    linearizations = heading_linearization_vertices(model, vertex_count);
+  } else {
+    linearizations.push_back(MatrixXd::Zero(model.n(), model.n()));
+  }
+  std::vector<MatrixXd> quotients;
+  for (const MatrixXd& D : linearizations) {
+    quotients.push_back(U.transpose() * joint_error_matrix(model, correction_gain, attack_gain, D) * U);
+  }
+  return quotients;
+}
+
+}  // namespace spoofguard::verify
