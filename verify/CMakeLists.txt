@@ -13,10 +13,13 @@ spoofguard_add_area(verify
   src/error_simulation.cpp
   src/identifiability.cpp
   src/realizable_quotient.cpp
+  src/realizable_problem.cpp
+  src/realizable.cpp
+  src/barrier_sdp.cpp
   src/sdpa_writer.cpp
   src/verification.cpp
   src/verification_report.cpp
   PUBLIC spoofguard::sim spoofguard::models spoofguard::runtime spoofguard::common Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json NLopt::nlopt CHOLMOD::CHOLMOD
+  PRIVATE nlohmann_json::nlohmann_json NLopt::nlopt CHOLMOD::CHOLMOD PkgConfig::IPOPT
 )
 

@@ -83,9 +83,12 @@ struct RealizableProblem {
   std::vector<Eigen::MatrixXd> vertices;  ///< J_q,i (kSProcedure: the one linear part)
   Eigen::MatrixXd input_map;              ///< B = U^T [I_n; 0; 0] (kSProcedure), (d x n)
   LmiConstants constants;                 ///< rho, beta, eta used by kSProcedure
+  int attack_count = 0;                   ///< q
   int quotient_dimension() const { return static_cast<int>(neutral.complement.cols()); }
   int variable_count() const;             ///< of y, t included
   SdpaProblem sdp() const;                ///< the program above
+  /// T(P, epsilon1, epsilon2) of (D26), (d + n) square (kSProcedure)
+  Eigen::MatrixXd s_procedure_matrix(const Eigen::MatrixXd& P, double epsilon1, double epsilon2) const;
 };
 RealizableProblem realizable_problem(const models::Model& model, const Eigen::MatrixXd& correction_gain,
                                      const Eigen::MatrixXd& attack_gain, const LmiConstants& constants,

@@ -1,0 +1,255 @@
+// Check `realizable` (docs/verify.md, "Theorem R"; docs/math.md 10): the refusal witnesses, the
+// search of the Lyapunov matrix with Ipopt (barrier_sdp.hpp) and the certificate of the point found.
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "barrier_sdp.hpp"
+#include "spoofguard/common/number_text.hpp"
+#include "spoofguard/verify/detectability.hpp"
+#include "spoofguard/verify/identifiability.hpp"
+#include "spoofguard/verify/realizable.hpp"
+
+namespace spoofguard::verify {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kUnitRoundoff = 0x1p-53;
+constexpr double kUnitCircleTolerance = 1e-9;  // |lambda| >= 1 - this: on or outside the circle (as check 7)
+constexpr int kCircleSamples = 64;             // genuine linearizations |d| = dt v_max examined for witnesses
+// The certified shift s is this fraction of -lambda_max of the block found (the rest absorbs rounding).
+constexpr double kShiftFraction = 0.99;
+
+double gamma(double k) { return k * kUnitRoundoff / (1.0 - k * kUnitRoundoff); }
+std::string text(double x) { return common::text::number(x, 3); }
+
+// The genuine linearizations whose quotient is examined for a witness: the circle |d| = dt v_max
+// (v = v_max, a small heading error, every mean heading) and d = 0 (car_like); the linear part (generic).
+std::vector<MatrixXd> genuine_linearizations(const models::Model& model) {
+  std::vector<MatrixXd> out{MatrixXd::Zero(model.n(), model.n())};
+  if (model.kind != models::ModelKind::kCarLike) return out;
+  const double radius = model.dt * model.vehicle.v_max;
+  for (int i = 0; i < kCircleSamples; ++i) {
+    MatrixXd D = MatrixXd::Zero(model.n(), model.n());
+    D(0, 2) = radius * std::cos(2.0 * kPi * i / kCircleSamples);
+    D(1, 2) = radius * std::sin(2.0 * kPi * i / kCircleSamples);
+    out.push_back(D);
+  }
+  return out;
+}
+
+std::string describe_witness(const models::Model& model, const VectorXd& xi, std::complex<double> lambda) {
+  const int n = model.n(), m = model.m(), q = model.q();
+  const std::vector<std::string> names = augmented_state_names(model);
+  std::string parts;
+  const double largest = xi.cwiseAbs().maxCoeff();
+  for (int i = 0; i < n + m + q; ++i) {
+    if (std::abs(xi(i)) < 0.3 * largest) continue;
+    const std::string name = i < n + m ? names[static_cast<std::size_t>(i)] : "theta" + std::to_string(i - n - m + 1);
+    parts += (parts.empty() ? "" : ", ") + name + "~";
+  }
+  const VectorXd x = xi.head(n), w = xi.segment(n, m), theta = xi.tail(q);
+  const double seen = (model.C * x + model.Phi * theta).norm() + w.norm();
+  std::string out = "the quotient keeps the eigenvalue " + text(lambda.real()) +
+                    (std::abs(lambda.imag()) > 1e-12 ? (lambda.imag() > 0 ? " + " : " - ") + text(std::abs(lambda.imag())) + "i" : "") +
+                    " (|lambda| = " + text(std::abs(lambda)) + "): the error along " + parts + " does not converge";
+  if (std::abs(lambda - 1.0) < 1e-6 && seen < 1e-6 * xi.norm()) {
+    out += "; no measurement sees it (C x~ + Phi theta~ = 0, w~ = 0) and it is not in N, so it is not observable";
+  }
+  return out;
+}
+
+// The witness of the largest |lambda| over the genuine linearizations; spectral radius returned.
+double find_witness(const models::Model& model, const RealizableProblem& problem, const MatrixXd& M,
+                    const MatrixXd& Gamma, RealizableCheck& check) {
+  const MatrixXd& U = problem.neutral.complement;
+  double radius = 0;
+  QuotientWitness worst;
+  for (const MatrixXd& D : genuine_linearizations(model)) {
+    const MatrixXd Jq = U.transpose() * joint_error_matrix(model, M, Gamma, D) * U;
+    const Eigen::EigenSolver<MatrixXd> eigen(Jq, true);
+    for (Eigen::Index i = 0; i < Jq.rows(); ++i) {
+      const std::complex<double> lambda = eigen.eigenvalues()(i);
+      if (std::abs(lambda) <= radius + 1e-12) continue;  // ties: the first (d = 0) linearization's
+      radius = std::abs(lambda);
+      worst.eigenvalue = lambda;
+      worst.direction = U * eigen.eigenvectors().col(i).real();
+      if (worst.direction.norm() < 1e-12) worst.direction = U * eigen.eigenvectors().col(i).imag();
+      worst.direction.normalize();
+    }
+  }
+  if (radius >= 1.0 - kUnitCircleTolerance) {
+    worst.description = describe_witness(model, worst.direction, worst.eigenvalue);
+    check.witnesses.push_back(worst);
+  }
+  return radius;
+}
+
+// The blocks to certify at (P, epsilon): J_i^T P J_i - P per vertex, or T(P, epsilon) (D26), and the
+// same built from absolute values (for the rounding bound of forming them).
+std::vector<MatrixXd> lyapunov_blocks(const RealizableProblem& problem, const MatrixXd& P, double e1, double e2,
+                                      bool absolute) {
+  std::vector<MatrixXd> blocks;
+  if (problem.route == RealizableRoute::kSProcedure) {
+    if (!absolute) return {problem.s_procedure_matrix(P, e1, e2)};
+    // |J|^T |P| |J| + |P| + (e1 |rho| + e2 beta) |U_z|^T |U_z|,  |J|^T |P| |B| + |c| |B|,  |B|^T |P| |B| + e2 I
+    const MatrixXd J = problem.vertices.front().cwiseAbs(), B = problem.input_map.cwiseAbs();
+    const MatrixXd& U = problem.neutral.complement;
+    const MatrixXd U_z = U.topRows(U.rows() - problem.attack_count).cwiseAbs();
+    const MatrixXd Pa = P.cwiseAbs();
+    const LmiConstants& c = problem.constants;
+    const double cross = std::abs(c.eta * e2 - e1) / 2.0;
+    const Eigen::Index dq = J.rows(), n = B.cols();
+    MatrixXd T(dq + n, dq + n);
+    T.topLeftCorner(dq, dq) = J.transpose() * Pa * J + Pa + (e1 * std::abs(c.rho) + e2 * c.beta) * U_z.transpose() * U_z;
+    T.topRightCorner(dq, n) = J.transpose() * Pa * B + cross * B;
+    T.bottomLeftCorner(n, dq) = T.topRightCorner(dq, n).transpose();
+    T.bottomRightCorner(n, n) = B.transpose() * Pa * B + e2 * MatrixXd::Identity(n, n);
+    return {T};
+  }
+  for (const MatrixXd& J : problem.vertices) {
+    if (absolute) {
+      blocks.push_back(J.cwiseAbs().transpose() * P.cwiseAbs() * J.cwiseAbs() + P.cwiseAbs());
+    } else {
+      blocks.push_back(J.transpose() * P * J - P);
+    }
+  }
+  return blocks;
+}
+
+// What the quotient's computed basis adds to the error of each block: U is orthonormal and
+// orthogonal to N, and J N = N, only to rounding; their residuals, times the size of the terms.
+double basis_error(const models::Model& model, const RealizableProblem& problem, const MatrixXd& M,
+                   const MatrixXd& Gamma, const MatrixXd& P, int vertex_count) {
+  const MatrixXd& U = problem.neutral.complement;
+  const MatrixXd& N = problem.neutral.basis;
+  const Eigen::Index d = U.cols();
+  double residual = (U.transpose() * U - MatrixXd::Identity(d, d)).norm();
+  if (N.cols() > 0) residual += (U.transpose() * N).norm();
+  double j_norm = 0;
+  std::vector<MatrixXd> linearizations;
+  if (model.kind == models::ModelKind::kCarLike) {
+    linearizations = heading_linearization_vertices(model, vertex_count);
+  } else {
+    linearizations.push_back(MatrixXd::Zero(model.n(), model.n()));
+  }
+  for (const MatrixXd& D : linearizations) {
+    const MatrixXd J = joint_error_matrix(model, M, Gamma, D);
+    if (N.cols() > 0) residual = std::max(residual, residual + (J * N - N).norm());
+    j_norm = std::max(j_norm, J.norm());
+  }
+  return 4.0 * residual * (1.0 + j_norm) * (1.0 + j_norm) * P.norm();
+}
+
+VectorXd starting_point(const RealizableProblem& problem, const SdpaProblem& sdp) {
+  const Eigen::Index d = problem.quotient_dimension();
+  VectorXd y = VectorXd::Zero(sdp.c.size());
+  Eigen::Index k = 0;
+  for (Eigen::Index i = 0; i < d; ++i) {
+    for (Eigen::Index j = i; j < d; ++j, ++k) y(k) = i == j ? 0.5 : 0.0;  // P = I / 2
+  }
+  if (problem.route == RealizableRoute::kSProcedure) {
+    y(k++) = 1.0;   // epsilon1
+    y(k++) = 10.0;  // epsilon2
+  }
+  // t strictly below the smallest eigenvalue of every LMI block at t = 0
+  double t = std::numeric_limits<double>::infinity();
+  const std::size_t lmi_blocks = sdp.block_sizes.size() - (problem.route == RealizableRoute::kSProcedure ? 3 : 2);
+  for (std::size_t b = 0; b < lmi_blocks; ++b) {
+    const MatrixXd S = sdp.slack(static_cast<int>(b), y);
+    t = std::min(t, Eigen::SelfAdjointEigenSolver<MatrixXd>(S, Eigen::EigenvaluesOnly).eigenvalues()(0));
+  }
+  y(k) = t - 1.0;
+  return y;
+}
+
+}  // namespace
+
+RealizableCheck check_realizable(const models::Model& model, const MatrixXd& correction_gain,
+                                 const MatrixXd& attack_gain, const LmiConstants& constants, int vertex_count) {
+  const RealizableProblem problem = realizable_problem(model, correction_gain, attack_gain, constants, vertex_count);
+  RealizableCheck check;
+  check.route = problem.route;
+  check.neutral_dimension = problem.neutral.dimension();
+  check.neutral_description = problem.neutral.description;
+  check.quotient_dimension = problem.quotient_dimension();
+  check.vertex_count = static_cast<int>(problem.vertices.size());
+  for (const MatrixXd& J : problem.vertices) {
+    const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
+    check.vertex_spectral_radius = std::max(check.vertex_spectral_radius, lambda.cwiseAbs().maxCoeff());
+  }
+  check.quotient_spectral_radius = find_witness(model, problem, correction_gain, attack_gain, check);
+  if (!check.witnesses.empty()) {
+    check.verdict = Verdict::kFail;
+    check.reason = "the realizable observer does not converge to N: " + check.witnesses.front().description;
+    return check;
+  }
+
+  const SdpaProblem sdp = problem.sdp();
+  const detail::BarrierSolution solution = detail::solve_barrier_sdp(sdp, starting_point(problem, sdp), 1e-9);
+  check.solver_status = solution.status;
+  check.solver_iterations = solution.iterations;
+  const Eigen::Index d = problem.quotient_dimension();
+  MatrixXd P(d, d);
+  Eigen::Index k = 0;
+  for (Eigen::Index i = 0; i < d; ++i) {
+    for (Eigen::Index j = i; j < d; ++j, ++k) P(i, j) = P(j, i) = solution.y(k);
+  }
+  if (problem.route == RealizableRoute::kSProcedure) {
+    check.epsilon1 = solution.y(k);
+    check.epsilon2 = solution.y(k + 1);
+  }
+  check.lyapunov = P;
+  const Eigen::SelfAdjointEigenSolver<MatrixXd> p_eigen(P, Eigen::EigenvaluesOnly);
+  check.lyapunov_lambda_min = p_eigen.eigenvalues()(0);
+  check.lyapunov_lambda_max = p_eigen.eigenvalues()(d - 1) * (1.0 + gamma(4.0 * static_cast<double>(d))) +
+                              gamma(4.0 * static_cast<double>(d)) * P.norm();
+
+  const std::vector<MatrixXd> blocks = lyapunov_blocks(problem, P, check.epsilon1, check.epsilon2, false);
+  const std::vector<MatrixXd> absolute = lyapunov_blocks(problem, P, check.epsilon1, check.epsilon2, true);
+  double largest = -std::numeric_limits<double>::infinity();
+  for (const MatrixXd& T : blocks) {
+    largest = std::max(largest, Eigen::SelfAdjointEigenSolver<MatrixXd>(T, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff());
+  }
+  if (!(largest < 0) || !(check.lyapunov_lambda_min > 0)) {
+    check.verdict = Verdict::kInconclusive;
+    check.margin = -largest;
+    check.reason = "the quotient's spectral radius is " + text(check.quotient_spectral_radius) +
+                   " < 1 on the linearizations examined, but no Lyapunov function of Theorem R was found "
+                   "(largest eigenvalue of the decrease condition " + text(largest) + ", Ipopt: " + solution.status + ")";
+    return check;
+  }
+  const double shift = kShiftFraction * -largest;
+  const double basis = basis_error(model, problem, correction_gain, attack_gain, P, vertex_count);
+  bool certified = true;
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    const MatrixXd shifted = blocks[i] + shift * MatrixXd::Identity(blocks[i].rows(), blocks[i].cols());
+    const double n_terms = 2.0 * static_cast<double>(blocks[i].rows()) + 6.0;
+    const double formation = gamma(n_terms) * (absolute[i].norm() + shift * std::sqrt(static_cast<double>(blocks[i].rows()))) + basis;
+    check.certificates.push_back(certify_negative_definite(shifted, formation));
+    certified = certified && check.certificates.back().definiteness == Definiteness::kCertified;
+  }
+  check.margin = shift;
+  if (!certified) {
+    check.verdict = Verdict::kInconclusive;
+    check.reason = "a Lyapunov function of Theorem R was found, but its margin " + text(shift) +
+                   " does not survive the rounding bound of the certificate";
+    return check;
+  }
+  check.rate = std::sqrt(std::max(0.0, 1.0 - shift / check.lyapunov_lambda_max)) * (1.0 + gamma(8.0));
+  check.verdict = check.rate < 1.0 ? Verdict::kPass : Verdict::kInconclusive;
+  check.reason = check.verdict == Verdict::kPass
+                     ? "Theorem R holds (" + to_string(problem.route) + "): the realizable error converges to N at rate " +
+                           text(check.rate) + " per step, certified with margin " + text(shift)
+                     : "the certified rate rounds to 1";
+  return check;
+}
+
+}  // namespace spoofguard::verify

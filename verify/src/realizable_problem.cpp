@@ -1,0 +1,146 @@
+// The semidefinite program of Theorem R for fixed gains (docs/math.md 10.5-10.6, (D26)-(D28)), in
+// the SDPA form documented in realizable.hpp.
+#include <Eigen/Dense>
+#include <vector>
+
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/verify/identifiability.hpp"
+#include "spoofguard/verify/realizable.hpp"
+
+namespace spoofguard::verify {
+namespace {
+
+using Eigen::MatrixXd;
+
+// E_k: the symmetric unit matrix of P's k-th upper-triangle entry (row by row).
+std::vector<MatrixXd> symmetric_units(Eigen::Index d) {
+  std::vector<MatrixXd> units;
+  for (Eigen::Index i = 0; i < d; ++i) {
+    for (Eigen::Index j = i; j < d; ++j) {
+      MatrixXd E = MatrixXd::Zero(d, d);
+      E(i, j) = E(j, i) = 1.0;
+      units.push_back(E);
+    }
+  }
+  return units;
+}
+
+bool uses_s_procedure(const RealizableProblem& problem) { return problem.route == RealizableRoute::kSProcedure; }
+
+// T(P, epsilon1, epsilon2) of (D26) as the sum of its parts: the P part for a unit P = E, and the
+// parts of epsilon1 and epsilon2 (their coefficients), each (d + n) square.
+MatrixXd s_procedure_p_part(const RealizableProblem& problem, const MatrixXd& E) {
+  const MatrixXd& J = problem.vertices.front();
+  const MatrixXd& B = problem.input_map;
+  const Eigen::Index d = J.rows(), n = B.cols();
+  MatrixXd T(d + n, d + n);
+  T.topLeftCorner(d, d) = J.transpose() * E * J - E;
+  T.topRightCorner(d, n) = J.transpose() * E * B;
+  T.bottomLeftCorner(n, d) = T.topRightCorner(d, n).transpose();
+  T.bottomRightCorner(n, n) = B.transpose() * E * B;
+  return T;
+}
+
+MatrixXd s_procedure_multiplier_part(const RealizableProblem& problem, bool epsilon2) {
+  const MatrixXd U = problem.neutral.complement;
+  const Eigen::Index d = U.cols(), n = problem.input_map.cols();
+  const MatrixXd& B = problem.input_map;               // = U_x^T
+  const MatrixXd U_z = U.topRows(U.rows() - problem.attack_count);  // the z~ = (x~, w~) rows
+  const LmiConstants& k = problem.constants;
+  // epsilon1 (rho |z~|^2 - z~^T Delta f) + epsilon2 (beta |z~|^2 + eta z~^T Delta f - |Delta f|^2), z~ = U_z eta
+  const double weight = epsilon2 ? k.beta : k.rho;
+  const double cross = epsilon2 ? k.eta / 2.0 : -0.5;
+  MatrixXd T = MatrixXd::Zero(d + n, d + n);
+  T.topLeftCorner(d, d) = weight * U_z.transpose() * U_z;
+  T.topRightCorner(d, n) = cross * B;
+  T.bottomLeftCorner(n, d) = cross * B.transpose();
+  if (epsilon2) T.bottomRightCorner(n, n) = -MatrixXd::Identity(n, n);
+  return T;
+}
+
+}  // namespace
+
+int RealizableProblem::variable_count() const {
+  const int d = quotient_dimension();
+  return d * (d + 1) / 2 + (uses_s_procedure(*this) ? 2 : 0) + 1;
+}
+
+MatrixXd RealizableProblem::s_procedure_matrix(const MatrixXd& P, double epsilon1, double epsilon2) const {
+  return s_procedure_p_part(*this, P) + epsilon1 * s_procedure_multiplier_part(*this, false) +
+         epsilon2 * s_procedure_multiplier_part(*this, true);
+}
+
+SdpaProblem RealizableProblem::sdp() const {
+  const Eigen::Index d = quotient_dimension();
+  const std::vector<MatrixXd> units = symmetric_units(d);
+  const Eigen::Index p_count = static_cast<Eigen::Index>(units.size());
+  const bool s_procedure = uses_s_procedure(*this);
+  const Eigen::Index variables = variable_count(), t_index = variables - 1;
+  const Eigen::Index n = input_map.cols();
+  SdpaProblem sdp;
+  sdp.c = Eigen::VectorXd::Zero(variables);
+  sdp.c(t_index) = -1.0;
+  const std::size_t lmi_blocks = s_procedure ? 1 : vertices.size();
+  for (std::size_t i = 0; i < lmi_blocks; ++i) sdp.block_sizes.push_back(s_procedure ? d + n : d);
+  sdp.block_sizes.push_back(d);  // P >= 0
+  sdp.block_sizes.push_back(d);  // I - P >= 0
+  if (s_procedure) sdp.block_sizes.push_back(-4);  // epsilon_j >= 0, multiplier_max - epsilon_j >= 0
+  const std::size_t blocks = sdp.block_sizes.size();
+  sdp.F.assign(static_cast<std::size_t>(variables + 1), std::vector<MatrixXd>(blocks));
+  const std::size_t p_block = lmi_blocks, ip_block = lmi_blocks + 1, box_block = lmi_blocks + 2;
+  // F_0
+  sdp.F[0][ip_block] = -MatrixXd::Identity(d, d);
+  if (s_procedure) {
+    MatrixXd box = MatrixXd::Zero(4, 4);
+    box(1, 1) = box(3, 3) = -kRealizableMultiplierMax;
+    sdp.F[0][box_block] = box;
+  }
+  // P's entries: -(T_i(E_k)) in each LMI block, E_k in P >= 0, -E_k in I - P >= 0.
+  for (Eigen::Index k = 0; k < p_count; ++k) {
+    auto& F = sdp.F[static_cast<std::size_t>(k + 1)];
+    const MatrixXd& E = units[static_cast<std::size_t>(k)];
+    for (std::size_t i = 0; i < lmi_blocks; ++i) {
+      const MatrixXd& J = vertices[i];
+      F[i] = s_procedure ? MatrixXd(-s_procedure_p_part(*this, E)) : MatrixXd(-(J.transpose() * E * J - E));
+    }
+    F[p_block] = E;
+    F[ip_block] = -E;
+  }
+  if (s_procedure) {
+    for (int j = 0; j < 2; ++j) {
+      auto& F = sdp.F[static_cast<std::size_t>(p_count + j + 1)];
+      F[0] = -s_procedure_multiplier_part(*this, j == 1);
+      MatrixXd box = MatrixXd::Zero(4, 4);
+      box(2 * j, 2 * j) = 1.0;
+      box(2 * j + 1, 2 * j + 1) = -1.0;
+      F[box_block] = box;
+    }
+  }
+  for (std::size_t i = 0; i < lmi_blocks; ++i) {
+    sdp.F[static_cast<std::size_t>(t_index + 1)][i] = -MatrixXd::Identity(sdp.block_sizes[i], sdp.block_sizes[i]);
+  }
+  return sdp;
+}
+
+RealizableProblem realizable_problem(const models::Model& model, const MatrixXd& correction_gain,
+                                     const MatrixXd& attack_gain, const LmiConstants& constants, int vertex_count) {
+  RealizableProblem problem;
+  problem.neutral = neutral_subspace(model);
+  problem.attack_count = model.q();
+  problem.constants = constants;
+  problem.vertices = quotient_vertex_matrices(model, correction_gain, attack_gain, vertex_count);
+  problem.input_map = problem.neutral.complement.topRows(model.n()).transpose();  // B = U^T [I_n; 0; 0]
+  if (model.kind == models::ModelKind::kCarLike) {
+    problem.route = RealizableRoute::kPolytope;
+  } else if (translation_invariant_states(model).size() == static_cast<std::size_t>(model.n())) {
+    problem.route = RealizableRoute::kLinear;  // beta = eta = 0: Delta f = 0
+  } else {
+    problem.route = RealizableRoute::kSProcedure;
+  }
+  if (problem.quotient_dimension() == 0) {
+    throw common::InternalError("verify/realizable: the quotient by N is empty");
+  }
+  return problem;
+}
+
+}  // namespace spoofguard::verify
