@@ -92,7 +92,7 @@ double find_witness(const models::Model& model, const RealizableProblem& problem
   return radius;
 }
 
-// The blocks to certify at (P, epsilon): J_i^T P J_i - P per vertex, or T(P, epsilon) (D26), and the
+// The blocks to certify at (P, epsilon): J_i^T P J_i - P per vertex, or T(P, epsilon) (D27), and the
 // same built from absolute values (for the rounding bound of forming them).
 std::vector<MatrixXd> lyapunov_blocks(const RealizableProblem& problem, const MatrixXd& P, double e1, double e2,
                                       bool absolute) {

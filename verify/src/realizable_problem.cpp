@@ -1,4 +1,4 @@
-// The semidefinite program of Theorem R for fixed gains (docs/math.md 10.5-10.6, (D26)-(D28)), in
+// The semidefinite program of Theorem R for fixed gains (docs/math.md 10.4, (D27)-(D29)), in
 // the SDPA form documented in realizable.hpp.
 #include <Eigen/Dense>
 #include <vector>
@@ -27,7 +27,7 @@ std::vector<MatrixXd> symmetric_units(Eigen::Index d) {
 
 bool uses_s_procedure(const RealizableProblem& problem) { return problem.route == RealizableRoute::kSProcedure; }
 
-// T(P, epsilon1, epsilon2) of (D26) as the sum of its parts: the P part for a unit P = E, and the
+// T(P, epsilon1, epsilon2) of (D27) as the sum of its parts: the P part for a unit P = E, and the
 // parts of epsilon1 and epsilon2 (their coefficients), each (d + n) square.
 MatrixXd s_procedure_p_part(const RealizableProblem& problem, const MatrixXd& E) {
   const MatrixXd& J = problem.vertices.front();

@@ -1,5 +1,5 @@
 // Theorem R's geometry (docs/math.md 10.2-10.4): the translation invariance of f, the neutral
-// subspace N (D24), the polygon of heading linearizations (D27) and the quotient matrices (D25).
+// subspace N (D25), the polygon of heading linearizations (D28) and the quotient matrices (D26).
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -71,7 +71,7 @@ std::vector<int> translation_invariant_states(const models::Model& model) {
 NeutralSubspace neutral_subspace(const models::Model& model) {
   const int n = model.n(), m = model.m(), q = model.q(), size = n + m + q;
   const std::vector<int> invariant = translation_invariant_states(model);
-  // The equations of N (D24), one block of rows each: w~ = 0; (A - I) x~ = 0; x~_i = 0 off the
+  // The equations of N (D25), one block of rows each: w~ = 0; (A - I) x~ = 0; x~_i = 0 off the
   // invariant states; C x~ + Phi theta~ = 0.
   const int fixed = n - static_cast<int>(invariant.size());
   MatrixXd R = MatrixXd::Zero(m + n + fixed + m, size);
@@ -102,7 +102,7 @@ std::vector<MatrixXd> heading_linearization_vertices(const models::Model& model,
     throw common::InternalError("verify/realizable: heading linearizations need a car_like model and >= 3 vertices");
   }
   // Delta f = dt v (cos phi - cos phi^, sin phi - sin phi^, 0) = D x~ with the heading column
-  // d = dt v sinc(e/2) (-sin phi_m, cos phi_m), phi_m the mean heading (D27): |d| <= dt v_max.
+  // d = dt v sinc(e/2) (-sin phi_m, cos phi_m), phi_m the mean heading (D28): |d| <= dt v_max.
   const double radius = model.dt * model.vehicle.v_max / std::cos(kPi / vertex_count);
   std::vector<MatrixXd> vertices;
   for (int i = 0; i < vertex_count; ++i) {

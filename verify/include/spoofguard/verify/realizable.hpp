@@ -1,13 +1,13 @@
 #pragma once
 // Check `realizable` of spoofguard-verify: Theorem R of docs/math.md section 10, the certificate of
 // the observer that runs (the realizable (22), (D12)). The joint error xi = (x~, w~, theta~) of
-// (D22) has a structural neutral subspace N (D24) that is a fixed set for every choice of gains;
-// the error dynamics pass exactly to the quotient by N (D25), and the check looks for a quadratic
+// (D22) has a structural neutral subspace N (D25) that is a fixed set for every choice of gains;
+// the error dynamics pass exactly to the quotient by N (D26), and the check looks for a quadratic
 // Lyapunov function of the quotient that decreases at a stated rate for every admissible Delta f:
-//   - car_like: the polytope of heading linearizations (D27), whose vertices are the matrices
+//   - car_like: the polytope of heading linearizations (D28), whose vertices are the matrices
 //     quotient_vertex_matrices returns;
 //   - generic with beta = eta = 0 declared: Delta f = 0 by (14), one vertex (the linear part);
-//   - generic otherwise: the S-procedure with the Assumption-3 constants (13)-(14) (D26).
+//   - generic otherwise: the S-procedure with the Assumption-3 constants (13)-(14) (D27).
 // For fixed gains the condition is an LMI in the Lyapunov matrix P (and the multipliers): it is
 // searched with Ipopt on its log-det barrier and the point found is certified with
 // certify_negative_definite (the rounding-proof certificate of (27)).
@@ -30,16 +30,16 @@ namespace spoofguard::verify {
 std::vector<int> translation_invariant_states(const models::Model& model);
 
 /// N = { (x~, 0, theta~) : (A - I) x~ = 0, x~ along translation_invariant_states, C x~ + Phi theta~ = 0 }
-/// (D24), in xi coordinates (n + m + q). It does not depend on the gains.
+/// (D25), in xi coordinates (n + m + q). It does not depend on the gains.
 struct NeutralSubspace {
   Eigen::MatrixXd basis;       ///< orthonormal columns spanning N ((n + m + q) x k)
-  Eigen::MatrixXd complement;  ///< orthonormal columns spanning N's orthogonal complement (U of (D25))
+  Eigen::MatrixXd complement;  ///< orthonormal columns spanning N's orthogonal complement (U of (D26))
   std::string description;     ///< N in words, e.g. "x~ = (a, b, 0), w~ = 0, theta~ = -(a, b): ..."
   int dimension() const { return static_cast<int>(basis.cols()); }
 };
 NeutralSubspace neutral_subspace(const models::Model& model);
 
-/// The heading-linearization polygon of (D27), car_like only: the mean-value form of Delta f is
+/// The heading-linearization polygon of (D28), car_like only: the mean-value form of Delta f is
 /// D x~ with D zero except its heading column, whose position rows d lie in the disc
 /// |d| <= dt v_max (any heading, any v in (0, v_max]); the returned matrices D_i (n x n) are the
 /// vertices of the regular polygon with `vertex_count` corners circumscribing that disc.
@@ -49,7 +49,7 @@ std::vector<Eigen::MatrixXd> heading_linearization_vertices(const models::Model&
 /// The default number of corners of the polygon (circumscribed radius 1 / cos(pi/8) = 1.082 the disc's).
 inline constexpr int kHeadingPolygonVertices = 8;
 
-/// The quotient vertex matrices J_q,i = U^T J(D_i) U of (D25) as a function of the gains as held
+/// The quotient vertex matrices J_q,i = U^T J(D_i) U of (D26) as a function of the gains as held
 /// (correction_gain = M = K^-1 L^T, p x m; attack_gain = Phi_a^T Xi, q x p), with J(D) the joint
 /// error matrix (D22) whose state block is A + D. car_like: one matrix per polygon vertex
 /// (heading_linearization_vertices(model, vertex_count)); generic: the single matrix of the
@@ -62,20 +62,20 @@ std::vector<Eigen::MatrixXd> quotient_vertex_matrices(const models::Model& model
 
 /// Which form of Theorem R the check uses for Delta f.
 enum class RealizableRoute {
-  kPolytope,     ///< car_like: the polygon of heading linearizations (D27)
+  kPolytope,     ///< car_like: the polygon of heading linearizations (D28)
   kLinear,       ///< generic, beta = eta = 0: Delta f = 0, one vertex
-  kSProcedure,   ///< generic: (13)-(14) with multipliers epsilon1, epsilon2 (D26)
+  kSProcedure,   ///< generic: (13)-(14) with multipliers epsilon1, epsilon2 (D27)
 };
 std::string to_string(RealizableRoute route);  ///< "polytope", "linear", "s_procedure"
 
 /// The semidefinite program of Theorem R for fixed gains, in SDPA form (sdpa_writer.hpp):
 /// variables y = (P's upper triangle row by row, [epsilon1, epsilon2 for kSProcedure], t),
 /// minimize -t subject to
-///   per vertex i (kPolytope, kLinear):  -(J_q,i^T P J_q,i - P) - t I >= 0                  (D27)
-///   kSProcedure:                         -T(P, epsilon1, epsilon2) - t I >= 0               (D26)
+///   per vertex i (kPolytope, kLinear):  -(J_q,i^T P J_q,i - P) - t I >= 0                  (D28)
+///   kSProcedure:                         -T(P, epsilon1, epsilon2) - t I >= 0               (D27)
 ///   P >= 0,  I - P >= 0,  and for kSProcedure 0 <= epsilon_j <= kRealizableMultiplierMax.
 /// t > 0 at the optimum iff Theorem R holds for these gains at some rate below 1; a P with margin t
-/// certifies the rate sqrt(1 - t / lambda_max(P)) (D28).
+/// certifies the rate sqrt(1 - t / lambda_max(P)) (D29).
 inline constexpr double kRealizableMultiplierMax = 1e3;
 struct RealizableProblem {
   RealizableRoute route = RealizableRoute::kPolytope;
@@ -87,7 +87,7 @@ struct RealizableProblem {
   int quotient_dimension() const { return static_cast<int>(neutral.complement.cols()); }
   int variable_count() const;             ///< of y, t included
   SdpaProblem sdp() const;                ///< the program above
-  /// T(P, epsilon1, epsilon2) of (D26), (d + n) square (kSProcedure)
+  /// T(P, epsilon1, epsilon2) of (D27), (d + n) square (kSProcedure)
   Eigen::MatrixXd s_procedure_matrix(const Eigen::MatrixXd& P, double epsilon1, double epsilon2) const;
 };
 RealizableProblem realizable_problem(const models::Model& model, const Eigen::MatrixXd& correction_gain,
