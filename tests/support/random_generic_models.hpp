@@ -55,6 +55,7 @@ struct GenericInstance {
   double spectral_radius = 0;  ///< of A as designed (before an undetectable mode was planted)
   bool undetectable = false;   ///< A v = lambda v with |lambda| >= 1.1 and C v = 0 (planted)
   double undetectable_lambda = 0;
+  bool neutral = false;        ///< a neutral direction was planted (GeneratorOptions::neutral_every)
   double a = 0;                ///< A_f = a I
   double rho = 0, beta = 0, eta = 0;
 };
@@ -65,6 +66,13 @@ struct GeneratorOptions {
   /// Every `undetectable_every`-th instance (index % undetectable_every == undetectable_every - 1)
   /// gets an undetectable mode; 0: none.
   int undetectable_every = 6;
+  /// Every `neutral_every`-th instance (index % neutral_every == 0, not an undetectable one) gets a
+  /// neutral direction of the realizable observer (docs/math.md (D25)): A v = v for a unit v and
+  /// Phi's first column = C v, so a constant error along v and an attack of the same size give the
+  /// same measurement; 0: none.
+  int neutral_every = 0;
+  /// Declare rho = beta = eta = 0 (valid for f = 0, the linear models of Theorem R's tests).
+  bool zero_constants = false;
 };
 
 /// Instance `index` of the stream `seed` (independent of the other indices). Radius classes

@@ -5,3 +5,4 @@ spoofguard_add_test(verify_assumption3_test SOURCES assumption3_test.cpp LIBS sp
 spoofguard_add_test(verify_checks_test SOURCES structure_check_test.cpp detectability_test.cpp alpha_check_test.cpp error_simulation_test.cpp LIBS spoofguard::verify)
 spoofguard_add_test(verify_report_test SOURCES verification_report_test.cpp LIBS spoofguard::verify)
 spoofguard_add_test(verify_identifiability_test SOURCES identifiability_test.cpp LIBS spoofguard::verify)
+spoofguard_add_test(verify_realizable_test SOURCES realizable_test.cpp LIBS spoofguard::verify synth_test_support)

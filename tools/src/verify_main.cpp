@@ -28,6 +28,7 @@ const spoofguard::tools::OptionFlags kOptionFlags{
     {"VerifyOptions::scenarios", "--scenario"},
     {"ErrorSimulationOptions::seed", "--seed"},
     {"ErrorSimulationOptions::runs", "--runs"},
+    {sv::kSdpaFileKey, "--export-sdpa"},
 };
 
 }  // namespace
@@ -51,6 +52,8 @@ int main(int argc, char** argv) {
   unsigned seed = sv::ErrorSimulationOptions{}.seed;
   int runs = sv::ErrorSimulationOptions{}.runs;
   bool quiet = false;
+  std::string certificate = "paper";
+  std::string sdpa_file;
   app.add_option("model", model_file, "model file (TOML, docs/model-format.md)")->required();
   app.add_option("--gains", gains_file, "candidate gains record (JSON: model, K, L, Q)")->required();
   app.add_option("--scalar", scalar, "check the gains as held in double or rounded to float")
@@ -62,6 +65,12 @@ int main(int argc, char** argv) {
   app.add_option("--runs", runs, "random initial errors per trajectory of the simulation check (100 to 100000)")
       ->check(CLI::Range(100, 100000));
   app.add_flag("--quiet", quiet, "print only the verdict line");
+  app.add_option("--certificate", certificate,
+                 "which theorem the verdict rests on: paper (Theorem 2, the printed (22)), realizable (Theorem R, "
+                 "the observer that runs) or both")
+      ->check(CLI::IsMember({"paper", "realizable", "both"}));
+  app.add_option("--export-sdpa", sdpa_file,
+                 "also write the semidefinite program of Theorem R for these gains (SDPA sparse format)");
   app.set_version_flag("--version", spoofguard::tools::version_string("spoofguard-verify"));
   if (const auto exit_code = spoofguard::tools::parse_command_line(app, argc, argv, "spoofguard-verify")) {
     return *exit_code;
@@ -83,10 +92,17 @@ int main(int argc, char** argv) {
       options.scenarios.push_back(std::move(scenario));
       inputs.push_back(file);
     }
+    options.certificate = certificate == "both"         ? sv::Certificate::kBoth
+                          : certificate == "realizable" ? sv::Certificate::kRealizable
+                                                        : sv::Certificate::kPaper;
     if (app.count("--json") > 0) spoofguard::tools::check_output_file(json_file, "--json", inputs);
+    if (app.count("--export-sdpa") > 0) spoofguard::tools::check_output_file(sdpa_file, "--export-sdpa", inputs);
 
     const sv::VerificationReport report = sv::verify_gains(model, gains, options);
     if (app.count("--json") > 0) spoofguard::common::StagedFile(json_file, sv::report_json(report), "--json").commit();
+    if (app.count("--export-sdpa") > 0) {
+      sv::write_sdpa_text(sv::realizable_sdpa_text(model, gains, options.scalar), sdpa_file);
+    }
     if (quiet) {
       std::printf("verdict: %s\n", std::string(sv::to_string(report.verdict)).c_str());
     } else {

@@ -209,7 +209,8 @@ BarrierSolution solve_barrier_sdp(const SdpaProblem& problem, const Eigen::Vecto
     if (!centred && status != Ipopt::Maximum_Iterations_Exceeded) break;
     if (!centred) continue;
     solution.gap = mu * theta;
-    if (solution.gap <= gap_target) break;
+    // Close enough: the optimum is within gap_target, or within 1e-4 of the objective's size.
+    if (solution.gap <= std::max(gap_target, 1e-4 * std::abs(problem.c.dot(solution.y)))) break;
     mu *= 0.1;
   }
   return solution;

@@ -19,9 +19,10 @@ struct BarrierSolution {
 };
 
 /// Minimizes c^T y over sum_i y_i F_i - F_0 > 0 from the strictly feasible y0, by the barrier
-/// phi_mu(y) = c^T y - mu sum_b log det G_b(y) for mu = 0.1, 0.01, ... until mu theta <= gap_target
-/// (theta = the summed block sizes) or the budget of Ipopt iterations is spent.
+/// phi_mu(y) = c^T y - mu sum_b log det G_b(y) for mu = 0.1, 0.01, ... until
+/// mu theta <= max(gap_target, 1e-4 |c^T y|) (theta = the summed block sizes; on the central path
+/// the optimum is within mu theta) or the budget of Ipopt iterations is spent.
 BarrierSolution solve_barrier_sdp(const SdpaProblem& problem, const Eigen::VectorXd& y0, double gap_target,
-                                  int max_iterations = 2000);
+                                  int max_iterations = 600);
 
 }  // namespace spoofguard::verify::detail

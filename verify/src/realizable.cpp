@@ -230,8 +230,10 @@ RealizableCheck check_realizable(const models::Model& model, const MatrixXd& cor
   const double basis = basis_error(model, problem, correction_gain, attack_gain, P, vertex_count);
   bool certified = true;
   for (std::size_t i = 0; i < blocks.size(); ++i) {
-    const MatrixXd shifted = blocks[i] + shift * MatrixXd::Identity(blocks[i].rows(), blocks[i].cols());
-    const double n_terms = 2.0 * static_cast<double>(blocks[i].rows()) + 6.0;
+    // Symmetrized (J^T P J is symmetric only to rounding): one more rounding, counted in n_terms.
+    const MatrixXd S = 0.5 * (blocks[i] + blocks[i].transpose());
+    const MatrixXd shifted = S + shift * MatrixXd::Identity(S.rows(), S.cols());
+    const double n_terms = 2.0 * static_cast<double>(blocks[i].rows()) + 7.0;
     const double formation = gamma(n_terms) * (absolute[i].norm() + shift * std::sqrt(static_cast<double>(blocks[i].rows()))) + basis;
     check.certificates.push_back(certify_negative_definite(shifted, formation));
     certified = certified && check.certificates.back().definiteness == Definiteness::kCertified;

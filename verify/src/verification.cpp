@@ -85,6 +85,7 @@ VerificationReport start_report(const models::Model& model, const models::GainsR
   }
   report.state_names = augmented_state_names(model);
   report.error_simulation_options = options.error_simulation;
+  report.certificate = options.certificate;
   return report;
 }
 
@@ -159,21 +160,46 @@ void check_gain_blocks(VerificationReport& report, const models::Model& model, c
   } else {
     report.identifiability = check_identifiability(model, held.correction_gain, held.attack_gain);
   }
+  // Theorem R for the realizable (22), with the gains as held and the constants (27) uses.
+  if (!structure_ok) {
+    report.realizable_skipped = structure_failed;
+  } else if (!resolved.missing.empty()) {
+    report.realizable_skipped = SkippedCheck{"not checked: " + resolved.missing + " unknown for this model kind"};
+  } else {
+    report.realizable = check_realizable(model, held.correction_gain, held.attack_gain, resolved.constants);
+  }
+}
+
+// Theorem 2's checks (the printed (22)) and the simulation evidence on the observer that runs.
+bool paper_checks_pass(const VerificationReport& report) {
+  bool pass = report.detectability->verdict == Verdict::kPass;
+  pass = pass && report.lmi && report.lmi->verdict == Verdict::kPass;
+  pass = pass && (!report.alpha || report.alpha->verdict == Verdict::kPass);
+  return pass && (!report.simulation || blocks_pass(report.simulation->verdict));
 }
 
 Verdict overall_verdict(const VerificationReport& report, bool structure_ok) {
-  bool pass = structure_ok && blocks_pass(report.assumption3.verdict) &&
-              report.detectability->verdict == Verdict::kPass;
-  pass = pass && report.lmi && report.lmi->verdict == Verdict::kPass;
-  pass = pass && (!report.alpha || report.alpha->verdict == Verdict::kPass);
-  pass = pass && (!report.simulation || blocks_pass(report.simulation->verdict));
+  bool pass = structure_ok && blocks_pass(report.assumption3.verdict);
   pass = pass && (!report.identifiability || blocks_pass(report.identifiability->verdict));
+  if (report.certificate != Certificate::kRealizable) pass = pass && paper_checks_pass(report);
+  if (report.certificate != Certificate::kPaper) {
+    pass = pass && report.realizable && report.realizable->verdict == Verdict::kPass;
+  }
   return pass ? Verdict::kPass : Verdict::kFail;
 }
 
 }  // namespace
 
 std::string to_string(ScalarType scalar) { return scalar == ScalarType::kFloat ? "float" : "double"; }
+
+std::string to_string(Certificate certificate) {
+  switch (certificate) {
+    case Certificate::kPaper: return "paper";
+    case Certificate::kRealizable: return "realizable";
+    case Certificate::kBoth: return "both";
+  }
+  return "paper";
+}
 
 models::ObserverMatrices HeldGains::observer_matrices() const {
   models::ObserverMatrices m;
@@ -207,6 +233,22 @@ HeldGains gains_as_held(const models::Model& model, const models::GainsRecord& g
   held.L_error = gamma_p * (held.K.cwiseAbs() * held.correction_gain.cwiseAbs()).transpose();
   held.L_error.array() += p * std::numeric_limits<double>::denorm_min();  // underflow, see lmi.cpp
   return held;
+}
+
+std::string realizable_sdpa_text(const models::Model& model, const models::GainsRecord& gains, ScalarType scalar) {
+  const HeldGains held = gains_as_held(model, gains, scalar);
+  Assumption3SearchOptions search;
+  const ResolvedConstants resolved = resolve_constants(model, gains, check_assumption3(model, search));
+  const RealizableProblem problem = realizable_problem(model, held.correction_gain, held.attack_gain, resolved.constants);
+  const int d = problem.quotient_dimension();
+  const std::string comment =
+      "spoofguard Theorem R (docs/math.md 10) for model " + model.name + ", route " + to_string(problem.route) +
+      "\nmaximize t: per LMI block -(decrease condition) - t I >= 0, P >= 0, I - P >= 0" +
+      (problem.route == RealizableRoute::kSProcedure ? ", 0 <= epsilon_j <= 1000" : "") +
+      "\ny: P's upper triangle row by row (y_1 .. y_" + std::to_string(d * (d + 1) / 2) + ")" +
+      (problem.route == RealizableRoute::kSProcedure ? ", epsilon1, epsilon2" : "") + ", t last (y_" +
+      std::to_string(problem.variable_count()) + "); t > 0 iff Theorem R holds at a rate below 1";
+  return sdpa_text(problem.sdp(), comment);
 }
 
 VerificationReport verify_gains(const models::Model& model, const models::GainsRecord& gains,

@@ -252,6 +252,42 @@ json identifiability_json(const IdentifiabilityCheck& c, const std::vector<std::
               {"leak_bound", num(c.leak_bound)}};
 }
 
+json realizable_json(const RealizableCheck& c) {
+  json witnesses = json::array();
+  for (const QuotientWitness& w : c.witnesses) {
+    witnesses.push_back(json{{"eigenvalue", num(w.eigenvalue.real())},
+                             {"eigenvalue_imag", num(w.eigenvalue.imag())},
+                             {"direction", vec(w.direction)},
+                             {"description", w.description}});
+  }
+  json certificates = json::array();
+  for (const NegativeDefiniteCertificate& cert : c.certificates) {
+    certificates.push_back(json{{"definiteness", to_string(cert.definiteness)},
+                                {"lambda_max", num(cert.lambda_max)},
+                                {"tau", num(cert.tau)}});
+  }
+  return json{{"name", "realizable"},
+              {"theorem", "R"},
+              {"verdict", to_string(c.verdict)},
+              {"reason", c.reason},
+              {"route", to_string(c.route)},
+              {"neutral_dimension", c.neutral_dimension},
+              {"neutral_subspace", c.neutral_description},
+              {"quotient_dimension", c.quotient_dimension},
+              {"vertices", c.vertex_count},
+              {"quotient_spectral_radius", num(c.quotient_spectral_radius)},
+              {"vertex_spectral_radius", num(c.vertex_spectral_radius)},
+              {"witnesses", witnesses},
+              {"margin", num(c.margin)},
+              {"rate", num(c.rate)},
+              {"lyapunov_lambda_max", num(c.lyapunov_lambda_max)},
+              {"lyapunov_lambda_min", num(c.lyapunov_lambda_min)},
+              {"multipliers", json{{"epsilon1", num(c.epsilon1)}, {"epsilon2", num(c.epsilon2)}}},
+              {"certificates", certificates},
+              {"solver_status", c.solver_status},
+              {"solver_iterations", c.solver_iterations}};
+}
+
 std::string fmt(double x, int precision = 6) { return common::text::number(x, precision); }
 
 }  // namespace
@@ -276,6 +312,7 @@ std::string report_json(const VerificationReport& r) {
                                 : skipped_json("simulation", *r.simulation_skipped));
   checks.push_back(r.identifiability ? identifiability_json(*r.identifiability, r.state_names)
                                      : skipped_json("identifiability", *r.identifiability_skipped));
+  checks.push_back(r.realizable ? realizable_json(*r.realizable) : skipped_json("realizable", *r.realizable_skipped));
   json scenarios = json::array();
   for (const auto& s : r.scenarios) scenarios.push_back(s.string());
   const json doc{{"tool", "spoofguard-verify"},
@@ -283,6 +320,7 @@ std::string report_json(const VerificationReport& r) {
                  {"model", json{{"name", r.model_name}, {"file", r.model_file.string()}, {"sha256", r.model_sha256}}},
                  {"gains", json{{"file", r.gains_file.string()}, {"sha256", r.gains_sha256}}},
                  {"scalar", to_string(r.scalar)},
+                 {"certificate", to_string(r.certificate)},
                  {"scenarios", scenarios},
                  {"wall_time_s", num(r.wall_time_s)},
                  {"checks", checks}};
@@ -313,6 +351,10 @@ std::string report_explanations(const VerificationReport& r) {
   if (!d.modes.empty()) details << "  detectability: " << d.consequence << "\n";
   if (r.alpha && r.alpha->verdict != Verdict::kPass) details << "  alpha: " << r.alpha->reason << "\n";
   if (r.simulation) details << "  simulation: " << r.simulation->reason << "\n";
+  if (r.realizable && r.realizable->verdict != Verdict::kPass) {
+    details << "  realizable: " << r.realizable->reason << "\n";
+  }
+  if (r.realizable) details << "  realizable: " << r.realizable->neutral_description << "\n";
   if (r.identifiability) {
     details << "  identifiability: " << r.identifiability->reason << "\n";
     for (const NeutralDirection& n : r.identifiability->neutral_directions) {
@@ -396,7 +438,15 @@ std::string report_table(const VerificationReport& r) {
   } else {
     row("identifiab.", Verdict::kNotChecked, r.identifiability_skipped->reason);
   }
-  out << "\nverdict: " << to_string(r.verdict) << "\n";
+  if (r.realizable) {
+    const RealizableCheck& c = *r.realizable;
+    row("realizable", c.verdict,
+        "Theorem R (" + to_string(c.route) + "): dim N " + std::to_string(c.neutral_dimension) + ", rho(quotient) " +
+            fmt(c.quotient_spectral_radius, 3) + ", rate " + fmt(c.rate, 3) + ", margin " + fmt(c.margin, 3));
+  } else {
+    row("realizable", Verdict::kNotChecked, r.realizable_skipped->reason);
+  }
+  out << "\nverdict: " << to_string(r.verdict) << " (certificate: " << to_string(r.certificate) << ")\n";
 
   const std::string explanations = report_explanations(r);
   if (!explanations.empty()) out << "\n" << explanations;

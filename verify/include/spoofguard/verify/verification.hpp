@@ -14,6 +14,7 @@
 #include "spoofguard/models/gains_record.hpp"
 #include "spoofguard/verify/identifiability.hpp"
 #include "spoofguard/verify/lmi.hpp"
+#include "spoofguard/verify/realizable.hpp"
 #include "spoofguard/verify/structure_check.hpp"
 #include "spoofguard/verify/verdict.hpp"
 
@@ -22,12 +23,23 @@ namespace spoofguard::verify {
 enum class ScalarType { kDouble, kFloat };
 std::string to_string(ScalarType scalar);
 
+/// Which theorem a record's verdict rests on (docs/verify.md, "Verdict"):
+///   kPaper:      Theorem 2 for the printed (22): (27), Assumption 3, detectability, alpha (32), and
+///                the simulation and identifiability checks of the observer that runs;
+///   kRealizable: Theorem R for the realizable (22) (docs/math.md 10): structure, Assumption 3,
+///                `realizable`, identifiability;
+///   kBoth:       every check.
+/// Every check runs and is reported whichever is asked for; only the verdict differs.
+enum class Certificate { kPaper, kRealizable, kBoth };
+std::string to_string(Certificate certificate);  ///< "paper", "realizable", "both"
+
 struct VerifyOptions {
   ScalarType scalar = ScalarType::kDouble;
   std::vector<models::Scenario> scenarios;  ///< loaded; each must run the model verified
   Assumption3SearchOptions assumption3;
   ErrorSimulationOptions error_simulation;
   CholeskyBackend backend = CholeskyBackend::kAutomatic;
+  Certificate certificate = Certificate::kPaper;
 };
 
 /// The gains as a runtime of the chosen scalar holds them, and the matrices (27) is checked with.
@@ -85,17 +97,24 @@ struct VerificationReport {
   std::optional<SkippedCheck> simulation_skipped;
   std::optional<IdentifiabilityCheck> identifiability;  ///< check 7 (docs/identifiability.md)
   std::optional<SkippedCheck> identifiability_skipped;
+  std::optional<RealizableCheck> realizable;            ///< Theorem R (docs/math.md 10)
+  std::optional<SkippedCheck> realizable_skipped;
+  Certificate certificate = Certificate::kPaper;        ///< what the verdict asks for
 
-  Verdict verdict = Verdict::kFail;  ///< pass iff no check failed or was inconclusive
+  Verdict verdict = Verdict::kFail;  ///< pass iff no check the certificate asks for failed or was inconclusive
   double wall_time_s = 0;
 };
 
-/// Runs checks 1-7. The constants of (27): rho, beta, eta as declared, or the tight values of the
+/// Runs checks 1-7 and `realizable`. The constants of (27): rho, beta, eta as declared, or the tight values of the
 /// Assumption-3 search for "auto"; epsilon1, epsilon2, nu as declared, else from the gains record,
 /// else searched for these gains. Throws common::InputError for scenarios of another model
 /// (require_scenario_of), before any check runs.
 VerificationReport verify_gains(const models::Model& model, const models::GainsRecord& gains,
                                 const VerifyOptions& options = {});
+
+/// The semidefinite program of Theorem R (RealizableProblem::sdp) for the gains as held, as SDPA
+/// text with a comment naming the model, the route and the variables (spoofguard-verify --export-sdpa).
+std::string realizable_sdpa_text(const models::Model& model, const models::GainsRecord& gains, ScalarType scalar);
 
 /// The report as the JSON document of docs/verify.md (2-space indented, numbers to 17 digits).
 std::string report_json(const VerificationReport& report);

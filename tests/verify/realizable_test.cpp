@@ -1,0 +1,246 @@
+// Tests for check `realizable` (verify/src/realizable*.cpp; Theorem R, docs/math.md 10): the neutral
+// subspace against its definition, the quotient against the full joint error iterated, and the
+// verdict against independent routes: the quotient's spectrum computed from J's own eigenvalues, the
+// deadbeat gains, the paper's gains, and CSDP on the exported problem.
+#include <gtest/gtest.h>
+#include <gmock/gmock.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <vector>
+
+#include "csdp_runner.hpp"
+#include "deadbeat_gains.hpp"
+#include "random_generic_models.hpp"
+#include "spoofguard/verify/identifiability.hpp"
+#include "spoofguard/verify/realizable.hpp"
+#include "spoofguard/verify/verification.hpp"
+
+namespace spoofguard::verify {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using ::testing::HasSubstr;
+
+models::Model paper_model() { return models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_paper.toml"); }
+models::Model heading_model() { return models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml"); }
+
+models::ObserverMatrices matrices(const models::Model& model, const models::GainsRecord& g) {
+  return models::derive_observer_matrices(model, g.K, g.L, g.Q);
+}
+
+// The heading design of docs/math.md 10.7: position dead-reckoned (rows x, y of M zero), the heading
+// corrected from w_phi, M_w = 0.2 I, Q = 0.1 I; K = I, L = M^T.
+models::GainsRecord dead_reckoning_heading_gains(double heading_gain = 0.245) {
+  MatrixXd M = MatrixXd::Zero(6, 3);
+  M(2, 2) = heading_gain;
+  M.bottomRows(3) = 0.2 * MatrixXd::Identity(3, 3);
+  models::GainsRecord g;
+  g.K = MatrixXd::Identity(6, 6);
+  g.L = M.transpose();
+  g.Q = 0.1 * MatrixXd::Identity(6, 6);
+  return g;
+}
+
+// check_realizable certifies 0.99 of the margin it finds (realizable.cpp, kShiftFraction).
+constexpr double kShiftFractionForTests = 0.99;
+
+LmiConstants tight_car_like(const models::Model& model) {
+  LmiConstants c;
+  c.rho = model.dt * model.vehicle.v_max / 2;                          // (D19)
+  c.beta = std::pow(model.dt * model.vehicle.v_max, 2);                 // (D20), eta = 0
+  return c;
+}
+
+// The spectral radius of the quotient by a second route: J's eigenvalues with the dim N ones nearest 1 removed.
+double radius_without_neutral(const MatrixXd& J, int neutral_dimension) {
+  const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
+  std::vector<std::complex<double>> values(lambda.data(), lambda.data() + lambda.size());
+  std::sort(values.begin(), values.end(), [](auto a, auto b) { return std::abs(a - 1.0) < std::abs(b - 1.0); });
+  double radius = 0;
+  for (std::size_t i = static_cast<std::size_t>(neutral_dimension); i < values.size(); ++i) {
+    radius = std::max(radius, std::abs(values[i]));
+  }
+  return radius;
+}
+
+TEST(RealizableCheck, DeadReckoningHeadingDesignPasses) {
+  const models::Model model = heading_model();
+  const models::ObserverMatrices om = matrices(model, dead_reckoning_heading_gains());
+  const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, tight_car_like(model));
+  EXPECT_EQ(c.verdict, Verdict::kPass) << c.reason;
+  EXPECT_EQ(c.neutral_dimension, 2);
+  EXPECT_EQ(c.quotient_dimension, 6);
+  // docs/math.md 10.6: the double root of l^2 - 1.3 l + 0.3 + 0.5 m at m = 0.245, at every vertex.
+  EXPECT_NEAR(c.vertex_spectral_radius, 0.65, 1e-6);
+  EXPECT_NEAR(c.quotient_spectral_radius, 0.65, 1e-6);
+  EXPECT_LT(c.rate, 1.0);
+  EXPECT_GE(c.rate, 0.65 - 1e-6);  // no quadratic certificate beats the spectral radius
+  // the leak of check 7 is 0: x^ is dead reckoning on the positions (docs/math.md 9.3)
+  const IdentifiabilityCheck leak = check_identifiability(model, om.correction_gain, om.attack_gain);
+  for (double l : leak.projector.leak) EXPECT_LT(l, 1e-9);
+}
+
+TEST(RealizableCheck, WithoutTheHeadingCorrectionTheDesignIsRefused) {
+  const models::Model model = heading_model();
+  const models::ObserverMatrices om = matrices(model, dead_reckoning_heading_gains(0.0));
+  const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, tight_car_like(model));
+  EXPECT_EQ(c.verdict, Verdict::kFail);
+  EXPECT_THAT(c.reason, HasSubstr("phi~"));
+}
+
+TEST(RealizableCheck, PaperGainsOnThePaperModelAreRefusedWithTheReason) {
+  const models::Model model = paper_model();
+  const models::ObserverMatrices om =
+      matrices(model, models::load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/paper_gains.json", model));
+  const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, tight_car_like(model));
+  EXPECT_EQ(c.verdict, Verdict::kFail);
+  EXPECT_EQ(c.neutral_dimension, 2);  // the heading is not in N: f depends on it
+  ASSERT_FALSE(c.witnesses.empty());
+  EXPECT_NEAR(std::abs(c.witnesses.front().eigenvalue - 1.0), 0.0, 1e-9);
+  EXPECT_THAT(c.reason, HasSubstr("eigenvalue 1"));
+  EXPECT_THAT(c.reason, HasSubstr("phi~"));
+  EXPECT_THAT(c.reason, HasSubstr("not observable"));
+}
+
+TEST(RealizableCheck, DeadbeatGainsAreRefused) {
+  const models::Model model = heading_model();
+  const models::ObserverMatrices om = matrices(model, test_support::deadbeat_gains());
+  const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, tight_car_like(model));
+  EXPECT_EQ(c.verdict, Verdict::kFail);
+  EXPECT_NEAR(c.quotient_spectral_radius, std::sqrt(10.0 / 7.0), 1e-6);  // |l|^2 = 10/7
+}
+
+TEST(RealizableCheck, AgreesWithTheQuotientSpectralRadiusOnRandomLinearModels) {
+  int below = 0, above = 0, with_neutral = 0;
+  test_support::GeneratorOptions options;
+  options.n_max = 5;
+  options.neutral_every = 2;
+  options.zero_constants = true;
+  for (int index = 0; index < 36; ++index) {
+    const test_support::GenericInstance instance = test_support::random_generic_model(20261217, index, options);
+    const models::Model model = models::parse_model(instance.toml, instance.label);
+    test_support::Random random(1000 + static_cast<std::uint64_t>(index));
+    // Small corrections around dead reckoning: the quotient's radius stays near that of A's
+    // non-neutral part, so all three radius classes occur.
+    models::GainsRecord g;
+    g.K = MatrixXd::Identity(model.p(), model.p());
+    g.L = (0.05 * random.normal(model.p(), model.m())).transpose();
+    g.Q = random.uniform(0.05, 1.0) * MatrixXd::Identity(model.p(), model.p());
+    const models::ObserverMatrices om = matrices(model, g);
+    const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, LmiConstants{});
+    const MatrixXd J = joint_error_matrix(model, om.correction_gain, om.attack_gain, MatrixXd::Zero(model.n(), model.n()));
+    const double radius = radius_without_neutral(J, c.neutral_dimension);
+    with_neutral += c.neutral_dimension > 0 ? 1 : 0;
+    EXPECT_EQ(c.neutral_dimension > 0, instance.neutral) << instance.label;
+    EXPECT_EQ(c.route, RealizableRoute::kLinear);
+    if (radius < 0.97) {
+      ++below;
+      EXPECT_EQ(c.verdict, Verdict::kPass) << instance.label << " radius " << radius << ": " << c.reason;
+    } else if (radius > 1.03) {
+      ++above;
+      EXPECT_EQ(c.verdict, Verdict::kFail) << instance.label << " radius " << radius << ": " << c.reason;
+    }
+    if (c.verdict == Verdict::kPass) {
+      EXPECT_LT(radius, 1.0) << instance.label;  // never pass a diverging observer
+    }
+  }
+  EXPECT_GE(below, 5);
+  EXPECT_GE(above, 5);
+  EXPECT_GE(with_neutral, 3);
+}
+
+TEST(NeutralSubspace, IsAFixedSetOfTheJointErrorForEveryGain) {
+  for (const models::Model& model : {heading_model(), paper_model()}) {
+    const NeutralSubspace N = neutral_subspace(model);
+    EXPECT_EQ(N.dimension(), 2) << model.name;
+    test_support::Random random(7);
+    for (int trial = 0; trial < 20; ++trial) {
+      const MatrixXd M = random.normal(model.p(), model.m());
+      const MatrixXd Gamma = random.normal(model.q(), model.p());
+      MatrixXd D = MatrixXd::Zero(model.n(), model.n());
+      D(0, 2) = random.uniform(-0.1, 0.1), D(1, 2) = random.uniform(-0.1, 0.1);
+      const MatrixXd J = joint_error_matrix(model, M, Gamma, D);
+      EXPECT_LT((J * N.basis - N.basis).norm(), 1e-12) << model.name;
+    }
+    // Its vectors: no filter error, and no residual C x~ + Phi theta~ (D25).
+    const int n = model.n(), m = model.m(), q = model.q();
+    EXPECT_LT(N.basis.middleRows(n, m).norm(), 1e-12);
+    EXPECT_LT((model.C * N.basis.topRows(n) + model.Phi * N.basis.bottomRows(q)).norm(), 1e-12);
+    EXPECT_LT(N.basis.row(2).norm(), 1e-12) << "the heading is never in N: f depends on it";
+  }
+}
+
+TEST(RealizableCheck, RandomHeadingGainsWithAQuotientRadiusAboveOneAreRefused) {
+  const models::Model model = heading_model();
+  test_support::Random random(11);
+  int refused = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    models::GainsRecord g;
+    g.K = MatrixXd::Identity(6, 6);
+    g.L = random.uniform(0.1, 1.5) * random.normal(3, 6);
+    g.Q = random.uniform(0.05, 1.0) * MatrixXd::Identity(6, 6);
+    const models::ObserverMatrices om = matrices(model, g);
+    const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, tight_car_like(model));
+    // Second route: J at D = 0 (a linearization the vehicle reaches as v -> 0) without N's eigenvalues.
+    const MatrixXd J = joint_error_matrix(model, om.correction_gain, om.attack_gain, MatrixXd::Zero(3, 3));
+    if (radius_without_neutral(J, 2) > 1.0) {
+      ++refused;
+      EXPECT_EQ(c.verdict, Verdict::kFail) << trial << ": " << c.reason;
+    }
+  }
+  EXPECT_GE(refused, 10);
+}
+
+TEST(RealizableCheck, CsdpAgreesWithTheVerdictOnRandomLinearModels) {
+  test_support::GeneratorOptions options;
+  options.n_max = 4;
+  options.neutral_every = 2;
+  options.zero_constants = true;
+  int agreed = 0;
+  for (int index = 0; index < 12; ++index) {
+    const test_support::GenericInstance instance = test_support::random_generic_model(4242, index, options);
+    const models::Model model = models::parse_model(instance.toml, instance.label);
+    test_support::Random random(500 + static_cast<std::uint64_t>(index));
+    models::GainsRecord g;
+    g.K = MatrixXd::Identity(model.p(), model.p());
+    g.L = (0.05 * random.normal(model.p(), model.m())).transpose();
+    g.Q = 0.3 * MatrixXd::Identity(model.p(), model.p());
+    const models::ObserverMatrices om = matrices(model, g);
+    const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, LmiConstants{});
+    if (c.verdict == Verdict::kInconclusive) continue;
+    const RealizableProblem problem = realizable_problem(model, om.correction_gain, om.attack_gain, LmiConstants{});
+    const test_support::CsdpResult csdp = test_support::run_csdp_on_text(sdpa_text(problem.sdp(), instance.label));
+    ASSERT_GT(csdp.y.size(), 0) << csdp.output;
+    if (c.verdict == Verdict::kPass) {
+      EXPECT_GT(csdp.margin(), 0.0) << instance.label;
+      EXPECT_NEAR(csdp.margin(), c.margin / kShiftFractionForTests, 0.05 * csdp.margin() + 1e-6) << instance.label;
+    } else {
+      EXPECT_LT(csdp.margin(), 1e-6) << instance.label;
+    }
+    ++agreed;
+  }
+  EXPECT_GE(agreed, 10);
+}
+
+TEST(RealizableCheck, CsdpOnTheExportedProblemAgreesWithTheVerdict) {
+  const models::Model model = heading_model();
+  for (const double heading_gain : {0.245, 0.0}) {
+    const models::ObserverMatrices om = matrices(model, dead_reckoning_heading_gains(heading_gain));
+    const RealizableProblem problem = realizable_problem(model, om.correction_gain, om.attack_gain, tight_car_like(model));
+    const test_support::CsdpResult csdp = test_support::run_csdp_on_text(sdpa_text(problem.sdp(), "test"));
+    const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, tight_car_like(model));
+    ASSERT_FALSE(csdp.y.size() == 0) << csdp.output;
+    if (c.verdict == Verdict::kPass) {
+      EXPECT_GT(csdp.margin(), 1e-3) << heading_gain;
+    } else {
+      EXPECT_LT(csdp.margin(), 1e-7) << heading_gain;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace spoofguard::verify
