@@ -89,7 +89,8 @@ TEST_F(PaperReport, TopLevelFields) {
     EXPECT_TRUE(v == "pass" || v == "fail" || v == "inconclusive" || v == "not_checked") << v;
   }
   EXPECT_EQ(names, (std::vector<std::string>{"structure", "lmi", "assumption3", "detectability", "alpha", "simulation",
-                                             "identifiability"}));
+                                             "identifiability", "realizable"}));
+  EXPECT_EQ(d.at("certificate"), "paper");  // VerifyOptions' default: today's Theorem 2 verdict
 }
 
 TEST_F(PaperReport, Structure) {

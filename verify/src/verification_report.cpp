@@ -62,6 +62,7 @@ json lmi_json(const LmiCheck& l) {
   };
   const NegativeDefiniteCertificate& c = l.certificate;
   json j{{"name", "lmi"},
+         {"theorem", "2"},
          {"verdict", to_string(l.verdict)},
          {"definiteness", to_string(c.definiteness)},
          {"lambda_max", num(c.lambda_max)},
@@ -150,6 +151,7 @@ json detectability_json(const DetectabilityCheck& d, const std::vector<std::stri
 
 json alpha_json(const AlphaCheck& a) {
   return json{{"name", "alpha"},
+              {"theorem", "2"},
               {"verdict", to_string(a.verdict)},
               {"reason", a.reason},
               {"alpha_min", num(a.alpha_min)},
@@ -446,6 +448,9 @@ std::string report_table(const VerificationReport& r) {
   } else {
     row("realizable", Verdict::kNotChecked, r.realizable_skipped->reason);
   }
+  out << "\n  Theorem 2 (the printed (22)): lmi (27), alpha (32), with assumption3 and detectability;\n"
+         "  Theorem R (the realizable (22), the observer that runs): realizable;\n"
+         "  the observer that runs, measured: simulation, identifiab.\n";
   out << "\nverdict: " << to_string(r.verdict) << " (certificate: " << to_string(r.certificate) << ")\n";
 
   const std::string explanations = report_explanations(r);
