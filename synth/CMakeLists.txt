@@ -8,6 +8,7 @@ spoofguard_add_area(synth
   src/sdpa_export.cpp
   src/q_search.cpp
   src/synthesis.cpp
+  src/realizable_synthesis.cpp
   src/synthesis_report.cpp
   src/leak_objective.cpp
   PUBLIC spoofguard::verify spoofguard::codegen spoofguard::models Eigen3::Eigen

@@ -289,7 +289,9 @@ std::string header_provenance(const models::Model& model, const Eigen::MatrixXd&
     h << "//   solver:         " << s.solver << "\n"
       << "//   scalar:         " << s.scalar << " (the scalar the gains were checked for)\n"
       << "//   certified:      "
-      << (s.certified ? std::string("yes") : "NO (" + not_certified_reason(s) + ")") << "\n"
+      << (s.certified ? std::string("yes") : "NO (" + not_certified_reason(s) + ")") << "\n";
+    if (!s.certified_by.empty()) h << "//   certified by:   " << comment_safe(s.certified_by) << "\n";
+    h
       << "//   margin t:       " << measured(s.margin) << " (-lambda_max of (27))\n"
       << "//   alpha_min:      " << measured(s.alpha_min) << " (32)\n"
       << "//   epsilon1:       " << format_literal(s.epsilon1) << "\n"
@@ -388,6 +390,7 @@ ordered_json record_provenance(const models::Model& model, const GainsProvenance
   prov["scalar"] = s.scalar;
   prov["constant_sources"] = s.constant_sources;
   prov["normalization"] = s.normalization;
+  if (!s.certified_by.empty()) prov["certified_by"] = s.certified_by;
   return prov;
 }
 

@@ -143,7 +143,7 @@ std::vector<int> read_dead_reckoning(const TableReader& t, ModelKind kind, int n
 void read_synthesis_table(const TableReader& t, ModelKind kind, Eigen::Index n, Eigen::Index p,
                           SynthesisSection& synthesis) {
   t.allow_only({"k_min", "k_max", "multiplier_min", "multiplier_max", "attack_contraction", "Q", "objective",
-                "min_margin", "dead_reckoning"});
+                "min_margin", "dead_reckoning", "certificate"});
   // A box lo < hi with lo > 0, each bound optional (the other keeps its default).
   const auto read_box = [&](std::string_view lo_key, std::string_view hi_key, double& lo, double& hi,
                             const std::string& meaning) {
@@ -199,6 +199,18 @@ void read_synthesis_table(const TableReader& t, ModelKind kind, Eigen::Index n, 
       synthesis.objective = SynthesisObjective::kLeak;
     } else {
       t.fail("objective", "expected \"margin\" or \"leak\", got \"" + objective + "\"");
+    }
+  }
+  if (t.has("certificate")) {
+    const std::string certificate = t.string("certificate");
+    if (certificate == "paper") {
+      synthesis.certificate = SynthesisCertificate::kPaper;
+    } else if (certificate == "realizable") {
+      synthesis.certificate = SynthesisCertificate::kRealizable;
+    } else if (certificate == "both") {
+      synthesis.certificate = SynthesisCertificate::kBoth;
+    } else {
+      t.fail("certificate", "expected \"paper\", \"realizable\" or \"both\", got \"" + certificate + "\"");
     }
   }
   if (t.has("min_margin")) synthesis.min_margin = positive(t, "min_margin");

@@ -11,6 +11,7 @@
 
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/common/number_text.hpp"
+#include "realizable_synthesis.hpp"
 #include "spoofguard/synth/sdpa_export.hpp"
 #include "spoofguard/models/gains_record.hpp"
 #include "spoofguard/common/number_text.hpp"
@@ -461,6 +462,9 @@ codegen::SynthesisProvenance solved_provenance(const SynthesisOptions& options, 
                                    "satisfies the declared rho, beta, eta";
   }
   provenance.normalization = number(r.normalization.k_min) + " I <= K <= " + number(r.normalization.k_max) + " I";
+  provenance.certified_by = r.required_certificate == models::SynthesisCertificate::kBoth
+                                ? "Theorem 2 ((27), (32)) for the printed (22) and Theorem R (docs/math.md 10) for the realizable (22)"
+                                : "Theorem 2 ((27), (32)) for the printed (22); not Theorem R";
   return provenance;
 }
 
@@ -500,8 +504,11 @@ void render_and_verify(const models::Model& model, const SynthesisOptions& optio
   const models::GainsRecord record = models::parse_gains_record(draft.record_text, draft.record_filename, model);
   verify::VerifyOptions verify_options = options.verify;
   verify_options.scalar = options.scalar;
+  verify_options.certificate =
+      r.required_certificate == models::SynthesisCertificate::kBoth ? verify::Certificate::kBoth : verify::Certificate::kPaper;
   r.verification = verify::verify_gains(model, record, verify_options);
   const verify::VerificationReport& v = *r.verification;
+  r.realizable = v.realizable;
   r.outcome = outcome_of(v, trusted);
   // Objective leak: the margin asked for is the one verify certifies on the record as written.
   const bool margin_kept = r.objective != models::SynthesisObjective::kLeak || (v.lmi && v.lmi->margin >= r.min_margin);
@@ -545,6 +552,10 @@ void run_synthesis(const models::Model& model, const SynthesisOptions& options, 
     refuse_invalid_constants(r);
     return;
   }
+  if (r.required_certificate == models::SynthesisCertificate::kRealizable) {
+    detail::synthesize_realizable(model, options, r);  // Theorem R only: (27) dropped
+    return;
+  }
   if (!model.synthesis.dead_reckoning.empty()) {
     synthesize_dead_reckoning(model, options, problem, r);
     return;
@@ -577,6 +588,11 @@ void SynthesisOptions::validate() const {
 
 void SynthesisOptions::validate(const models::Model& model) const {
   validate();
+  if (sweep_margins > 0 && certificate_for(model) == models::SynthesisCertificate::kRealizable) {
+    throw common::InvalidOption("SynthesisOptions::sweep_margins",
+                                "expected certificate \"paper\" or \"both\" (the sweep trades the margin of (27), "
+                                "which certificate \"realizable\" drops)");
+  }
   if (sweep_margins > 0 && !model.synthesis.dead_reckoning.empty()) {
     throw common::InvalidOption("SynthesisOptions::sweep_margins",
                                 "expected a model without [synthesis] dead_reckoning (dead-reckoning gains are fixed, "
@@ -616,6 +632,7 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
   r.solver = options.solver;
   r.scalar = options.scalar;
   r.trust_declared_constants = options.trust_declared_constants;
+  r.required_certificate = options.certificate_for(model);
   run_synthesis(model, options, r);
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return r;

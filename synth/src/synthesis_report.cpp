@@ -99,6 +99,23 @@ json gains_json(const SynthesisReport& r) {
   return gains;
 }
 
+const char* required_certificate_text(models::SynthesisCertificate c) {
+  switch (c) {
+    case models::SynthesisCertificate::kPaper: return "paper";
+    case models::SynthesisCertificate::kRealizable: return "realizable";
+    case models::SynthesisCertificate::kBoth: break;
+  }
+  return "both";
+}
+
+// Theorem R on the record (check realizable of verify): null when it did not run.
+json realizable_json(const std::optional<verify::RealizableCheck>& c) {
+  if (!c) return nullptr;
+  return {{"verdict", verify::to_string(c->verdict)}, {"reason", c->reason},
+          {"neutral_dimension", c->neutral_dimension}, {"quotient_spectral_radius", c->quotient_spectral_radius},
+          {"rate", c->rate}, {"margin", c->margin}};
+}
+
 }  // namespace
 
 std::string synthesis_report_json(const SynthesisReport& r) {
@@ -135,6 +152,8 @@ std::string synthesis_report_json(const SynthesisReport& r) {
   d["q"] = q_json(r);
   d["gains"] = gains_json(r);
   d["objective"] = r.objective == models::SynthesisObjective::kLeak ? "leak" : "margin";
+  d["certificate_required"] = required_certificate_text(r.required_certificate);
+  d["realizable"] = realizable_json(r.realizable);
   d["margin_optimal"] = design_json(r.margin_optimal);
   d["leak_optimal"] = design_json(r.leak_optimal);
   d["dead_reckoning"] = design_json(r.dead_reckoning);
@@ -251,6 +270,13 @@ std::string synthesis_report_table(const SynthesisReport& r) {
     if (v.simulation) t << ", simulation " << verify::to_string(v.simulation->verdict);
     if (v.identifiability) t << ", identifiability " << verify::to_string(v.identifiability->verdict);
     t << "\n";
+  }
+  t << "  certificate    " << required_certificate_text(r.required_certificate) << " (paper: Theorem 2, (27) and (32); "
+       "realizable: Theorem R, docs/math.md 10; both: both)\n";
+  if (r.realizable) {
+    t << "  Theorem R      " << verify::to_string(r.realizable->verdict) << ": dim N " << r.realizable->neutral_dimension
+      << ", rho(quotient) " << g(r.realizable->quotient_spectral_radius, 3) << ", rate " << g(r.realizable->rate, 3)
+      << ", margin " << g(r.realizable->margin, 3) << "\n";
   }
   t << "  outcome        " << to_string(r.outcome) << ": " << r.summary << " (" << g(r.wall_time_s, 3) << " s)\n";
   if (!r.explanation.empty()) {

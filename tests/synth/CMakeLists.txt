@@ -26,3 +26,4 @@ spoofguard_add_test(synth_solver_agreement_test
 
 spoofguard_add_test(synth_leak_objective_test SOURCES leak_objective_test.cpp LIBS spoofguard::synth)
 spoofguard_add_test(synth_synthesis_options_test SOURCES synthesis_options_test.cpp LIBS spoofguard::synth)
+spoofguard_add_test(synth_realizable_synthesis_test SOURCES realizable_synthesis_test.cpp LIBS spoofguard::synth)

@@ -38,6 +38,7 @@ const spoofguard::tools::OptionFlags kOptionFlags{
     {"SynthesisOptions::leak_evaluations", "--leak-evaluations"},
     {"SynthesisOptions::accept_dead_reckoning", "--emit-dead-reckoning"},
     {"SynthesisOptions::trust_declared_constants", "--trust-declared-constants"},
+    {"SynthesisOptions::certificate", "--certificate"},
     {"SynthesisOptions::out_dir", "--out"},
     {"out_dir", "--out"},  // codegen::write_emitted names its out_dir argument
     {ss::kSdpaFileKey, "--export-sdpa"},
@@ -49,6 +50,7 @@ struct SynthCommand {
   bool json = false, sdpa = false;
   bool trust = false, verbose = false, emit_dead_reckoning = false;
   int sweep_margins = 0, leak_evaluations = 6000;
+  std::string certificate;  ///< empty: the model's [synthesis] certificate
 };
 
 /// Where the outputs go; checked before any work.
@@ -99,6 +101,10 @@ void add_options(CLI::App& app, SynthCommand& c) {
   app.add_flag("--emit-dead-reckoning", c.emit_dead_reckoning,
                "[synthesis] dead_reckoning: write the dead-reckoning gains although (27) cannot hold for them; the "
                "output is marked NOT CERTIFIED");
+  app.add_option("--certificate", c.certificate,
+                 "which theorem the gains must satisfy, overriding [synthesis] certificate: paper (Theorem 2: (27) and "
+                 "(32), the printed (22)), realizable (Theorem R, the observer that runs) or both (the default)")
+      ->check(CLI::IsMember({"paper", "realizable", "both"}));
   app.add_flag("--verbose", c.verbose, "solver progress (Ipopt's iteration log, the stages) on stderr");
 }
 
@@ -151,6 +157,9 @@ ss::SynthesisOptions options_of(const SynthCommand& c) {
   options.sweep_margins = c.sweep_margins;
   options.accept_dead_reckoning = c.emit_dead_reckoning;
   options.leak_evaluations = c.leak_evaluations;
+  if (c.certificate == "paper") options.certificate = sm::SynthesisCertificate::kPaper;
+  if (c.certificate == "realizable") options.certificate = sm::SynthesisCertificate::kRealizable;
+  if (c.certificate == "both") options.certificate = sm::SynthesisCertificate::kBoth;
   if (c.verbose) options.solver_options.log = &std::cerr;
   return options;
 }

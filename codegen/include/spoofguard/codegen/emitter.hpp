@@ -41,6 +41,9 @@ struct SynthesisProvenance {
   double epsilon1 = 0, epsilon2 = 0, nu = 0, rho = 0, beta = 0, eta = 0;
   std::string constant_sources;      // e.g. "rho auto, beta auto, eta auto, epsilon1 searched, ..."
   std::string normalization;         // e.g. "1e-3 I <= K <= 1 I"
+  // Which theorems certify the gains, e.g. "Theorem 2 ((27), (32)) and Theorem R (docs/math.md 10)";
+  // empty: Theorem 2 (the header and record then say nothing more, as before Theorem R existed).
+  std::string certified_by;
 };
 
 /// Where the candidate gains came from (a gains record's path and the SHA-256 of its bytes);

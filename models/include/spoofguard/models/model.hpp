@@ -52,6 +52,13 @@ enum class SynthesisObjective {
   kLeak,    ///< the smallest largest leak (docs/identifiability.md) with (27) holding at min_margin
 };
 
+/// Which theorem spoofguard-synth's gains must satisfy (docs/synth.md, "Certificates").
+enum class SynthesisCertificate {
+  kPaper,       ///< Theorem 2 for the printed (22): (27) and alpha (32)
+  kRealizable,  ///< Theorem R for the realizable (22), the observer that runs (docs/math.md 10)
+  kBoth,        ///< both (the default)
+};
+
 struct SynthesisSection {  // [synthesis], optional, documented defaults
   double k_min = 1e-3;              // K >= k_min I (normalization of the homogeneous LMI (27))
   double k_max = 1.0;               // K <= k_max I
@@ -60,11 +67,13 @@ struct SynthesisSection {  // [synthesis], optional, documented defaults
   double attack_contraction = 0.5;  // target: spectral radius of I - Phi_a^T Xi Phi_a (26) must be <= this
   std::optional<Eigen::MatrixXd> Q; // fixed Q (p x p, p = n + m), else synth searches a diagonal Q
   SynthesisObjective objective = SynthesisObjective::kMargin;
+  SynthesisCertificate certificate = SynthesisCertificate::kBoth;
   /// objective "leak": (27) must keep at least this margin (relative to k_max, like t); absent =
   /// half the largest margin found
   std::optional<double> min_margin;
   /// states (indices into x) not corrected from the measurement: rows of K^-1 L^T fixed to zero, the
-  /// paper's structure (x^ is dead reckoning); empty: every state may be corrected
+  /// paper's structure (x^ is dead reckoning; every state under certificate "paper" or "both", any
+  /// subset under "realizable"); empty: every state may be corrected
   std::vector<int> dead_reckoning;
 };
 

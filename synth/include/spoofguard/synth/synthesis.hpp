@@ -41,6 +41,12 @@ struct SynthesisOptions {
   /// Budget of each leak minimization (objective "leak", each sweep point): COBYLA evaluations,
   /// in [1, kMaxLeakEvaluations].
   int leak_evaluations = 6000;
+  /// --certificate: overrides the model's [synthesis] certificate (docs/synth.md, "Certificates").
+  std::optional<models::SynthesisCertificate> certificate;
+  /// The certificate in force for `model`: `certificate` if set, else the model's.
+  models::SynthesisCertificate certificate_for(const models::Model& model) const {
+    return certificate.value_or(model.synthesis.certificate);
+  }
 
   /// Throws common::InvalidOption naming the field ("SynthesisOptions::sweep_margins",
   /// "SolverOptions::relative_gap" for solver_options, ...) for a value synthesize() cannot use.
@@ -119,6 +125,10 @@ struct SynthesisReport {
 
   /// verify_gains on the record text exactly as written (absent when the run stopped earlier).
   std::optional<verify::VerificationReport> verification;
+  /// Which theorems the written gains must satisfy, and (certificate "realizable" or "both") the
+  /// Theorem R check of the record.
+  models::SynthesisCertificate required_certificate = models::SynthesisCertificate::kBoth;
+  std::optional<verify::RealizableCheck> realizable;
   std::optional<codegen::EmittedGains> emitted;     ///< rendered, written by the tool iff writes_output()
   /// The margin problem in SDPA sparse format (SynthesisOptions::export_sdpa), with the declared
   /// constants even when they are invalid, so an SDP solver can cross-check any run.
