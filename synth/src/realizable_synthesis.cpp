@@ -21,12 +21,15 @@ namespace {
 using Eigen::MatrixXd;
 using common::text::number;
 
-constexpr int kEvaluations = 4000;    // Nelder-Mead budget: a few ms per hundred evaluations
+constexpr int kEvaluations = 2000;    // Nelder-Mead budget: a few ms per hundred evaluations
 constexpr double kInitialStep = 0.05;
 // The theorems a realizable record is certified by (header and record provenance).
 constexpr const char* kCertifiedBy = "Theorem R (docs/math.md 10) for the realizable (22); not Theorem 2";
 
-// The free entries of M: every entry of the rows not dead-reckoned (the filter rows always).
+// The free entries of M: the rows not dead-reckoned (the filter rows always). When the model has
+// trusted channels (rows of Phi zero), the corrected states' rows and the trusted channels' filter
+// rows read the trusted channels only: an attack then never reaches a corrected state, so for
+// car_like no heading error, no Delta f, and nothing of it ends in x^ (leak 0, docs/math.md 10.6).
 struct Parametrization {
   int p = 0, m = 0;
   std::vector<std::pair<int, int>> entries;
@@ -85,16 +88,27 @@ void synthesize_realizable(const models::Model& model, const SynthesisOptions& o
   parametrization.p = p;
   parametrization.m = m;
   const std::vector<int>& fixed = model.synthesis.dead_reckoning;
+  std::vector<bool> trusted(static_cast<std::size_t>(m));
+  bool any_trusted = false;
+  for (int j = 0; j < m; ++j) {
+    trusted[static_cast<std::size_t>(j)] = model.Phi.row(j).cwiseAbs().maxCoeff() == 0.0;
+    any_trusted = any_trusted || trusted[static_cast<std::size_t>(j)];
+  }
+  const int n = model.n();
   for (int i = 0; i < p; ++i) {
     if (std::find(fixed.begin(), fixed.end(), i) != fixed.end()) continue;
-    for (int j = 0; j < m; ++j) parametrization.entries.emplace_back(i, j);
+    const bool reads_trusted_only = any_trusted && (i < n || trusted[static_cast<std::size_t>(i - n)]);
+    for (int j = 0; j < m; ++j) {
+      if (!reads_trusted_only || trusted[static_cast<std::size_t>(j)]) parametrization.entries.emplace_back(i, j);
+    }
   }
   std::vector<double> x = start(model, parametrization);
   Objective objective{model, parametrization, attack_gain};
   nlopt::opt opt(nlopt::LN_NELDERMEAD, static_cast<unsigned>(x.size()));
   opt.set_min_objective(&Objective::callback, &objective);
   opt.set_maxeval(kEvaluations);
-  opt.set_xtol_rel(1e-10);
+  opt.set_xtol_rel(1e-8);
+  opt.set_ftol_abs(1e-10);
   opt.set_initial_step(kInitialStep);
   double radius = std::numeric_limits<double>::max();
   try {
