@@ -322,7 +322,9 @@ INSTANTIATE_TEST_SUITE_P(
                      "expected a symmetric matrix (Q[i][j] = Q[j][i] exactly), got Q[0][1] = 0.1 and Q[1][0] = 0"},
         BadModelCase{"synthesis_Q_not_positive_definite.toml", "synthesis.Q",
                      "expected a positive definite matrix"},
-        BadModelCase{"synthesis_unknown_key.toml", "synthesis.margin", "unknown key"}),
+        BadModelCase{"synthesis_unknown_key.toml", "synthesis.margin", "unknown key"},
+        BadModelCase{"synthesis_certificate_unknown.toml", "synthesis.certificate",
+                     "expected \"paper\", \"realizable\" or \"both\", got \"theorem2\""}),
     [](const ::testing::TestParamInfo<BadModelCase>& info) {
       std::string name = info.param.file;
       name = name.substr(0, name.find('.'));
