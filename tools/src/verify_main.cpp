@@ -1,4 +1,4 @@
-// spoofguard-verify: every check of Theorem 2 and Assumption 3 on candidate gains (docs/verify.md).
+// spoofguard-verify: every check of Theorem 2, Theorem R and Assumption 3 on candidate gains (docs/verify.md).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -36,10 +36,11 @@ const spoofguard::tools::OptionFlags kOptionFlags{
 int main(int argc, char** argv) {
   spoofguard::tools::adopt_environment_locale();
   CLI::App app{
-      "spoofguard-verify: checks candidate observer gains K, L, Q against a model, seven checks:\n"
+      "spoofguard-verify: checks candidate observer gains K, L, Q against a model, eight checks:\n"
       "structure, LMI (27) with a certificate that survives rounding, Assumption 3 (13)-(14) with\n"
       "witnesses, detectability of (Aa, Ca), the alpha condition (32), the error decay by simulation,\n"
-      "and identifiability (the leak of a step attack into the state estimate) (docs/verify.md).",
+      "identifiability (the leak of a step attack into the state estimate), and realizable (Theorem R,\n"
+      "the observer that runs; docs/math.md 10) (docs/verify.md).",
       "spoofguard-verify"};
   app.footer("Exit status: 0 every check passed; 1 a check failed or was inconclusive (the table says which\n"
              "and why); 2 bad input, usage or numerical trouble (one line on stderr naming the file, the key\n"
