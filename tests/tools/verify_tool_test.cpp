@@ -57,7 +57,9 @@ TEST(VerifyTool, PaperGainsFailWithExitOneAndSayWhy) {
   EXPECT_THAT(run.stdout_text, HasSubstr("heading error phi"));
   const nlohmann::json doc = nlohmann::json::parse(read(report));
   EXPECT_EQ(doc.at("verdict"), "fail");
-  EXPECT_EQ(doc.at("checks").size(), 7u);
+  EXPECT_EQ(doc.at("checks").size(), 8u);
+  EXPECT_EQ(doc.at("checks")[7].at("name"), "realizable");
+  EXPECT_EQ(doc.at("checks")[7].at("verdict"), "fail");  // the heading keeps its eigenvalue 1
   EXPECT_EQ(doc.at("checks")[1].at("verdict"), "pass");  // (27) certified with the declared rho = -10
   EXPECT_EQ(doc.at("checks")[2].at("verdict"), "fail");  // ... which is not a valid constant
 }
@@ -70,6 +72,22 @@ TEST(VerifyTool, HeadingGainsPassWithExitZero) {
   const ToolRun as_float = verify(kHeading + " --scalar float --quiet", work);
   EXPECT_EQ(as_float.exit_code, 0) << as_float.stdout_text;
   EXPECT_EQ(as_float.stdout_text, "verdict: pass\n");
+}
+
+TEST(VerifyTool, TheCertificateDecidesWhichTheoremTheVerdictRestsOn) {
+  // Dead-reckoned position, corrected heading (docs/math.md 10.6): Theorem R holds, (27) cannot.
+  const fs::path work = scratch("certificate");
+  const fs::path sdpa = work / "realizable.dat-s";
+  const std::string gains = source("models/car_like_heading.toml") + "' --gains '" +
+                            source("models/gains/heading_dead_reckoning_gains.json") + "'";
+  const ToolRun realizable = verify("'" + gains + " --certificate realizable --export-sdpa '" + sdpa.string() + "'", work);
+  EXPECT_EQ(realizable.exit_code, 0) << realizable.stdout_text << realizable.stderr_text;
+  EXPECT_THAT(realizable.stdout_text, HasSubstr("verdict: pass (certificate: realizable)"));
+  EXPECT_THAT(read(sdpa), HasSubstr("* spoofguard Theorem R"));
+  for (const char* certificate : {"paper", "both"}) {
+    const ToolRun run = verify("'" + gains + " --certificate " + certificate + " --quiet", work);
+    EXPECT_EQ(run.exit_code, 1) << certificate << ": " << run.stdout_text;
+  }
 }
 
 TEST(VerifyTool, ScenariosFeedTheSimulationCheck) {
@@ -94,7 +112,8 @@ TEST(VerifyTool, HelpAndVersionExitZero) {
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_THAT(help.stdout_text, HasSubstr("--scalar"));
   EXPECT_THAT(help.stdout_text, HasSubstr("Exit status"));
-  EXPECT_THAT(help.stdout_text, HasSubstr("seven checks"));
+  EXPECT_THAT(help.stdout_text, HasSubstr("eight checks"));
+  EXPECT_THAT(help.stdout_text, HasSubstr("--certificate"));
   EXPECT_THAT(help.stdout_text, HasSubstr("identifiability"));
   const ToolRun version = verify("--version", work);
   EXPECT_EQ(version.exit_code, 0);
