@@ -226,6 +226,50 @@ TEST(RealizableCheck, CsdpAgreesWithTheVerdictOnRandomLinearModels) {
   EXPECT_GE(agreed, 10);
 }
 
+TEST(RealizableCheck, TheSProcedureRouteNeverPassesADivergingLinearPartAndAgreesWithCsdp) {
+  // Generic models with declared rho, beta, eta > 0 (f unknown): N = {0} and (D27) with the constants.
+  test_support::GeneratorOptions options;
+  options.n_max = 4;
+  int passed = 0, checked = 0;
+  for (int index = 0; index < 12; ++index) {
+    const test_support::GenericInstance instance = test_support::random_generic_model(777, index, options);
+    const models::Model model = models::parse_model(instance.toml, instance.label);
+    if (*model.assumption3.beta == 0.0) continue;
+    test_support::Random random(900 + static_cast<std::uint64_t>(index));
+    models::GainsRecord g;
+    g.K = MatrixXd::Identity(model.p(), model.p());
+    g.L = (0.05 * random.normal(model.p(), model.m())).transpose();
+    g.Q = 0.3 * MatrixXd::Identity(model.p(), model.p());
+    const models::ObserverMatrices om = matrices(model, g);
+    LmiConstants constants;
+    constants.rho = *model.assumption3.rho, constants.beta = *model.assumption3.beta, constants.eta = *model.assumption3.eta;
+    const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, constants);
+    EXPECT_EQ(c.route, RealizableRoute::kSProcedure);
+    EXPECT_EQ(c.neutral_dimension, 0) << instance.label;
+    const MatrixXd J = joint_error_matrix(model, om.correction_gain, om.attack_gain, MatrixXd::Zero(model.n(), model.n()));
+    const double radius = radius_without_neutral(J, 0);
+    ++checked;
+    if (c.verdict == Verdict::kPass) {
+      ++passed;
+      EXPECT_LT(radius, 1.0) << instance.label;
+    }
+    if (radius > 1.0) {
+      EXPECT_EQ(c.verdict, Verdict::kFail) << instance.label;
+    }
+    if (c.verdict == Verdict::kInconclusive) continue;
+    const RealizableProblem problem = realizable_problem(model, om.correction_gain, om.attack_gain, constants);
+    const test_support::CsdpResult csdp = test_support::run_csdp_on_text(sdpa_text(problem.sdp(), instance.label));
+    ASSERT_GT(csdp.y.size(), 0) << csdp.output;
+    if (c.verdict == Verdict::kPass) {
+      EXPECT_GT(csdp.margin(), 0.0) << instance.label;
+    } else {
+      EXPECT_LT(csdp.margin(), 1e-6) << instance.label;
+    }
+  }
+  EXPECT_GE(checked, 8);
+  EXPECT_GE(passed, 2);
+}
+
 TEST(RealizableCheck, CsdpOnTheExportedProblemAgreesWithTheVerdict) {
   const models::Model model = heading_model();
   for (const double heading_gain : {0.245, 0.0}) {
