@@ -324,6 +324,8 @@ void certificate_constants(std::ostringstream& h, const SynthesisProvenance& s) 
       {"kCertifiedByTheorem2", "Theorem 2: LMI (27) certified, with Assumption-3 constants verify accepts",
        s.theorem2_holds},
       {"kAlphaConditionHolds", "the alpha condition (32)", s.alpha_condition_holds},
+      {"kCertifiedByTheoremR", "Theorem R: the realizable observer converges to its neutral subspace (check realizable)",
+       s.theorem_r_holds},
   };
   std::string holding;
   for (const Certificate& c : certificates) {

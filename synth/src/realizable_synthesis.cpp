@@ -159,6 +159,7 @@ void synthesize_realizable(const models::Model& model, const SynthesisOptions& o
     return;
   }
   provenance.certified = true;
+  provenance.theorem_r_holds = true;  // the verdict above passes only with check realizable
   provenance.not_certified_reason.clear();
   gains_provenance.synthesis = provenance;
   codegen::EmittedGains output = codegen::render_gains(model, r.K, r.L, r.Q, gains_provenance);

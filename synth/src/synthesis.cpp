@@ -539,6 +539,7 @@ void render_and_verify(const models::Model& model, const SynthesisOptions& optio
                               v.assumption3.verdict != verify::Verdict::kFail &&
                               v.assumption3.verdict != verify::Verdict::kInconclusive;
   provenance.alpha_condition_holds = v.alpha && v.alpha->verdict == verify::Verdict::kPass;
+  provenance.theorem_r_holds = v.realizable && v.realizable->verdict == verify::Verdict::kPass;
   if (!provenance.certified) {
     provenance.not_certified_reason =
         trusted ? "declared Assumption-3 constants that verify finds invalid were trusted (" +

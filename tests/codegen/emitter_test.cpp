@@ -261,7 +261,8 @@ TEST(Emitter, RecordLayoutAndProvenance) {
   // The model's SHA-256 as a constexpr value; spoofguard-emit verifies nothing, so its header
   // claims no certificate.
   EXPECT_THAT(h, HasSubstr("\ninline constexpr char kModelSha256[] = \"" + std::string(64, 'a') + "\";\n"));
-  for (const char* claim : {"kCertified", "kCertifiedByTheorem2", "kAlphaConditionHolds", "kCertificates"}) {
+  for (const char* claim :
+       {"kCertified", "kCertifiedByTheorem2", "kAlphaConditionHolds", "kCertifiedByTheoremR", "kCertificates"}) {
     EXPECT_THAT(h, Not(HasSubstr(claim))) << claim;
   }
 }

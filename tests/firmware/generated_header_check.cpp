@@ -18,8 +18,9 @@ SPOOFGUARD_DEFINE_C_API(heading, 16)
 
 // What a firmware can require of its header at compile time: which certificates hold, and that
 // the gains are for the model file it expects (a SHA-256 is 64 hex digits).
-static_assert(heading::kCertified && heading::kCertifiedByTheorem2 && heading::kAlphaConditionHolds,
-              "the heading gains are synthesized and certified: Theorem 2 and (32) hold");
+static_assert(heading::kCertified && heading::kCertifiedByTheorem2 && heading::kAlphaConditionHolds &&
+                  heading::kCertifiedByTheoremR,
+              "the heading gains are synthesized and certified (certificate both): Theorem 2, (32) and Theorem R hold");
 static_assert(sizeof(heading::kModelSha256) == 65 && sizeof(paper::kModelSha256) == 65,
               "both headers carry the SHA-256 of their model file");
 static_assert(std::string_view(heading::kModelSha256) != std::string_view(paper::kModelSha256),

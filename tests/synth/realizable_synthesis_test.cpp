@@ -35,6 +35,9 @@ TEST(RealizableSynthesis, HeadingModelWithThePositionDeadReckonedIsCertifiedByTh
   ASSERT_TRUE(r.emitted.has_value());
   EXPECT_THAT(r.emitted->header_text, HasSubstr("Theorem R"));
   EXPECT_THAT(r.emitted->record_text, HasSubstr("Theorem R"));
+  // The compile-time claims: Theorem R holds, Theorem 2 does not (the position is dead-reckoned).
+  EXPECT_THAT(r.emitted->header_text, HasSubstr("\ninline constexpr bool kCertifiedByTheoremR = true;\n"));
+  EXPECT_THAT(r.emitted->header_text, HasSubstr("\ninline constexpr bool kCertifiedByTheorem2 = false;\n"));
   // The record as written, read back and verified again with Theorem R as its certificate.
   const models::GainsRecord record = models::parse_gains_record(r.emitted->record_text, "record.json", model);
   verify::VerifyOptions options;

@@ -89,6 +89,8 @@ void expect_certified_heading(const std::string& solver, const std::string& scal
   EXPECT_THAT(header_text, HasSubstr("kCertified = true"));
   EXPECT_THAT(header_text, HasSubstr("kCertifiedByTheorem2 = true;"));
   EXPECT_THAT(header_text, HasSubstr("kAlphaConditionHolds = true;"));
+  // certificate "both" (the default) runs check realizable on the record too.
+  EXPECT_THAT(header_text, HasSubstr("kCertifiedByTheoremR = true;"));
   EXPECT_THAT(header_text, HasSubstr("kModelSha256[] = \"" + spoofguard::common::sha256_file_hex(model_file) + "\";"));
 
   // The record alone satisfies (27), recomputed here, by at least the reported margin's order.

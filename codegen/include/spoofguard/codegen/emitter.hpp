@@ -38,6 +38,7 @@ struct SynthesisProvenance {
   // kCertifiedByTheorem2, kAlphaConditionHolds and the kCertificates text):
   bool theorem2_holds = false;         // (27) certified, with Assumption-3 constants verify accepts
   bool alpha_condition_holds = false;  // (32)
+  bool theorem_r_holds = false;        // check realizable: Theorem R for the realizable (22), docs/math.md 10
   double margin = 0;                 // t: -lambda_max of (27) for the written gains and constants
   double alpha_min = 0;              // (32)
   // margin and alpha_min may be NaN or infinite (not measured yet, (32) unbounded): the record
