@@ -523,6 +523,50 @@ TYPED_TEST(PathTest, WithinTheReacquireDistanceTheTrackerStaysLocal) {
   EXPECT_EQ((rt::PathTracker<T, 4>::kDefaultReacquireDistance), T(5));
 }
 
+// Hysteresis: an out-and-back path whose legs run 12 m apart, y = 0 eastwards and y = 12
+// westwards, in 2 m segments (so the other leg is far outside the local window). On the midline
+// (6 m from both, beyond the 5 m distance) pose noise of 5 cm makes the two legs trade places as
+// the nearest on most ticks; without the margin the tracker followed them, turning psi by pi at
+// each switch. With it, the tracked leg holds.
+TYPED_TEST(PathTest, PoseNoiseOnTheMidlineBetweenTwoLegsDoesNotSwitchTheTrackedLeg) {
+  using T = TypeParam;
+  constexpr std::size_t kCapacity = 64;
+  rt::Path<T, kCapacity> path(false);
+  for (int x = 0; x <= 50; x += 2) ASSERT_TRUE(path.push_back(T(x), T(0)));
+  for (int y = 2; y <= 10; y += 2) ASSERT_TRUE(path.push_back(T(50), T(y)));
+  for (int x = 50; x >= 0; x -= 2) ASSERT_TRUE(path.push_back(T(x), T(12)));
+  rt::PathTracker<T, kCapacity> tracker(path);
+  rt::PathProjection<T> p;
+  const auto outbound = [&p] { return std::fabs(static_cast<double>(p.phi_p)) < 1.0; };
+  ASSERT_EQ(tracker.project(T(10), T(5), T(0), p), rt::StepStatus::kOk);
+  ASSERT_TRUE(outbound());
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  int leg_switches = 0, nearest_leg_changes = 0;
+  bool nearest_outbound = true;
+  for (int k = 0; k < 200; ++k) {
+    const double y = 6.0 + noise(rng);
+    ASSERT_EQ(tracker.project(T(10 + 0.15 * k), static_cast<T>(y), T(0), p), rt::StepStatus::kOk);
+    leg_switches += outbound() ? 0 : 1;
+    EXPECT_LT(std::fabs(static_cast<double>(p.psi)), 1e-6) << k << ": the eastward leg's heading";
+    nearest_leg_changes += (y < 6.0) != nearest_outbound ? 1 : 0;
+    nearest_outbound = y < 6.0;
+  }
+  EXPECT_GT(nearest_leg_changes, 50) << "the noise does make the legs trade places";
+  EXPECT_EQ(leg_switches, 0);
+  // The margin, 1 m: 6.4 m from the tracked leg and 5.6 m from the other (0.8 m nearer) holds...
+  ASSERT_EQ(tracker.project(T(25), T(6.4), T(0), p), rt::StepStatus::kOk);
+  EXPECT_FALSE(p.reacquired);
+  EXPECT_TRUE(outbound());
+  // ...6.6 m and 5.4 m (1.2 m nearer) is a re-acquisition, and psi turns by pi with the leg
+  ASSERT_EQ(tracker.project(T(25), T(6.6), T(0), p), rt::StepStatus::kOk);
+  EXPECT_TRUE(p.reacquired);
+  EXPECT_FALSE(outbound());
+  EXPECT_NEAR(static_cast<double>(p.s), 50 + 12 + 25, tol<T>() * 100) << "the westward leg at x = 25";
+  EXPECT_NEAR(std::fabs(static_cast<double>(p.psi)), kPi, tol<T>());
+  EXPECT_EQ((rt::PathTracker<T, kCapacity>::kReacquireMargin), T(1));
+}
+
 // Closed loop: the follower drives the car along the spiral's outer lap; 20 s in, the car is pushed
 // 7 m inwards (a disturbance, the pose jumps). With re-acquisition it takes the inner lap, 3 m
 // away, and follows it within a minute (|d| small, arc length beyond that lap's start); the old,

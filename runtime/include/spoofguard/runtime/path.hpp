@@ -13,12 +13,14 @@ namespace spoofguard::runtime {
 
 /// One segment of a path, from waypoint i to waypoint i+1 (the closing segment of a closed path
 /// goes from the last waypoint to the first). Precomputed when the waypoint is added, so that a
-/// projection needs no trig and no division.
+/// projection needs no trig and no division. Every member defaults to 0 (ux too: the Path sets the
+/// direction of each segment it counts before any use) so that a default Path is all zero bytes, and
+/// a static one is placed in .bss, not copied from flash at startup.
 template <typename Scalar>
 struct PathSegment {
   Scalar x0 = 0;       ///< start point (waypoint i)
   Scalar y0 = 0;
-  Scalar ux = 1;       ///< unit direction (cos phi_p, sin phi_p)
+  Scalar ux = 0;       ///< unit direction (cos phi_p, sin phi_p), set with the segment
   Scalar uy = 0;
   Scalar length = 0;   ///< >= 0; 0 for a degenerate segment (repeated waypoint)
   Scalar s0 = 0;       ///< arc length of the path at the start point
@@ -71,7 +73,7 @@ class Path {
 
   void clear() noexcept {
     size_ = 0;
-    first_proper_ = kNone;
+    first_proper_plus_one_ = 0;
   }
   void set_closed(bool closed) noexcept { closed_ = closed; }
 
@@ -104,8 +106,6 @@ class Path {
   Scalar waypoint_y(std::size_t i) const noexcept { return segments_[i].y0; }
 
  private:
-  static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
-
   // Segment i from waypoint i to (xe, ye); also sets its arc length and, for a degenerate segment,
   // its heading (inherited from segment i-1; leading degenerate segments are back-filled from the
   // first proper one when it arrives).
@@ -121,14 +121,14 @@ class Path {
       s.uy = dy / len;
       s.heading = std::atan2(dy, dx);
       if (s.heading <= -detail::kPi<Scalar>) s.heading = detail::kPi<Scalar>;
-      if (first_proper_ == kNone || first_proper_ > i) {
+      if (first_proper_plus_one_ == 0 || first_proper_plus_one_ > i + 1) {
         for (std::size_t j = 0; j < i; ++j) copy_direction(segments_[j], s);
-        if (first_proper_ == kNone || i < first_proper_) first_proper_ = i;
+        first_proper_plus_one_ = i + 1;
       }
     } else if (i > 0) {
       copy_direction(s, segments_[i - 1]);
-    } else if (first_proper_ != kNone) {
-      copy_direction(s, segments_[first_proper_]);
+    } else if (first_proper_plus_one_ != 0) {
+      copy_direction(s, segments_[first_proper_plus_one_ - 1]);
     } else {
       s.ux = Scalar(1);
       s.uy = Scalar(0);
@@ -144,7 +144,9 @@ class Path {
 
   Segment segments_[Capacity]{};
   std::size_t size_ = 0;
-  std::size_t first_proper_ = kNone;  // first segment with positive length
+  // 1 + index of the first segment with positive length, 0 for none yet (a zero sentinel, so that a
+  // default Path is all zero bytes: see PathSegment)
+  std::size_t first_proper_plus_one_ = 0;
   bool closed_ = false;
 };
 
@@ -163,8 +165,9 @@ class Path {
 ///
 /// Re-acquisition (bounded): when the local search ends farther than reacquire_distance() from
 /// the path (the vehicle was pushed away from the segment it tracks), every segment is evaluated
-/// once more (at most Capacity - 1 + closed, a compile-time bound) and a strictly nearer one, if
-/// any, is taken (PathProjection::reacquired). Within that distance the local rule above holds
+/// once more (at most Capacity - 1 + closed, a compile-time bound) and the nearest is taken
+/// (PathProjection::reacquired) when it is within reacquire_distance() or at least
+/// kReacquireMargin nearer than the tracked one (hysteresis). Within that distance the local rule above holds
 /// unchanged. Worst case per projection: kWindowBehind + kWindowAhead + 1 + 2 kMaxDescent + Capacity
 /// segment evaluations, no allocation. set_reacquire_distance(+inf) restores the purely local tracker.
 ///
@@ -181,6 +184,12 @@ class PathTracker {
   /// above the cross-track errors of normal tracking, well below the spacing of a path's separate
   /// parts it should not confuse.
   static constexpr Scalar kDefaultReacquireDistance = Scalar(5);
+  /// [m]: the hysteresis of re-acquisition. A nearest segment that is itself farther than
+  /// reacquire_distance() is taken only when it is at least this much nearer than the tracked one,
+  /// so that pose noise on a line equidistant from two parts of the path (the midline between
+  /// the legs of an out-and-back path) cannot make the tracker switch back and forth, each switch
+  /// turning psi by pi.
+  static constexpr Scalar kReacquireMargin = Scalar(1);
 
   explicit PathTracker(const PathType& path) noexcept : path_(&path) {}
 
@@ -291,12 +300,17 @@ class PathTracker {
   }
 
   // Re-acquisition: the local result is farther than reacquire_distance_ from (x, y); a full pass
-  // over the n <= Capacity segments finds the nearest, taken only when strictly nearer.
+  // over the n <= Capacity segments finds the nearest, taken when it is strictly nearer and either
+  // within reacquire_distance_ (the vehicle is near that part of the path) or kReacquireMargin
+  // nearer (hysteresis: two parts about equally far never trade places on noise).
   bool reacquire(const PathType& path, std::size_t n, Scalar x, Scalar y, Candidate& best) const noexcept {
-    if (!(best.dist2 > reacquire_distance_ * reacquire_distance_)) return false;
+    const Scalar limit2 = reacquire_distance_ * reacquire_distance_;
+    if (!(best.dist2 > limit2)) return false;
     Candidate nearest;
     for (std::size_t i = 0; i < n; ++i) consider(path, i, x, y, nearest);
     if (!nearest.set || !(nearest.dist2 < best.dist2)) return false;
+    const Scalar with_margin = std::sqrt(nearest.dist2) + kReacquireMargin;
+    if (!(nearest.dist2 <= limit2) && !(with_margin * with_margin <= best.dist2)) return false;
     best = nearest;
     return true;
   }
