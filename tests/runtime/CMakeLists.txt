@@ -21,6 +21,9 @@ target_include_directories(runtime_c_api_client PRIVATE "${PROJECT_SOURCE_DIR}/r
 target_compile_options(runtime_c_api_client PRIVATE -std=c99 -Wall -Wextra -Werror -pedantic)
 spoofguard_add_test(runtime_c_api_test SOURCES c_api_test.cpp $<TARGET_OBJECTS:runtime_c_api_client>
                     LIBS spoofguard::runtime spoofguard::paper_gains)
+# Before any set_path or start, in an executable of its own (no other test touches its loop).
+spoofguard_add_test(runtime_c_api_before_anything_test SOURCES c_api_before_anything_test.cpp
+                    LIBS spoofguard::runtime spoofguard::paper_gains)
 
 # Static analysis of the runtime, zero findings (docs/firmware.md, "Static analysis"); the
 # _catches tests run the same configuration on planted findings, which it must name.

@@ -178,9 +178,33 @@ TEST(CApi, ANewPathNeedsANewStartAndABadPathIsRefused) {
   EXPECT_EQ(spoofguard_set_path(kSquare.data(), 1, 0), SPOOFGUARD_INVALID_PARAMETERS);
   EXPECT_EQ(spoofguard_set_path(too_many.data(), kPathCapacity + 1, 0), SPOOFGUARD_INVALID_PARAMETERS);
   EXPECT_EQ(spoofguard_set_path(nullptr, 4, 0), SPOOFGUARD_INVALID_PARAMETERS);
-  // started on no path: the follower says the path is unusable and commands its safe crawl
+  // no path (the refused ones emptied it): start is refused and the ticks stay stops, never the
+  // follower's minimum-speed crawl on an unusable path
+  EXPECT_EQ(spoofguard_start(y0, 2, prior), SPOOFGUARD_INVALID_PARAMETERS);
+  const spoofguard_tick_result pathless = spoofguard_tick(y0, 2, nullptr);
+  EXPECT_EQ(pathless.follower, SPOOFGUARD_NOT_INITIALIZED);
+  EXPECT_EQ(pathless.v, 0.0f);
+  EXPECT_EQ(pathless.delta, 0.0f);
+}
+
+TEST(CApi, ANonFiniteStartIsRefusedAndANullMeasurementIsAStop) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float y0[2] = {1, 2};
+  const float prior[3] = {1, 2, 0};
+  const float y0_nan[2] = {1, nan};
+  const float prior_nan[3] = {1, 2, nan};
+  ASSERT_EQ(spoofguard_set_path(kSquare.data(), 4, 1), SPOOFGUARD_OK);
+  EXPECT_EQ(spoofguard_start(y0_nan, 2, prior), SPOOFGUARD_MEASUREMENT_NOT_FINITE);
+  EXPECT_EQ(spoofguard_start(y0, 2, prior_nan), SPOOFGUARD_INPUT_NOT_FINITE);
+  float estimate[3];
+  EXPECT_EQ(spoofguard_estimate(estimate, 3), SPOOFGUARD_NOT_INITIALIZED) << "refused starts start nothing";
+  EXPECT_EQ(spoofguard_tick(y0, 2, nullptr).follower, SPOOFGUARD_NOT_INITIALIZED);
   ASSERT_EQ(spoofguard_start(y0, 2, prior), SPOOFGUARD_OK);
-  EXPECT_EQ(spoofguard_tick(y0, 2, nullptr).follower, SPOOFGUARD_INVALID_PARAMETERS);
+  const spoofguard_tick_result no_measurement = spoofguard_tick(nullptr, 2, nullptr);
+  EXPECT_EQ(no_measurement.follower, SPOOFGUARD_INVALID_PARAMETERS);
+  EXPECT_EQ(no_measurement.observer, SPOOFGUARD_INVALID_PARAMETERS);
+  EXPECT_EQ(no_measurement.v, 0.0f);
+  EXPECT_EQ(no_measurement.delta, 0.0f);
 }
 
 TEST(CApi, StatusNamesAreTheRuntimes) {

@@ -74,8 +74,12 @@ float spoofguard_dt(void);
 spoofguard_status spoofguard_set_path(const float* xy, size_t waypoint_count, int closed);
 
 /* Initializes the observer from the first (unattacked) measurement y0 (output_count == M values)
-   and a prior pose [x, y, heading]; the alarm and the path tracker start afresh. A refused start
-   changes nothing. */
+   and a prior pose [x, y, heading]; the alarm and the path tracker start afresh.
+   SPOOFGUARD_INVALID_PARAMETERS when y0 or prior_pose is NULL, output_count is wrong or no valid
+   path is loaded (spoofguard_set_path has not succeeded since the last refused one): a loop with
+   no path never starts, and its ticks stay stops. A non-finite y0 is
+   SPOOFGUARD_MEASUREMENT_NOT_FINITE, a non-finite prior_pose SPOOFGUARD_INPUT_NOT_FINITE. A refused
+   start changes nothing. */
 spoofguard_status spoofguard_start(const float* y0, size_t output_count, const float prior_pose[3]);
 
 /* One tick, every dt of the gains. y: this tick's measurement (output_count == M values, a NaN

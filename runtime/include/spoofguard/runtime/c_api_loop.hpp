@@ -75,7 +75,10 @@ class CApiLoop {
   }
 
   spoofguard_status start(const float* y0, std::size_t output_count, const float* prior_pose) noexcept {
-    if (y0 == nullptr || prior_pose == nullptr || output_count != static_cast<std::size_t>(kOutputs)) {
+    // No valid path: refused, so that a firmware that forgot set_path cannot start; the follower's
+    // answer on such a path would be its minimum-speed crawl straight ahead, not a stop.
+    if (y0 == nullptr || prior_pose == nullptr || output_count != static_cast<std::size_t>(kOutputs) ||
+        !path_.valid()) {
       return invalid();
     }
     const typename Loop::StateVector prior{prior_pose[0], prior_pose[1], prior_pose[2]};
