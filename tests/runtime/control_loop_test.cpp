@@ -390,5 +390,14 @@ static_assert(!std::is_constructible_v<rt::Observer<double, 3, 2, 2>, rt::Gains<
 static_assert(!std::is_constructible_v<rt::Observer<double, 3, 2, 2>, rt::Gains<double, 3, 2, 2>&&,
                                        const rt::CarLikeDynamics<double>&>);
 static_assert(std::is_constructible_v<rt::Observer<double, 3, 2, 2>, const rt::Gains<double, 3, 2, 2>&>);
+// The tracker and the follower keep a pointer to the path as well: no temporary path for them.
+static_assert(!std::is_constructible_v<rt::PathTracker<double, kCapacity>, rt::Path<double, kCapacity>&&>);
+static_assert(std::is_constructible_v<rt::PathTracker<double, kCapacity>, const rt::Path<double, kCapacity>&>);
+static_assert(!std::is_constructible_v<rt::PathFollower<double, kCapacity>, rt::Path<double, kCapacity>&&,
+                                       const rt::VehicleParameters<double>&,
+                                       const rt::ControllerParameters<double>&>);
+static_assert(std::is_constructible_v<rt::PathFollower<double, kCapacity>, const rt::Path<double, kCapacity>&,
+                                      const rt::VehicleParameters<double>&,
+                                      const rt::ControllerParameters<double>&>);
 
 }  // namespace

@@ -63,7 +63,9 @@ class ControlLoop {
   using StateVector = typename ObserverType::StateVector;
   using Input = typename ObserverType::Input;
 
-  /// The loop refers to the gains and to the path, it copies neither: in firmware the gains are
+  /// The loop refers to the gains and to the path: the observer and the alarm keep pointers to
+  /// the gains (matrices and alarm parameters), the tracker to the path. Only the follower's
+  /// controller copies gains.vehicle and gains.controller (five scalars). In firmware the gains are
   /// the constexpr kGains of the generated header (flash), the path a static object. Both must
   /// outlive the loop; a temporary of either does not compile.
   ControlLoop(const GainsType& gains, const PathType& path) noexcept

@@ -30,6 +30,10 @@ class PathFollower {
   PathFollower(const PathType& path, const VehicleParameters<Scalar>& vehicle,
                const ControllerParameters<Scalar>& gains) noexcept
       : tracker_(path), controller_(vehicle, gains) {}
+  // The tracker keeps a pointer to the path: a temporary path does not compile. The vehicle and
+  // controller parameters are copied (five scalars), so temporaries of those are fine.
+  PathFollower(const PathType&& path, const VehicleParameters<Scalar>& vehicle,
+               const ControllerParameters<Scalar>& gains) = delete;
 
   StepStatus step(const Pose& pose, Command<Scalar>& cmd, PathProjection<Scalar>& projection) noexcept {
     if (stopped_) {

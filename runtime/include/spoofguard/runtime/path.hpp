@@ -192,6 +192,7 @@ class PathTracker {
   static constexpr Scalar kReacquireMargin = Scalar(1);
 
   explicit PathTracker(const PathType& path) noexcept : path_(&path) {}
+  explicit PathTracker(const PathType&& path) = delete;  // it keeps a pointer: no temporary path
 
   /// Sets the re-acquisition distance [m]: > 0, +inf for never. Returns false (unchanged) for NaN
   /// or a value <= 0.
