@@ -323,6 +323,12 @@ class ClosedLoop {
       trace.chi_square_threshold = chi_square_.threshold();
     }
   }
+  // loop_ points at gains_ and *path_ of this object: a copy or move would point at the old one's.
+  ClosedLoop(const ClosedLoop&) = delete;
+  ClosedLoop& operator=(const ClosedLoop&) = delete;
+  ClosedLoop(ClosedLoop&&) = delete;
+  ClosedLoop& operator=(ClosedLoop&&) = delete;
+  ~ClosedLoop() = default;
 
   SimulationResult run() {
     const auto loop_start = Clock::now();
