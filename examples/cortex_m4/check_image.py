@@ -16,12 +16,13 @@
    from the project's own objects (observer, controller, path projection and the glue), the
    library part is what comes from archives (libm, libc, libgcc) and is reported, not counted.
    The state is the ControlLoop object (--state); every other RAM object of the project's own
-   objects is listed. The worst-case stack of one tick: the deepest chain of prologue frames
+   objects is listed (every sized data symbol at a RAM address, weak objects included). The worst-case stack of one tick: the deepest chain of prologue frames
    (push, vpush, sub sp) over the reachable call graph, library functions included.
    Budgets: step code <= --max-step-code, state <= --max-state bytes.
 4. No recursion on the step path: no cycle in the reachable call graph (calls and tail calls, a
    function calling itself included), each cycle named by its functions; --no-recursion-from
-   FUNCTION extends the check to what FUNCTION reaches (the firmware's start and path loading). The runtime keeps to
+   FUNCTION extends this check and the indirect-branch check of 2. to what FUNCTION reaches (the
+   firmware's start and path loading). The runtime keeps to
    bounded loops and no recursion (docs/firmware.md, "Coding rules"), so its worst-case stack is
    the deepest chain of frames.
 
@@ -107,34 +108,32 @@ def map_ranges(map_file):
     return ranges
 
 
-def main():
+# Cortex-M's SRAM region of the memory map: a data symbol here is a RAM object, whatever its nm
+# type (b/d, and v/V for the weak objects of inline variables and template statics).
+RAM_REGION = (0x20000000, 0x40000000)
+
+
+def parse_arguments():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("elf")
     parser.add_argument("--map", required=True, help="the linker map of the image (-Wl,-Map=...)")
     parser.add_argument("--prefix", default="arm-none-eabi-", help="binutils prefix (default arm-none-eabi-)")
     parser.add_argument("--entry", default="spoofguard_tick", help="the tick function (default spoofguard_tick)")
     parser.add_argument("--no-recursion-from", action="append", default=[], metavar="FUNCTION",
-                        help="also refuse a cycle of the call graph reachable from FUNCTION (repeatable)")
+                        help="also refuse a cycle of the call graph, or an indirect branch, reachable from "
+                             "FUNCTION (repeatable)")
     parser.add_argument("--state", default="g_spoofguard_loop",
                         help="substring of the state object's demangled name (default g_spoofguard_loop)")
     parser.add_argument("--max-step-code", type=int, default=4096)
     parser.add_argument("--max-state", type=int, default=512)
     parser.add_argument("--json", help="also write the figures to this file")
-    args = parser.parse_args()
-    for tool in ("nm", "objdump", "c++filt", "size"):
-        if shutil.which(args.prefix + tool) is None:
-            print(f"check_image: {args.prefix}{tool}: not found (scripts/install-deps installs gcc-arm-none-eabi)",
-                  file=sys.stderr)
-            return 2
-    ranges = map_ranges(args.map)
-    starts = [r[0] for r in ranges]
+    return parser.parse_args()
 
-    def input_file(address):
-        i = bisect.bisect_right(starts, address) - 1
-        return ranges[i][2] if i >= 0 and ranges[i][0] <= address < ranges[i][1] else None
 
-    # --- symbols: every defined and undefined name, with sizes and addresses ---
-    symbols = {}  # name -> (type, size, address)
+def read_symbols(args):
+    """name -> (nm type, size, address) of every defined and undefined symbol; the demangled names;
+    the size of the function at each address."""
+    symbols = {}
     for line in run(args.prefix + "nm", "-S", args.elf).splitlines():
         parts = line.split()
         if len(parts) == 4:
@@ -148,15 +147,24 @@ def main():
     for name, (kind, size, address) in symbols.items():
         if kind.lower() in ("t", "w") and address is not None:
             size_at[address] = max(size_at.get(address, 0), size)
+    return symbols, names, size_at
 
+
+def forbidden_symbols(symbols, names):
     failures = []
     for name in sorted(symbols):
         for pattern, what in FORBIDDEN:
             if pattern.search(name):
                 failures.append(f"forbidden symbol ({what}): {names.get(name, name)}")
+    return failures
 
-    # --- the disassembly, by function address ---
-    functions = {}  # address -> {"name", "calls", "lines"}
+
+def read_functions(args):
+    """address -> {"name", "calls", "lines"} from the disassembly. Only a branch to another
+    function's start is a call (or a tail call); a branch into the middle of a function is a local
+    jump. A plain branch to its own start is a loop; a call of its own start (bl) is recursion,
+    kept as a self-edge."""
+    functions = {}
     current = None
     for line in run(args.prefix + "objdump", "-d", "--no-show-raw-insn", args.elf).splitlines():
         header = FUNCTION.match(line)
@@ -173,18 +181,18 @@ def main():
             functions[current]["calls"].add(target)
             if branch.group(2) in ("bl", "blx") and target == current:
                 functions[current]["calls_itself"] = True
-    # Only a branch to another function's start is a call (or a tail call); a branch into the
-    # middle of a function is a local jump. A plain branch to its own start is a loop; a call of
-    # its own start (bl) is recursion, kept as a self-edge.
     for address, function in functions.items():
         function["calls"] = {t for t in function["calls"] if t in functions and t != address}
         if function.get("calls_itself"):
             function["calls"].add(address)
+    return functions
 
-    entry = next((a for a, f in functions.items() if f["name"] == args.entry), None)
-    if entry is None:
-        print(f"check_image: {args.elf}: no function {args.entry} in the image", file=sys.stderr)
-        return 2
+
+def function_named(functions, name):
+    return next((a for a, f in functions.items() if f["name"] == name), None)
+
+
+def reachable_from(functions, entry):
     reachable, todo = set(), [entry]
     while todo:
         address = todo.pop()
@@ -192,14 +200,30 @@ def main():
             continue
         reachable.add(address)
         todo.extend(functions[address]["calls"])
+    return reachable
 
-    own, library = {}, {}
+
+def indirect_branch_failures(functions, addresses, where, names):
+    """A function with an indirect branch (blx/bx rN, ldr/mov pc): what it calls cannot be followed."""
+    failures = []
+    for address in sorted(addresses):
+        name = functions[address]["name"]
+        line = next((line for line in functions[address]["lines"] if INDIRECT.match(line)), None)
+        if line is not None:
+            failures.append(f"indirect branch {where} in {names.get(name, name)}: {line.strip()} "
+                            "(the call graph cannot be followed through it)")
+    return failures
+
+
+def step_path_failures(functions, reachable, size_at, input_file, names):
+    """Splits the step path into the project's functions and the libraries' ({address: size}) and
+    checks each function for double precision and a missing size."""
+    own, library, failures = {}, {}, []
     for address in reachable:
         function = functions[address]
         name = function["name"]
         size = size_at.get(address, 0)
-        origin = input_file(address) or "?"
-        from_archive = ".a(" in origin
+        from_archive = ".a(" in (input_file(address) or "?")
         (library if from_archive else own)[address] = size
         if not from_archive and size == 0:
             failures.append(f"no size for {names.get(name, name)} on the step path (nm has none): cannot budget it")
@@ -207,82 +231,88 @@ def main():
             failures.append(f"double-precision soft-float helper on the step path: {name}")
         if DOUBLE_LIBM.match(name):
             failures.append(f"double-precision libm function on the step path: {name}")
-        for line in function["lines"]:
-            if DOUBLE_INSTRUCTION.search(line):
-                failures.append(f"double-precision instruction on the step path in {names.get(name, name)}: {line.strip()}")
-                break
-        for line in function["lines"]:
-            if INDIRECT.match(line):
-                failures.append(f"indirect branch on the step path in {names.get(name, name)}: {line.strip()} "
-                                "(the call graph cannot be followed through it)")
-                break
+        line = next((line for line in function["lines"] if DOUBLE_INSTRUCTION.search(line)), None)
+        if line is not None:
+            failures.append(f"double-precision instruction on the step path in {names.get(name, name)}: {line.strip()}")
+    return own, library, failures
 
-    # --- recursion: every cycle of the call graph reachable from the entry (and the other
-    # functions named by --no-recursion-from), named ---
-    seen_cycles = set()
+
+def start_failures(functions, args, reachable, names):
+    """Recursion from the entry and from each --no-recursion-from function (every cycle, named),
+    and indirect branches in what only the latter reach. None when a function is missing."""
+    failures, seen_cycles, indirect_checked = [], set(), set(reachable)
     for start in [args.entry] + args.no_recursion_from:
-        address = next((a for a, f in functions.items() if f["name"] == start), None)
+        address = function_named(functions, start)
         if address is None:
             print(f"check_image: {args.elf}: no function {start} in the image", file=sys.stderr)
-            return 2
+            return None
         where = "on the step path" if start == args.entry else f"reachable from {start}"
         for cycle in call_cycles(functions, address, seen_cycles):
             path = " -> ".join(names.get(functions[a]["name"], functions[a]["name"]) for a in cycle + [cycle[0]])
             failures.append(f"recursion {where} (a cycle in the call graph, no stack bound): {path}")
+        if start != args.entry:
+            reached = reachable_from(functions, address) - indirect_checked
+            failures += indirect_branch_failures(functions, reached, where, names)
+            indirect_checked |= reached
+    return failures
 
-    # --- stack: prologue frames, deepest chain of calls ---
-    def frame(lines):
-        total = 0
-        for line in lines[:8]:
-            match = INSTRUCTION.match(line)
-            op, operands = match.group(2), match.group(3)
-            registers = re.search(r"\{([^}]*)\}", operands)
-            if op in ("push", "push.w") or (op.startswith("stmdb") and operands.startswith("sp!")):
-                total += 4 * count_registers(registers.group(1)) if registers else 0
-            elif op == "vpush":
-                total += 8 * count_registers(registers.group(1)) if registers and "d" in registers.group(1) else \
-                    4 * count_registers(registers.group(1)) if registers else 0
-            elif op in ("sub", "sub.w", "subw") and operands.startswith("sp,"):
-                immediate = re.search(r"#(\d+)", operands)
-                total += int(immediate.group(1)) if immediate else 0
-        return total
 
+def frame_bytes(lines):
+    """The stack a function's prologue takes: push, vpush, sub sp."""
+    total = 0
+    for line in lines[:8]:
+        match = INSTRUCTION.match(line)
+        op, operands = match.group(2), match.group(3)
+        registers = re.search(r"\{([^}]*)\}", operands)
+        if op in ("push", "push.w") or (op.startswith("stmdb") and operands.startswith("sp!")):
+            total += 4 * count_registers(registers.group(1)) if registers else 0
+        elif op == "vpush":
+            total += 8 * count_registers(registers.group(1)) if registers and "d" in registers.group(1) else \
+                4 * count_registers(registers.group(1)) if registers else 0
+        elif op in ("sub", "sub.w", "subw") and operands.startswith("sp,"):
+            immediate = re.search(r"#(\d+)", operands)
+            total += int(immediate.group(1)) if immediate else 0
+    return total
+
+
+def deepest_stack(functions, entry):
+    """The deepest chain of prologue frames over the call graph from entry (a cycle, reported as
+    recursion, is cut where it closes)."""
     depth_memo = {}
 
     def deepest(address, trail=()):
         if address in depth_memo:
             return depth_memo[address]
-        if address in trail:  # a cycle: reported above; the stack is then bounded by nothing
+        if address in trail:
             return 0
-        own_frame = frame(functions[address]["lines"])
         below = max((deepest(c, trail + (address,)) for c in functions[address]["calls"]), default=0)
-        depth_memo[address] = own_frame + below
+        depth_memo[address] = frame_bytes(functions[address]["lines"]) + below
         return depth_memo[address]
 
-    stack_bytes = deepest(entry)
+    return deepest(entry)
 
-    # --- RAM objects ---
+
+def ram_objects(symbols, names, input_file, state_pattern):
+    """The state objects (names holding state_pattern) and the other RAM objects of the project's
+    own objects ({name: size}): every sized data symbol placed in the RAM region, by address."""
     state, project_ram = {}, {}
     for name, (kind, size, address) in symbols.items():
-        if kind.lower() not in ("b", "d") or address is None:
+        if kind.lower() in ("t", "w", "a") or address is None or size == 0:
+            continue
+        if not RAM_REGION[0] <= address < RAM_REGION[1]:
             continue
         readable = names.get(name, name)
         origin = input_file(address) or ""
-        if args.state in readable:
+        if state_pattern in readable:
             state[readable] = size
-        elif ".a(" not in origin and origin and size > 0:
+        elif ".a(" not in origin and origin:
             project_ram[readable] = size
-    if not state:
-        failures.append(f"no state object matching {args.state} in the image")
-    step_code = sum(own.values())
-    state_bytes = sum(state.values())
-    if step_code > args.max_step_code:
-        failures.append(f"step code {step_code} B exceeds the budget of {args.max_step_code} B")
-    if state_bytes > args.max_state:
-        failures.append(f"state {state_bytes} B exceeds the budget of {args.max_state} B")
+    return state, project_ram
 
-    # The step code by unit, from the demangled names; what the compiler inlined into the tick
-    # (the control law (15)-(16), the follower, the C API glue) counts as "controller and tick".
+
+def step_code_by_unit(own, functions, names):
+    """The step code by unit, from the demangled names; what the compiler inlined into the tick (the
+    control law (15)-(16), the follower, the C API glue) counts as "controller and tick"."""
     units = {"observer (21)/(22)": 0, "path projection (2)": 0, "attack alarm": 0, "controller and tick": 0}
     for address, size in own.items():
         readable = names.get(functions[address]["name"], functions[address]["name"])
@@ -294,45 +324,100 @@ def main():
             units["attack alarm"] += size
         else:
             units["controller and tick"] += size
+    return units
 
-    section_sizes = {}
+
+def section_sizes_of(args):
+    sizes = {}
     for line in run(args.prefix + "size", "-A", args.elf).splitlines():
         parts = line.split()
         if len(parts) >= 2 and parts[0].startswith(".") and parts[1].isdigit():
-            section_sizes[parts[0]] = int(parts[1])
+            sizes[parts[0]] = int(parts[1])
+    return sizes
+
+
+def report(args, figures, label, input_file):
+    """Prints the figures and, with --json, writes them."""
+    sections = figures["sections"]
+    print(f"image {args.elf}: .isr_vector+.text {sections.get('.isr_vector', 0) + sections.get('.text', 0)} B, "
+          f".data {sections.get('.data', 0)} B, .bss {sections.get('.bss', 0)} B")
+    print(f"step path from {args.entry}: {figures['reachable']} functions, worst-case stack {figures['stack']} B")
+    print(f"  step code (the project's objects: observer + controller + path projection): {figures['step_code']} B "
+          f"(budget {args.max_step_code} B)")
+    for unit, size in figures["units"].items():
+        print(f"    {size:6d}  {unit}")
+    print("  step code by function:")
+    for address, size in sorted(figures["own"].items(), key=lambda item: -item[1]):
+        print(f"    {size:6d}  {label(address)}")
+    print(f"  libraries called from the step (libm, libc, libgcc; not counted): {sum(figures['library'].values())} B")
+    for address, size in sorted(figures["library"].items(), key=lambda item: -item[1]):
+        print(f"    {size:6d}  {label(address)}  [{(input_file(address) or '?').rsplit('/', 1)[-1]}]")
+    print(f"  state: {figures['state_bytes']} B (budget {args.max_state} B)")
+    for name, size in sorted(figures["state"].items()):
+        print(f"    {size:6d}  {name}")
+    print(f"  other RAM of the project's objects: {sum(figures['project_ram'].values())} B")
+    for name, size in sorted(figures["project_ram"].items(), key=lambda item: -item[1]):
+        print(f"    {size:6d}  {name}")
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as out:
+            json.dump({"step_code_bytes": figures["step_code"], "step_code_by_unit": figures["units"],
+                       "step_code_functions": {label(a): s for a, s in figures["own"].items()},
+                       "library_bytes": sum(figures["library"].values()),
+                       "library_functions": {label(a): s for a, s in figures["library"].items()},
+                       "stack_bytes": figures["stack"], "state_bytes": figures["state_bytes"],
+                       "state_objects": figures["state"], "other_ram_objects": figures["project_ram"],
+                       "sections": sections, "failures": figures["failures"]},
+                      out, indent=2)
+
+
+def main():
+    args = parse_arguments()
+    for tool in ("nm", "objdump", "c++filt", "size"):
+        if shutil.which(args.prefix + tool) is None:
+            print(f"check_image: {args.prefix}{tool}: not found (scripts/install-deps installs gcc-arm-none-eabi)",
+                  file=sys.stderr)
+            return 2
+    ranges = map_ranges(args.map)
+    starts = [r[0] for r in ranges]
+
+    def input_file(address):
+        i = bisect.bisect_right(starts, address) - 1
+        return ranges[i][2] if i >= 0 and ranges[i][0] <= address < ranges[i][1] else None
+
+    symbols, names, size_at = read_symbols(args)
+    failures = forbidden_symbols(symbols, names)
+    functions = read_functions(args)
+    entry = function_named(functions, args.entry)
+    if entry is None:
+        print(f"check_image: {args.elf}: no function {args.entry} in the image", file=sys.stderr)
+        return 2
+    reachable = reachable_from(functions, entry)
+    own, library, path_failures = step_path_failures(functions, reachable, size_at, input_file, names)
+    failures += path_failures
+    failures += indirect_branch_failures(functions, reachable, "on the step path", names)
+    recursion = start_failures(functions, args, reachable, names)
+    if recursion is None:
+        return 2
+    failures += recursion
+
+    state, project_ram = ram_objects(symbols, names, input_file, args.state)
+    if not state:
+        failures.append(f"no state object matching {args.state} in the image")
+    step_code, state_bytes = sum(own.values()), sum(state.values())
+    if step_code > args.max_step_code:
+        failures.append(f"step code {step_code} B exceeds the budget of {args.max_step_code} B")
+    if state_bytes > args.max_state:
+        failures.append(f"state {state_bytes} B exceeds the budget of {args.max_state} B")
 
     def label(address):
         name = functions[address]["name"]
         return names.get(name, name)
 
-    print(f"image {args.elf}: .isr_vector+.text {section_sizes.get('.isr_vector', 0) + section_sizes.get('.text', 0)} B, "
-          f".data {section_sizes.get('.data', 0)} B, .bss {section_sizes.get('.bss', 0)} B")
-    print(f"step path from {args.entry}: {len(reachable)} functions, worst-case stack {stack_bytes} B")
-    print(f"  step code (the project's objects: observer + controller + path projection): {step_code} B "
-          f"(budget {args.max_step_code} B)")
-    for unit, size in units.items():
-        print(f"    {size:6d}  {unit}")
-    print("  step code by function:")
-    for address, size in sorted(own.items(), key=lambda item: -item[1]):
-        print(f"    {size:6d}  {label(address)}")
-    print(f"  libraries called from the step (libm, libc, libgcc; not counted): {sum(library.values())} B")
-    for address, size in sorted(library.items(), key=lambda item: -item[1]):
-        print(f"    {size:6d}  {label(address)}  [{(input_file(address) or '?').rsplit('/', 1)[-1]}]")
-    print(f"  state: {state_bytes} B (budget {args.max_state} B)")
-    for name, size in sorted(state.items()):
-        print(f"    {size:6d}  {name}")
-    print(f"  other RAM of the project's objects: {sum(project_ram.values())} B")
-    for name, size in sorted(project_ram.items(), key=lambda item: -item[1]):
-        print(f"    {size:6d}  {name}")
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as out:
-            json.dump({"step_code_bytes": step_code, "step_code_by_unit": units,
-                       "step_code_functions": {label(a): s for a, s in own.items()},
-                       "library_bytes": sum(library.values()),
-                       "library_functions": {label(a): s for a, s in library.items()},
-                       "stack_bytes": stack_bytes, "state_bytes": state_bytes, "state_objects": state,
-                       "other_ram_objects": project_ram, "sections": section_sizes, "failures": failures},
-                      out, indent=2)
+    figures = {"sections": section_sizes_of(args), "reachable": len(reachable), "stack": deepest_stack(functions, entry),
+               "step_code": step_code, "units": step_code_by_unit(own, functions, names), "own": own,
+               "library": library, "state": state, "state_bytes": state_bytes, "project_ram": project_ram,
+               "failures": failures}
+    report(args, figures, label, input_file)
     if failures:
         for failure in failures:
             print(f"FAIL: {failure}")
