@@ -6,7 +6,9 @@
 # runtime_only  add_subdirectory(SOURCE_DIR) with SPOOFGUARD_RUNTIME_ONLY=ON: no solver looked for
 # cortex_m4     examples/cortex_m4 (C99 main on the C API) with arm-none-eabi: links; check_image.py
 #               (symbols, sizes; budgets: state <= 160 B, step code <= 4096 B)
-# cortex_m4_violations  check_image.py fails an image with heap, double math, recursion and a big state
+# cortex_m4_violations  check_image.py fails an image with heap, double math, recursion (through
+#               calls and through tail calls), indirect calls (from the tick and from the start)
+#               and a big state
 # cortex_m4_qemu  the Cortex-M4F image (examples/cortex_m4, qemu_replay.elf) on an emulated STM32F405
 #               (qemu-system-arm -M netduinoplus2), the heading scenario by semihosting: within the
 #               float tolerances of spoofguard-sim's run; instructions per tick by -icount, checked
@@ -128,12 +130,26 @@ case "$step" in
                     "indirect branch on the step path in spoofguard_tick" \
                     "recursion on the step path (a cycle in the call graph, no stack bound): walk_tree -> walk_tree" \
                     "recursion on the step path (a cycle in the call graph, no stack bound): ping -> pong -> ping" \
+                    "recursion on the step path (a cycle in the call graph, no stack bound): countdown_odd -> countdown_even -> countdown_odd" \
                     "recursion reachable from spoofguard_start (a cycle in the call graph, no stack bound): load_waypoints -> load_waypoints" \
+                    "indirect branch reachable from spoofguard_start in run_start_hook" \
                     "state 2048 B exceeds the budget of 512 B"; do
       grep -qF "$expected" "$dir/check.log" || { log "check_image.py did not report: $expected"; exit 1; }
     done
     # The tail-called function is on the step path (the traversal followed b.w).
     grep -qF "finish_in_double" "$dir/check.log" || { log "the tail call was not followed"; exit 1; }
+    # The countdown cycle is made of tail calls only: each branches to the other with b/b.w, no bl,
+    # so the cycle reported above was found through tail calls.
+    for pair in countdown_odd:countdown_even countdown_even:countdown_odd; do
+      caller=${pair%%:*} callee=${pair##*:}
+      body=$(arm-none-eabi-objdump -d --no-show-raw-insn "$dir/violations.elf" |
+             sed -n "/^[0-9a-f]* <$caller>:\$/,/^\$/p")
+      grep -qE "\s(b|b\.w|b\.n)\s+[0-9a-f]+ <$callee>" <<<"$body" ||
+        { log "$caller does not tail-call $callee (no b/b.w to it): the tail-call cycle tests nothing"; exit 1; }
+      if grep -qE "\sbl\s+[0-9a-f]+ <$callee>" <<<"$body"; then
+        log "$caller calls $callee with bl: not a tail call"; exit 1
+      fi
+    done
     log "every violation reported"
     ;;
   cortex_m4_qemu)

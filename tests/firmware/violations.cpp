@@ -1,8 +1,8 @@
 // An image that breaks every rule check_image.py enforces (tests/firmware/firmware_test.sh,
 // cortex_m4_violations): heap allocation and operator new/delete; on the step path double-precision
 // arithmetic in a callee reached by a tail call, a double-precision libm call, an indirect
-// call, a function that calls itself and two that call each other; off the step path, from the
-// start, another function that calls itself; a 2 KiB state object; and, in violations_eh.cpp, exceptions and RTTI. check_image.py must
+// call, a function that calls itself, two that call each other and two that tail-call each other;
+// off the step path, from the start, another function that calls itself and an indirect call; a 2 KiB state object; and, in violations_eh.cpp, exceptions and RTTI. check_image.py must
 // fail it and name each violation.
 #include <cmath>
 #include <cstdlib>
@@ -54,6 +54,18 @@ __attribute__((noinline)) void pong(int depth) {
   }
 }
 
+// A cycle through tail calls: each calls the other last, and -Os turns those calls into b.w (the
+// firmware test checks the disassembly for it), so the cycle has no bl in it.
+__attribute__((noinline, noclone)) void countdown_even(int n);
+__attribute__((noinline, noclone)) void countdown_odd(int n) {
+  g_output = g_output + 5.0f;
+  if (n > 0) countdown_even(n - 1);
+}
+__attribute__((noinline, noclone)) void countdown_even(int n) {
+  g_output = g_output * 0.5f;
+  if (n > 0) countdown_odd(n - 1);
+}
+
 __attribute__((noinline)) void spoofguard_tick(void) {
   g_scratch = new double[4];  // operator new[] (and malloc underneath)
   firmware::g_spoofguard_loop[0] = 1.0;
@@ -62,19 +74,28 @@ __attribute__((noinline)) void spoofguard_tick(void) {
   std::free(g_block);
   walk_tree(static_cast<int>(g_input));
   ping(static_cast<int>(g_input));
+  countdown_odd(static_cast<int>(g_input));
   g_hook();            // an indirect call: blx rN
   finish_in_double();  // a tail call: b.w
 }
 
 // Off the step path, reached from the start (check_image.py --no-recursion-from spoofguard_start):
-// a recursion of its own.
+// a recursion of its own, and an indirect call that only the start reaches.
 __attribute__((noinline)) void load_waypoints(int count) {
   if (count > 0) {
     load_waypoints(count - 1);
     g_output = g_output + 4.0f;
   }
 }
-__attribute__((noinline)) void spoofguard_start(void) { load_waypoints(static_cast<int>(g_input)); }
+void (*volatile g_start_hook)(void) = hook;
+__attribute__((noinline)) void run_start_hook(void) {
+  g_start_hook();
+  g_output = g_output + 6.0f;
+}
+__attribute__((noinline)) void spoofguard_start(void) {
+  load_waypoints(static_cast<int>(g_input));
+  run_start_hook();
+}
 
 int main(void) {
   spoofguard_start();
