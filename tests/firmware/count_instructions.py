@@ -16,12 +16,16 @@ and "FPU instruction set" tables), and given as a range:
   lower: a taken branch, call or return costs 1 + P with pipeline refill P = 1; loads, stores 1 or
          2 as listed; no flash wait state (code in the ART cache or in RAM);
   upper: P = 3, loads and stores 2 (none pipelined), an integer divide 12, and 5 flash wait states
-         (the STM32F4 at 168 MHz) added to every taken branch and to every load (the gains are
-         read from flash through a pointer, so any load may be a flash load), as if the ART
-         accelerator missed on each.
-The worst tick's cycles are estimated as the most instructions of any tick of the -icount run (all
-of TICKS.csv) times the largest upper cycles per instruction of the traced ticks, and set against
-the cycle budgets of a --clock-hz core (default 168 MHz) at 100 Hz and 1 kHz.
+         (the STM32F4 at 168 MHz) added to every taken branch, to every load (the gains are read
+         from flash through a pointer, so any load may be a flash load) and to every sequential
+         fetch of a new 128-bit flash line (an instruction reached without a taken branch whose
+         bytes start a line, or cross into one, the previous instruction did not touch): the
+         flash with no ART accelerator, prefetch or cache at all.
+The upper figure is a per-tick estimate of the traced ticks only. The worst tick of the whole run
+is estimated, not bounded: the most instructions of any tick of the -icount run (all of TICKS.csv)
+times the largest upper cycles per instruction of the traced ticks (an untraced tick could have a
+higher ratio, e.g. one taking sinf's large-argument reduction), and set against the cycle budgets
+of a --clock-hz core (default 168 MHz) at 100 Hz and 1 kHz.
 Exit 0 when the two instruction counts agree and the worst tick fits the 1 kHz budget, 1 when not,
 2 on unreadable input.
 """
@@ -158,16 +162,32 @@ def trace_addresses(trace):
         fail(f"{trace}: {error.strerror}")
 
 
+FLASH_LINE_BYTES = 16  # the STM32F4 flash reads 128 bits at a time
+
+
+def fetch_stall(previous, previous_size, address, size, taken):
+    """Wait states (upper estimate) of fetching the instruction at address, size bytes, after the
+    one at previous: one flash access per 128-bit line it touches that the previous instruction
+    did not (sequential), or beyond its first line (after a taken branch, whose refill already
+    pays for the first line)."""
+    first, last = address // FLASH_LINE_BYTES, (address + size - 1) // FLASH_LINE_BYTES
+    if taken:
+        return (last - first) * FLASH_WAIT_STATES
+    previous_last = (previous + previous_size - 1) // FLASH_LINE_BYTES
+    return max(0, last - max(first - 1, previous_last)) * FLASH_WAIT_STATES
+
+
 def ticks_from_trace(instructions, read, addresses):
     """[(instructions, lower cycles, upper cycles)] of each window between two SysTick reads, from
     the executed addresses in order; an instruction's branch was taken when the next address is
-    not the one after it."""
+    not the one after it. The upper figure includes the flash line fetch of the next instruction."""
     ticks, window, previous, inside = [], None, None, False
     for address in addresses:
         if previous is not None and window is not None:
             mnemonic, operands, size = instructions.get(previous, ("?", "", 2))
             taken = address != previous + size
             low, high = cycles(mnemonic, operands, taken)
+            high += fetch_stall(previous, size, address, instructions.get(address, ("?", "", 2))[2], taken)
             window[0] += 1
             window[1] += low
             window[2] += high
@@ -216,7 +236,8 @@ def main():
     after_first = max(timed[1:], default=0)
     print(f"  the -icount run: {len(timed)} ticks, instructions per tick mean {mean:.0f}, most {worst} "
           f"(tick {timed.index(worst)}); after the first tick at most {after_first}")
-    print(f"  worst tick estimated at most {worst_cycles:.0f} cycles = {worst_cycles / args.clock_hz * 1e6:.0f} us at "
+    print(f"  worst tick estimated at {worst_cycles:.0f} cycles (its instructions x the largest traced upper "
+          f"cycles per instruction, not a bound) = {worst_cycles / args.clock_hz * 1e6:.0f} us at "
           f"{args.clock_hz / 1e6:.0f} MHz: " + ", ".join(
               f"{100 * worst_cycles / budget:.2f} % of the {rate} Hz budget ({budget:.0f} cycles)"
               for rate, budget in budgets.items()))

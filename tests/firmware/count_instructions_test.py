@@ -40,6 +40,27 @@ class Tick(unittest.TestCase):
         # upper: ldr 2+5 wait states, bx 1+3+5, adds 1, bne taken 1+3+5, adds 1, bne 1, bl 1+3+5
         self.assertEqual(upper, 7 + 9 + 1 + 9 + 1 + 1 + 9)
 
+    def test_a_sequential_fetch_of_a_new_flash_line_pays_the_wait_states(self):
+        # 128-bit (16-byte) lines, 5 wait states: 0x10e -> 0x110 enters line 0x11 (5); within a
+        # line nothing; a 4-byte instruction at 0x11e crosses into line 0x12 (5), and the one after
+        # it, at 0x122, is in the line already fetched (0); after a taken branch the refill pays
+        # the target's first line, and only a second line it crosses into costs (5).
+        self.assertEqual(ci.fetch_stall(0x10e, 2, 0x110, 2, False), 5)
+        self.assertEqual(ci.fetch_stall(0x110, 2, 0x112, 2, False), 0)
+        self.assertEqual(ci.fetch_stall(0x11c, 2, 0x11e, 4, False), 5)
+        self.assertEqual(ci.fetch_stall(0x11e, 4, 0x122, 2, False), 0)
+        self.assertEqual(ci.fetch_stall(0x200, 2, 0x140, 2, True), 0)
+        self.assertEqual(ci.fetch_stall(0x200, 2, 0x14e, 4, True), 5)
+
+    def test_a_straight_run_across_two_lines_in_a_tick(self):
+        # read at 0x10c, then 2-byte adds at 0x10e, 0x110 (a new line: 5 more), 0x112, and a bl
+        # back to the read: upper = ldr 2+5, adds 1, adds 1 + 5, adds 1, bl 1+3+5 = 24.
+        instructions = {0x10c: ("ldr", "r0, [r3, #24]", 2), 0x10e: ("adds", "r0, #1", 2),
+                        0x110: ("adds", "r0, #1", 2), 0x112: ("adds", "r0, #1", 2),
+                        0x114: ("bl", "10c <read>", 4)}
+        ticks = ci.ticks_from_trace(instructions, 0x10c, [0x10c, 0x10e, 0x110, 0x112, 0x114, 0x10c])
+        self.assertEqual(ticks, [(5, 1 + 1 + 1 + 1 + 2, 7 + 1 + 6 + 1 + 9)])
+
     def test_register_lists_and_long_operations(self):
         self.assertEqual(ci.cycles("push", "{r4, r5, r6, lr}", False), (5, 5))
         self.assertEqual(ci.cycles("pop", "{r4, r5, r6, pc}", True), (1 + 4 + 1, 1 + 4 + 3 + 2 * 5))
