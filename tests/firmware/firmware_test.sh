@@ -22,6 +22,12 @@ step=$1 build=$2 source=$3 work=$4
 prefix="$work/prefix"
 mkdir -p "$work"
 log() { printf 'firmware_test %s: %s\n' "$step" "$*"; }
+# "closed" or "open", as the scenario's path file says ([path] file = "...", relative to the scenario).
+path_closedness() {  # SCENARIO
+  local path_file
+  path_file="$(dirname "$1")/$(sed -n 's/^file *= *"\(.*\)".*/\1/p' "$1" | head -1)"
+  if grep -q '^closed *= *true' "$path_file"; then echo closed; else echo open; fi
+}
 configure_and_build() {  # DIR SOURCE [cmake args...]
   local dir=$1 src=$2
   shift 2
@@ -36,6 +42,15 @@ configure_and_build() {  # DIR SOURCE [cmake args...]
 # the double run (the along-track position is not fed back), the rmse over the run is tight.
 float_tolerances=(--estimate-error 5e-3 --heading-error 5e-4 --theta 5e-3 --path-error 0.5 --path-rmse 0.02
                   --alarm-steps 5)
+# The Cortex-M4F image under qemu-system-arm: tighter on what the observer computes, from float
+# rounding alone. Independent roundings of at most ulp(X) per step of a quantity of magnitude X add
+# up like a random walk, to about sqrt(N) ulp(X) over N = 3,601 steps (the observer's damping only
+# shrinks that); the tolerances are 4 times it: the positions (|x| < 64 m, ulp 3.8e-6 m)
+# 4 x 60 x 3.8e-6 = 9.2e-4 -> 1e-3 m for the estimate and theta, the heading (|phi| <= pi, ulp
+# 2.4e-7) 4 x 60 x 2.4e-7 = 5.7e-5 -> 6e-5 rad. The path error is as loose as the user-mode
+# replay's (the corner shift).
+qemu_float_tolerances=(--estimate-error 1e-3 --heading-error 6e-5 --theta 1e-3 --path-error 0.5 --path-rmse 0.02
+                       --alarm-steps 5)
 # The host double replay runs spoofguard-sim's arithmetic: bit for bit. On ARM the double run
 # differs only where glibc's armhf libm rounds sin/cos/tan differently in the last bit.
 host_double_tolerances=(--estimate-error 0 --heading-error 0 --theta 0 --path-error 0 --path-rmse 0
@@ -165,14 +180,15 @@ case "$step" in
     # 2^5 ns of virtual time, so SysTick counts 168e6 * 32 / 1e9 = 5.376 per instruction.
     emulate=(timeout 300 qemu-system-arm -M netduinoplus2 -nographic -monitor none -serial none
              -semihosting-config enable=on,target=native -kernel "$dir/qemu_replay.elf")
-    python3 "$host" pack "$dir/sim/trajectory.csv" "$dir/sim/path.csv" closed "$dir/replay.in"
+    closed=$(path_closedness "$scenario")
+    python3 "$host" pack "$dir/sim/trajectory.csv" "$dir/sim/path.csv" "$closed" "$dir/replay.in"
     (cd "$dir" && "${emulate[@]}" -icount shift=5,align=off,sleep=off)
     python3 "$host" unpack "$dir/replay.in" "$dir/replay.out" "$dir/replay.csv" --counts-per-instruction 5.376 \
       --ticks "$dir/ticks.csv"
     python3 "$source/tests/firmware/compare_replay.py" "$dir/sim/trajectory.csv" "$dir/replay.csv" \
-      "${float_tolerances[@]}" --label "Cortex-M4F image (qemu-system-arm netduinoplus2)"
+      "${qemu_float_tolerances[@]}" --label "Cortex-M4F image (qemu-system-arm netduinoplus2)"
     # The second route to the instruction counts: a trace of every instruction of the first 40 ticks.
-    python3 "$host" pack "$dir/sim/trajectory.csv" "$dir/sim/path.csv" closed "$dir/replay.in" --rows 40 --no-truth
+    python3 "$host" pack "$dir/sim/trajectory.csv" "$dir/sim/path.csv" "$closed" "$dir/replay.in" --rows 40 --no-truth
     (cd "$dir" && "${emulate[@]}" -singlestep -d exec,nochain -D "$dir/trace.log")
     python3 "$source/tests/firmware/count_instructions.py" "$dir/qemu_replay.elf" "$dir/trace.log" \
       --icount-ticks "$dir/ticks.csv" --json "$work/cortex_m4_cycles.json"
@@ -190,9 +206,7 @@ case "$step" in
       gains_args=(-DREPLAY_MODEL="$model" -DREPLAY_GAINS=)
       name=car_like_heading
     fi
-    # Open or closed as the scenario's path file says ([path] file = "...", relative to the scenario).
-    path_file="$(dirname "$scenario")/$(sed -n 's/^file *= *"\(.*\)".*/\1/p' "$scenario" | head -1)"
-    if grep -q '^closed *= *true' "$path_file"; then closed=closed; else closed=open; fi
+    closed=$(path_closedness "$scenario")
     run="$work/$step.sim"
     toolchain="$source/examples/scenario_replay/arm-linux-gnueabihf.cmake"
     configure_and_build "$work/$step.arm_float" "$source/examples/scenario_replay" "${gains_args[@]}" \
