@@ -1,9 +1,13 @@
 # clang-tidy over the runtime (tests/runtime/static_analysis/run.sh; docs/firmware.md, "Static
 # analysis"): bugprone, cert, performance and cppcoreguidelines, every finding an error. The
 # cppcoreguidelines checks left out, and why:
-#   pro-bounds-constant-array-index  every index of the runtime runs over a compile-time size
-#       (for i < N on std::array<Scalar, N>); the remedy it asks for, gsl::at, is a checked access
-#       from the GSL, which the runtime does not depend on and which would add a branch per access.
+#   pro-bounds-constant-array-index  the runtime's indices are not all constants, but each is
+#       bounded before the access: loops over vectors and matrices run to their compile-time size
+#       (for i < N on std::array<Scalar, N>); Path::push_back writes segments_[size_] only when
+#       size_ < Capacity, the tracker reads segment(i) only for i below segment_count(); the C
+#       API's accesses run below a count it has checked against the gains' or the path's sizes.
+#       The remedy the check asks for, gsl::at, is a checked access from the GSL, which the runtime
+#       does not depend on and which would add a branch per access.
 #   avoid-c-arrays  runtime::Gains and the path's segment storage are aggregates of built-in arrays
 #       on purpose: the generated gain header is a brace-initialized constexpr literal of them.
 #   avoid-magic-numbers  (an alias of readability-magic-numbers) the literals it flags are the
