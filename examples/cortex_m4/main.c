@@ -7,7 +7,10 @@
 
 #include "spoofguard/runtime/c_api.h"
 
-#define CORE_CLOCK_HZ 168000000.0f /* STM32F4 at full speed */
+/* STM32F4 at full speed. startup.c does not set the clock up (no PLL, flash wait states or ART
+   accelerator): a board's clock code must bring the core to this frequency before main, or the
+   SysTick below fires every 10.5 dt at the 16 MHz reset clock (docs/firmware.md). */
+#define CORE_CLOCK_HZ 168000000.0f
 #define OUTPUTS 3                  /* the heading model measures x, y and the heading */
 
 /* A 60 m x 30 m rectangular track with cut corners, counter-clockwise [m]. */
