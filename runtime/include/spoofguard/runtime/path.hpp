@@ -181,8 +181,9 @@ class PathTracker {
   static constexpr std::size_t kWindowAhead = 8;
   static constexpr std::size_t kMaxDescent = 32;
   /// [m]: farther than this from the tracked segment, the tracker looks for a nearer one. Well
-  /// above the cross-track errors of normal tracking, well below the spacing of a path's separate
-  /// parts it should not confuse.
+  /// above the cross-track errors of normal tracking. Nothing checks a path's geometry against
+  /// it: two parts of a path closer than twice this distance can both be within it, and the
+  /// nearer is taken; beyond it, kReacquireMargin keeps noise from trading them.
   static constexpr Scalar kDefaultReacquireDistance = Scalar(5);
   /// [m]: the hysteresis of re-acquisition. A nearest segment that is itself farther than
   /// reacquire_distance() is taken only when it is at least this much nearer than the tracked one,
