@@ -120,6 +120,10 @@ case "$step" in
     python3 "$source/examples/cortex_m4/check_image.py" "$dir/firmware.elf" --map "$dir/firmware.map" \
       --max-state 160 --max-step-code 4096 --no-recursion-from spoofguard_start --no-recursion-from spoofguard_set_path \
       --json "$work/cortex_m4_sizes.json"
+    # A default Path is all zero bytes, so the C API's static path is in .bss: its initial image
+    # would otherwise take 460 B of flash (.data).
+    arm-none-eabi-objdump -t "$dir/firmware.elf" | grep -E 'CApiLoop.*5path_E$' | grep -qF ' .bss' ||
+      { log "the C API's path is not in .bss:"; arm-none-eabi-objdump -t "$dir/firmware.elf" | grep 'path_E'; exit 1; }
     ;;
   cortex_m4_violations)
     # An image that breaks every rule: check_image.py must fail it and name each violation.
