@@ -6,7 +6,9 @@
 # runtime_only  add_subdirectory(SOURCE_DIR) with SPOOFGUARD_RUNTIME_ONLY=ON: no solver looked for
 # cortex_m4     examples/cortex_m4 (C99 main on the C API) with arm-none-eabi: links; check_image.py
 #               (symbols, sizes; budgets: state <= 160 B, step code <= 4096 B)
-# cortex_m4_violations  check_image.py fails an image with heap, double math, recursion and a big state
+# cortex_m4_violations  check_image.py fails an image with heap, double math, recursion (through
+#               calls and through tail calls), indirect calls (from the tick and from the start)
+#               and a big state
 # cortex_m4_qemu  the Cortex-M4F image (examples/cortex_m4, qemu_replay.elf) on an emulated STM32F405
 #               (qemu-system-arm -M netduinoplus2), the heading scenario by semihosting: within the
 #               float tolerances of spoofguard-sim's run; instructions per tick by -icount, checked
@@ -20,6 +22,12 @@ step=$1 build=$2 source=$3 work=$4
 prefix="$work/prefix"
 mkdir -p "$work"
 log() { printf 'firmware_test %s: %s\n' "$step" "$*"; }
+# "closed" or "open", as the scenario's path file says ([path] file = "...", relative to the scenario).
+path_closedness() {  # SCENARIO
+  local path_file
+  path_file="$(dirname "$1")/$(sed -n 's/^file *= *"\(.*\)".*/\1/p' "$1" | head -1)"
+  if grep -q '^closed *= *true' "$path_file"; then echo closed; else echo open; fi
+}
 configure_and_build() {  # DIR SOURCE [cmake args...]
   local dir=$1 src=$2
   shift 2
@@ -34,6 +42,15 @@ configure_and_build() {  # DIR SOURCE [cmake args...]
 # the double run (the along-track position is not fed back), the rmse over the run is tight.
 float_tolerances=(--estimate-error 5e-3 --heading-error 5e-4 --theta 5e-3 --path-error 0.5 --path-rmse 0.02
                   --alarm-steps 5)
+# The Cortex-M4F image under qemu-system-arm: tighter on what the observer computes, from float
+# rounding alone. Independent roundings of at most ulp(X) per step of a quantity of magnitude X add
+# up like a random walk, to about sqrt(N) ulp(X) over N = 3,601 steps (the observer's damping only
+# shrinks that); the tolerances are 4 times it: the positions (|x| < 64 m, ulp 3.8e-6 m)
+# 4 x 60 x 3.8e-6 = 9.2e-4 -> 1e-3 m for the estimate and theta, the heading (|phi| <= pi, ulp
+# 2.4e-7) 4 x 60 x 2.4e-7 = 5.7e-5 -> 6e-5 rad. The path error is as loose as the user-mode
+# replay's (the corner shift).
+qemu_float_tolerances=(--estimate-error 1e-3 --heading-error 6e-5 --theta 1e-3 --path-error 0.5 --path-rmse 0.02
+                       --alarm-steps 5)
 # The host double replay runs spoofguard-sim's arithmetic: bit for bit. On ARM the double run
 # differs only where glibc's armhf libm rounds sin/cos/tan differently in the last bit.
 host_double_tolerances=(--estimate-error 0 --heading-error 0 --theta 0 --path-error 0 --path-rmse 0
@@ -103,6 +120,10 @@ case "$step" in
     python3 "$source/examples/cortex_m4/check_image.py" "$dir/firmware.elf" --map "$dir/firmware.map" \
       --max-state 160 --max-step-code 4096 --no-recursion-from spoofguard_start --no-recursion-from spoofguard_set_path \
       --json "$work/cortex_m4_sizes.json"
+    # A default Path is all zero bytes, so the C API's static path is in .bss: its initial image
+    # would otherwise take 460 B of flash (.data).
+    arm-none-eabi-objdump -t "$dir/firmware.elf" | grep -E 'CApiLoop.*5path_E$' | grep -qF ' .bss' ||
+      { log "the C API's path is not in .bss:"; arm-none-eabi-objdump -t "$dir/firmware.elf" | grep 'path_E'; exit 1; }
     ;;
   cortex_m4_violations)
     # An image that breaks every rule: check_image.py must fail it and name each violation.
@@ -128,12 +149,26 @@ case "$step" in
                     "indirect branch on the step path in spoofguard_tick" \
                     "recursion on the step path (a cycle in the call graph, no stack bound): walk_tree -> walk_tree" \
                     "recursion on the step path (a cycle in the call graph, no stack bound): ping -> pong -> ping" \
+                    "recursion on the step path (a cycle in the call graph, no stack bound): countdown_odd -> countdown_even -> countdown_odd" \
                     "recursion reachable from spoofguard_start (a cycle in the call graph, no stack bound): load_waypoints -> load_waypoints" \
+                    "indirect branch reachable from spoofguard_start in run_start_hook" \
                     "state 2048 B exceeds the budget of 512 B"; do
       grep -qF "$expected" "$dir/check.log" || { log "check_image.py did not report: $expected"; exit 1; }
     done
     # The tail-called function is on the step path (the traversal followed b.w).
     grep -qF "finish_in_double" "$dir/check.log" || { log "the tail call was not followed"; exit 1; }
+    # The countdown cycle is made of tail calls only: each branches to the other with b/b.w, no bl,
+    # so the cycle reported above was found through tail calls.
+    for pair in countdown_odd:countdown_even countdown_even:countdown_odd; do
+      caller=${pair%%:*} callee=${pair##*:}
+      body=$(arm-none-eabi-objdump -d --no-show-raw-insn "$dir/violations.elf" |
+             sed -n "/^[0-9a-f]* <$caller>:\$/,/^\$/p")
+      grep -qE "\s(b|b\.w|b\.n)\s+[0-9a-f]+ <$callee>" <<<"$body" ||
+        { log "$caller does not tail-call $callee (no b/b.w to it): the tail-call cycle tests nothing"; exit 1; }
+      if grep -qE "\sbl\s+[0-9a-f]+ <$callee>" <<<"$body"; then
+        log "$caller calls $callee with bl: not a tail call"; exit 1
+      fi
+    done
     log "every violation reported"
     ;;
   cortex_m4_qemu)
@@ -149,14 +184,15 @@ case "$step" in
     # 2^5 ns of virtual time, so SysTick counts 168e6 * 32 / 1e9 = 5.376 per instruction.
     emulate=(timeout 300 qemu-system-arm -M netduinoplus2 -nographic -monitor none -serial none
              -semihosting-config enable=on,target=native -kernel "$dir/qemu_replay.elf")
-    python3 "$host" pack "$dir/sim/trajectory.csv" "$dir/sim/path.csv" closed "$dir/replay.in"
+    closed=$(path_closedness "$scenario")
+    python3 "$host" pack "$dir/sim/trajectory.csv" "$dir/sim/path.csv" "$closed" "$dir/replay.in"
     (cd "$dir" && "${emulate[@]}" -icount shift=5,align=off,sleep=off)
     python3 "$host" unpack "$dir/replay.in" "$dir/replay.out" "$dir/replay.csv" --counts-per-instruction 5.376 \
       --ticks "$dir/ticks.csv"
     python3 "$source/tests/firmware/compare_replay.py" "$dir/sim/trajectory.csv" "$dir/replay.csv" \
-      "${float_tolerances[@]}" --label "Cortex-M4F image (qemu-system-arm netduinoplus2)"
+      "${qemu_float_tolerances[@]}" --label "Cortex-M4F image (qemu-system-arm netduinoplus2)"
     # The second route to the instruction counts: a trace of every instruction of the first 40 ticks.
-    python3 "$host" pack "$dir/sim/trajectory.csv" "$dir/sim/path.csv" closed "$dir/replay.in" --rows 40 --no-truth
+    python3 "$host" pack "$dir/sim/trajectory.csv" "$dir/sim/path.csv" "$closed" "$dir/replay.in" --rows 40 --no-truth
     (cd "$dir" && "${emulate[@]}" -singlestep -d exec,nochain -D "$dir/trace.log")
     python3 "$source/tests/firmware/count_instructions.py" "$dir/qemu_replay.elf" "$dir/trace.log" \
       --icount-ticks "$dir/ticks.csv" --json "$work/cortex_m4_cycles.json"
@@ -174,9 +210,7 @@ case "$step" in
       gains_args=(-DREPLAY_MODEL="$model" -DREPLAY_GAINS=)
       name=car_like_heading
     fi
-    # Open or closed as the scenario's path file says ([path] file = "...", relative to the scenario).
-    path_file="$(dirname "$scenario")/$(sed -n 's/^file *= *"\(.*\)".*/\1/p' "$scenario" | head -1)"
-    if grep -q '^closed *= *true' "$path_file"; then closed=closed; else closed=open; fi
+    closed=$(path_closedness "$scenario")
     run="$work/$step.sim"
     toolchain="$source/examples/scenario_replay/arm-linux-gnueabihf.cmake"
     configure_and_build "$work/$step.arm_float" "$source/examples/scenario_replay" "${gains_args[@]}" \
