@@ -1,5 +1,5 @@
 # verify: the checks only: (27) and its certificate, Assumption 3, detectability, alpha (32),
-# the simulation evidence on runtime::Observer, identifiability.
+# the simulation evidence on runtime::Observer, identifiability, realizable (Theorem R).
 spoofguard_add_area(verify
   SOURCES
   src/lmi.cpp
@@ -14,6 +14,7 @@ spoofguard_add_area(verify
   src/identifiability.cpp
   src/realizable_quotient.cpp
   src/realizable_problem.cpp
+  src/realizable_rounding.cpp
   src/realizable.cpp
   src/barrier_sdp.cpp
   src/sdpa_writer.cpp

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "barrier_sdp.hpp"
+#include "realizable_rounding.hpp"
 #include "spoofguard/common/number_text.hpp"
 #include "spoofguard/verify/detectability.hpp"
 #include "spoofguard/verify/identifiability.hpp"
@@ -124,28 +125,34 @@ std::vector<MatrixXd> lyapunov_blocks(const RealizableProblem& problem, const Ma
   return blocks;
 }
 
-// What the quotient's computed basis adds to the error of each block: U is orthonormal and
-// orthogonal to N, and J N = N, only to rounding; their residuals, times the size of the terms.
-double basis_error(const models::Model& model, const RealizableProblem& problem, const MatrixXd& M,
-                   const MatrixXd& Gamma, const MatrixXd& P, int vertex_count) {
-  const MatrixXd& U = problem.neutral.complement;
-  const MatrixXd& N = problem.neutral.basis;
-  const Eigen::Index d = U.cols();
-  double residual = (U.transpose() * U - MatrixXd::Identity(d, d)).norm();
-  if (N.cols() > 0) residual += (U.transpose() * N).norm();
-  double j_norm = 0;
-  std::vector<MatrixXd> linearizations;
-  if (model.kind == models::ModelKind::kCarLike) {
-    linearizations = heading_linearization_vertices(model, vertex_count);
-  } else {
-    linearizations.push_back(MatrixXd::Zero(model.n(), model.n()));
+// What the quotient's computed basis and J's own formation add to each block (docs/math.md 10.7):
+// with delta_i >= ||J_q,i - exact||, ||G^T P G - exact|| <= (2 ||G|| + delta) delta ||P|| for
+// G = J_q (polytope) or G = [J_q B] (S-procedure, plus the terms of U_z and the cross term).
+std::vector<double> quotient_error(const RealizableProblem& problem, const detail::QuotientRounding& rounding,
+                                   const MatrixXd& P, double e1, double e2) {
+  const double p_norm = P.norm(), eps = rounding.basis_distance;
+  std::vector<double> out;
+  if (problem.route == RealizableRoute::kSProcedure) {
+    const double delta = rounding.vertex_error.front() + eps;  // B = U_x^T is exact in U
+    const double g = rounding.vertex_norm.front() + problem.input_map.norm();
+    const MatrixXd& U = problem.neutral.complement;
+    const double u_z = U.topRows(U.rows() - problem.attack_count).norm();
+    const LmiConstants& c = problem.constants;
+    const double cross = std::abs(c.eta * e2 - e1) / 2.0;
+    out.push_back((2.0 * g + delta) * delta * p_norm + (e1 * std::abs(c.rho) + e2 * c.beta) * (2.0 * u_z + eps) * eps +
+                  2.0 * cross * eps);
+    return out;
   }
-  for (const MatrixXd& D : linearizations) {
-    const MatrixXd J = joint_error_matrix(model, M, Gamma, D);
-    if (N.cols() > 0) residual = std::max(residual, residual + (J * N - N).norm());
-    j_norm = std::max(j_norm, J.norm());
+  for (std::size_t i = 0; i < rounding.vertex_error.size(); ++i) {
+    const double delta = rounding.vertex_error[i];
+    out.push_back((2.0 * rounding.vertex_norm[i] + delta) * delta * p_norm);
   }
-  return 4.0 * residual * (1.0 + j_norm) * (1.0 + j_norm) * P.norm();
+  return out;
+}
+
+std::vector<MatrixXd> vertex_linearizations(const models::Model& model, int vertex_count) {
+  if (model.kind == models::ModelKind::kCarLike) return heading_linearization_vertices(model, vertex_count);
+  return {MatrixXd::Zero(model.n(), model.n())};
 }
 
 VectorXd starting_point(const RealizableProblem& problem, const SdpaProblem& sdp) {
@@ -184,6 +191,17 @@ RealizableCheck check_realizable(const models::Model& model, const MatrixXd& cor
   for (const MatrixXd& J : problem.vertices) {
     const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
     check.vertex_spectral_radius = std::max(check.vertex_spectral_radius, lambda.cwiseAbs().maxCoeff());
+  }
+  if (!problem.neutral.trouble.empty()) {
+    check.reason = problem.neutral.trouble;
+    return check;
+  }
+  const detail::QuotientRounding rounding =
+      detail::quotient_rounding(model, problem, correction_gain, attack_gain, vertex_linearizations(model, vertex_count));
+  if (!rounding.trouble.empty() || !std::isfinite(rounding.basis_distance)) {
+    check.reason = rounding.trouble.empty() ? "the basis of N's complement cannot be bounded against the exact one"
+                                            : rounding.trouble;
+    return check;
   }
   check.quotient_spectral_radius = find_witness(model, problem, correction_gain, attack_gain, check);
   if (!check.witnesses.empty()) {
@@ -227,14 +245,14 @@ RealizableCheck check_realizable(const models::Model& model, const MatrixXd& cor
     return check;
   }
   const double shift = kShiftFraction * -largest;
-  const double basis = basis_error(model, problem, correction_gain, attack_gain, P, vertex_count);
+  const std::vector<double> basis = quotient_error(problem, rounding, P, check.epsilon1, check.epsilon2);
   bool certified = true;
   for (std::size_t i = 0; i < blocks.size(); ++i) {
     // Symmetrized (J^T P J is symmetric only to rounding): one more rounding, counted in n_terms.
     const MatrixXd S = 0.5 * (blocks[i] + blocks[i].transpose());
     const MatrixXd shifted = S + shift * MatrixXd::Identity(S.rows(), S.cols());
     const double n_terms = 2.0 * static_cast<double>(blocks[i].rows()) + 7.0;
-    const double formation = gamma(n_terms) * (absolute[i].norm() + shift * std::sqrt(static_cast<double>(blocks[i].rows()))) + basis;
+    const double formation = gamma(n_terms) * (absolute[i].norm() + shift * std::sqrt(static_cast<double>(blocks[i].rows()))) + basis[i];
     check.certificates.push_back(certify_negative_definite(shifted, formation));
     certified = certified && check.certificates.back().definiteness == Definiteness::kCertified;
   }

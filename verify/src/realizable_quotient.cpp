@@ -17,10 +17,16 @@ namespace {
 using Eigen::MatrixXd;
 
 constexpr double kPi = 3.14159265358979323846;
-// N is structural: its equations have the model's entries (0, 1, A's). A singular value below
-// this, relative to the largest, is taken as zero.
-constexpr double kNullTolerance = 1e-10;
-
+constexpr double kUnitRoundoff = 0x1p-53;
+// R's singular values relative to the largest, after each block row of R is scaled to norm 1 (so
+// neither the size of the sensor entries nor of A - I decides the rank): at most this is zero ...
+constexpr double kZeroRelative = 1e-14;
+// ... at least this is not; in between N's dimension is not decided by the data (inconclusive).
+constexpr double kNonzeroRelative = 1e-6;
+// The polygon is computed with its radius enlarged by this factor: the rounded corners
+// (radius * cos, radius * sin, cos(pi / r) and the quotient, a few ulps each) then still enclose the
+// exact polygon circumscribing the disc (docs/math.md 10.7).
+constexpr double kPolygonInflation = 1.0 + 1e-12;
 std::string join(const std::vector<std::string>& parts) {
   std::string out;
   for (std::size_t i = 0; i < parts.size(); ++i) out += (i == 0 ? "" : ", ") + parts[i];
@@ -68,31 +74,65 @@ std::vector<int> translation_invariant_states(const models::Model& model) {
   return states;
 }
 
-NeutralSubspace neutral_subspace(const models::Model& model) {
+namespace {
+
+// The equations of N (D25), one block of rows each, each block scaled to norm 1 (a block that is
+// exactly zero is kept as is): w~ = 0; (A - I) x~ = 0; x~_i = 0 off the invariant states;
+// C x~ + Phi theta~ = 0. The scaling changes R's rows, not its null space.
+MatrixXd scaled_neutral_equations(const models::Model& model) {
   const int n = model.n(), m = model.m(), q = model.q(), size = n + m + q;
   const std::vector<int> invariant = translation_invariant_states(model);
-  // The equations of N (D25), one block of rows each: w~ = 0; (A - I) x~ = 0; x~_i = 0 off the
-  // invariant states; C x~ + Phi theta~ = 0.
   const int fixed = n - static_cast<int>(invariant.size());
-  MatrixXd R = MatrixXd::Zero(m + n + fixed + m, size);
-  R.block(0, n, m, m) = MatrixXd::Identity(m, m);
-  R.block(m, 0, n, n) = model.A - MatrixXd::Identity(n, n);
-  int row = m + n;
+  MatrixXd filter = MatrixXd::Zero(m, size), dynamics = MatrixXd::Zero(n, size), pinned = MatrixXd::Zero(fixed, size),
+           residual = MatrixXd::Zero(m, size);
+  filter.block(0, n, m, m) = MatrixXd::Identity(m, m);
+  dynamics.block(0, 0, n, n) = model.A - MatrixXd::Identity(n, n);
+  int row = 0;
   for (int i = 0; i < n; ++i) {
-    if (std::find(invariant.begin(), invariant.end(), i) == invariant.end()) R(row++, i) = 1.0;
+    if (std::find(invariant.begin(), invariant.end(), i) == invariant.end()) pinned(row++, i) = 1.0;
   }
-  R.block(row, 0, m, n) = model.C;
-  R.block(row, n + m, m, q) = model.Phi;
+  residual.block(0, 0, m, n) = model.C;
+  residual.block(0, n + m, m, q) = model.Phi;
+  MatrixXd R(m + n + fixed + m, size);
+  R << filter, dynamics, pinned, residual;
+  row = 0;
+  for (const Eigen::Index rows : {Eigen::Index{m}, Eigen::Index{n}, Eigen::Index{fixed}, Eigen::Index{m}}) {
+    const double norm = R.middleRows(row, rows).norm();
+    if (norm > 0) R.middleRows(row, rows) /= norm;
+    row += static_cast<int>(rows);
+  }
+  return R;
+}
+
+}  // namespace
+
+NeutralSubspace neutral_subspace(const models::Model& model) {
+  const MatrixXd R = scaled_neutral_equations(model);
+  const Eigen::Index size = R.cols();
   const Eigen::JacobiSVD<MatrixXd> svd(R, Eigen::ComputeFullV);
   const Eigen::VectorXd& sigma = svd.singularValues();
   const double largest = sigma.size() > 0 ? sigma(0) : 0.0;
+  NeutralSubspace neutral;
+  neutral.equations_norm = largest;
   Eigen::Index rank = 0;
   for (Eigen::Index i = 0; i < sigma.size(); ++i) {
-    if (sigma(i) > kNullTolerance * std::max(1.0, largest)) ++rank;
+    if (sigma(i) > kNonzeroRelative * largest) {
+      ++rank;
+      neutral.smallest_kept_singular_value = sigma(i);
+    } else if (sigma(i) > kZeroRelative * largest) {
+      neutral.trouble = "the dimension of N is not decided: the scaled equations of N (D25) have the singular value " +
+                        std::to_string(sigma(i) / largest) + " relative to the largest, neither zero nor clearly not";
+    }
   }
-  NeutralSubspace neutral;
   neutral.complement = svd.matrixV().leftCols(rank);
   neutral.basis = svd.matrixV().rightCols(size - rank);
+  neutral.equations_residual = neutral.basis.cols() > 0 ? (R * neutral.basis).norm() : 0.0;
+  // N_b must solve the equations to rounding level, or it is not N (a few ulps times ||R||).
+  const double rounding = 16.0 * static_cast<double>(size) * kUnitRoundoff * std::max(largest, 1.0);
+  if (neutral.trouble.empty() && neutral.equations_residual > rounding) {
+    neutral.trouble = "the computed basis of N does not solve its equations (D25) to rounding level (residual " +
+                      std::to_string(neutral.equations_residual) + ")";
+  }
   neutral.description = describe(model, neutral.basis);
   return neutral;
 }
@@ -103,7 +143,7 @@ std::vector<MatrixXd> heading_linearization_vertices(const models::Model& model,
   }
   // Delta f = dt v (cos phi - cos phi^, sin phi - sin phi^, 0) = D x~ with the heading column
   // d = dt v sinc(e/2) (-sin phi_m, cos phi_m), phi_m the mean heading (D28): |d| <= dt v_max.
-  const double radius = model.dt * model.vehicle.v_max / std::cos(kPi / vertex_count);
+  const double radius = kPolygonInflation * model.dt * model.vehicle.v_max / std::cos(kPi / vertex_count);
   std::vector<MatrixXd> vertices;
   for (int i = 0; i < vertex_count; ++i) {
     const double angle = 2.0 * kPi * i / vertex_count;

@@ -30,11 +30,20 @@ namespace spoofguard::verify {
 std::vector<int> translation_invariant_states(const models::Model& model);
 
 /// N = { (x~, 0, theta~) : (A - I) x~ = 0, x~ along translation_invariant_states, C x~ + Phi theta~ = 0 }
-/// (D25), in xi coordinates (n + m + q). It does not depend on the gains.
+/// (D25), in xi coordinates (n + m + q). It does not depend on the gains. Its rank is decided on the
+/// equations with each block row scaled to norm 1 (docs/math.md 10.2), so large sensor entries or a
+/// small A - I do not make a real direction look neutral.
 struct NeutralSubspace {
   Eigen::MatrixXd basis;       ///< orthonormal columns spanning N ((n + m + q) x k)
   Eigen::MatrixXd complement;  ///< orthonormal columns spanning N's orthogonal complement (U of (D26))
   std::string description;     ///< N in words, e.g. "x~ = (a, b, 0), w~ = 0, theta~ = -(a, b): ..."
+  /// Non-empty when the data do not decide N: a singular value of the scaled equations of (D25)
+  /// between 1e-14 and 1e-6 relative to the largest, or a basis that does not solve them to
+  /// rounding level. The check is then inconclusive with this reason.
+  std::string trouble;
+  double equations_norm = 0;                ///< the largest singular value of the scaled equations R
+  double smallest_kept_singular_value = 0;  ///< R's smallest singular value counted as nonzero
+  double equations_residual = 0;            ///< ||R N_b||_F as computed
   int dimension() const { return static_cast<int>(basis.cols()); }
 };
 NeutralSubspace neutral_subspace(const models::Model& model);
@@ -95,7 +104,8 @@ RealizableProblem realizable_problem(const models::Model& model, const Eigen::Ma
                                      int vertex_count = kHeadingPolygonVertices);
 
 /// An eigenvalue of a quotient matrix on or outside the unit circle: the gains cannot make the
-/// realizable error converge to N (Theorem R cannot hold, and the observer does not converge).
+/// realizable error converge to N (Theorem R cannot hold; the observer diverges locally along a
+/// straight run at v_max, or at v = 0, where that linearization is held).
 struct QuotientWitness {
   std::complex<double> eigenvalue;
   int vertex = -1;              ///< which J_q,i (or -1: the genuine linearization at `heading_column`)
