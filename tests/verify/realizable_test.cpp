@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <string>
 #include <vector>
 
 #include "csdp_runner.hpp"
@@ -32,7 +33,7 @@ models::ObserverMatrices matrices(const models::Model& model, const models::Gain
   return models::derive_observer_matrices(model, g.K, g.L, g.Q);
 }
 
-// The heading design of docs/math.md 10.7: position dead-reckoned (rows x, y of M zero), the heading
+// The heading design of docs/math.md 10.6: position dead-reckoned (rows x, y of M zero), the heading
 // corrected from w_phi, M_w = 0.2 I, Q = 0.1 I; K = I, L = M^T.
 models::GainsRecord dead_reckoning_heading_gains(double heading_gain = 0.245) {
   MatrixXd M = MatrixXd::Zero(6, 3);
@@ -55,7 +56,8 @@ LmiConstants tight_car_like(const models::Model& model) {
   return c;
 }
 
-// The spectral radius of the quotient by a second route: J's eigenvalues with the dim N ones nearest 1 removed.
+// The spectral radius of the quotient by a second route: J's eigenvalues with the `neutral_dimension`
+// ones nearest 1 removed (the caller passes a dimension known independently: planted, or analytic).
 double radius_without_neutral(const MatrixXd& J, int neutral_dimension) {
   const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
   std::vector<std::complex<double>> values(lambda.data(), lambda.data() + lambda.size());
@@ -133,9 +135,13 @@ TEST(RealizableCheck, AgreesWithTheQuotientSpectralRadiusOnRandomLinearModels) {
     const models::ObserverMatrices om = matrices(model, g);
     const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, LmiConstants{});
     const MatrixXd J = joint_error_matrix(model, om.correction_gain, om.attack_gain, MatrixXd::Zero(model.n(), model.n()));
-    const double radius = radius_without_neutral(J, c.neutral_dimension);
-    with_neutral += c.neutral_dimension > 0 ? 1 : 0;
-    EXPECT_EQ(c.neutral_dimension > 0, instance.neutral) << instance.label;
+    // The generator's planted dimension, not the code's: a wrong N must not hide an eigenvalue.
+    const int planted = instance.neutral ? 1 : 0;
+    const double radius = radius_without_neutral(J, planted);
+    with_neutral += planted;
+    EXPECT_EQ(c.neutral_dimension, planted) << instance.label;
+    const NeutralSubspace N = neutral_subspace(model);
+    EXPECT_LE((J * N.basis - N.basis).norm(), 1e-13 * (1.0 + J.norm())) << instance.label;
     EXPECT_EQ(c.route, RealizableRoute::kLinear);
     if (radius < 0.97) {
       ++below;
@@ -145,12 +151,60 @@ TEST(RealizableCheck, AgreesWithTheQuotientSpectralRadiusOnRandomLinearModels) {
       EXPECT_EQ(c.verdict, Verdict::kFail) << instance.label << " radius " << radius << ": " << c.reason;
     }
     if (c.verdict == Verdict::kPass) {
-      EXPECT_LT(radius, 1.0) << instance.label;  // never pass a diverging observer
+      // never pass a diverging observer: J's spectrum without exactly the planted eigenvalue 1
+      EXPECT_LT(radius, 1.0) << instance.label;
     }
   }
   EXPECT_GE(below, 5);
   EXPECT_GE(above, 5);
   EXPECT_GE(with_neutral, 3);
+}
+
+// n = m = q = 1, C = Phi = 1e6: unscaled, the equations of N have singular values ~1e6 and a - 1,
+// and a relative rank test counts (x~, theta~) = (1, -1) as neutral although the state x~ = a x~
+// (M_x = 0) diverges. (A - I) x~ = 0 forces x~ = 0 and then Phi theta~ = 0 forces theta~ = 0: N = {0}.
+models::Model large_sensor_model(const std::string& a) {
+  const std::string toml = "[model]\nname = \"large_sensor\"\nkind = \"generic\"\ndt = 0.05\n"
+                           "[linear]\nA = [[" + a + "]]\n"
+                           "[sensors]\nC = [[1e6]]\nPhi = [[1e6]]\nA_f = [[2e-5]]\n"
+                           "[assumption3]\nrho = 0\nbeta = 0\neta = 0\n"
+                           "[lmi]\nepsilon1 = \"search\"\nepsilon2 = \"search\"\nnu = \"search\"\n";
+  return models::parse_model(toml, "large_sensor");
+}
+
+TEST(RealizableCheck, LargeSensorEntriesDoNotHideADivergingState) {
+  for (const std::string a : {"1.00001", "1.0000000005"}) {
+    const models::Model model = large_sensor_model(a);
+    models::GainsRecord g;
+    g.K = MatrixXd::Identity(2, 2);
+    g.L = MatrixXd(1, 2);
+    g.L << 0.0, 0.2;
+    g.Q = MatrixXd::Identity(2, 2);
+    const models::ObserverMatrices om = matrices(model, g);
+    const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, LmiConstants{});
+    EXPECT_NE(c.verdict, Verdict::kPass) << a << ": " << c.reason;
+    EXPECT_EQ(c.neutral_dimension, 0) << a;
+    // x~_{k+1} = a x~_k exactly (the state rows of (D24) with M_x = 0): the radius is at least a.
+    EXPECT_GE(c.quotient_spectral_radius, std::stod(a) - 1e-12) << a;
+  }
+}
+
+TEST(NeutralSubspace, ANearlySingularEquationIsInconclusiveNotNeutral) {
+  // A - I = 1e-9 relative to the unit blocks (scaled, it is 1) cannot be the gray zone; a 2-state A
+  // whose A - I has singular values 1 and 1e-9 is: the scaled block keeps 1e-9 relative.
+  const std::string toml = "[model]\nname = \"gray\"\nkind = \"generic\"\ndt = 0.05\n"
+                           "[linear]\nA = [[2.0, 0.0], [0.0, 1.000000001]]\n"
+                           "[sensors]\nC = [[1.0, 0.0]]\nPhi = [[1.0]]\nA_f = [[10.0]]\n"
+                           "[assumption3]\nrho = 0\nbeta = 0\neta = 0\n"
+                           "[lmi]\nepsilon1 = \"search\"\nepsilon2 = \"search\"\nnu = \"search\"\n";
+  const models::Model model = models::parse_model(toml, "gray");
+  const NeutralSubspace N = neutral_subspace(model);
+  EXPECT_FALSE(N.trouble.empty());
+  const models::ObserverMatrices om = models::derive_observer_matrices(
+      model, MatrixXd::Identity(3, 3), 0.1 * MatrixXd::Ones(1, 3), MatrixXd::Identity(3, 3));
+  const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, LmiConstants{});
+  EXPECT_EQ(c.verdict, Verdict::kInconclusive);
+  EXPECT_THAT(c.reason, HasSubstr("not decided"));
 }
 
 TEST(NeutralSubspace, IsAFixedSetOfTheJointErrorForEveryGain) {
