@@ -17,7 +17,7 @@ using Eigen::MatrixXd;
 constexpr double kUnitRoundoff = 0x1p-53;
 double gamma(double k) { return k * kUnitRoundoff / (1.0 - k * kUnitRoundoff); }
 
-// |J| built from the absolute values of its factors: J's entries are single products of model
+// |J| built from the absolute values of its factors: J's entries are products and sums of model
 // entries and gains (A_ft C, Gamma_w A_ft Phi, ...), each within gamma_k of this entrywise (10.7).
 MatrixXd absolute_joint_matrix(const models::Model& model, const MatrixXd& M, const MatrixXd& Gamma, const MatrixXd& D) {
   const int n = model.n(), m = model.m(), q = model.q();
@@ -73,10 +73,12 @@ QuotientRounding quotient_rounding(const models::Model& model, const RealizableP
       out.trouble = "the computed N is not a fixed set of the joint error (||J N_b - N_b|| = " +
                     std::to_string((J * N - N).norm()) + "): the neutral subspace was not found";
     }
-    // J's own products (two or three factors: gamma_3 |Gamma_w| |A_ft| |C| ...), the product
-    // U^T J U (inner dimensions size, twice: gamma_{2 size}), and U against the exact basis.
-    const double formed_J = gamma(3.0) * J_abs.norm() * (1.0 + o_U) * (1.0 + o_U);
-    const double formed_q = gamma(2.0 * size) * (U_abs.transpose() * (J.cwiseAbs() + J_abs * gamma(3.0)) * U_abs).norm();
+    // J's own products (up to three factors with inner dimensions <= m: gamma_{2 size + 1} covers
+    // Gamma_w A_ft C and the sums), the product U^T J U (inner dimensions size, twice: gamma_{2 size}),
+    // and U against the exact basis (R2).
+    const double g_J = gamma(2.0 * size + 1.0);
+    const double formed_J = g_J * J_abs.norm() * (1.0 + o_U) * (1.0 + o_U);
+    const double formed_q = gamma(2.0 * size) * (U_abs.transpose() * (J.cwiseAbs() + J_abs * g_J) * U_abs).norm();
     const double basis = (2.0 + o_U + eps) * eps * J.norm();
     out.vertex_error.push_back(formed_J + formed_q + basis);
     out.vertex_norm.push_back((U.transpose() * J * U).norm());
