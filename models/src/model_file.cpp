@@ -220,6 +220,11 @@ void read_synthesis_table(const TableReader& t, ModelKind kind, Eigen::Index n, 
     t.fail("dead_reckoning", "expected no objective = \"leak\" with it (dead-reckoning gains are fixed, there is no "
                              "leak to minimize), got objective = \"leak\"");
   }
+  // Under "realizable" only the quotient-radius design exists (docs/synth.md, "Certificates").
+  if (synthesis.objective == SynthesisObjective::kLeak && synthesis.certificate == SynthesisCertificate::kRealizable) {
+    t.fail("objective", "expected objective = \"margin\" (or no objective) with certificate = \"realizable\" (the "
+                        "leak search keeps a margin of (27), which that certificate drops), got objective = \"leak\"");
+  }
   if (t.has("min_margin") && synthesis.objective != SynthesisObjective::kLeak) {
     t.fail("min_margin", "expected only with objective = \"leak\" (the certified margin the leak search keeps), got "
                          "objective = \"margin\"");

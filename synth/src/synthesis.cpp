@@ -609,6 +609,15 @@ void SynthesisOptions::validate(const models::Model& model) const {
                                 "expected certificate \"paper\" or \"both\" (the sweep trades the margin of (27), "
                                 "which certificate \"realizable\" drops)");
   }
+  // --certificate realizable over a model that asks for the leak objective (and its min_margin):
+  // both are about (27), which that certificate drops. The model file is the bad input.
+  if (certificate_for(model) == models::SynthesisCertificate::kRealizable &&
+      model.synthesis.objective == models::SynthesisObjective::kLeak) {
+    throw common::InputError(model.source.empty() ? model.name : model.source.string(), "synthesis.objective",
+                             "expected objective = \"margin\" (or no objective) under certificate \"realizable\" "
+                             "(the leak search and its min_margin keep a margin of (27), which that certificate "
+                             "drops), got objective = \"leak\"");
+  }
   if (sweep_margins > 0 && !model.synthesis.dead_reckoning.empty()) {
     throw common::InvalidOption("SynthesisOptions::sweep_margins",
                                 "expected a model without [synthesis] dead_reckoning (dead-reckoning gains are fixed, "

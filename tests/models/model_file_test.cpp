@@ -324,7 +324,9 @@ INSTANTIATE_TEST_SUITE_P(
                      "expected a positive definite matrix"},
         BadModelCase{"synthesis_unknown_key.toml", "synthesis.margin", "unknown key"},
         BadModelCase{"synthesis_certificate_unknown.toml", "synthesis.certificate",
-                     "expected \"paper\", \"realizable\" or \"both\", got \"theorem2\""}),
+                     "expected \"paper\", \"realizable\" or \"both\", got \"theorem2\""},
+        BadModelCase{"synthesis_leak_under_realizable.toml", "synthesis.objective",
+                     "expected objective = \"margin\" (or no objective) with certificate = \"realizable\""}),
     [](const ::testing::TestParamInfo<BadModelCase>& info) {
       std::string name = info.param.file;
       name = name.substr(0, name.find('.'));
@@ -340,7 +342,7 @@ TEST(ModelFile, EveryBadModelFileIsCovered) {
     EXPECT_THAT(load_error(entry.path()), ::testing::Not(HasSubstr("NO ERROR"))) << entry.path();
     EXPECT_THAT(load_error(entry.path()), ::testing::Not(HasSubstr("WRONG EXCEPTION"))) << entry.path();
   }
-  EXPECT_GE(count, 37);
+  EXPECT_GE(count, 38);
 }
 
 // ---- [synthesis] ---------------------------------------------------------------------------

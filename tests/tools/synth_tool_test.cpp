@@ -309,4 +309,21 @@ TEST(SynthTool, MinMarginWithoutTheLeakObjectiveIsBadInput) {
                    "car_like_heading.toml: synthesis.min_margin: expected only with objective = \"leak\"");
 }
 
+// Under certificate "realizable" only the quotient-radius design exists: the leak objective and its
+// min_margin (both about (27)) are refused, whether the model or --certificate asks for realizable.
+TEST(SynthTool, TheLeakObjectiveUnderCertificateRealizableIsBadInput) {
+  const fs::path work = scratch("synth_tool", "leak_realizable_model");
+  const fs::path in_model = work / "car_like_heading.toml";
+  std::ofstream(in_model) << read(source("models/car_like_heading.toml"))
+                          << "\n[synthesis]\ncertificate = \"realizable\"\nobjective = \"leak\"\nmin_margin = 0.5\n";
+  expect_bad_input("leak_under_realizable_model", shell_quoted(in_model),
+                   "car_like_heading.toml: synthesis.objective: expected objective = \"margin\"");
+  const fs::path leak_model = work / "leak" / "car_like_heading.toml";
+  fs::create_directories(leak_model.parent_path());
+  std::ofstream(leak_model) << read(source("models/car_like_heading.toml"))
+                            << "\n[synthesis]\nobjective = \"leak\"\nmin_margin = 0.5\n";
+  expect_bad_input("leak_under_realizable_option", shell_quoted(leak_model) + " --certificate realizable",
+                   "car_like_heading.toml: synthesis.objective: expected objective = \"margin\"");
+}
+
 }  // namespace
