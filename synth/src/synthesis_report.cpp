@@ -229,8 +229,12 @@ std::string synthesis_report_table(const SynthesisReport& r, const std::map<std:
   const verify::LmiConstants& c = r.constants;
   const verify::LmiConstantSources& s = r.sources;
   auto src = [](verify::ConstantSource x) { return verify::to_string(x); };
-  t << "spoofguard-synth: model " << r.model_name << " (" << r.model_file.string() << "), solver "
-    << to_string(r.solver) << ", scalar " << verify::to_string(r.scalar) << "\n";
+  // Under "realizable" (27) is not solved: name what searched the gains (realizable_synthesis.cpp).
+  const std::string solver = r.required_certificate == models::SynthesisCertificate::kRealizable
+                                 ? std::string("nlopt Nelder-Mead on the quotient's spectral radius ((27) not solved)")
+                                 : to_string(r.solver);
+  t << "spoofguard-synth: model " << r.model_name << " (" << r.model_file.string() << "), solver " << solver
+    << ", scalar " << verify::to_string(r.scalar) << "\n";
   t << "  constants      rho " << g(c.rho) << " (" << src(s.rho) << "), beta " << g(c.beta) << " (" << src(s.beta)
     << "), eta " << g(c.eta) << " (" << src(s.eta) << "); assumption3 " << verify::to_string(r.assumption3.verdict)
     << "\n";

@@ -326,4 +326,23 @@ TEST(SynthTool, TheLeakObjectiveUnderCertificateRealizableIsBadInput) {
                    "car_like_heading.toml: synthesis.objective: expected objective = \"margin\"");
 }
 
+// --out is "created if missing": a --json inside it is valid before it exists, and is written with it.
+TEST(SynthTool, JsonInsideAnOutDirectoryThatDoesNotExistYet) {
+  const fs::path work = scratch("synth_tool", "json_in_new_out");
+  const fs::path out = work / "new" / "out";
+  ASSERT_FALSE(fs::exists(out));
+  const auto run = run_tool(kSynth, shell_quoted(source("models/car_like_heading.toml")) + " --out " + shell_quoted(out) +
+                                        " --json " + shell_quoted(out / "report.json"), work);
+  EXPECT_EQ(run.exit_code, 0) << run.stdout_text << run.stderr_text;
+  ASSERT_TRUE(fs::exists(out / "report.json")) << run.stderr_text;
+  const nlohmann::json report = nlohmann::json::parse(read(out / "report.json"));
+  EXPECT_EQ(report.at("outcome").get<std::string>(), "certified");
+  EXPECT_TRUE(fs::exists(out / "car_like_heading_gains.json"));
+  // still bad input when --json's folder is not created by --out, and then nothing is made
+  const fs::path elsewhere = work / "other" / "report.json";
+  expect_bad_input("json_elsewhere", shell_quoted(source("models/car_like_heading.toml")) + " --json " + shell_quoted(elsewhere),
+                   "--json");
+  EXPECT_FALSE(fs::exists(elsewhere.parent_path()));
+}
+
 }  // namespace

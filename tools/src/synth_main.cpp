@@ -129,11 +129,11 @@ OutputFiles check_outputs(const SynthCommand& c, const sm::Model& model) {
   };
   std::vector<std::pair<std::string, fs::path>> outputs{{"--out", files.header}, {"--out", files.record}};
   if (c.json) {
-    spoofguard::tools::check_output_file(c.json_file, "--json", inputs);
+    spoofguard::tools::check_output_file(c.json_file, "--json", inputs, c.out_dir);
     outputs.emplace_back("--json", c.json_file);
   }
   if (c.sdpa) {
-    spoofguard::tools::check_output_file(c.sdpa_file, "--export-sdpa", inputs);
+    spoofguard::tools::check_output_file(c.sdpa_file, "--export-sdpa", inputs, c.out_dir);
     outputs.emplace_back("--export-sdpa", c.sdpa_file);
   }
   for (std::size_t i = 0; i < outputs.size(); ++i) {
@@ -174,6 +174,12 @@ void create_out_dir(const std::string& out_dir) {
 void write_outputs(const SynthCommand& c, const OutputFiles& files, const ss::SynthesisReport& report) {
   const bool writes = ss::writes_output(report.outcome);
   if (writes) create_out_dir(c.out_dir);
+  // --json and --export-sdpa may sit in --out (or a folder it creates): they are written on exit 1 too.
+  for (const std::string* file : {c.json ? &c.json_file : nullptr, report.sdpa ? &c.sdpa_file : nullptr}) {
+    if (file != nullptr && fs::path(*file).has_parent_path() && !fs::exists(fs::path(*file).parent_path())) {
+      create_out_dir(c.out_dir);
+    }
+  }
   std::vector<spoofguard::common::StagedFile> staged;
   if (writes) {
     staged.emplace_back(files.header, report.emitted->header_text, "--out");

@@ -73,11 +73,32 @@ inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** arg
   return std::nullopt;
 }
 
+/// `will_be_created`: a directory the tool creates before writing (spoofguard-synth's --out, "created if
+/// missing"); a file whose folder does not exist yet is accepted when that folder is it or one of its
+/// ancestors (its nearest existing ancestor was checked writable with it).
+inline bool folder_will_be_created(const std::filesystem::path& folder, const std::filesystem::path& will_be_created) {
+  namespace fs = std::filesystem;
+  if (will_be_created.empty()) return false;
+  auto normal = [](const fs::path& path) {  // absolute, resolved, without a trailing separator
+    std::error_code ignored;
+    fs::path out = fs::weakly_canonical(fs::absolute(path), ignored);
+    return out.has_filename() ? out : out.parent_path();
+  };
+  const fs::path f = normal(folder);
+  for (fs::path p = normal(will_be_created); !p.empty(); p = p.parent_path()) {
+    if (p == f) return true;
+    if (p == p.parent_path()) break;
+  }
+  return false;
+}
+
 /// An output file named by `option` (--json, --export-sdpa, ...) goes to a writable folder and never
 /// over an input (a typo like --json GAINS.json would otherwise destroy the gains). Checked before
 /// any work, so a bad path costs nothing. Throws common::InputError.
+/// A folder that `will_be_created` makes (folder_will_be_created) counts as existing and writable.
 inline void check_output_file(const std::filesystem::path& file, const std::string& option,
-                              const std::vector<std::filesystem::path>& inputs) {
+                              const std::vector<std::filesystem::path>& inputs,
+                              const std::filesystem::path& will_be_created = {}) {
   namespace fs = std::filesystem;
   if (file.empty() || file == "-") {
     throw common::InputError(file.string(), option, "expected a file name (standard output is not supported)");
@@ -87,6 +108,7 @@ inline void check_output_file(const std::filesystem::path& file, const std::stri
     throw common::InputError(file.string(), option, "expected a file name, got a directory");
   }
   const fs::path folder = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  if (!fs::exists(folder, error) && folder_will_be_created(folder, will_be_created)) return;
   if (!fs::is_directory(folder, error)) {
     throw common::InputError(file.string(), option,
                              "expected a file in an existing directory, but " + folder.string() + " is not a directory");
