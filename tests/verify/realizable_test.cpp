@@ -1,5 +1,5 @@
 // Tests for check `realizable` (verify/src/realizable*.cpp; Theorem R, docs/math.md 10): the neutral
-// subspace against its definition, the quotient against the full joint error iterated, and the
+// subspace against its definition, the quotient's spectrum against the full joint error's, and the
 // verdict against independent routes: the quotient's spectrum computed from J's own eigenvalues, the
 // deadbeat gains, the paper's gains, and CSDP on the exported problem.
 #include <gtest/gtest.h>
@@ -84,6 +84,27 @@ TEST(RealizableCheck, DeadReckoningHeadingDesignPasses) {
   // the leak of check 7 is 0: x^ is dead reckoning on the positions (docs/math.md 9.3)
   const IdentifiabilityCheck leak = check_identifiability(model, om.correction_gain, om.attack_gain);
   for (double l : leak.projector.leak) EXPECT_LT(l, 1e-9);
+}
+
+// The rate of the bisection (J_q^T P J_q <= lambda^2 P) checked on its own Lyapunov matrix, at every
+// vertex of the polygon, with a dense eigensolver: V(eta+) <= rate^2 V(eta) along each vertex.
+TEST(RealizableCheck, TheBisectedRateHoldsForItsLyapunovMatrixAtEveryVertex) {
+  const models::Model model = heading_model();
+  const models::ObserverMatrices om = matrices(model, dead_reckoning_heading_gains());
+  const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, tight_car_like(model));
+  ASSERT_EQ(c.verdict, Verdict::kPass) << c.reason;
+  ASSERT_LT(c.rate_lambda, 1.0) << "the bisection found nothing below the margin's rate";
+  const double margin_rate = std::sqrt(1.0 - c.margin / c.lyapunov_lambda_max);
+  EXPECT_LT(c.rate, margin_rate);  // the bisection improves on (D29) at the margin's P
+  const MatrixXd& P = c.rate_lyapunov;
+  const MatrixXd L = P.llt().matrixL();
+  for (const MatrixXd& Jq : quotient_vertex_matrices(model, om.correction_gain, om.attack_gain)) {
+    // the largest generalized eigenvalue of (J^T P J, P): that of L^-1 J^T P J L^-T
+    const MatrixXd S = L.triangularView<Eigen::Lower>().solve(
+        L.triangularView<Eigen::Lower>().solve(Jq.transpose() * P * Jq).transpose());
+    const double worst = Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (S + S.transpose())).eigenvalues().maxCoeff();
+    EXPECT_LE(std::sqrt(worst), c.rate);
+  }
 }
 
 TEST(RealizableCheck, WithoutTheHeadingCorrectionTheDesignIsRefused) {

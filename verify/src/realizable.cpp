@@ -177,6 +177,89 @@ VectorXd starting_point(const RealizableProblem& problem, const SdpaProblem& sdp
   return y;
 }
 
+// One solve and certificate of Theorem R with the vertices scaled by `scale` = 1 / lambda: a margin
+// s > 0 of (J_q / lambda)^T P (J_q / lambda) - P certifies V(eta+) <= lambda^2 (1 - s / p) V(eta).
+struct Attempt {
+  bool found = false, certified = false;
+  double shift = 0, rate = 1, lambda_min = 0, lambda_max = 0, e1 = 0, e2 = 0;
+  MatrixXd P;
+  std::vector<NegativeDefiniteCertificate> certificates;
+  std::string solver_status;
+  int solver_iterations = 0;
+};
+
+Attempt attempt(const RealizableProblem& original, const detail::QuotientRounding& original_rounding, double scale) {
+  RealizableProblem problem = original;
+  detail::QuotientRounding rounding = original_rounding;
+  for (std::size_t i = 0; i < problem.vertices.size(); ++i) {
+    // the scaling rounds each entry once (u |J_q| / lambda); nothing when scale = 1
+    const double scaled_rounding = scale == 1.0 ? 0.0 : kUnitRoundoff * scale * problem.vertices[i].norm();
+    problem.vertices[i] *= scale;
+    rounding.vertex_error[i] = rounding.vertex_error[i] * scale + scaled_rounding;
+    rounding.vertex_norm[i] *= scale;
+  }
+  Attempt out;
+  const SdpaProblem sdp = problem.sdp();
+  const detail::BarrierSolution solution = detail::solve_barrier_sdp(sdp, starting_point(problem, sdp), 1e-9);
+  out.solver_status = solution.status;
+  out.solver_iterations = solution.iterations;
+  const Eigen::Index d = problem.quotient_dimension();
+  out.P = MatrixXd(d, d);
+  Eigen::Index k = 0;
+  for (Eigen::Index i = 0; i < d; ++i) {
+    for (Eigen::Index j = i; j < d; ++j, ++k) out.P(i, j) = out.P(j, i) = solution.y(k);
+  }
+  if (problem.route == RealizableRoute::kSProcedure) out.e1 = solution.y(k), out.e2 = solution.y(k + 1);
+  const MatrixXd& P = out.P;
+  const Eigen::SelfAdjointEigenSolver<MatrixXd> p_eigen(P, Eigen::EigenvaluesOnly);
+  out.lambda_min = p_eigen.eigenvalues()(0);
+  out.lambda_max = p_eigen.eigenvalues()(d - 1) * (1.0 + gamma(4.0 * static_cast<double>(d))) +
+                   gamma(4.0 * static_cast<double>(d)) * P.norm();
+  const std::vector<MatrixXd> blocks = lyapunov_blocks(problem, P, out.e1, out.e2, false);
+  const std::vector<MatrixXd> absolute = lyapunov_blocks(problem, P, out.e1, out.e2, true);
+  double largest = -std::numeric_limits<double>::infinity();
+  for (const MatrixXd& T : blocks) {
+    largest = std::max(largest, Eigen::SelfAdjointEigenSolver<MatrixXd>(T, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff());
+  }
+  out.shift = -largest;
+  if (!(largest < 0) || !(out.lambda_min > 0)) return out;
+  out.found = true;
+  out.shift = kShiftFraction * -largest;
+  const std::vector<double> basis = quotient_error(problem, rounding, P, out.e1, out.e2);
+  out.certified = true;
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    // Symmetrized (J^T P J is symmetric only to rounding): one more rounding, counted in n_terms.
+    const MatrixXd S = 0.5 * (blocks[i] + blocks[i].transpose());
+    const MatrixXd shifted = S + out.shift * MatrixXd::Identity(S.rows(), S.cols());
+    const double n_terms = 2.0 * static_cast<double>(blocks[i].rows()) + 7.0;
+    const double formation =
+        gamma(n_terms) * (absolute[i].norm() + out.shift * std::sqrt(static_cast<double>(blocks[i].rows()))) + basis[i];
+    out.certificates.push_back(certify_negative_definite(shifted, formation));
+    out.certified = out.certified && out.certificates.back().definiteness == Definiteness::kCertified;
+  }
+  // (D29) at lambda = 1 / scale, rounded up (the sqrt, the quotient, the product: gamma_8)
+  if (out.certified) out.rate = std::sqrt(std::max(0.0, 1.0 - out.shift / out.lambda_max)) / scale * (1.0 + gamma(8.0));
+  return out;
+}
+
+// The rate by bisection on lambda in J_q^T P J_q <= lambda^2 P (polytope and linear routes): between
+// the quotient's spectral radius (no quadratic certificate beats it) and the rate certified at
+// lambda = 1; each step the same SDP with the vertices divided by lambda, certified as at 1.
+void bisect_rate(const RealizableProblem& problem, const detail::QuotientRounding& rounding, RealizableCheck& check) {
+  constexpr int kBisectionSteps = 8;
+  double lo = check.vertex_spectral_radius, hi = std::min(1.0, check.rate);
+  for (int step = 0; step < kBisectionSteps && hi - lo > 1e-3; ++step) {
+    const double lambda = 0.5 * (lo + hi);
+    const Attempt a = attempt(problem, rounding, 1.0 / lambda);
+    if (a.certified && a.rate < check.rate) {
+      check.rate = a.rate;
+      check.rate_lambda = lambda;
+      check.rate_lyapunov = a.P;
+    }
+    (a.certified ? hi : lo) = lambda;
+  }
+}
+
 }  // namespace
 
 RealizableCheck check_realizable(const models::Model& model, const MatrixXd& correction_gain,
@@ -210,64 +293,36 @@ RealizableCheck check_realizable(const models::Model& model, const MatrixXd& cor
     return check;
   }
 
-  const SdpaProblem sdp = problem.sdp();
-  const detail::BarrierSolution solution = detail::solve_barrier_sdp(sdp, starting_point(problem, sdp), 1e-9);
-  check.solver_status = solution.status;
-  check.solver_iterations = solution.iterations;
-  const Eigen::Index d = problem.quotient_dimension();
-  MatrixXd P(d, d);
-  Eigen::Index k = 0;
-  for (Eigen::Index i = 0; i < d; ++i) {
-    for (Eigen::Index j = i; j < d; ++j, ++k) P(i, j) = P(j, i) = solution.y(k);
-  }
-  if (problem.route == RealizableRoute::kSProcedure) {
-    check.epsilon1 = solution.y(k);
-    check.epsilon2 = solution.y(k + 1);
-  }
-  check.lyapunov = P;
-  const Eigen::SelfAdjointEigenSolver<MatrixXd> p_eigen(P, Eigen::EigenvaluesOnly);
-  check.lyapunov_lambda_min = p_eigen.eigenvalues()(0);
-  check.lyapunov_lambda_max = p_eigen.eigenvalues()(d - 1) * (1.0 + gamma(4.0 * static_cast<double>(d))) +
-                              gamma(4.0 * static_cast<double>(d)) * P.norm();
-
-  const std::vector<MatrixXd> blocks = lyapunov_blocks(problem, P, check.epsilon1, check.epsilon2, false);
-  const std::vector<MatrixXd> absolute = lyapunov_blocks(problem, P, check.epsilon1, check.epsilon2, true);
-  double largest = -std::numeric_limits<double>::infinity();
-  for (const MatrixXd& T : blocks) {
-    largest = std::max(largest, Eigen::SelfAdjointEigenSolver<MatrixXd>(T, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff());
-  }
-  if (!(largest < 0) || !(check.lyapunov_lambda_min > 0)) {
+  const Attempt first = attempt(problem, rounding, 1.0);
+  check.solver_status = first.solver_status;
+  check.solver_iterations = first.solver_iterations;
+  check.lyapunov = first.P;
+  check.lyapunov_lambda_min = first.lambda_min;
+  check.lyapunov_lambda_max = first.lambda_max;
+  check.epsilon1 = first.e1;
+  check.epsilon2 = first.e2;
+  check.certificates = first.certificates;
+  check.margin = first.shift;
+  if (!first.found) {
     check.verdict = Verdict::kInconclusive;
-    check.margin = -largest;
     check.reason = "the quotient's spectral radius is " + text(check.quotient_spectral_radius) +
                    " < 1 on the linearizations examined, but no Lyapunov function of Theorem R was found "
-                   "(largest eigenvalue of the decrease condition " + text(largest) + ", Ipopt: " + solution.status + ")";
+                   "(largest eigenvalue of the decrease condition " + text(-first.shift) + ", Ipopt: " + first.solver_status + ")";
     return check;
   }
-  const double shift = kShiftFraction * -largest;
-  const std::vector<double> basis = quotient_error(problem, rounding, P, check.epsilon1, check.epsilon2);
-  bool certified = true;
-  for (std::size_t i = 0; i < blocks.size(); ++i) {
-    // Symmetrized (J^T P J is symmetric only to rounding): one more rounding, counted in n_terms.
-    const MatrixXd S = 0.5 * (blocks[i] + blocks[i].transpose());
-    const MatrixXd shifted = S + shift * MatrixXd::Identity(S.rows(), S.cols());
-    const double n_terms = 2.0 * static_cast<double>(blocks[i].rows()) + 7.0;
-    const double formation = gamma(n_terms) * (absolute[i].norm() + shift * std::sqrt(static_cast<double>(blocks[i].rows()))) + basis[i];
-    check.certificates.push_back(certify_negative_definite(shifted, formation));
-    certified = certified && check.certificates.back().definiteness == Definiteness::kCertified;
-  }
-  check.margin = shift;
-  if (!certified) {
+  if (!first.certified) {
     check.verdict = Verdict::kInconclusive;
-    check.reason = "a Lyapunov function of Theorem R was found, but its margin " + text(shift) +
+    check.reason = "a Lyapunov function of Theorem R was found, but its margin " + text(first.shift) +
                    " does not survive the rounding bound of the certificate";
     return check;
   }
-  check.rate = std::sqrt(std::max(0.0, 1.0 - shift / check.lyapunov_lambda_max)) * (1.0 + gamma(8.0));
+  check.rate = first.rate;
+  check.rate_lambda = 1.0;
+  if (problem.route != RealizableRoute::kSProcedure) bisect_rate(problem, rounding, check);
   check.verdict = check.rate < 1.0 ? Verdict::kPass : Verdict::kInconclusive;
   check.reason = check.verdict == Verdict::kPass
                      ? "Theorem R holds (" + to_string(problem.route) + "): the realizable error converges to N at rate " +
-                           text(check.rate) + " per step, certified with margin " + text(shift)
+                           text(check.rate) + " per step, certified with margin " + text(first.shift)
                      : "the certified rate rounds to 1";
   return check;
 }

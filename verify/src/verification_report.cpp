@@ -282,6 +282,7 @@ json realizable_json(const RealizableCheck& c) {
               {"witnesses", witnesses},
               {"margin", num(c.margin)},
               {"rate", num(c.rate)},
+              {"rate_lambda", num(c.rate_lambda)},
               {"lyapunov_lambda_max", num(c.lyapunov_lambda_max)},
               {"lyapunov_lambda_min", num(c.lyapunov_lambda_min)},
               {"multipliers", json{{"epsilon1", num(c.epsilon1)}, {"epsilon2", num(c.epsilon2)}}},

@@ -128,7 +128,11 @@ struct RealizableCheck {
   /// the certificate: the matrix certified negative definite is each vertex's J^T P J - P + s I
   /// (or T + s I), s = margin; rate = sqrt(1 - margin / lambda_max(P)) rounded up
   double margin = 0;
+  /// the best certified rate: the smaller of (D29) at the margin's P and the bisection on lambda in
+  /// J_q^T P J_q <= lambda^2 P (polytope and linear routes; docs/verify.md "Rate")
   double rate = 1;
+  double rate_lambda = 1;                    ///< the lambda whose certificate gave `rate` (1: the margin's P)
+  Eigen::MatrixXd rate_lyapunov;             ///< its P (empty when rate_lambda = 1: then `lyapunov`)
   double lyapunov_lambda_max = 0;            ///< an upper bound on lambda_max(P)
   double lyapunov_lambda_min = 0;            ///< lambda_min(P) as computed
   Eigen::MatrixXd lyapunov;                  ///< P (quotient coordinates)
