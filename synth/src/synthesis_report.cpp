@@ -298,7 +298,8 @@ std::string synthesis_report_table(const SynthesisReport& r, const std::map<std:
       << ", rho(quotient) " << g(r.realizable->quotient_spectral_radius, 3) << ", rate " << g(r.realizable->rate, 3)
       << ", margin " << g(r.realizable->margin, 3) << "\n";
   }
-  t << "  outcome        " << to_string(r.outcome) << ": " << r.summary << " (" << g(r.wall_time_s, 3) << " s)\n";
+  t << "  outcome        " << to_string(r.outcome) << ": " << with_option_names(r.summary, r.options, option_names)
+    << " (" << g(r.wall_time_s, 3) << " s)\n";
   if (!r.explanation.empty()) {
     std::istringstream lines(with_option_names(r.explanation, r.options, option_names));
     std::string line;
