@@ -345,6 +345,35 @@ TEST(RealizableCheck, TheSProcedureRouteNeverPassesADivergingLinearPartAndAgrees
   EXPECT_GE(passed, 2);
 }
 
+// The S-procedure route must fail: rho, beta > 0 declared (f unknown, N = {0}) and M_x = 0 (L's state
+// columns zero), so the state rows of (D24) are x~' = A x~ + Delta f and J has A's eigenvalue 1.2
+// (block triangular); no P exists for Delta f = 0, an admissible nonlinearity. CSDP agrees (t <= 0).
+TEST(RealizableCheck, TheSProcedureRouteRefusesAnUnstableUncorrectedState) {
+  const std::string toml = "[model]\nname = \"sproc_unstable\"\nkind = \"generic\"\ndt = 0.05\n"
+                           "[linear]\nA = [[1.2, 0.0], [0.1, 0.5]]\n"
+                           "[sensors]\nC = [[1.0, 0.0], [0.0, 1.0]]\nPhi = [[1.0], [0.0]]\nA_f = [[10.0, 0.0], [0.0, 10.0]]\n"
+                           "[assumption3]\nrho = 0.02\nbeta = 0.001\neta = 0\n"
+                           "[lmi]\nepsilon1 = \"search\"\nepsilon2 = \"search\"\nnu = \"search\"\n";
+  const models::Model model = models::parse_model(toml, "sproc_unstable");
+  MatrixXd L = MatrixXd::Zero(2, 4);
+  L.rightCols(2) = 0.2 * MatrixXd::Identity(2, 2);
+  const models::ObserverMatrices om =
+      models::derive_observer_matrices(model, MatrixXd::Identity(4, 4), L, 0.3 * MatrixXd::Identity(4, 4));
+  LmiConstants constants;
+  constants.rho = 0.02, constants.beta = 0.001, constants.eta = 0.0;
+  const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, constants);
+  EXPECT_EQ(c.route, RealizableRoute::kSProcedure);
+  EXPECT_EQ(c.neutral_dimension, 0);
+  EXPECT_EQ(c.verdict, Verdict::kFail) << c.reason;
+  EXPECT_GE(c.quotient_spectral_radius, 1.2 - 1e-9);
+  const RealizableProblem problem = realizable_problem(model, om.correction_gain, om.attack_gain, constants);
+  const test_support::CsdpResult csdp = test_support::run_csdp_on_text(sdpa_text(problem.sdp(), "sproc_unstable"));
+  ASSERT_GT(csdp.y.size(), 0) << csdp.output;
+  // the optimum is <= 0 (v^T (J^T P J - P) v = 0.44 v^T P v >= 0 along A's eigenvector, Delta f = 0);
+  // CSDP stops within ~1e-6 of it with multipliers up to 1e3 in the program
+  EXPECT_LT(csdp.margin(), 1e-5);
+}
+
 TEST(RealizableCheck, CsdpOnTheExportedProblemAgreesWithTheVerdict) {
   const models::Model model = heading_model();
   for (const double heading_gain : {0.245, 0.0}) {
