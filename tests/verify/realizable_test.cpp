@@ -1,5 +1,6 @@
 // Tests for check `realizable` (verify/src/realizable*.cpp; Theorem R, docs/math.md 10): the neutral
-// subspace against its definition, the quotient's spectrum against the full joint error's, and the
+// subspace against its definition, the quotient iterated against the full joint error (with the car's own
+// Delta f) and its spectrum against the full joint error's, and the
 // verdict against independent routes: the quotient's spectrum computed from J's own eigenvalues, the
 // deadbeat gains, the paper's gains, and CSDP on the exported problem.
 #include <gtest/gtest.h>
@@ -226,6 +227,36 @@ TEST(NeutralSubspace, ANearlySingularEquationIsInconclusiveNotNeutral) {
   const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, LmiConstants{});
   EXPECT_EQ(c.verdict, Verdict::kInconclusive);
   EXPECT_THAT(c.reason, HasSubstr("not decided"));
+}
+
+// (D26) iterated: the full joint error (D24) with the car's own Delta f = dt v (cos phi - cos phi^,
+// sin phi - sin phi^, 0) (docs/math.md (D16)), from xi_0 = N_b n_0 + U eta_0 with a large n_0, and the
+// quotient iterated alone on eta: U^T xi_k must equal eta_k (nothing in eta depends on n), and the
+// heading error is read from eta (N has no heading component).
+TEST(NeutralSubspace, TheQuotientIteratedEqualsTheProjectedJointError) {
+  const models::Model model = heading_model();
+  const models::ObserverMatrices om = matrices(model, dead_reckoning_heading_gains());
+  const NeutralSubspace N = neutral_subspace(model);
+  const MatrixXd& U = N.complement;
+  const MatrixXd J = joint_error_matrix(model, om.correction_gain, om.attack_gain, MatrixXd::Zero(3, 3));
+  const MatrixXd Jq = U.transpose() * J * U;
+  test_support::Random random(3);
+  VectorXd eta = 0.1 * random.normal(U.cols(), 1);
+  VectorXd xi = N.basis * (1e3 * random.normal(N.dimension(), 1)) + U * eta;
+  const double v = model.vehicle.v_max;
+  for (int k = 0; k < 200; ++k) {
+    const double phi = 0.02 * k;  // the true heading of a turning drive
+    auto delta_f = [&](double heading_error) {
+      VectorXd d = VectorXd::Zero(model.n() + model.m() + model.q());
+      d(0) = model.dt * v * (std::cos(phi) - std::cos(phi - heading_error));
+      d(1) = model.dt * v * (std::sin(phi) - std::sin(phi - heading_error));
+      return d;
+    };
+    xi = J * xi + delta_f(xi(2));
+    eta = Jq * eta + U.transpose() * delta_f((U * eta)(2));
+    ASSERT_LT((U.transpose() * xi - eta).norm(), 1e-9 * (1.0 + eta.norm())) << "step " << k;
+  }
+  EXPECT_LT(eta.norm(), 1e-6);  // and it converges (rate 0.65 and the heading error's decay)
 }
 
 TEST(NeutralSubspace, IsAFixedSetOfTheJointErrorForEveryGain) {
