@@ -309,4 +309,40 @@ TEST(SynthTool, MinMarginWithoutTheLeakObjectiveIsBadInput) {
                    "car_like_heading.toml: synthesis.min_margin: expected only with objective = \"leak\"");
 }
 
+// Under certificate "realizable" only the quotient-radius design exists: the leak objective and its
+// min_margin (both about (27)) are refused, whether the model or --certificate asks for realizable.
+TEST(SynthTool, TheLeakObjectiveUnderCertificateRealizableIsBadInput) {
+  const fs::path work = scratch("synth_tool", "leak_realizable_model");
+  const fs::path in_model = work / "car_like_heading.toml";
+  std::ofstream(in_model) << read(source("models/car_like_heading.toml"))
+                          << "\n[synthesis]\ncertificate = \"realizable\"\nobjective = \"leak\"\nmin_margin = 0.5\n";
+  expect_bad_input("leak_under_realizable_model", shell_quoted(in_model),
+                   "car_like_heading.toml: synthesis.objective: expected objective = \"margin\"");
+  const fs::path leak_model = work / "leak" / "car_like_heading.toml";
+  fs::create_directories(leak_model.parent_path());
+  std::ofstream(leak_model) << read(source("models/car_like_heading.toml"))
+                            << "\n[synthesis]\nobjective = \"leak\"\nmin_margin = 0.5\n";
+  expect_bad_input("leak_under_realizable_option", shell_quoted(leak_model) + " --certificate realizable",
+                   "car_like_heading.toml: synthesis.objective: expected objective = \"margin\"");
+}
+
+// --out is "created if missing": a --json inside it is valid before it exists, and is written with it.
+TEST(SynthTool, JsonInsideAnOutDirectoryThatDoesNotExistYet) {
+  const fs::path work = scratch("synth_tool", "json_in_new_out");
+  const fs::path out = work / "new" / "out";
+  ASSERT_FALSE(fs::exists(out));
+  const auto run = run_tool(kSynth, shell_quoted(source("models/car_like_heading.toml")) + " --out " + shell_quoted(out) +
+                                        " --json " + shell_quoted(out / "report.json"), work);
+  EXPECT_EQ(run.exit_code, 0) << run.stdout_text << run.stderr_text;
+  ASSERT_TRUE(fs::exists(out / "report.json")) << run.stderr_text;
+  const nlohmann::json report = nlohmann::json::parse(read(out / "report.json"));
+  EXPECT_EQ(report.at("outcome").get<std::string>(), "certified");
+  EXPECT_TRUE(fs::exists(out / "car_like_heading_gains.json"));
+  // still bad input when --json's folder is not created by --out, and then nothing is made
+  const fs::path elsewhere = work / "other" / "report.json";
+  expect_bad_input("json_elsewhere", shell_quoted(source("models/car_like_heading.toml")) + " --json " + shell_quoted(elsewhere),
+                   "--json");
+  EXPECT_FALSE(fs::exists(elsewhere.parent_path()));
+}
+
 }  // namespace

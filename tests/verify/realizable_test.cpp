@@ -1,5 +1,6 @@
 // Tests for check `realizable` (verify/src/realizable*.cpp; Theorem R, docs/math.md 10): the neutral
-// subspace against its definition, the quotient against the full joint error iterated, and the
+// subspace against its definition, the quotient iterated against the full joint error (with the car's own
+// Delta f) and its spectrum against the full joint error's, and the
 // verdict against independent routes: the quotient's spectrum computed from J's own eigenvalues, the
 // deadbeat gains, the paper's gains, and CSDP on the exported problem.
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <string>
 #include <vector>
 
 #include "csdp_runner.hpp"
@@ -32,7 +34,7 @@ models::ObserverMatrices matrices(const models::Model& model, const models::Gain
   return models::derive_observer_matrices(model, g.K, g.L, g.Q);
 }
 
-// The heading design of docs/math.md 10.7: position dead-reckoned (rows x, y of M zero), the heading
+// The heading design of docs/math.md 10.6: position dead-reckoned (rows x, y of M zero), the heading
 // corrected from w_phi, M_w = 0.2 I, Q = 0.1 I; K = I, L = M^T.
 models::GainsRecord dead_reckoning_heading_gains(double heading_gain = 0.245) {
   MatrixXd M = MatrixXd::Zero(6, 3);
@@ -55,7 +57,8 @@ LmiConstants tight_car_like(const models::Model& model) {
   return c;
 }
 
-// The spectral radius of the quotient by a second route: J's eigenvalues with the dim N ones nearest 1 removed.
+// The spectral radius of the quotient by a second route: J's eigenvalues with the `neutral_dimension`
+// ones nearest 1 removed (the caller passes a dimension known independently: planted, or analytic).
 double radius_without_neutral(const MatrixXd& J, int neutral_dimension) {
   const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
   std::vector<std::complex<double>> values(lambda.data(), lambda.data() + lambda.size());
@@ -82,6 +85,27 @@ TEST(RealizableCheck, DeadReckoningHeadingDesignPasses) {
   // the leak of check 7 is 0: x^ is dead reckoning on the positions (docs/math.md 9.3)
   const IdentifiabilityCheck leak = check_identifiability(model, om.correction_gain, om.attack_gain);
   for (double l : leak.projector.leak) EXPECT_LT(l, 1e-9);
+}
+
+// The rate of the bisection (J_q^T P J_q <= lambda^2 P) checked on its own Lyapunov matrix, at every
+// vertex of the polygon, with a dense eigensolver: V(eta+) <= rate^2 V(eta) along each vertex.
+TEST(RealizableCheck, TheBisectedRateHoldsForItsLyapunovMatrixAtEveryVertex) {
+  const models::Model model = heading_model();
+  const models::ObserverMatrices om = matrices(model, dead_reckoning_heading_gains());
+  const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, tight_car_like(model));
+  ASSERT_EQ(c.verdict, Verdict::kPass) << c.reason;
+  ASSERT_LT(c.rate_lambda, 1.0) << "the bisection found nothing below the margin's rate";
+  const double margin_rate = std::sqrt(1.0 - c.margin / c.lyapunov_lambda_max);
+  EXPECT_LT(c.rate, margin_rate);  // the bisection improves on (D29) at the margin's P
+  const MatrixXd& P = c.rate_lyapunov;
+  const MatrixXd L = P.llt().matrixL();
+  for (const MatrixXd& Jq : quotient_vertex_matrices(model, om.correction_gain, om.attack_gain)) {
+    // the largest generalized eigenvalue of (J^T P J, P): that of L^-1 J^T P J L^-T
+    const MatrixXd S = L.triangularView<Eigen::Lower>().solve(
+        L.triangularView<Eigen::Lower>().solve(Jq.transpose() * P * Jq).transpose());
+    const double worst = Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (S + S.transpose())).eigenvalues().maxCoeff();
+    EXPECT_LE(std::sqrt(worst), c.rate);
+  }
 }
 
 TEST(RealizableCheck, WithoutTheHeadingCorrectionTheDesignIsRefused) {
@@ -133,9 +157,13 @@ TEST(RealizableCheck, AgreesWithTheQuotientSpectralRadiusOnRandomLinearModels) {
     const models::ObserverMatrices om = matrices(model, g);
     const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, LmiConstants{});
     const MatrixXd J = joint_error_matrix(model, om.correction_gain, om.attack_gain, MatrixXd::Zero(model.n(), model.n()));
-    const double radius = radius_without_neutral(J, c.neutral_dimension);
-    with_neutral += c.neutral_dimension > 0 ? 1 : 0;
-    EXPECT_EQ(c.neutral_dimension > 0, instance.neutral) << instance.label;
+    // The generator's planted dimension, not the code's: a wrong N must not hide an eigenvalue.
+    const int planted = instance.neutral ? 1 : 0;
+    const double radius = radius_without_neutral(J, planted);
+    with_neutral += planted;
+    EXPECT_EQ(c.neutral_dimension, planted) << instance.label;
+    const NeutralSubspace N = neutral_subspace(model);
+    EXPECT_LE((J * N.basis - N.basis).norm(), 1e-13 * (1.0 + J.norm())) << instance.label;
     EXPECT_EQ(c.route, RealizableRoute::kLinear);
     if (radius < 0.97) {
       ++below;
@@ -145,12 +173,90 @@ TEST(RealizableCheck, AgreesWithTheQuotientSpectralRadiusOnRandomLinearModels) {
       EXPECT_EQ(c.verdict, Verdict::kFail) << instance.label << " radius " << radius << ": " << c.reason;
     }
     if (c.verdict == Verdict::kPass) {
-      EXPECT_LT(radius, 1.0) << instance.label;  // never pass a diverging observer
+      // never pass a diverging observer: J's spectrum without exactly the planted eigenvalue 1
+      EXPECT_LT(radius, 1.0) << instance.label;
     }
   }
   EXPECT_GE(below, 5);
   EXPECT_GE(above, 5);
   EXPECT_GE(with_neutral, 3);
+}
+
+// n = m = q = 1, C = Phi = 1e6: unscaled, the equations of N have singular values ~1e6 and a - 1,
+// and a relative rank test counts (x~, theta~) = (1, -1) as neutral although the state x~ = a x~
+// (M_x = 0) diverges. (A - I) x~ = 0 forces x~ = 0 and then Phi theta~ = 0 forces theta~ = 0: N = {0}.
+models::Model large_sensor_model(const std::string& a) {
+  const std::string toml = "[model]\nname = \"large_sensor\"\nkind = \"generic\"\ndt = 0.05\n"
+                           "[linear]\nA = [[" + a + "]]\n"
+                           "[sensors]\nC = [[1e6]]\nPhi = [[1e6]]\nA_f = [[2e-5]]\n"
+                           "[assumption3]\nrho = 0\nbeta = 0\neta = 0\n"
+                           "[lmi]\nepsilon1 = \"search\"\nepsilon2 = \"search\"\nnu = \"search\"\n";
+  return models::parse_model(toml, "large_sensor");
+}
+
+TEST(RealizableCheck, LargeSensorEntriesDoNotHideADivergingState) {
+  for (const std::string a : {"1.00001", "1.0000000005"}) {
+    const models::Model model = large_sensor_model(a);
+    models::GainsRecord g;
+    g.K = MatrixXd::Identity(2, 2);
+    g.L = MatrixXd(1, 2);
+    g.L << 0.0, 0.2;
+    g.Q = MatrixXd::Identity(2, 2);
+    const models::ObserverMatrices om = matrices(model, g);
+    const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, LmiConstants{});
+    EXPECT_NE(c.verdict, Verdict::kPass) << a << ": " << c.reason;
+    EXPECT_EQ(c.neutral_dimension, 0) << a;
+    // x~_{k+1} = a x~_k exactly (the state rows of (D24) with M_x = 0): the radius is at least a.
+    EXPECT_GE(c.quotient_spectral_radius, std::stod(a) - 1e-12) << a;
+  }
+}
+
+TEST(NeutralSubspace, ANearlySingularEquationIsInconclusiveNotNeutral) {
+  // A - I = 1e-9 relative to the unit blocks (scaled, it is 1) cannot be the gray zone; a 2-state A
+  // whose A - I has singular values 1 and 1e-9 is: the scaled block keeps 1e-9 relative.
+  const std::string toml = "[model]\nname = \"gray\"\nkind = \"generic\"\ndt = 0.05\n"
+                           "[linear]\nA = [[2.0, 0.0], [0.0, 1.000000001]]\n"
+                           "[sensors]\nC = [[1.0, 0.0]]\nPhi = [[1.0]]\nA_f = [[10.0]]\n"
+                           "[assumption3]\nrho = 0\nbeta = 0\neta = 0\n"
+                           "[lmi]\nepsilon1 = \"search\"\nepsilon2 = \"search\"\nnu = \"search\"\n";
+  const models::Model model = models::parse_model(toml, "gray");
+  const NeutralSubspace N = neutral_subspace(model);
+  EXPECT_FALSE(N.trouble.empty());
+  const models::ObserverMatrices om = models::derive_observer_matrices(
+      model, MatrixXd::Identity(3, 3), 0.1 * MatrixXd::Ones(1, 3), MatrixXd::Identity(3, 3));
+  const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, LmiConstants{});
+  EXPECT_EQ(c.verdict, Verdict::kInconclusive);
+  EXPECT_THAT(c.reason, HasSubstr("not decided"));
+}
+
+// (D26) iterated: the full joint error (D24) with the car's own Delta f = dt v (cos phi - cos phi^,
+// sin phi - sin phi^, 0) (docs/math.md (D16)), from xi_0 = N_b n_0 + U eta_0 with a large n_0, and the
+// quotient iterated alone on eta: U^T xi_k must equal eta_k (nothing in eta depends on n), and the
+// heading error is read from eta (N has no heading component).
+TEST(NeutralSubspace, TheQuotientIteratedEqualsTheProjectedJointError) {
+  const models::Model model = heading_model();
+  const models::ObserverMatrices om = matrices(model, dead_reckoning_heading_gains());
+  const NeutralSubspace N = neutral_subspace(model);
+  const MatrixXd& U = N.complement;
+  const MatrixXd J = joint_error_matrix(model, om.correction_gain, om.attack_gain, MatrixXd::Zero(3, 3));
+  const MatrixXd Jq = U.transpose() * J * U;
+  test_support::Random random(3);
+  VectorXd eta = 0.1 * random.normal(U.cols(), 1);
+  VectorXd xi = N.basis * (1e3 * random.normal(N.dimension(), 1)) + U * eta;
+  const double v = model.vehicle.v_max;
+  for (int k = 0; k < 200; ++k) {
+    const double phi = 0.02 * k;  // the true heading of a turning drive
+    auto delta_f = [&](double heading_error) {
+      VectorXd d = VectorXd::Zero(model.n() + model.m() + model.q());
+      d(0) = model.dt * v * (std::cos(phi) - std::cos(phi - heading_error));
+      d(1) = model.dt * v * (std::sin(phi) - std::sin(phi - heading_error));
+      return d;
+    };
+    xi = J * xi + delta_f(xi(2));
+    eta = Jq * eta + U.transpose() * delta_f((U * eta)(2));
+    ASSERT_LT((U.transpose() * xi - eta).norm(), 1e-9 * (1.0 + eta.norm())) << "step " << k;
+  }
+  EXPECT_LT(eta.norm(), 1e-6);  // and it converges (rate 0.65 and the heading error's decay)
 }
 
 TEST(NeutralSubspace, IsAFixedSetOfTheJointErrorForEveryGain) {
@@ -268,6 +374,35 @@ TEST(RealizableCheck, TheSProcedureRouteNeverPassesADivergingLinearPartAndAgrees
   }
   EXPECT_GE(checked, 8);
   EXPECT_GE(passed, 2);
+}
+
+// The S-procedure route must fail: rho, beta > 0 declared (f unknown, N = {0}) and M_x = 0 (L's state
+// columns zero), so the state rows of (D24) are x~' = A x~ + Delta f and J has A's eigenvalue 1.2
+// (block triangular); no P exists for Delta f = 0, an admissible nonlinearity. CSDP agrees (t <= 0).
+TEST(RealizableCheck, TheSProcedureRouteRefusesAnUnstableUncorrectedState) {
+  const std::string toml = "[model]\nname = \"sproc_unstable\"\nkind = \"generic\"\ndt = 0.05\n"
+                           "[linear]\nA = [[1.2, 0.0], [0.1, 0.5]]\n"
+                           "[sensors]\nC = [[1.0, 0.0], [0.0, 1.0]]\nPhi = [[1.0], [0.0]]\nA_f = [[10.0, 0.0], [0.0, 10.0]]\n"
+                           "[assumption3]\nrho = 0.02\nbeta = 0.001\neta = 0\n"
+                           "[lmi]\nepsilon1 = \"search\"\nepsilon2 = \"search\"\nnu = \"search\"\n";
+  const models::Model model = models::parse_model(toml, "sproc_unstable");
+  MatrixXd L = MatrixXd::Zero(2, 4);
+  L.rightCols(2) = 0.2 * MatrixXd::Identity(2, 2);
+  const models::ObserverMatrices om =
+      models::derive_observer_matrices(model, MatrixXd::Identity(4, 4), L, 0.3 * MatrixXd::Identity(4, 4));
+  LmiConstants constants;
+  constants.rho = 0.02, constants.beta = 0.001, constants.eta = 0.0;
+  const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, constants);
+  EXPECT_EQ(c.route, RealizableRoute::kSProcedure);
+  EXPECT_EQ(c.neutral_dimension, 0);
+  EXPECT_EQ(c.verdict, Verdict::kFail) << c.reason;
+  EXPECT_GE(c.quotient_spectral_radius, 1.2 - 1e-9);
+  const RealizableProblem problem = realizable_problem(model, om.correction_gain, om.attack_gain, constants);
+  const test_support::CsdpResult csdp = test_support::run_csdp_on_text(sdpa_text(problem.sdp(), "sproc_unstable"));
+  ASSERT_GT(csdp.y.size(), 0) << csdp.output;
+  // the optimum is <= 0 (v^T (J^T P J - P) v = 0.44 v^T P v >= 0 along A's eigenvector, Delta f = 0);
+  // CSDP stops within ~1e-6 of it with multipliers up to 1e3 in the program
+  EXPECT_LT(csdp.margin(), 1e-5);
 }
 
 TEST(RealizableCheck, CsdpOnTheExportedProblemAgreesWithTheVerdict) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "barrier_sdp.hpp"
+#include "realizable_rounding.hpp"
 #include "spoofguard/common/number_text.hpp"
 #include "spoofguard/verify/detectability.hpp"
 #include "spoofguard/verify/identifiability.hpp"
@@ -124,28 +125,34 @@ std::vector<MatrixXd> lyapunov_blocks(const RealizableProblem& problem, const Ma
   return blocks;
 }
 
-// What the quotient's computed basis adds to the error of each block: U is orthonormal and
-// orthogonal to N, and J N = N, only to rounding; their residuals, times the size of the terms.
-double basis_error(const models::Model& model, const RealizableProblem& problem, const MatrixXd& M,
-                   const MatrixXd& Gamma, const MatrixXd& P, int vertex_count) {
-  const MatrixXd& U = problem.neutral.complement;
-  const MatrixXd& N = problem.neutral.basis;
-  const Eigen::Index d = U.cols();
-  double residual = (U.transpose() * U - MatrixXd::Identity(d, d)).norm();
-  if (N.cols() > 0) residual += (U.transpose() * N).norm();
-  double j_norm = 0;
-  std::vector<MatrixXd> linearizations;
-  if (model.kind == models::ModelKind::kCarLike) {
-    linearizations = heading_linearization_vertices(model, vertex_count);
-  } else {
-    linearizations.push_back(MatrixXd::Zero(model.n(), model.n()));
+// What the quotient's computed basis and J's own formation add to each block (docs/math.md 10.7):
+// with delta_i >= ||J_q,i - exact||, ||G^T P G - exact|| <= (2 ||G|| + delta) delta ||P|| for
+// G = J_q (polytope) or G = [J_q B] (S-procedure, plus the terms of U_z and the cross term).
+std::vector<double> quotient_error(const RealizableProblem& problem, const detail::QuotientRounding& rounding,
+                                   const MatrixXd& P, double e1, double e2) {
+  const double p_norm = P.norm(), eps = rounding.basis_distance;
+  std::vector<double> out;
+  if (problem.route == RealizableRoute::kSProcedure) {
+    const double delta = rounding.vertex_error.front() + eps;  // B = U_x^T is exact in U
+    const double g = rounding.vertex_norm.front() + problem.input_map.norm();
+    const MatrixXd& U = problem.neutral.complement;
+    const double u_z = U.topRows(U.rows() - problem.attack_count).norm();
+    const LmiConstants& c = problem.constants;
+    const double cross = std::abs(c.eta * e2 - e1) / 2.0;
+    out.push_back((2.0 * g + delta) * delta * p_norm + (e1 * std::abs(c.rho) + e2 * c.beta) * (2.0 * u_z + eps) * eps +
+                  2.0 * cross * eps);
+    return out;
   }
-  for (const MatrixXd& D : linearizations) {
-    const MatrixXd J = joint_error_matrix(model, M, Gamma, D);
-    if (N.cols() > 0) residual = std::max(residual, residual + (J * N - N).norm());
-    j_norm = std::max(j_norm, J.norm());
+  for (std::size_t i = 0; i < rounding.vertex_error.size(); ++i) {
+    const double delta = rounding.vertex_error[i];
+    out.push_back((2.0 * rounding.vertex_norm[i] + delta) * delta * p_norm);
   }
-  return 4.0 * residual * (1.0 + j_norm) * (1.0 + j_norm) * P.norm();
+  return out;
+}
+
+std::vector<MatrixXd> vertex_linearizations(const models::Model& model, int vertex_count) {
+  if (model.kind == models::ModelKind::kCarLike) return heading_linearization_vertices(model, vertex_count);
+  return {MatrixXd::Zero(model.n(), model.n())};
 }
 
 VectorXd starting_point(const RealizableProblem& problem, const SdpaProblem& sdp) {
@@ -170,6 +177,89 @@ VectorXd starting_point(const RealizableProblem& problem, const SdpaProblem& sdp
   return y;
 }
 
+// One solve and certificate of Theorem R with the vertices scaled by `scale` = 1 / lambda: a margin
+// s > 0 of (J_q / lambda)^T P (J_q / lambda) - P certifies V(eta+) <= lambda^2 (1 - s / p) V(eta).
+struct Attempt {
+  bool found = false, certified = false;
+  double shift = 0, rate = 1, lambda_min = 0, lambda_max = 0, e1 = 0, e2 = 0;
+  MatrixXd P;
+  std::vector<NegativeDefiniteCertificate> certificates;
+  std::string solver_status;
+  int solver_iterations = 0;
+};
+
+Attempt attempt(const RealizableProblem& original, const detail::QuotientRounding& original_rounding, double scale) {
+  RealizableProblem problem = original;
+  detail::QuotientRounding rounding = original_rounding;
+  for (std::size_t i = 0; i < problem.vertices.size(); ++i) {
+    // the scaling rounds each entry once (u |J_q| / lambda); nothing when scale = 1
+    const double scaled_rounding = scale == 1.0 ? 0.0 : kUnitRoundoff * scale * problem.vertices[i].norm();
+    problem.vertices[i] *= scale;
+    rounding.vertex_error[i] = rounding.vertex_error[i] * scale + scaled_rounding;
+    rounding.vertex_norm[i] *= scale;
+  }
+  Attempt out;
+  const SdpaProblem sdp = problem.sdp();
+  const detail::BarrierSolution solution = detail::solve_barrier_sdp(sdp, starting_point(problem, sdp), 1e-9);
+  out.solver_status = solution.status;
+  out.solver_iterations = solution.iterations;
+  const Eigen::Index d = problem.quotient_dimension();
+  out.P = MatrixXd(d, d);
+  Eigen::Index k = 0;
+  for (Eigen::Index i = 0; i < d; ++i) {
+    for (Eigen::Index j = i; j < d; ++j, ++k) out.P(i, j) = out.P(j, i) = solution.y(k);
+  }
+  if (problem.route == RealizableRoute::kSProcedure) out.e1 = solution.y(k), out.e2 = solution.y(k + 1);
+  const MatrixXd& P = out.P;
+  const Eigen::SelfAdjointEigenSolver<MatrixXd> p_eigen(P, Eigen::EigenvaluesOnly);
+  out.lambda_min = p_eigen.eigenvalues()(0);
+  out.lambda_max = p_eigen.eigenvalues()(d - 1) * (1.0 + gamma(4.0 * static_cast<double>(d))) +
+                   gamma(4.0 * static_cast<double>(d)) * P.norm();
+  const std::vector<MatrixXd> blocks = lyapunov_blocks(problem, P, out.e1, out.e2, false);
+  const std::vector<MatrixXd> absolute = lyapunov_blocks(problem, P, out.e1, out.e2, true);
+  double largest = -std::numeric_limits<double>::infinity();
+  for (const MatrixXd& T : blocks) {
+    largest = std::max(largest, Eigen::SelfAdjointEigenSolver<MatrixXd>(T, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff());
+  }
+  out.shift = -largest;
+  if (!(largest < 0) || !(out.lambda_min > 0)) return out;
+  out.found = true;
+  out.shift = kShiftFraction * -largest;
+  const std::vector<double> basis = quotient_error(problem, rounding, P, out.e1, out.e2);
+  out.certified = true;
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    // Symmetrized (J^T P J is symmetric only to rounding): one more rounding, counted in n_terms.
+    const MatrixXd S = 0.5 * (blocks[i] + blocks[i].transpose());
+    const MatrixXd shifted = S + out.shift * MatrixXd::Identity(S.rows(), S.cols());
+    const double n_terms = 2.0 * static_cast<double>(blocks[i].rows()) + 7.0;
+    const double formation =
+        gamma(n_terms) * (absolute[i].norm() + out.shift * std::sqrt(static_cast<double>(blocks[i].rows()))) + basis[i];
+    out.certificates.push_back(certify_negative_definite(shifted, formation));
+    out.certified = out.certified && out.certificates.back().definiteness == Definiteness::kCertified;
+  }
+  // (D29) at lambda = 1 / scale, rounded up (the sqrt, the quotient, the product: gamma_8)
+  if (out.certified) out.rate = std::sqrt(std::max(0.0, 1.0 - out.shift / out.lambda_max)) / scale * (1.0 + gamma(8.0));
+  return out;
+}
+
+// The rate by bisection on lambda in J_q^T P J_q <= lambda^2 P (polytope and linear routes): between
+// the quotient's spectral radius (no quadratic certificate beats it) and the rate certified at
+// lambda = 1; each step the same SDP with the vertices divided by lambda, certified as at 1.
+void bisect_rate(const RealizableProblem& problem, const detail::QuotientRounding& rounding, RealizableCheck& check) {
+  constexpr int kBisectionSteps = 8;
+  double lo = check.vertex_spectral_radius, hi = std::min(1.0, check.rate);
+  for (int step = 0; step < kBisectionSteps && hi - lo > 1e-3; ++step) {
+    const double lambda = 0.5 * (lo + hi);
+    const Attempt a = attempt(problem, rounding, 1.0 / lambda);
+    if (a.certified && a.rate < check.rate) {
+      check.rate = a.rate;
+      check.rate_lambda = lambda;
+      check.rate_lyapunov = a.P;
+    }
+    (a.certified ? hi : lo) = lambda;
+  }
+}
+
 }  // namespace
 
 RealizableCheck check_realizable(const models::Model& model, const MatrixXd& correction_gain,
@@ -185,6 +275,17 @@ RealizableCheck check_realizable(const models::Model& model, const MatrixXd& cor
     const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
     check.vertex_spectral_radius = std::max(check.vertex_spectral_radius, lambda.cwiseAbs().maxCoeff());
   }
+  if (!problem.neutral.trouble.empty()) {
+    check.reason = problem.neutral.trouble;
+    return check;
+  }
+  const detail::QuotientRounding rounding =
+      detail::quotient_rounding(model, problem, correction_gain, attack_gain, vertex_linearizations(model, vertex_count));
+  if (!rounding.trouble.empty() || !std::isfinite(rounding.basis_distance)) {
+    check.reason = rounding.trouble.empty() ? "the basis of N's complement cannot be bounded against the exact one"
+                                            : rounding.trouble;
+    return check;
+  }
   check.quotient_spectral_radius = find_witness(model, problem, correction_gain, attack_gain, check);
   if (!check.witnesses.empty()) {
     check.verdict = Verdict::kFail;
@@ -192,64 +293,36 @@ RealizableCheck check_realizable(const models::Model& model, const MatrixXd& cor
     return check;
   }
 
-  const SdpaProblem sdp = problem.sdp();
-  const detail::BarrierSolution solution = detail::solve_barrier_sdp(sdp, starting_point(problem, sdp), 1e-9);
-  check.solver_status = solution.status;
-  check.solver_iterations = solution.iterations;
-  const Eigen::Index d = problem.quotient_dimension();
-  MatrixXd P(d, d);
-  Eigen::Index k = 0;
-  for (Eigen::Index i = 0; i < d; ++i) {
-    for (Eigen::Index j = i; j < d; ++j, ++k) P(i, j) = P(j, i) = solution.y(k);
-  }
-  if (problem.route == RealizableRoute::kSProcedure) {
-    check.epsilon1 = solution.y(k);
-    check.epsilon2 = solution.y(k + 1);
-  }
-  check.lyapunov = P;
-  const Eigen::SelfAdjointEigenSolver<MatrixXd> p_eigen(P, Eigen::EigenvaluesOnly);
-  check.lyapunov_lambda_min = p_eigen.eigenvalues()(0);
-  check.lyapunov_lambda_max = p_eigen.eigenvalues()(d - 1) * (1.0 + gamma(4.0 * static_cast<double>(d))) +
-                              gamma(4.0 * static_cast<double>(d)) * P.norm();
-
-  const std::vector<MatrixXd> blocks = lyapunov_blocks(problem, P, check.epsilon1, check.epsilon2, false);
-  const std::vector<MatrixXd> absolute = lyapunov_blocks(problem, P, check.epsilon1, check.epsilon2, true);
-  double largest = -std::numeric_limits<double>::infinity();
-  for (const MatrixXd& T : blocks) {
-    largest = std::max(largest, Eigen::SelfAdjointEigenSolver<MatrixXd>(T, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff());
-  }
-  if (!(largest < 0) || !(check.lyapunov_lambda_min > 0)) {
+  const Attempt first = attempt(problem, rounding, 1.0);
+  check.solver_status = first.solver_status;
+  check.solver_iterations = first.solver_iterations;
+  check.lyapunov = first.P;
+  check.lyapunov_lambda_min = first.lambda_min;
+  check.lyapunov_lambda_max = first.lambda_max;
+  check.epsilon1 = first.e1;
+  check.epsilon2 = first.e2;
+  check.certificates = first.certificates;
+  check.margin = first.shift;
+  if (!first.found) {
     check.verdict = Verdict::kInconclusive;
-    check.margin = -largest;
     check.reason = "the quotient's spectral radius is " + text(check.quotient_spectral_radius) +
                    " < 1 on the linearizations examined, but no Lyapunov function of Theorem R was found "
-                   "(largest eigenvalue of the decrease condition " + text(largest) + ", Ipopt: " + solution.status + ")";
+                   "(largest eigenvalue of the decrease condition " + text(-first.shift) + ", Ipopt: " + first.solver_status + ")";
     return check;
   }
-  const double shift = kShiftFraction * -largest;
-  const double basis = basis_error(model, problem, correction_gain, attack_gain, P, vertex_count);
-  bool certified = true;
-  for (std::size_t i = 0; i < blocks.size(); ++i) {
-    // Symmetrized (J^T P J is symmetric only to rounding): one more rounding, counted in n_terms.
-    const MatrixXd S = 0.5 * (blocks[i] + blocks[i].transpose());
-    const MatrixXd shifted = S + shift * MatrixXd::Identity(S.rows(), S.cols());
-    const double n_terms = 2.0 * static_cast<double>(blocks[i].rows()) + 7.0;
-    const double formation = gamma(n_terms) * (absolute[i].norm() + shift * std::sqrt(static_cast<double>(blocks[i].rows()))) + basis;
-    check.certificates.push_back(certify_negative_definite(shifted, formation));
-    certified = certified && check.certificates.back().definiteness == Definiteness::kCertified;
-  }
-  check.margin = shift;
-  if (!certified) {
+  if (!first.certified) {
     check.verdict = Verdict::kInconclusive;
-    check.reason = "a Lyapunov function of Theorem R was found, but its margin " + text(shift) +
+    check.reason = "a Lyapunov function of Theorem R was found, but its margin " + text(first.shift) +
                    " does not survive the rounding bound of the certificate";
     return check;
   }
-  check.rate = std::sqrt(std::max(0.0, 1.0 - shift / check.lyapunov_lambda_max)) * (1.0 + gamma(8.0));
+  check.rate = first.rate;
+  check.rate_lambda = 1.0;
+  if (problem.route != RealizableRoute::kSProcedure) bisect_rate(problem, rounding, check);
   check.verdict = check.rate < 1.0 ? Verdict::kPass : Verdict::kInconclusive;
   check.reason = check.verdict == Verdict::kPass
                      ? "Theorem R holds (" + to_string(problem.route) + "): the realizable error converges to N at rate " +
-                           text(check.rate) + " per step, certified with margin " + text(shift)
+                           text(check.rate) + " per step, certified with margin " + text(first.shift)
                      : "the certified rate rounds to 1";
   return check;
 }
