@@ -10,6 +10,7 @@
 #include <cmath>
 #include <random>
 
+#include "deadbeat_gains.hpp"
 #include "generic_model.hpp"
 #include "spoofguard/common/error.hpp"
 
@@ -106,14 +107,7 @@ TEST(ErrorSimulation, DivergingRealizableObserverFailsTheCheck) {
   // realizable matrix of the attacked channels, [1 -2 0; 0.5 -1 0.5; -10/7 0 -3/7], has the
   // eigenvalues 1 and the roots of l^2 + (10/7) l + 10/7 (|l|^2 = 10/7 > 1): the runtime diverges.
   const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml");
-  models::GainsRecord g;
-  g.K = Eigen::MatrixXd::Zero(6, 6);
-  g.L = Eigen::MatrixXd::Zero(3, 6);
-  for (int i = 0; i < 3; ++i) {
-    g.K(i, i) = 2.25, g.K(i, 3 + i) = g.K(3 + i, i) = -2.5, g.K(3 + i, 3 + i) = 6.0;
-    g.L(i, i) = 0.75, g.L(i, 3 + i) = 4.0;
-  }
-  g.Q = 0.1 * Eigen::MatrixXd::Identity(6, 6);
+  const models::GainsRecord g = test_support::deadbeat_gains();
   ErrorSimulationOptions options;
   options.runs = 10;
   const ErrorSimulationCheck c = check_error_simulation(model, g, {}, options);

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "deadbeat_gains.hpp"
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/runtime/observer.hpp"
 #include "spoofguard/verify/verification.hpp"
@@ -312,19 +313,9 @@ TEST(Identifiability, ReportCarriesTheCheckAsJson) {
   }
 }
 
-// The LMI-feasible "deadbeat" gains of error_simulation_test.cpp (DivergingRealizableObserverFailsTheCheck):
-// the joint matrix of each attacked channel has the eigenvalue 1 and a pair with |l|^2 = 10/7.
-models::GainsRecord deadbeat_gains() {
-  models::GainsRecord g;
-  g.K = MatrixXd::Zero(6, 6);
-  g.L = MatrixXd::Zero(3, 6);
-  for (int i = 0; i < 3; ++i) {
-    g.K(i, i) = 2.25, g.K(i, 3 + i) = g.K(3 + i, i) = -2.5, g.K(3 + i, 3 + i) = 6.0;
-    g.L(i, i) = 0.75, g.L(i, 3 + i) = 4.0;
-  }
-  g.Q = 0.1 * MatrixXd::Identity(6, 6);
-  return g;
-}
+// The LMI-feasible "deadbeat" gains (tests/support/deadbeat_gains.hpp): the joint matrix of each
+// attacked channel has the eigenvalue 1 and a pair with |l|^2 = 10/7.
+using spoofguard::test_support::deadbeat_gains;
 
 TEST(Identifiability, AnInfiniteLeakFailsAndIsNullInTheJson) {
   const models::Model model = heading_model();
