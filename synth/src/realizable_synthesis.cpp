@@ -147,7 +147,7 @@ void synthesize_realizable(const models::Model& model, const SynthesisOptions& o
   verify::VerifyOptions verify_options = options.verify;
   verify_options.scalar = options.scalar;
   verify_options.certificate = verify::Certificate::kRealizable;
-  r.verification = verify::verify_gains(model, record, verify_options);
+  r.verification = verify::verify_gains(model, record, verify_options, r.assumption3);  // check 3 ran in step 1
   r.realizable = r.verification->realizable;
   const bool certified = r.verification->verdict == verify::Verdict::kPass;
   const std::string found = "quotient spectral radius " + number(radius) + " after " +

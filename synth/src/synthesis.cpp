@@ -288,7 +288,7 @@ void synthesize_dead_reckoning(const models::Model& model, const SynthesisOption
   const models::GainsRecord record = models::parse_gains_record(output.record_text, output.record_filename, model);
   verify::VerifyOptions verify_options = options.verify;
   verify_options.scalar = options.scalar;
-  r.verification = verify::verify_gains(model, record, verify_options);
+  r.verification = verify::verify_gains(model, record, verify_options, r.assumption3);  // check 3 ran in step 1
   if (d.certified) {
     if (r.verification->verdict == verify::Verdict::kPass) {
       r.emitted = std::move(output);
@@ -517,7 +517,7 @@ void render_and_verify(const models::Model& model, const SynthesisOptions& optio
   verify_options.scalar = options.scalar;
   verify_options.certificate =
       r.required_certificate == models::SynthesisCertificate::kBoth ? verify::Certificate::kBoth : verify::Certificate::kPaper;
-  r.verification = verify::verify_gains(model, record, verify_options);
+  r.verification = verify::verify_gains(model, record, verify_options, r.assumption3);  // check 3 ran in step 1
   const verify::VerificationReport& v = *r.verification;
   r.realizable = v.realizable;
   r.outcome = outcome_of(v, trusted);

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "spoofguard/common/error.hpp"
 #include "spoofguard/verify/verification.hpp"
 
 namespace spoofguard::verify {
@@ -446,6 +447,26 @@ TEST(VerificationReport, RecordedMultipliersAreUsed) {
   EXPECT_EQ(r.lmi->sources.epsilon2, ConstantSource::kRecord);
   EXPECT_EQ(r.lmi->constants.epsilon2, 30.0);
   EXPECT_FALSE(r.lmi->multiplier_search.has_value());
+}
+
+// synth verifies each record with the Assumption-3 check it ran first (verify_gains with the check
+// given): the report must be the one verify_gains writes searching on its own, and a check of
+// another model is refused. The paper model: its declared constants fail check 3, so its result
+// decides the tight-constant (27) and the verdict.
+TEST(VerificationReport, AGivenAssumption3CheckGivesTheSameReportAndMustBeTheModels) {
+  const Fixture f = paper();
+  VerifyOptions options;
+  options.error_simulation.runs = 10;
+  const Assumption3Check a3 = check_assumption3(f.model, options.assumption3);
+  ASSERT_EQ(a3.verdict, Verdict::kFail);
+  json searched = json::parse(report_json(verify_gains(f.model, f.gains, options)));
+  json given = json::parse(report_json(verify_gains(f.model, f.gains, options, a3)));
+  searched.erase("wall_time_s");
+  given.erase("wall_time_s");
+  EXPECT_EQ(given, searched);
+  const Fixture other = heading();
+  const Assumption3Check of_heading = check_assumption3(other.model, options.assumption3);
+  EXPECT_THROW(verify_gains(f.model, f.gains, options, of_heading), common::InternalError);
 }
 
 TEST(VerificationReport, BrokenStructureSkipsTheChecksThatNeedIt) {

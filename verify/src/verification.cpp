@@ -253,14 +253,25 @@ std::string realizable_sdpa_text(const models::Model& model, const models::Gains
 
 VerificationReport verify_gains(const models::Model& model, const models::GainsRecord& gains,
                                 const VerifyOptions& options) {
+  // 3. Assumption 3 first: "auto" constants of (27) come from it; the scenarios are checked before.
+  for (const models::Scenario& scenario : options.scenarios) require_scenario_of(model, scenario);
+  return verify_gains(model, gains, options, check_assumption3(model, options.assumption3));
+}
+
+VerificationReport verify_gains(const models::Model& model, const models::GainsRecord& gains,
+                                const VerifyOptions& options, const Assumption3Check& assumption3) {
   const auto start = std::chrono::steady_clock::now();
+  if (assumption3.rho_declared != model.assumption3.rho || assumption3.beta_declared != model.assumption3.beta ||
+      assumption3.eta_declared != model.assumption3.eta || assumption3.search.has_value() != (model.kind != models::ModelKind::kGeneric)) {
+    throw common::InternalError("verify/verification: the Assumption-3 check passed in is not of model '" +
+                                model.name + "'");
+  }
   VerificationReport report = start_report(model, gains, options);
   const models::AugmentedSystem system = models::augment(model);
 
   HeldGains held;
   const bool structure_ok = check_structure_and_hold(report, model, gains, options.scalar, held);  // 1.
-  // 3. Assumption 3 first: "auto" constants of (27) come from it.
-  report.assumption3 = check_assumption3(model, options.assumption3);
+  report.assumption3 = assumption3;  // 3.
   const ResolvedConstants resolved = resolve_constants(model, gains, report.assumption3);
   check_lmi_blocks(report, system, held, resolved, structure_ok, options.backend);  // 2.
   const double c1 = report.lmi ? report.lmi->coefficients.c1 : lmi_coefficients(resolved.constants).c1;

@@ -112,6 +112,13 @@ struct VerificationReport {
 VerificationReport verify_gains(const models::Model& model, const models::GainsRecord& gains,
                                 const VerifyOptions& options = {});
 
+/// The same, with check 3 already run by the caller: `assumption3` must be
+/// check_assumption3(model, options.assumption3), which depends on nothing else (synth runs it
+/// first for its constants, and verifies each record it writes without searching again). Throws
+/// common::InternalError when its declared constants are not the model's.
+VerificationReport verify_gains(const models::Model& model, const models::GainsRecord& gains,
+                                const VerifyOptions& options, const Assumption3Check& assumption3);
+
 /// The semidefinite program of Theorem R (RealizableProblem::sdp) for the gains as held, as SDPA
 /// text with a comment naming the model, the route and the variables (spoofguard-verify --export-sdpa).
 std::string realizable_sdpa_text(const models::Model& model, const models::GainsRecord& gains, ScalarType scalar);
