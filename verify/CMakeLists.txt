@@ -21,6 +21,6 @@ spoofguard_add_area(verify
   src/verification.cpp
   src/verification_report.cpp
   PUBLIC spoofguard::sim spoofguard::models spoofguard::runtime spoofguard::common Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json NLopt::nlopt CHOLMOD::CHOLMOD PkgConfig::IPOPT
+  PRIVATE nlohmann_json::nlohmann_json NLopt::nlopt CHOLMOD::CHOLMOD
 )
 

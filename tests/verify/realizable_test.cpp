@@ -108,6 +108,49 @@ TEST(RealizableCheck, TheBisectedRateHoldsForItsLyapunovMatrixAtEveryVertex) {
   }
 }
 
+// The smallest lambda at which CSDP finds the SDP of Theorem R with the vertices divided by lambda
+// (the exported problem at that lambda) feasible with a margin of at least `margin`, by a bisection
+// in the test down to `resolution`: the independent route to the best rate of a quadratic certificate.
+double csdp_best_rate(const RealizableProblem& problem, double lo, double margin, double resolution) {
+  double hi = 1.0;
+  RealizableProblem scaled = problem;
+  while (hi - lo > resolution) {
+    const double lambda = 0.5 * (lo + hi);
+    for (std::size_t i = 0; i < problem.vertices.size(); ++i) scaled.vertices[i] = problem.vertices[i] / lambda;
+    const test_support::CsdpResult csdp = test_support::run_csdp_on_text(sdpa_text(scaled.sdp(), "rate"));
+    const bool feasible = csdp.y.size() > 0 && csdp.margin() >= margin;
+    (feasible ? hi : lo) = lambda;
+  }
+  return hi;
+}
+
+// docs/verify.md "Rate": the rate is within 1e-3 of every lambda at which the SDP has a margin above
+// 1e-9 (the normalization 0 <= P <= I); CSDP's bisection asks for 1e-8, which its own accuracy
+// decides. The design of math.md 10.6 (a double root 0.65: the best P is ill-conditioned) and random
+// dead-reckoned heading gains, whose quotient radius is below 1.
+TEST(RealizableCheck, TheRateIsWithinItsAccuracyOfTheBestRateCsdpFinds) {
+  const models::Model model = heading_model();
+  std::vector<models::GainsRecord> designs{dead_reckoning_heading_gains()};
+  test_support::Random random(29);
+  while (designs.size() < 4) {
+    models::GainsRecord g = dead_reckoning_heading_gains(random.uniform(0.1, 0.4));
+    g.L.rightCols(3) = random.uniform(0.1, 0.5) * MatrixXd::Identity(3, 3) + 0.05 * random.normal(3, 3);
+    g.Q = random.uniform(0.05, 0.5) * MatrixXd::Identity(6, 6);
+    const models::ObserverMatrices om = matrices(model, g);
+    const MatrixXd J = joint_error_matrix(model, om.correction_gain, om.attack_gain, MatrixXd::Zero(3, 3));
+    if (radius_without_neutral(J, 2) < 0.9) designs.push_back(g);
+  }
+  for (std::size_t k = 0; k < designs.size(); ++k) {
+    const models::ObserverMatrices om = matrices(model, designs[k]);
+    const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, tight_car_like(model));
+    ASSERT_EQ(c.verdict, Verdict::kPass) << k << ": " << c.reason;
+    const RealizableProblem problem = realizable_problem(model, om.correction_gain, om.attack_gain, tight_car_like(model));
+    const double best = csdp_best_rate(problem, c.vertex_spectral_radius, 1e-8, 1e-5);
+    EXPECT_LE(c.rate, best + 1e-3) << k;
+    EXPECT_GE(c.rate, c.vertex_spectral_radius - 1e-9) << k;  // no quadratic certificate beats it
+  }
+}
+
 TEST(RealizableCheck, WithoutTheHeadingCorrectionTheDesignIsRefused) {
   const models::Model model = heading_model();
   const models::ObserverMatrices om = matrices(model, dead_reckoning_heading_gains(0.0));

@@ -1,7 +1,15 @@
-// The log-det barrier of a small SDP minimized by Ipopt with exact derivatives (barrier_sdp.hpp):
-// d log det G = tr(G^-1 dG), d^2 log det G = -tr(G^-1 dG G^-1 dG). Outside the domain (a block not
-// positive definite) an evaluation fails and Ipopt shortens its step, so every iterate is strictly
-// feasible; mu falls tenfold per centred stage, each stage warm-started from the last.
+// The log-det barrier of a small SDP minimized by Newton's method (barrier_sdp.hpp), the method of
+// Boyd & Vandenberghe, Convex Optimization, 9.5 and 11.3: for each barrier weight mu, Newton steps
+// on phi_mu(y) / mu = c^T y / mu - sum_b log det G_b(y), a self-concordant function (Nesterov and
+// Nemirovski), with a backtracking line search from the full step; a trial point outside the
+// domain (a block not positive definite) is rejected like one that does not decrease phi, so every
+// iterate is strictly feasible. A stage is centred when the Newton decrement g^T H^-1 g is at most
+// kCentred, or when no step along the Newton direction decreases phi any more (rounding). mu falls
+// tenfold per centred stage, each stage warm-started from the last.
+//
+// Derivatives: d log det G = tr(G^-1 dG), d^2 log det G = -tr(G^-1 dG G^-1 dG). With G = L L^T and
+// S_k = L^-1 F_k L^-T, tr(G^-1 F_k) = tr(S_k) and tr(G^-1 F_a G^-1 F_b) = vec(S_a) . vec(S_b), so a
+// block's whole Hessian is one product S^T S. The line search needs only values (the factors).
 #include "barrier_sdp.hpp"
 
 #include <Eigen/Cholesky>
@@ -11,206 +19,219 @@
 #include <utility>
 #include <vector>
 
-#include <IpIpoptApplication.hpp>
-#include <IpSolveStatistics.hpp>
-#include <IpTNLP.hpp>
-
 namespace spoofguard::verify::detail {
 namespace {
 
-using Ipopt::Index;
-using Ipopt::Number;
+using Eigen::Index;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
 
-// The blocks' nonzero directions, gathered once: term (variable k, F_kb).
+constexpr int kMaxStages = 40;
+constexpr int kMaxStageIterations = 200;
+constexpr double kCentred = 1e-9;        // Newton decrement squared at which a stage is centred
+constexpr double kArmijo = 0.25;         // sufficient decrease: phi(y + s d) <= phi(y) + kArmijo s g^T d
+constexpr int kMaxBacktracks = 40;       // halvings of the step: 2^-40 is below any useful step
+
+// A block's nonzero directions, gathered once: G_b(y) = constant + directions * y(variables), with
+// the matrices as columns vec(F_kb) (column-major, so `directions` is also [F_1b F_2b ...]).
 struct BlockTerms {
-  Eigen::Index size = 0;  // > 0 dense, < 0 diagonal
-  Eigen::MatrixXd constant;  // -F_0b (dense, |size| square)
-  std::vector<std::pair<Eigen::Index, Eigen::MatrixXd>> terms;
+  Index dim = 0;
+  VectorXd constant;             // vec(-F_0b)
+  std::vector<Index> variables;  // increasing
+  MatrixXd directions;           // dim^2 x variables.size()
 };
 
 std::vector<BlockTerms> gather(const SdpaProblem& problem) {
   std::vector<BlockTerms> blocks;
   for (std::size_t b = 0; b < problem.block_sizes.size(); ++b) {
     BlockTerms block;
-    block.size = problem.block_sizes[b];
-    const Eigen::Index dim = std::abs(block.size);
-    auto dense = [&](const Eigen::MatrixXd& F) -> Eigen::MatrixXd {
-      if (F.size() == 0) return Eigen::MatrixXd::Zero(dim, dim);
-      if (block.size > 0) return F;
-      return Eigen::MatrixXd(F.diagonal().asDiagonal());
+    const bool diagonal = problem.block_sizes[b] < 0;
+    block.dim = std::abs(problem.block_sizes[b]);
+    const Index dim = block.dim;
+    auto dense = [&](const MatrixXd& F) -> MatrixXd {
+      if (F.size() == 0) return MatrixXd::Zero(dim, dim);
+      return diagonal ? MatrixXd(F.diagonal().asDiagonal()) : F;
     };
-    block.constant = -dense(problem.F[0][b]);
-    for (Eigen::Index k = 0; k < problem.c.size(); ++k) {
-      const Eigen::MatrixXd& F = problem.F[static_cast<std::size_t>(k + 1)][b];
-      if (F.size() == 0 || dense(F).cwiseAbs().maxCoeff() == 0.0) continue;
-      block.terms.emplace_back(k, dense(F));
+    const MatrixXd constant = -dense(problem.F[0][b]);
+    block.constant = Eigen::Map<const VectorXd>(constant.data(), dim * dim);
+    std::vector<MatrixXd> terms;
+    for (Index k = 0; k < problem.c.size(); ++k) {
+      MatrixXd F = dense(problem.F[static_cast<std::size_t>(k + 1)][b]);
+      if (F.cwiseAbs().maxCoeff() == 0.0) continue;
+      block.variables.push_back(k);
+      terms.push_back(std::move(F));
+    }
+    block.directions.resize(dim * dim, static_cast<Index>(terms.size()));
+    for (std::size_t t = 0; t < terms.size(); ++t) {
+      block.directions.col(static_cast<Index>(t)) = Eigen::Map<const VectorXd>(terms[t].data(), dim * dim);
     }
     blocks.push_back(std::move(block));
   }
   return blocks;
 }
 
-class BarrierNlp : public Ipopt::TNLP {
+// phi_mu / mu at one point: the blocks' Cholesky factors, and the derivatives formed from them.
+class BarrierPoint {
  public:
-  BarrierNlp(const SdpaProblem& problem, const std::vector<BlockTerms>& blocks, Eigen::VectorXd y0, double mu)
-      : problem_(problem), blocks_(blocks), y0_(std::move(y0)), y_(y0_), mu_(mu) {}
+  explicit BarrierPoint(const std::vector<BlockTerms>& blocks) : blocks_(&blocks), factors_(blocks.size()) {}
 
-  const Eigen::VectorXd& solution() const { return y_; }
+  // Factors every block at y; false outside the domain. The value needs nothing else.
+  bool evaluate(const SdpaProblem& problem, const VectorXd& y, double mu) {
+    if (!y.allFinite()) return false;
+    double log_det = 0;
+    for (std::size_t b = 0; b < blocks_->size(); ++b) {
+      const BlockTerms& block = (*blocks_)[b];
+      VectorXd g = block.constant;
+      for (std::size_t t = 0; t < block.variables.size(); ++t) {
+        g += y(block.variables[t]) * block.directions.col(static_cast<Index>(t));
+      }
+      factors_[b].compute(Eigen::Map<const MatrixXd>(g.data(), block.dim, block.dim));
+      if (factors_[b].info() != Eigen::Success) return false;
+      const auto d = factors_[b].matrixLLT().diagonal();
+      if (!(d.array() > 0).all() || !d.allFinite()) return false;
+      log_det += 2.0 * d.array().log().sum();
+    }
+    objective = problem.c.dot(y);
+    value = objective / mu - log_det;
+    return std::isfinite(value);
+  }
 
-  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
-    n = static_cast<Index>(y0_.size());
-    m = 0;
-    nnz_jac_g = 0;
-    nnz_h_lag = n * (n + 1) / 2;
-    style = C_STYLE;
-    return true;
-  }
-  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index, Number*, Number*) override {
-    for (Index i = 0; i < n; ++i) {  // the constraints are the barrier's: unconstrained for Ipopt
-      x_l[i] = -2e19;
-      x_u[i] = 2e19;
+  // The gradient and Hessian of phi_mu / mu at the point last evaluated.
+  void derive(const SdpaProblem& problem, double mu, VectorXd& gradient, MatrixXd& hessian) const {
+    const Index n = problem.c.size();
+    gradient = problem.c / mu;
+    hessian = MatrixXd::Zero(n, n);
+    for (std::size_t b = 0; b < blocks_->size(); ++b) {
+      const BlockTerms& block = (*blocks_)[b];
+      const Index d = block.dim, terms = static_cast<Index>(block.variables.size());
+      if (terms == 0) continue;
+      const MatrixXd L_inverse = factors_[b].matrixL().solve(MatrixXd::Identity(d, d));
+      const MatrixXd A = L_inverse * Eigen::Map<const MatrixXd>(block.directions.data(), d, d * terms);  // L^-1 F_k
+      MatrixXd A_transposed(d, d * terms);
+      for (Index t = 0; t < terms; ++t) A_transposed.middleCols(t * d, d) = A.middleCols(t * d, d).transpose();
+      const MatrixXd S = L_inverse * A_transposed;  // [S_1 ... S_T], S_k = L^-1 F_k L^-T (F_k symmetric)
+      const Eigen::Map<const MatrixXd> S_vec(S.data(), d * d, terms);
+      const MatrixXd H = S_vec.transpose() * S_vec;
+      for (Index a = 0; a < terms; ++a) {
+        const Index i = block.variables[static_cast<std::size_t>(a)];
+        gradient(i) -= S.middleCols(a * d, d).trace();
+        for (Index c = 0; c < terms; ++c) hessian(i, block.variables[static_cast<std::size_t>(c)]) += H(a, c);
+      }
     }
-    return true;
   }
-  bool get_starting_point(Index n, bool init_x, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
-    if (init_x) {
-      for (Index i = 0; i < n; ++i) x[i] = y0_(i);
-    }
-    return true;
+
+  double objective = 0;  // c^T y
+  double value = 0;      // phi_mu(y) / mu
+
+ private:
+  const std::vector<BlockTerms>* blocks_;  // a pointer: points are swapped
+  std::vector<Eigen::LLT<MatrixXd>> factors_;
+};
+
+enum class StageEnd { kCentred, kTargetReached, kIterationLimit, kNewtonFailed };
+
+std::string to_text(StageEnd end) {
+  switch (end) {
+    case StageEnd::kCentred: return "centred";
+    case StageEnd::kTargetReached: return "target reached";
+    case StageEnd::kIterationLimit: return "iteration limit";
+    case StageEnd::kNewtonFailed: break;
   }
-  bool eval_f(Index n, const Number* y, bool, Number& value) override {
-    if (!evaluate(n, y, false)) return false;
-    value = value_;
-    return true;
+  return "Newton step failed (Hessian not positive definite)";
+}
+
+// -H^-1 g. H is positive definite in exact arithmetic (the blocks' directions are independent);
+// when rounding makes its Cholesky factorization fail, a growing multiple of its largest diagonal
+// entry is added, as a Levenberg-Marquardt step (shorter, still a descent direction).
+bool newton_step(const MatrixXd& hessian, const VectorXd& gradient, VectorXd& step) {
+  const double scale = hessian.diagonal().cwiseAbs().maxCoeff();
+  if (!std::isfinite(scale) || !gradient.allFinite()) return false;
+  const MatrixXd identity = MatrixXd::Identity(hessian.rows(), hessian.cols());
+  for (const double shift : {0.0, 1e-14, 1e-12, 1e-10, 1e-8}) {
+    const Eigen::LLT<MatrixXd> llt(hessian + shift * scale * identity);
+    if (llt.info() != Eigen::Success) continue;
+    step = -llt.solve(gradient);
+    if (step.allFinite()) return true;
   }
-  bool eval_grad_f(Index n, const Number* y, bool, Number* gradient) override {
-    if (!evaluate(n, y, false)) return false;
-    for (Index i = 0; i < n; ++i) gradient[i] = gradient_(i);
-    return true;
-  }
-  bool eval_g(Index, const Number*, bool, Index, Number*) override { return true; }
-  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index*, Index*, Number*) override { return true; }
-  bool eval_h(Index n, const Number* y, bool, Number obj_factor, Index, const Number*, bool, Index, Index* row,
-              Index* col, Number* values) override {
-    if (values == nullptr) {
-      Index k = 0;
-      for (Index i = 0; i < n; ++i) {
-        for (Index j = 0; j <= i; ++j, ++k) {
-          row[k] = i;
-          col[k] = j;
+  return false;
+}
+
+// One stage: Newton's method on phi_mu / mu from y (strictly feasible), in place.
+class Stage {
+ public:
+  Stage(const SdpaProblem& problem, const std::vector<BlockTerms>& blocks, double objective_target)
+      : problem_(problem), point_(blocks), trial_(blocks), target_(objective_target) {}
+
+  StageEnd run(VectorXd& y, double mu, int max_iterations, int& iterations) {
+    if (!point_.evaluate(problem_, y, mu)) return StageEnd::kNewtonFailed;
+    if (point_.objective <= target_) return StageEnd::kTargetReached;
+    VectorXd gradient;
+    MatrixXd hessian;
+    for (int k = 0; k < max_iterations; ++k) {
+      point_.derive(problem_, mu, gradient, hessian);
+      VectorXd step;
+      if (!newton_step(hessian, gradient, step)) return StageEnd::kNewtonFailed;
+      const double decrement = -gradient.dot(step);  // g^T H^-1 g
+      if (!(decrement >= 0) || !std::isfinite(decrement)) return StageEnd::kNewtonFailed;
+      if (decrement <= kCentred) return StageEnd::kCentred;
+      ++iterations;
+      double s = 1.0;
+      int backtracks = 0;
+      for (; backtracks < kMaxBacktracks; ++backtracks, s *= 0.5) {
+        const VectorXd candidate = y + s * step;
+        if (!trial_.evaluate(problem_, candidate, mu)) continue;
+        if (trial_.objective <= target_) {  // strictly feasible and at the target: done
+          y = candidate;
+          return StageEnd::kTargetReached;
+        }
+        if (trial_.value < point_.value - kArmijo * s * decrement) {  // strictly: equal is rounding
+          y = candidate;
+          std::swap(point_, trial_);
+          break;
         }
       }
-      return true;
+      if (backtracks == kMaxBacktracks) return StageEnd::kCentred;  // no decrease left: centred to rounding
     }
-    if (!evaluate(n, y, true)) return false;
-    Index k = 0;
-    for (Index i = 0; i < n; ++i) {
-      for (Index j = 0; j <= i; ++j, ++k) values[k] = obj_factor * hessian_(i, j);
-    }
-    return true;
-  }
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* y, const Number*, const Number*, Index,
-                         const Number*, const Number*, Number, const Ipopt::IpoptData*,
-                         Ipopt::IpoptCalculatedQuantities*) override {
-    // Keep the returned point only if it is strictly feasible (Ipopt returns its last iterate).
-    if (evaluate(n, y, false)) y_ = Eigen::Map<const Eigen::VectorXd>(y, n);
+    return StageEnd::kIterationLimit;
   }
 
  private:
-  bool evaluate(Index n, const Number* y, bool with_hessian) {
-    const Eigen::Map<const Eigen::VectorXd> point(y, n);
-    if (!point.allFinite()) return false;
-    value_ = problem_.c.dot(point);
-    gradient_ = problem_.c;
-    if (with_hessian) hessian_ = Eigen::MatrixXd::Zero(n, n);
-    for (const BlockTerms& block : blocks_) {
-      Eigen::MatrixXd G = block.constant;
-      for (const auto& [k, F] : block.terms) G += point(k) * F;
-      const Eigen::LLT<Eigen::MatrixXd> llt(G);
-      if (llt.info() != Eigen::Success) return false;
-      const auto d = llt.matrixLLT().diagonal();
-      if (!(d.array() > 0).all() || !d.allFinite()) return false;
-      value_ -= mu_ * 2.0 * d.array().log().sum();
-      std::vector<Eigen::MatrixXd> solved;  // G^-1 F_k
-      for (const auto& [k, F] : block.terms) {
-        solved.push_back(llt.solve(F));
-        gradient_(k) -= mu_ * solved.back().trace();
-      }
-      if (!with_hessian) continue;
-      // Each variable enters a block once (gather), in increasing order: a > b means i > j.
-      for (std::size_t a = 0; a < block.terms.size(); ++a) {
-        for (std::size_t b = 0; b <= a; ++b) {
-          const double h = mu_ * solved[a].cwiseProduct(solved[b].transpose()).sum();
-          const Eigen::Index i = block.terms[a].first, j = block.terms[b].first;
-          hessian_(i, j) += h;
-        }
-      }
-    }
-    return std::isfinite(value_) && gradient_.allFinite();
-  }
-
   const SdpaProblem& problem_;
-  const std::vector<BlockTerms>& blocks_;
-  Eigen::VectorXd y0_, y_;
-  double mu_;
-  double value_ = 0;
-  Eigen::VectorXd gradient_;
-  Eigen::MatrixXd hessian_;
+  BarrierPoint point_, trial_;
+  double target_;
 };
-
-std::string status_text(Ipopt::ApplicationReturnStatus status) {
-  switch (status) {
-    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
-    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
-    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
-    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
-    case Ipopt::Restoration_Failed: return "Restoration_Failed";
-    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
-    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
-    default: break;
-  }
-  return "Ipopt status " + std::to_string(static_cast<int>(status));
-}
-
-constexpr int kMaxStages = 40;
 
 }  // namespace
 
-BarrierSolution solve_barrier_sdp(const SdpaProblem& problem, const Eigen::VectorXd& y0, double gap_target,
-                                  int max_iterations) {
+BarrierSolution solve_barrier_sdp(const SdpaProblem& problem, const VectorXd& y0, const BarrierOptions& options) {
   const std::vector<BlockTerms> blocks = gather(problem);
   double theta = 0;
-  for (const Eigen::Index size : problem.block_sizes) theta += static_cast<double>(std::abs(size));
+  for (const Index size : problem.block_sizes) theta += static_cast<double>(std::abs(size));
   BarrierSolution solution;
   solution.y = y0;
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication();
-  app->Options()->SetStringValue("sb", "yes");
-  app->Options()->SetIntegerValue("print_level", 0);
-  app->Options()->SetStringValue("hessian_approximation", "exact");
-  app->Options()->SetStringValue("nlp_scaling_method", "none");
-  app->Options()->SetNumericValue("tol", 1e-9);
-  app->Options()->SetNumericValue("acceptable_tol", 1e-6);
-  if (app->Initialize() != Ipopt::Solve_Succeeded) {
-    solution.status = "Ipopt failed to initialize";
-    return solution;
-  }
+  Stage stage(problem, blocks, options.objective_target);
   double mu = 0.1;
-  while (solution.stages < kMaxStages && solution.iterations < max_iterations) {
-    Ipopt::SmartPtr<BarrierNlp> nlp = new BarrierNlp(problem, blocks, solution.y, mu);
-    app->Options()->SetIntegerValue("max_iter", std::max(1, std::min(200, max_iterations - solution.iterations)));
-    const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
-    solution.status = status_text(status);
-    const Ipopt::SmartPtr<Ipopt::SolveStatistics> statistics = app->Statistics();
-    if (Ipopt::IsValid(statistics)) solution.iterations += statistics->IterationCount();
+  while (solution.stages < kMaxStages && solution.iterations < options.max_iterations) {
+    VectorXd y = solution.y;
+    const int budget = std::min(kMaxStageIterations, options.max_iterations - solution.iterations);
+    const StageEnd end = stage.run(y, mu, budget, solution.iterations);
     ++solution.stages;
-    solution.y = nlp->solution();
-    const bool centred = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level ||
-                         status == Ipopt::Search_Direction_Becomes_Too_Small;
-    if (!centred && status != Ipopt::Maximum_Iterations_Exceeded) break;
-    if (!centred) continue;
+    solution.status = to_text(end);
+    solution.y = y;  // the last accepted point: strictly feasible
+    if (end == StageEnd::kNewtonFailed) break;
+    if (end == StageEnd::kTargetReached) {
+      solution.target_reached = true;
+      break;
+    }
+    if (end == StageEnd::kIterationLimit) continue;  // the same mu again: the stage is not centred
     solution.gap = mu * theta;
+    const double objective = problem.c.dot(solution.y);
+    if (std::isfinite(options.objective_target) && objective - solution.gap > options.objective_target) {
+      solution.target_unreachable = true;
+      break;
+    }
     // Close enough: the optimum is within gap_target, or within 1e-4 of the objective's size.
-    if (solution.gap <= std::max(gap_target, 1e-4 * std::abs(problem.c.dot(solution.y)))) break;
+    if (solution.gap <= std::max(options.gap_target, 1e-4 * std::abs(objective))) break;
     mu *= 0.1;
   }
   return solution;

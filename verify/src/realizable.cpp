@@ -1,5 +1,6 @@
 // Check `realizable` (docs/verify.md, "Theorem R"; docs/math.md 10): the refusal witnesses, the
-// search of the Lyapunov matrix with Ipopt (barrier_sdp.hpp) and the certificate of the point found.
+// search of the Lyapunov matrix on the SDP's barrier (barrier_sdp.hpp), the certificate of the point
+// found, and the rate.
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -177,32 +178,42 @@ VectorXd starting_point(const RealizableProblem& problem, const SdpaProblem& sdp
   return y;
 }
 
-// One solve and certificate of Theorem R with the vertices scaled by `scale` = 1 / lambda: a margin
-// s > 0 of (J_q / lambda)^T P (J_q / lambda) - P certifies V(eta+) <= lambda^2 (1 - s / p) V(eta).
-struct Attempt {
-  bool found = false, certified = false;
-  double shift = 0, rate = 1, lambda_min = 0, lambda_max = 0, e1 = 0, e2 = 0;
-  MatrixXd P;
-  std::vector<NegativeDefiniteCertificate> certificates;
-  std::string solver_status;
-  int solver_iterations = 0;
+// The problem and its rounding with the vertices scaled by `scale` = 1 / lambda: a margin s > 0 of
+// (J_q / lambda)^T P (J_q / lambda) - P certifies V(eta+) <= lambda^2 (1 - s / p) V(eta).
+struct ScaledProblem {
+  RealizableProblem problem;
+  detail::QuotientRounding rounding;
 };
 
-Attempt attempt(const RealizableProblem& original, const detail::QuotientRounding& original_rounding, double scale) {
-  RealizableProblem problem = original;
-  detail::QuotientRounding rounding = original_rounding;
-  for (std::size_t i = 0; i < problem.vertices.size(); ++i) {
+ScaledProblem scaled(const RealizableProblem& original, const detail::QuotientRounding& original_rounding,
+                     double scale) {
+  ScaledProblem out{original, original_rounding};
+  for (std::size_t i = 0; i < out.problem.vertices.size(); ++i) {
     // the scaling rounds each entry once (u |J_q| / lambda); nothing when scale = 1
-    const double scaled_rounding = scale == 1.0 ? 0.0 : kUnitRoundoff * scale * problem.vertices[i].norm();
-    problem.vertices[i] *= scale;
-    rounding.vertex_error[i] = rounding.vertex_error[i] * scale + scaled_rounding;
-    rounding.vertex_norm[i] *= scale;
+    const double scaled_rounding = scale == 1.0 ? 0.0 : kUnitRoundoff * scale * out.problem.vertices[i].norm();
+    out.problem.vertices[i] *= scale;
+    out.rounding.vertex_error[i] = out.rounding.vertex_error[i] * scale + scaled_rounding;
+    out.rounding.vertex_norm[i] *= scale;
   }
-  Attempt out;
+  return out;
+}
+
+// A point of the SDP of Theorem R: P (and the multipliers), and what the solver said.
+struct Candidate {
+  MatrixXd P;
+  double e1 = 0, e2 = 0;
+  std::string solver_status;
+  int solver_iterations = 0;
+  bool target_reached = false;  // the feasibility target of BarrierOptions
+};
+
+Candidate solve(const RealizableProblem& problem, const detail::BarrierOptions& options) {
   const SdpaProblem sdp = problem.sdp();
-  const detail::BarrierSolution solution = detail::solve_barrier_sdp(sdp, starting_point(problem, sdp), 1e-9);
+  const detail::BarrierSolution solution = detail::solve_barrier_sdp(sdp, starting_point(problem, sdp), options);
+  Candidate out;
   out.solver_status = solution.status;
   out.solver_iterations = solution.iterations;
+  out.target_reached = solution.target_reached;
   const Eigen::Index d = problem.quotient_dimension();
   out.P = MatrixXd(d, d);
   Eigen::Index k = 0;
@@ -210,13 +221,32 @@ Attempt attempt(const RealizableProblem& original, const detail::QuotientRoundin
     for (Eigen::Index j = i; j < d; ++j, ++k) out.P(i, j) = out.P(j, i) = solution.y(k);
   }
   if (problem.route == RealizableRoute::kSProcedure) out.e1 = solution.y(k), out.e2 = solution.y(k + 1);
-  const MatrixXd& P = out.P;
+  return out;
+}
+
+// The certificate of Theorem R at a candidate, for the (scaled) problem: each block shifted by s and
+// certified negative definite with its formation bound (docs/math.md 10.7).
+struct Attempt {
+  bool found = false, certified = false;
+  double shift = 0, rate = 1, lambda_min = 0, lambda_max = 0, e1 = 0, e2 = 0;
+  MatrixXd P;
+  std::vector<NegativeDefiniteCertificate> certificates;
+};
+
+Attempt certify(const ScaledProblem& scaled_problem, double scale, const MatrixXd& P, double e1, double e2,
+                double shift_fraction) {
+  const RealizableProblem& problem = scaled_problem.problem;
+  Attempt out;
+  out.P = P;
+  out.e1 = e1;
+  out.e2 = e2;
+  const Eigen::Index d = problem.quotient_dimension();
   const Eigen::SelfAdjointEigenSolver<MatrixXd> p_eigen(P, Eigen::EigenvaluesOnly);
   out.lambda_min = p_eigen.eigenvalues()(0);
   out.lambda_max = p_eigen.eigenvalues()(d - 1) * (1.0 + gamma(4.0 * static_cast<double>(d))) +
                    gamma(4.0 * static_cast<double>(d)) * P.norm();
-  const std::vector<MatrixXd> blocks = lyapunov_blocks(problem, P, out.e1, out.e2, false);
-  const std::vector<MatrixXd> absolute = lyapunov_blocks(problem, P, out.e1, out.e2, true);
+  const std::vector<MatrixXd> blocks = lyapunov_blocks(problem, P, e1, e2, false);
+  const std::vector<MatrixXd> absolute = lyapunov_blocks(problem, P, e1, e2, true);
   double largest = -std::numeric_limits<double>::infinity();
   for (const MatrixXd& T : blocks) {
     largest = std::max(largest, Eigen::SelfAdjointEigenSolver<MatrixXd>(T, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff());
@@ -224,8 +254,8 @@ Attempt attempt(const RealizableProblem& original, const detail::QuotientRoundin
   out.shift = -largest;
   if (!(largest < 0) || !(out.lambda_min > 0)) return out;
   out.found = true;
-  out.shift = kShiftFraction * -largest;
-  const std::vector<double> basis = quotient_error(problem, rounding, P, out.e1, out.e2);
+  out.shift = shift_fraction * -largest;
+  const std::vector<double> basis = quotient_error(problem, scaled_problem.rounding, P, e1, e2);
   out.certified = true;
   for (std::size_t i = 0; i < blocks.size(); ++i) {
     // Symmetrized (J^T P J is symmetric only to rounding): one more rounding, counted in n_terms.
@@ -242,21 +272,79 @@ Attempt attempt(const RealizableProblem& original, const detail::QuotientRoundin
   return out;
 }
 
-// The rate by bisection on lambda in J_q^T P J_q <= lambda^2 P (polytope and linear routes): between
-// the quotient's spectral radius (no quadratic certificate beats it) and the rate certified at
-// lambda = 1; each step the same SDP with the vertices divided by lambda, certified as at 1.
-void bisect_rate(const RealizableProblem& problem, const detail::QuotientRounding& rounding, RealizableCheck& check) {
-  constexpr int kBisectionSteps = 8;
-  double lo = check.vertex_spectral_radius, hi = std::min(1.0, check.rate);
-  for (int step = 0; step < kBisectionSteps && hi - lo > 1e-3; ++step) {
-    const double lambda = 0.5 * (lo + hi);
-    const Attempt a = attempt(problem, rounding, 1.0 / lambda);
-    if (a.certified && a.rate < check.rate) {
-      check.rate = a.rate;
-      check.rate_lambda = lambda;
-      check.rate_lyapunov = a.P;
+// The rate (polytope and linear routes; docs/verify.md "Rate", docs/math.md 10.4). The smallest
+// rate a given P certifies is r(P) = max_i sqrt(lambda_max(P^-1 J_q,i^T P J_q,i)), a generalized
+// eigenvalue (as computed: the certificate decides). It is certified just above, at a lambda whose
+// decrease margin (1 - r^2 / lambda^2) lambda_min(P) clears the certificate's rounding bound tau
+// (with shift 0: J_q^T P J_q - lambda^2 P < 0 itself, rate lambda). No quadratic certificate beats
+// the vertices' spectral radius, so when r(P) of the margin's P is within kRateAccuracy of it
+// nothing more is solved; else a bisection on lambda, each step only a feasibility solve of the
+// same SDP with the vertices divided by lambda (a margin of at least kFeasibleMargin, which no
+// point below the bisection's lower end has: the margin only grows with lambda), whose P's own
+// r(P) is then certified the same way. The rate ends within kRateAccuracy of every lambda at which
+// the SDP has a margin above kFeasibleMargin.
+constexpr double kRateAccuracy = 1e-3;
+constexpr double kFeasibleMargin = 1e-9;
+constexpr int kMaxBisectionSteps = 12;  // 2^-10 < kRateAccuracy: the accuracy is reached first
+
+double own_rate(const std::vector<MatrixXd>& vertices, const MatrixXd& P) {
+  const Eigen::LLT<MatrixXd> llt(P);
+  if (llt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
+  double worst = 0;
+  for (const MatrixXd& J : vertices) {
+    // lambda_max(P^-1 J^T P J) = lambda_max(L^-1 J^T P J L^-T), P = L L^T
+    const MatrixXd X = llt.matrixL().solve(J.transpose() * P * J);
+    const MatrixXd S = llt.matrixL().solve(X.transpose());
+    worst = std::max(worst, Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly)
+                                .eigenvalues()
+                                .maxCoeff());
+  }
+  return std::isfinite(worst) ? std::sqrt(worst) : std::numeric_limits<double>::infinity();
+}
+
+// Certifies P at its own rate (no lambda above `largest`); keeps it when it beats check.rate.
+// Returns the certified rate (infinity when nothing was certified).
+double certify_own_rate(const RealizableProblem& problem, const detail::QuotientRounding& rounding, const MatrixXd& P,
+                        double largest, RealizableCheck& check) {
+  const double own = own_rate(problem.vertices, P);
+  const double lambda_min = Eigen::SelfAdjointEigenSolver<MatrixXd>(P, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  double lambda = own * (1.0 + 1e-6), tau = 0;
+  for (int trial = 0; trial < 3 && lambda > 0 && lambda < 1.0; ++trial) {
+    lambda = std::min(lambda, largest);
+    const Attempt a = certify(scaled(problem, rounding, 1.0 / lambda), 1.0 / lambda, P, 0.0, 0.0, 0.0);
+    if (a.certified) {
+      if (a.rate < check.rate) {
+        check.rate = a.rate;
+        check.rate_lambda = lambda;
+        check.rate_lyapunov = P;
+      }
+      return a.rate;
     }
-    (a.certified ? hi : lo) = lambda;
+    if (lambda == largest) break;
+    // the margin at lambda is at least (1 - own^2 / lambda^2) lambda_min(P): aim at 8 tau
+    for (const NegativeDefiniteCertificate& c : a.certificates) tau = std::max(tau, c.tau);
+    const double wanted = 8.0 * std::max(tau, kUnitRoundoff) / lambda_min;
+    lambda = wanted < 0.5 ? std::max(lambda * (1.0 + 1e-6), own / std::sqrt(1.0 - wanted)) : largest;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+void improve_rate(const RealizableProblem& problem, const detail::QuotientRounding& rounding, const MatrixXd& P,
+                  RealizableCheck& check) {
+  certify_own_rate(problem, rounding, P, 1.0, check);
+  double lo = check.vertex_spectral_radius, hi = std::min(1.0, check.rate);
+  detail::BarrierOptions feasibility;
+  feasibility.objective_target = -kFeasibleMargin;  // c^T y = -t
+  for (int step = 0; step < kMaxBisectionSteps && hi - lo > kRateAccuracy; ++step) {
+    const double lambda = 0.5 * (lo + hi);
+    const Candidate c = solve(scaled(problem, rounding, 1.0 / lambda).problem, feasibility);
+    const double certified = c.target_reached ? certify_own_rate(problem, rounding, c.P, lambda, check)
+                                              : std::numeric_limits<double>::infinity();
+    if (std::isfinite(certified)) {
+      hi = std::min(hi, certified);
+    } else {
+      lo = lambda;
+    }
   }
 }
 
@@ -293,9 +381,10 @@ RealizableCheck check_realizable(const models::Model& model, const MatrixXd& cor
     return check;
   }
 
-  const Attempt first = attempt(problem, rounding, 1.0);
-  check.solver_status = first.solver_status;
-  check.solver_iterations = first.solver_iterations;
+  const Candidate candidate = solve(problem, detail::BarrierOptions{});
+  const Attempt first = certify(scaled(problem, rounding, 1.0), 1.0, candidate.P, candidate.e1, candidate.e2, kShiftFraction);
+  check.solver_status = candidate.solver_status;
+  check.solver_iterations = candidate.solver_iterations;
   check.lyapunov = first.P;
   check.lyapunov_lambda_min = first.lambda_min;
   check.lyapunov_lambda_max = first.lambda_max;
@@ -307,7 +396,7 @@ RealizableCheck check_realizable(const models::Model& model, const MatrixXd& cor
     check.verdict = Verdict::kInconclusive;
     check.reason = "the quotient's spectral radius is " + text(check.quotient_spectral_radius) +
                    " < 1 on the linearizations examined, but no Lyapunov function of Theorem R was found "
-                   "(largest eigenvalue of the decrease condition " + text(-first.shift) + ", Ipopt: " + first.solver_status + ")";
+                   "(largest eigenvalue of the decrease condition " + text(-first.shift) + ", barrier solver: " + candidate.solver_status + ")";
     return check;
   }
   if (!first.certified) {
@@ -318,7 +407,7 @@ RealizableCheck check_realizable(const models::Model& model, const MatrixXd& cor
   }
   check.rate = first.rate;
   check.rate_lambda = 1.0;
-  if (problem.route != RealizableRoute::kSProcedure) bisect_rate(problem, rounding, check);
+  if (problem.route != RealizableRoute::kSProcedure) improve_rate(problem, rounding, first.P, check);
   check.verdict = check.rate < 1.0 ? Verdict::kPass : Verdict::kInconclusive;
   check.reason = check.verdict == Verdict::kPass
                      ? "Theorem R holds (" + to_string(problem.route) + "): the realizable error converges to N at rate " +

@@ -9,7 +9,7 @@
 //   - generic with beta = eta = 0 declared: Delta f = 0 by (14), one vertex (the linear part);
 //   - generic otherwise: the S-procedure with the Assumption-3 constants (13)-(14) (D27).
 // For fixed gains the condition is an LMI in the Lyapunov matrix P (and the multipliers): it is
-// searched with Ipopt on its log-det barrier and the point found is certified with
+// searched on its log-det barrier (Newton's method) and the point found is certified with
 // certify_negative_definite (the rounding-proof certificate of (27)).
 #include <Eigen/Dense>
 #include <complex>
@@ -128,17 +128,19 @@ struct RealizableCheck {
   /// the certificate: the matrix certified negative definite is each vertex's J^T P J - P + s I
   /// (or T + s I), s = margin; rate = sqrt(1 - margin / lambda_max(P)) rounded up
   double margin = 0;
-  /// the best certified rate: the smaller of (D29) at the margin's P and the bisection on lambda in
-  /// J_q^T P J_q <= lambda^2 P (polytope and linear routes; docs/verify.md "Rate")
+  /// the best certified rate: (D29) at the margin's P, or (polytope and linear routes) the rate a
+  /// Lyapunov matrix certifies by J_q,i^T P J_q,i - lambda^2 P < 0 at every vertex: the margin's P at
+  /// its own generalized eigenvalue, then the P of a bisection on lambda, to within 1e-3 of every
+  /// lambda at which the SDP has a margin above 1e-9 (docs/verify.md "Rate")
   double rate = 1;
-  double rate_lambda = 1;                    ///< the lambda whose certificate gave `rate` (1: the margin's P)
+  double rate_lambda = 1;                    ///< the lambda whose certificate gave `rate` (1: (D29) at the margin's P)
   Eigen::MatrixXd rate_lyapunov;             ///< its P (empty when rate_lambda = 1: then `lyapunov`)
   double lyapunov_lambda_max = 0;            ///< an upper bound on lambda_max(P)
   double lyapunov_lambda_min = 0;            ///< lambda_min(P) as computed
   Eigen::MatrixXd lyapunov;                  ///< P (quotient coordinates)
   double epsilon1 = 0, epsilon2 = 0;         ///< kSProcedure
   std::vector<NegativeDefiniteCertificate> certificates;  ///< one per certified block
-  std::string solver_status;                 ///< Ipopt's last status, in its words
+  std::string solver_status;                 ///< how the barrier solver's last stage ended, in its words
   int solver_iterations = 0;
   std::string reason;                        ///< the verdict in one sentence
 };
