@@ -1,11 +1,13 @@
 #include "spoofguard/campaign/calibration.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
+#include <string>
 
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/common/number_text.hpp"
@@ -189,6 +191,48 @@ std::string calibration_json(const CalibrationResult& r) {
   return j.dump(2) + "\n";
 }
 
+namespace {
+
+bool is_blank(char c) { return c == ' ' || c == '\t'; }
+std::size_t skip_blanks(const std::string& line, std::size_t i) {
+  while (i < line.size() && is_blank(line[i])) ++i;
+  return i;
+}
+
+// The name of a TOML table header "[name]" (letters, digits, '_', '.'), or nothing for any other line.
+std::optional<std::string> table_header(const std::string& line) {
+  std::size_t i = skip_blanks(line, 0);
+  if (i >= line.size() || line[i] != '[') return std::nullopt;
+  i = skip_blanks(line, i + 1);
+  const std::size_t begin = i;
+  while (i < line.size() && (std::isalnum(static_cast<unsigned char>(line[i])) != 0 || line[i] == '_' || line[i] == '.')) ++i;
+  if (i == begin) return std::nullopt;
+  const std::size_t end = i;
+  i = skip_blanks(line, i);
+  if (i >= line.size() || line[i] != ']') return std::nullopt;
+  return line.substr(begin, end - begin);
+}
+
+// A line "key = value # comment" of the given key: the text up to the value ("  key = ") and the
+// comment without its '#' (if any); nothing for any other line.
+struct KeyLine {
+  std::string prefix;
+  std::optional<std::string> comment;
+};
+std::optional<KeyLine> key_line(const std::string& line, const std::string& key) {
+  std::size_t i = skip_blanks(line, 0);
+  if (line.compare(i, key.size(), key) != 0) return std::nullopt;
+  i = skip_blanks(line, i + key.size());
+  if (i >= line.size() || line[i] != '=') return std::nullopt;
+  i = skip_blanks(line, i + 1);
+  KeyLine out{line.substr(0, i), std::nullopt};
+  const std::size_t hash = line.find('#', i);
+  if (hash != std::string::npos) out.comment = line.substr(hash + 1);
+  return out;
+}
+
+}  // namespace
+
 std::string calibrated_model_text(const std::string& model_text, const std::string& label, const models::Model& model,
                                   double threshold, int on_steps) {
   const double ratio = model.alarm.threshold > 0 ? model.alarm.clear_threshold / model.alarm.threshold : 0.5;
@@ -199,7 +243,6 @@ std::string calibrated_model_text(const std::string& model_text, const std::stri
   std::string line, out;
   bool in_alarm = false, saw_alarm = false;
   std::vector<bool> written(values.size(), false);
-  const std::regex table(R"(^\s*\[\s*([A-Za-z0-9_.]+)\s*\].*)");
   auto flush_missing = [&] {
     for (std::size_t i = 0; i < values.size(); ++i) {
       if (!written[i]) out += values[i].first + " = " + values[i].second + "  # alarm calibration (calibration.json)\n";
@@ -207,18 +250,16 @@ std::string calibrated_model_text(const std::string& model_text, const std::stri
     }
   };
   while (std::getline(in, line)) {
-    std::smatch match;
-    if (std::regex_match(line, match, table)) {
+    if (const std::optional<std::string> table = table_header(line)) {
       if (in_alarm) flush_missing();
-      in_alarm = match[1] == "alarm";
+      in_alarm = *table == "alarm";
       saw_alarm = saw_alarm || in_alarm;
     } else if (in_alarm) {
       bool replaced = false;
       for (std::size_t i = 0; i < values.size() && !replaced; ++i) {
-        const std::regex key("^(\\s*" + values[i].first + "\\s*=\\s*)[^#]*(#.*)?$");
-        if (std::regex_match(line, match, key)) {
-          line = match[1].str() + values[i].second + "  # alarm calibration (calibration.json)" +
-                 (match[2].matched ? " (was: " + match[2].str().substr(1) + ")" : "");
+        if (const std::optional<KeyLine> key = key_line(line, values[i].first)) {
+          line = key->prefix + values[i].second + "  # alarm calibration (calibration.json)" +
+                 (key->comment ? " (was: " + *key->comment + ")" : "");
           written[i] = replaced = true;
         }
       }

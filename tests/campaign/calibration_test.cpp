@@ -132,3 +132,31 @@ TEST(Calibration, RewritesOnlyTheAlarmTableOfTheModelFile) {
   EXPECT_EQ(model.C, campaign.base.model.C);
   EXPECT_EQ(model.name, campaign.base.model.name);
 }
+
+// The line matching by hand: spacing, trailing comments (kept as "was:"), a table header with a
+// comment after it, and keys that only start like the ones rewritten are left alone.
+TEST(Calibration, RewritesKeysWithSpacingAndCommentsAndLeavesLookAlikesAlone) {
+  const sm::Campaign campaign = load("rewrite_comments.toml", campaign_text(0.0));
+  const std::string original = spoofguard::common::read_input_file(campaign.base.model_file);
+  const std::size_t table = original.find("[alarm]");
+  ASSERT_NE(table, std::string::npos);
+  const std::size_t end = original.find("\n[", table + 1);
+  std::string alarm_table =
+      "  [ alarm ]   # the detector\n"
+      "threshold\t=  0.3   # hand-tuned\n"
+      "   on_steps=5\n"
+      "clear_threshold = 0.15\n"
+      "off_steps = 7\n";
+  const std::string text = original.substr(0, table) + alarm_table + (end == std::string::npos ? "" : original.substr(end + 1));
+  const sm::Model before = sm::parse_model(text, "m.toml");
+  const std::string out = spoofguard::campaign::calibrated_model_text(text, "m.toml", before, 0.5, 9);
+  EXPECT_THAT(out, ::testing::HasSubstr("threshold\t=  0.5  # alarm calibration (calibration.json) (was:  hand-tuned)\n"));
+  EXPECT_THAT(out, ::testing::HasSubstr("   on_steps=9  # alarm calibration (calibration.json)\n"));
+  EXPECT_THAT(out, ::testing::HasSubstr("clear_threshold = 0.25  # alarm calibration (calibration.json)\n"));
+  EXPECT_THAT(out, ::testing::HasSubstr("off_steps = 7\n"));
+  const sm::Model model = sm::parse_model(out, "m.toml");
+  EXPECT_EQ(model.alarm.threshold, 0.5);
+  EXPECT_EQ(model.alarm.clear_threshold, 0.25);
+  EXPECT_EQ(model.alarm.on_steps, 9);
+  EXPECT_EQ(model.alarm.off_steps, 7);
+}
