@@ -16,3 +16,9 @@ add_test(NAME architecture_library_flags
   COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/check_library_flags.py" "${PROJECT_SOURCE_DIR}")
 add_test(NAME architecture_library_flags_check_catches_flags
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_library_flags_catches.sh" "${CMAKE_CURRENT_SOURCE_DIR}/check_library_flags.py")
+
+# Scans of the source tree: they run no compiled project code, so the sanitizer preset skips them.
+set_tests_properties(architecture_layers architecture_layers_check_catches_backward_arrows
+                     architecture_function_length architecture_function_length_check_catches_long_functions
+                     architecture_library_flags architecture_library_flags_check_catches_flags
+                     PROPERTIES LABELS source_checks)
