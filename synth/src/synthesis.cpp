@@ -588,6 +588,10 @@ void run_synthesis(const models::Model& model, const SynthesisOptions& options, 
 
 }  // namespace
 
+models::SynthesisCertificate SynthesisOptions::certificate_for(const models::Model& model) const {
+  return certificate.value_or(model.synthesis.certificate);
+}
+
 void SynthesisOptions::validate() const {
   if (sweep_margins != 0 && !(sweep_margins >= 2 && sweep_margins <= kMaxSweepMargins)) {
     throw common::InvalidOption("SynthesisOptions::sweep_margins",

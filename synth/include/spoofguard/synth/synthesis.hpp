@@ -52,10 +52,10 @@ struct SynthesisOptions {
   int leak_evaluations = 6000;
   /// --certificate: overrides the model's [synthesis] certificate (docs/synth.md, "Certificates").
   std::optional<models::SynthesisCertificate> certificate;
-  /// The certificate in force for `model`: `certificate` if set, else the model's.
-  models::SynthesisCertificate certificate_for(const models::Model& model) const {
-    return certificate.value_or(model.synthesis.certificate);
-  }
+  /// The certificate in force for `model`: `certificate` if set, else the model's. (Out of line:
+  /// inlined into a caller's fresh SynthesisOptions, GCC 12 at -O1 warns falsely that the empty
+  /// optional's payload may be read uninitialized.)
+  models::SynthesisCertificate certificate_for(const models::Model& model) const;
 
   /// Throws common::InvalidOption naming the field ("SynthesisOptions::sweep_margins",
   /// "SolverOptions::relative_gap" for solver_options, ...) for a value synthesize() cannot use.
