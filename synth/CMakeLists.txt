@@ -9,7 +9,9 @@ spoofguard_add_area(synth
   src/q_search.cpp
   src/synthesis.cpp
   src/realizable_synthesis.cpp
+  src/realizable_objectives.cpp
   src/synthesis_report.cpp
+  src/design_advice.cpp
   src/leak_objective.cpp
   PUBLIC spoofguard::verify spoofguard::codegen spoofguard::models Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json PkgConfig::IPOPT NLopt::nlopt

@@ -24,6 +24,14 @@ std::string number(double x, int significant_digits) {
 
 std::string exact(double x) { return number(x, 17); }
 
+std::string shortest(double x) {
+  if (!std::isfinite(x)) return std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf");
+  char buffer[32];  // the shortest round trip is at most 17 digits, sign, point and exponent
+  const std::to_chars_result written = std::to_chars(buffer, buffer + sizeof buffer, x);
+  if (written.ec != std::errc()) throw InternalError("common/number_text: std::to_chars overflowed its buffer");
+  return std::string(buffer, written.ptr);
+}
+
 std::string fixed(double x, int decimals) {
   if (!std::isfinite(x)) return std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf");
   if (decimals < 0 || decimals > 17) {

@@ -80,9 +80,10 @@ AttackFamily read_family(const TableReader& f, double duration, double dt) {
   return family;
 }
 
-// [campaign]: name, the base scenario (loaded; its model replaceable), runs, seed, and what the
-// campaign overrides of the scenario.
-void read_campaign_table(const TableReader& t, const std::filesystem::path& file, Campaign& c) {
+// [campaign]: name, the base scenario (loaded; its model replaceable, its gains record replaced by
+// `gains_file` when that is not empty), runs, seed, and what the campaign overrides of the scenario.
+void read_campaign_table(const TableReader& t, const std::filesystem::path& file, const std::filesystem::path& gains_file,
+                         Campaign& c) {
   t.allow_only({"name", "description", "scenario", "model", "runs", "seed", "duration", "q_values", "integration", "substeps"});
   c.name = t.string("name");
   if (c.name.empty() || c.name.find_first_of(",\"\n\r\\") != std::string::npos) {
@@ -99,7 +100,10 @@ void read_campaign_table(const TableReader& t, const std::filesystem::path& file
   if (c.base.model.kind != ModelKind::kCarLike) {
     t.fail("scenario", "expected a scenario of a car_like model (campaigns drive a vehicle), got model.kind generic");
   }
-  if (c.base.gains_file.empty()) t.fail("scenario", "expected a scenario that names its gains record (scenario.gains)");
+  if (!gains_file.empty()) c.base.gains_file = gains_file;
+  if (c.base.gains_file.empty()) {
+    t.fail("scenario", "expected a scenario that names its gains record (scenario.gains), or a gains record given for the campaign");
+  }
   if (t.has("model")) replace_model(c, resolve(file, t.string("model")), t.file(), "campaign.model");
   const std::int64_t runs = t.integer("runs");
   if (runs < 1 || runs > 10000000) t.fail("runs", "expected an integer in [1, 10000000], got " + std::to_string(runs));
@@ -240,7 +244,7 @@ void replace_model(Campaign& campaign, const std::filesystem::path& model_file, 
   campaign.base.plant_wheelbase = campaign.base.model.vehicle.wheelbase;
 }
 
-Campaign load_campaign(const std::filesystem::path& file) {
+Campaign load_campaign(const std::filesystem::path& file, const std::filesystem::path& gains_file) {
   const std::string label = file.string();
   const std::string text = common::read_input_file(file);
   const toml::table root = detail::parse_toml(text, label);
@@ -258,7 +262,7 @@ Campaign load_campaign(const std::filesystem::path& file) {
   if (campaign_node == nullptr || !campaign_node->is_table()) {
     throw common::InputError(label, "campaign", "expected a table [campaign], got a missing table");
   }
-  read_campaign_table(TableReader(*campaign_node->as_table(), label, "campaign"), file, c);
+  read_campaign_table(TableReader(*campaign_node->as_table(), label, "campaign"), file, gains_file, c);
   if (const toml::node* node = root.get("disturbances")) {
     c.disturbances = read_disturbances_table(TableReader(*node->as_table(), label, "disturbances"));
   }

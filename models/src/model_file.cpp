@@ -216,14 +216,18 @@ void read_synthesis_table(const TableReader& t, ModelKind kind, Eigen::Index n, 
   if (t.has("min_margin")) synthesis.min_margin = positive(t, "min_margin");
   if (t.has("dead_reckoning")) synthesis.dead_reckoning = read_dead_reckoning(t, kind, static_cast<int>(n));
   // Keys that would be silently ignored are errors (docs/synth.md, "Objectives", "Dead reckoning").
-  if (t.has("dead_reckoning") && synthesis.objective == SynthesisObjective::kLeak) {
+  // Under "paper" and "both" dead-reckoning gains are fixed; under "realizable" the rows not listed
+  // are searched, and the leak objective applies to them.
+  if (t.has("dead_reckoning") && synthesis.objective == SynthesisObjective::kLeak &&
+      synthesis.certificate != SynthesisCertificate::kRealizable) {
     t.fail("dead_reckoning", "expected no objective = \"leak\" with it (dead-reckoning gains are fixed, there is no "
-                             "leak to minimize), got objective = \"leak\"");
+                             "leak to minimize) unless certificate = \"realizable\", got objective = \"leak\"");
   }
-  // Under "realizable" only the quotient-radius design exists (docs/synth.md, "Certificates").
-  if (synthesis.objective == SynthesisObjective::kLeak && synthesis.certificate == SynthesisCertificate::kRealizable) {
-    t.fail("objective", "expected objective = \"margin\" (or no objective) with certificate = \"realizable\" (the "
-                        "leak search keeps a margin of (27), which that certificate drops), got objective = \"leak\"");
+  // Under "realizable" min_margin is a Theorem R margin 1 - rate, and every rate is above 0.
+  if (t.has("min_margin") && synthesis.certificate == SynthesisCertificate::kRealizable &&
+      !(*synthesis.min_margin < 1)) {
+    t.fail("min_margin", "expected < 1 under certificate \"realizable\" (a Theorem R margin 1 - rate), got " +
+                             format_number(*synthesis.min_margin));
   }
   if (t.has("min_margin") && synthesis.objective != SynthesisObjective::kLeak) {
     t.fail("min_margin", "expected only with objective = \"leak\" (the certified margin the leak search keeps), got "

@@ -7,6 +7,8 @@
 #include <limits>
 #include <nlopt.hpp>
 
+#include "cobyla_settings.hpp"
+#include "nlopt_guard.hpp"
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/synth/margin_solver.hpp"
 #include "spoofguard/verify/identifiability.hpp"
@@ -29,14 +31,7 @@ std::vector<double> leak_with_jacobian(const models::Model& model, const MarginP
   } catch (const common::NumericalError&) {
     return unsettled;
   }
-  const Eigen::MatrixXd J = verify::joint_error_matrix(model, om.correction_gain, om.attack_gain, f_jacobian);
-  return verify::projector_leak(J, model.n(), model.m(), model.q()).leak;
-}
-
-double largest(const std::vector<double>& leak) {
-  double worst = 0;
-  for (double l : leak) worst = std::isfinite(l) ? std::max(worst, l) : std::numeric_limits<double>::infinity();
-  return worst;
+  return leak_of_gains(model, om.correction_gain, om.attack_gain, f_jacobian);
 }
 
 struct KBox {
@@ -55,6 +50,7 @@ struct Search {
   double min_margin;
   LeakSolution best;
   int evaluations = 0;
+  detail::CallbackGuard guard;  // what a callback throws reaches the caller (nlopt_guard.hpp)
 
   bool feasible(const Eigen::VectorXd& x, double margin) const {
     const KBox box = k_box(problem, x);
@@ -63,7 +59,7 @@ struct Search {
   }
   double objective(const Eigen::VectorXd& x) {
     ++evaluations;
-    const double leak = largest(leak_with_jacobian(model, problem, x, Q, f_jacobian));
+    const double leak = largest_leak(leak_with_jacobian(model, problem, x, Q, f_jacobian));
     const double margin = lmi_margin(problem, x);
     if (std::isfinite(leak) && leak < best.max_leak && feasible(x, margin)) {
       best.x = x;
@@ -77,6 +73,18 @@ struct Search {
 
 }  // namespace
 
+std::vector<double> leak_of_gains(const models::Model& model, const Eigen::MatrixXd& correction_gain,
+                                  const Eigen::MatrixXd& attack_gain, const Eigen::MatrixXd& f_jacobian) {
+  const Eigen::MatrixXd J = verify::joint_error_matrix(model, correction_gain, attack_gain, f_jacobian);
+  return verify::projector_leak(J, model.n(), model.m(), model.q()).leak;
+}
+
+double largest_leak(const std::vector<double>& leak) {
+  double worst = 0;
+  for (double l : leak) worst = std::isfinite(l) ? std::max(worst, l) : std::numeric_limits<double>::infinity();
+  return worst;
+}
+
 std::vector<double> leak_at(const models::Model& model, const MarginProblem& problem, const Eigen::VectorXd& x,
                             const Eigen::MatrixXd& Q) {
   const Eigen::MatrixXd Df = verify::nonlinearity_jacobian(model, verify::identifiability_operating_point(model));
@@ -85,7 +93,7 @@ std::vector<double> leak_at(const models::Model& model, const MarginProblem& pro
 
 double max_leak_at(const models::Model& model, const MarginProblem& problem, const Eigen::VectorXd& x,
                    const Eigen::MatrixXd& Q) {
-  return largest(leak_at(model, problem, x, Q));
+  return largest_leak(leak_at(model, problem, x, Q));
 }
 
 LeakSolution minimize_leak(const models::Model& model, const MarginProblem& problem, const Eigen::VectorXd& start,
@@ -95,7 +103,7 @@ LeakSolution minimize_leak(const models::Model& model, const MarginProblem& prob
   }
   Search search{model, problem, Q,
                 verify::nonlinearity_jacobian(model, verify::identifiability_operating_point(model)), min_margin,
-                LeakSolution{}};
+                LeakSolution{}, 0, {}};
   search.best.max_leak = std::numeric_limits<double>::infinity();
   const double start_margin = lmi_margin(problem, start);
   if (!search.feasible(start, start_margin)) {
@@ -121,47 +129,41 @@ LeakSolution minimize_leak(const models::Model& model, const MarginProblem& prob
   for (unsigned i = 0; i < n; ++i) step[i] = 0.05 * std::max(std::abs(start(i)), 0.05 * nz.k_max);
   opt.set_lower_bounds(lower);
   opt.set_upper_bounds(upper);
-  opt.set_initial_step(step);
-  opt.set_maxeval(max_evaluations);
-  opt.set_xtol_rel(1e-10);
-  opt.set_ftol_abs(1e-10);
+  detail::set_cobyla_budget(opt, step, max_evaluations);
   opt.set_min_objective(
       [](unsigned size, const double* x, double*, void* data) {
         auto* s = static_cast<Search*>(data);
-        return s->objective(Eigen::Map<const Eigen::VectorXd>(x, size));
+        return s->guard([&] { return s->objective(Eigen::Map<const Eigen::VectorXd>(x, size)); });
       },
       &search);
   // (27) keeps min_margin; K stays in its box (constraints <= 0).
   opt.add_inequality_constraint(
       [](unsigned size, const double* x, double*, void* data) {
         auto* s = static_cast<Search*>(data);
-        return s->min_margin - lmi_margin(s->problem, Eigen::Map<const Eigen::VectorXd>(x, size));
+        return s->guard([&] { return s->min_margin - lmi_margin(s->problem, Eigen::Map<const Eigen::VectorXd>(x, size)); });
       },
       &search, 0.0);
   opt.add_inequality_constraint(
       [](unsigned size, const double* x, double*, void* data) {
         auto* s = static_cast<Search*>(data);
-        return s->problem.normalization().k_min - k_box(s->problem, Eigen::Map<const Eigen::VectorXd>(x, size)).lowest;
+        return s->guard([&] {
+          return s->problem.normalization().k_min - k_box(s->problem, Eigen::Map<const Eigen::VectorXd>(x, size)).lowest;
+        });
       },
       &search, 0.0);
   opt.add_inequality_constraint(
       [](unsigned size, const double* x, double*, void* data) {
         auto* s = static_cast<Search*>(data);
-        return k_box(s->problem, Eigen::Map<const Eigen::VectorXd>(x, size)).highest - s->problem.normalization().k_max;
+        return s->guard([&] {
+          return k_box(s->problem, Eigen::Map<const Eigen::VectorXd>(x, size)).highest - s->problem.normalization().k_max;
+        });
       },
       &search, 0.0);
   std::vector<double> x(start.data(), start.data() + start.size());
   double value = 0;
-  std::string status;
-  try {
-    const nlopt::result result = opt.optimize(x, value);
-    status = result == nlopt::MAXEVAL_REACHED ? "evaluation budget used" : "converged (NLopt COBYLA " +
-                                                                               std::to_string(static_cast<int>(result)) + ")";
-  } catch (const std::exception& e) {
-    status = std::string("stopped: ") + e.what();  // the best feasible point so far is kept
-  }
+  // The best feasible point seen is kept whatever NLopt's result, a stop on rounding included.
+  search.best.status = detail::cobyla_status(detail::optimize_guarded(opt, x, value, search.guard));
   search.best.evaluations = search.evaluations;
-  search.best.status = status;
   return search.best;
 }
 

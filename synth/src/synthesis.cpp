@@ -12,6 +12,8 @@
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/common/number_text.hpp"
 #include "realizable_synthesis.hpp"
+#include "synthesized_record.hpp"
+#include "spoofguard/synth/design_advice.hpp"
 #include "spoofguard/synth/sdpa_export.hpp"
 #include "spoofguard/models/gains_record.hpp"
 #include "spoofguard/common/number_text.hpp"
@@ -161,22 +163,6 @@ DesignPoint design_point(const models::Model& model, const MarginProblem& proble
   return d;
 }
 
-// The numbers a record carries for verify: must read back identical from both renderings.
-bool same_numbers(const models::GainsRecord& a, const models::GainsRecord& b) {
-  return a.K == b.K && a.L == b.L && a.Q == b.Q && a.epsilon1 == b.epsilon1 && a.epsilon2 == b.epsilon2 &&
-         a.nu == b.nu && a.rho == b.rho && a.beta == b.beta && a.eta == b.eta;
-}
-
-// The constants of (27) a synthesized record carries.
-void record_constants(codegen::SynthesisProvenance& provenance, const verify::LmiConstants& c) {
-  provenance.epsilon1 = c.epsilon1;
-  provenance.epsilon2 = c.epsilon2;
-  provenance.nu = c.nu;
-  provenance.rho = c.rho;
-  provenance.beta = c.beta;
-  provenance.eta = c.eta;
-}
-
 // [synthesis] dead_reckoning: the structure the gains below are built for (every state, A = I).
 void require_dead_reckoning_structure(const models::Model& model) {
   const std::string label = model.source.empty() ? model.name : model.source.string();
@@ -254,7 +240,7 @@ codegen::SynthesisProvenance dead_reckoning_provenance(const SynthesisOptions& o
       ", no solve; leak " + number(d.max_leak);
   provenance.margin = d.margin;
   provenance.alpha_min = std::numeric_limits<double>::quiet_NaN();
-  record_constants(provenance, r.constants);
+  detail::record_constants(provenance, r.constants);
   provenance.constant_sources = sources_text(r.constants, r.sources);
   provenance.normalization = "K = " + number(r.normalization.k_max) + " I";
   return provenance;
@@ -423,6 +409,7 @@ bool minimize_leak_keeping_margin(const models::Model& model, const SynthesisOpt
   r.min_margin = model.synthesis.min_margin.value_or(optimum_certified / 2);
   if (!(r.min_margin > 0 && r.min_margin <= sol.margin)) {
     r.outcome = SynthesisOutcome::kInfeasible;
+    r.objective_refused = true;
     r.summary = "objective leak: [synthesis] min_margin = " + number(r.min_margin) +
                 " is above the largest margin of (27), t = " + number(sol.margin) +
                 " (a certified margin is at most t)";
@@ -439,6 +426,7 @@ bool minimize_leak_keeping_margin(const models::Model& model, const SynthesisOpt
     if (r.leak_optimal->certified && r.leak_optimal->certified_margin >= r.min_margin) break;
     if (round == kLeakRounds || target >= sol.margin) {
       r.outcome = SynthesisOutcome::kInfeasible;
+      r.objective_refused = true;
       r.summary = "objective leak: no leak-optimal gains keep the certified margin min_margin = " + number(r.min_margin) +
                   " (best certified " + number(r.leak_optimal->certified_margin) + " at search target t = " +
                   number(target) + ", " + std::to_string(round) + " solves)";
@@ -464,7 +452,7 @@ codegen::SynthesisProvenance solved_provenance(const SynthesisOptions& options, 
   provenance.certified = !trusted;
   provenance.margin = r.certificate->margin;
   provenance.alpha_min = std::numeric_limits<double>::quiet_NaN();
-  record_constants(provenance, r.constants);
+  detail::record_constants(provenance, r.constants);
   provenance.constant_sources = sources_text(r.constants, r.sources);
   if (r.assumption3.verdict == verify::Verdict::kNotChecked) {
     // Generic model: f is unknown, so the certificate holds for f satisfying the declared constants.
@@ -525,6 +513,7 @@ void render_and_verify(const models::Model& model, const SynthesisOptions& optio
   const bool margin_kept = r.objective != models::SynthesisObjective::kLeak || (v.lmi && v.lmi->margin >= r.min_margin);
   if (!margin_kept) {
     r.outcome = SynthesisOutcome::kCheckFailed;
+    r.objective_refused = true;
     r.summary = "objective leak: verify certifies the record at margin " + number(v.lmi ? v.lmi->margin : 0.0) +
                 ", below [synthesis] min_margin = " + number(r.min_margin);
     r.explanation = "The record as written (" + std::string(verify::to_string(v.scalar)) +
@@ -540,6 +529,11 @@ void render_and_verify(const models::Model& model, const SynthesisOptions& optio
                               v.assumption3.verdict != verify::Verdict::kInconclusive;
   provenance.alpha_condition_holds = v.alpha && v.alpha->verdict == verify::Verdict::kPass;
   provenance.theorem_r_holds = v.realizable && v.realizable->verdict == verify::Verdict::kPass;
+  const std::string certified_margin = "(27) margin on the record " + number(v.lmi ? v.lmi->margin : 0.0);
+  provenance.objective = r.objective == models::SynthesisObjective::kLeak
+                             ? "leak (the smallest largest leak, " + number(r.leak_optimal->max_leak) +
+                                   ", with the (27) margin >= min_margin = " + number(r.min_margin) + "); " + certified_margin
+                             : "margin (the largest margin of (27)); " + certified_margin;
   if (!provenance.certified) {
     provenance.not_certified_reason =
         trusted ? "declared Assumption-3 constants that verify finds invalid were trusted (" +
@@ -548,9 +542,7 @@ void render_and_verify(const models::Model& model, const SynthesisOptions& optio
   }
   gains_provenance.synthesis = provenance;
   codegen::EmittedGains final_output = codegen::render_gains(model, r.K, r.L, r.Q, gains_provenance);
-  if (!same_numbers(record, models::parse_gains_record(final_output.record_text, final_output.record_filename, model))) {
-    throw common::InternalError("synth/synthesis: the final record does not carry the verified numbers");
-  }
+  detail::require_same_numbers(model, record, final_output, "synth/synthesis");
   r.emitted = std::move(final_output);
   summarize_outcome(v, r);
 }
@@ -603,29 +595,46 @@ void SynthesisOptions::validate() const {
                                 "expected a number of COBYLA evaluations in [1, " +
                                     std::to_string(kMaxLeakEvaluations) + "], got " + std::to_string(leak_evaluations));
   }
+  if (!(advice.max_trials >= 1 && advice.max_trials <= AdviceOptions::kMaxTrials)) {
+    throw common::InvalidOption("SynthesisOptions::advice.max_trials", "expected a number of trials in [1, " +
+                                                                  std::to_string(AdviceOptions::kMaxTrials) + "], got " +
+                                                                  std::to_string(advice.max_trials));
+  }
+  if (!(advice.max_seconds > 0) || !std::isfinite(advice.max_seconds)) {
+    throw common::InvalidOption("SynthesisOptions::advice.max_seconds", "expected a finite number of seconds > 0, got " +
+                                                                   common::text::exact(advice.max_seconds));
+  }
   solver_options.validate();  // the solver's own options, up front too (solve_margin checks them only when reached)
 }
 
 void SynthesisOptions::validate(const models::Model& model) const {
   validate();
-  if (sweep_margins > 0 && certificate_for(model) == models::SynthesisCertificate::kRealizable) {
-    throw common::InvalidOption("SynthesisOptions::sweep_margins",
-                                "expected certificate \"paper\" or \"both\" (the sweep trades the margin of (27), "
-                                "which certificate \"realizable\" drops)");
+  const std::string label = model.source.empty() ? model.name : model.source.string();
+  // --certificate realizable over a file whose min_margin is a (27) margin: a Theorem R margin
+  // 1 - rate is below 1 (the reader refuses it when the file itself says "realizable").
+  if (certificate_for(model) == models::SynthesisCertificate::kRealizable && model.synthesis.min_margin &&
+      !(*model.synthesis.min_margin < 1)) {
+    throw common::InputError(label, "synthesis.min_margin",
+                             "expected < 1 under certificate \"realizable\" (a Theorem R margin 1 - rate), got " +
+                                 number(*model.synthesis.min_margin));
   }
-  // --certificate realizable over a model that asks for the leak objective (and its min_margin):
-  // both are about (27), which that certificate drops. The model file is the bad input.
-  if (certificate_for(model) == models::SynthesisCertificate::kRealizable &&
-      model.synthesis.objective == models::SynthesisObjective::kLeak) {
-    throw common::InputError(model.source.empty() ? model.name : model.source.string(), "synthesis.objective",
-                             "expected objective = \"margin\" (or no objective) under certificate \"realizable\" "
-                             "(the leak search and its min_margin keep a margin of (27), which that certificate "
-                             "drops), got objective = \"leak\"");
+  // Under "paper" and "both" dead-reckoning gains are fixed; under "realizable" the rows not listed
+  // are searched, so the sweep and the leak objective apply (docs/synth.md, "Certificates").
+  if (certificate_for(model) == models::SynthesisCertificate::kRealizable || model.synthesis.dead_reckoning.empty()) {
+    return;
   }
-  if (sweep_margins > 0 && !model.synthesis.dead_reckoning.empty()) {
+  if (sweep_margins > 0) {
     throw common::InvalidOption("SynthesisOptions::sweep_margins",
                                 "expected a model without [synthesis] dead_reckoning (dead-reckoning gains are fixed, "
-                                "there is no margin to sweep)");
+                                "there is no margin to sweep) or certificate \"realizable\"");
+  }
+  // --certificate paper or both over a model that asks for dead reckoning with the leak objective
+  // (which its reader accepts only with certificate = "realizable"): the model file is the bad input.
+  if (model.synthesis.objective == models::SynthesisObjective::kLeak) {
+    throw common::InputError(label, "synthesis.dead_reckoning",
+                             "expected no objective = \"leak\" with it under certificate \"paper\" or \"both\" "
+                             "(dead-reckoning gains are fixed, there is no leak to minimize), got objective = "
+                             "\"leak\"");
   }
 }
 
@@ -663,6 +672,7 @@ SynthesisReport synthesize(const models::Model& model, const SynthesisOptions& o
   r.trust_declared_constants = options.trust_declared_constants;
   r.required_certificate = options.certificate_for(model);
   run_synthesis(model, options, r);
+  if (options.advice.search && advice_applies(r)) r.advice = advise(model, options);
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return r;
 }

@@ -36,7 +36,7 @@ json design_json(const std::optional<DesignPoint>& d) {
   for (double l : d->leak) leak.push_back(number_or_null(l));
   return json{{"margin", number_or_null(d->margin)}, {"certified_margin", number_or_null(d->certified_margin)},
               {"leak", leak}, {"max_leak", number_or_null(d->max_leak)},
-              {"certified", d->certified}};
+              {"certified", d->certified}, {"theorem", d->theorem}};
 }
 
 json constant(double value, verify::ConstantSource source) {
@@ -131,6 +131,34 @@ json realizable_json(const std::optional<verify::RealizableCheck>& c) {
           {"rate", c->rate}, {"margin", c->margin}};
 }
 
+// The advice on a refusal: every change tried with its result, in the order of preference; null when none ran.
+json advice_json(const std::optional<DesignAdvice>& advice) {
+  if (!advice) return nullptr;
+  json trials = json::array();
+  for (const AdviceTrial& t : advice->trials) {
+    json settings = json::array();
+    for (const ModelSetting& s : t.settings) settings.push_back({{"key", s.key}, {"value", s.value}});
+    trials.push_back({{"change", t.change}, {"result", t.result}, {"certifies", t.certifies},
+                      {"settings", settings}, {"option", t.option.empty() ? json(nullptr) : json(t.option)},
+                      {"summary", t.summary}, {"seconds", t.seconds}});
+  }
+  return trials;
+}
+
+// The advice lines of the table: the conclusion, then each change tried (`*` the one advised).
+std::string advice_table(const DesignAdvice& advice, const std::map<std::string, std::string>& option_names) {
+  const std::vector<std::string> advised = {kCertificate};
+  std::ostringstream t;
+  t << "  advice         " << with_option_names(advice.conclusion, advised, option_names) << "\n";
+  for (std::size_t i = 0; i < advice.trials.size(); ++i) {
+    const AdviceTrial& trial = advice.trials[i];
+    t << "    " << (static_cast<int>(i) == advice.nearest ? "* " : "- ")
+      << with_option_names(trial.change, advised, option_names) << " -> " << trial.result << " (" << g(trial.seconds, 3)
+      << " s)\n";
+  }
+  return t.str();
+}
+
 }  // namespace
 
 std::string synthesis_report_json(const SynthesisReport& r) {
@@ -188,6 +216,9 @@ std::string synthesis_report_json(const SynthesisReport& r) {
   } else {
     d["outputs"] = nullptr;
   }
+  d["advice"] = advice_json(r.advice);
+  d["advice_conclusion"] = r.advice ? json(r.advice->conclusion) : json(nullptr);
+  d["advice_nearest"] = r.advice && r.advice->nearest >= 0 ? json(r.advice->nearest) : json(nullptr);
   d["wall_time_s"] = r.wall_time_s;
   return d.dump(2) + "\n";
 }
@@ -199,11 +230,13 @@ std::string tradeoff_csv(const SynthesisReport& r) {
   std::string out = "certified_margin,certified,max_leak";
   const std::size_t channels = r.tradeoff.empty() ? 0 : r.tradeoff.front().leak.size();
   for (std::size_t j = 1; j <= channels; ++j) out += ",leak_theta" + std::to_string(j);
-  out += ",margin_t\n";
+  // theorem: whose margin, "2" ((27)) or "R" (Theorem R: certified 1 - rate, margin_t the search's
+  // 1 - quotient spectral radius).
+  out += ",margin_t,theorem\n";
   for (const DesignPoint& p : r.tradeoff) {
     out += exact(p.certified_margin) + "," + (p.certified ? "1" : "0") + "," + exact(p.max_leak);
     for (double l : p.leak) out += "," + exact(l);
-    out += "," + exact(p.margin) + "\n";
+    out += "," + exact(p.margin) + "," + p.theorem + "\n";
   }
   return out;
 }
@@ -217,7 +250,9 @@ std::string tradeoff_gnuplot_script(const SynthesisReport& r, const std::filesys
     << "set datafile separator ','\n"
     << "set key autotitle columnhead\n"
     << "set title " << quoted("certified margin against leak: " + r.model_name) << "\n"
-    << "set xlabel 'certified margin of LMI (27): -lambda_max(M) with the written nu (relative to k_max)'\n"
+    << (r.required_certificate == models::SynthesisCertificate::kRealizable
+            ? "set xlabel 'certified margin of Theorem R: 1 - rate of check realizable'\n"
+            : "set xlabel 'certified margin of LMI (27): -lambda_max(M) with the written nu (relative to k_max)'\n")
     << "set ylabel 'largest leak of a unit step attack into the state estimate'\n"
     << "set grid\n"
     << "plot " << quoted(csv.string()) << " using 1:3 with linespoints lw 2 pt 7 title 'leak-optimal gains at that margin'\n";
@@ -230,9 +265,12 @@ std::string synthesis_report_table(const SynthesisReport& r, const std::map<std:
   const verify::LmiConstantSources& s = r.sources;
   auto src = [](verify::ConstantSource x) { return verify::to_string(x); };
   // Under "realizable" (27) is not solved: name what searched the gains (realizable_synthesis.cpp).
-  const std::string solver = r.required_certificate == models::SynthesisCertificate::kRealizable
-                                 ? std::string("nlopt Nelder-Mead on the quotient's spectral radius ((27) not solved)")
-                                 : to_string(r.solver);
+  const bool realizable = r.required_certificate == models::SynthesisCertificate::kRealizable;
+  const bool leak_searched = r.objective == models::SynthesisObjective::kLeak || !r.tradeoff.empty();
+  const std::string solver =
+      realizable ? std::string("nlopt Nelder-Mead on the quotient's spectral radius") +
+                       (leak_searched ? ", COBYLA on the leak" : "") + " ((27) not solved)"
+                 : to_string(r.solver);
   t << "spoofguard-synth: model " << r.model_name << " (" << r.model_file.string() << "), solver " << solver
     << ", scalar " << verify::to_string(r.scalar) << "\n";
   t << "  constants      rho " << g(c.rho) << " (" << src(s.rho) << "), beta " << g(c.beta) << " (" << src(s.beta)
@@ -270,7 +308,11 @@ std::string synthesis_report_table(const SynthesisReport& r, const std::map<std:
   const auto leak_text = [&](const DesignPoint& p) {
     std::string out;
     for (std::size_t j = 0; j < p.leak.size(); ++j) out += (j ? ", " : "") + g(p.leak[j], 3);
-    return "margin t = " + g(p.margin) + " (certified " + g(p.certified_margin) + "), leak " + out + " (largest " + g(p.max_leak, 3) + ")";
+    const std::string margin = p.theorem == "R" ? "Theorem R margin 1 - rho = " + g(p.margin) + " (certified 1 - rate = " +
+                                                      (std::isnan(p.certified_margin) ? std::string("not checked")
+                                                                                      : g(p.certified_margin)) + ")"
+                                                : "margin t = " + g(p.margin) + " (certified " + g(p.certified_margin) + ")";
+    return margin + ", leak " + out + " (largest " + g(p.max_leak, 3) + ")";
   };
   if (r.margin_optimal) t << "  margin-optimal " << leak_text(*r.margin_optimal) << "\n";
   if (r.dead_reckoning) t << "  dead reckoning " << leak_text(*r.dead_reckoning) << " (NOT CERTIFIABLE)\n";
@@ -305,6 +347,7 @@ std::string synthesis_report_table(const SynthesisReport& r, const std::map<std:
     std::string line;
     while (std::getline(lines, line)) t << "  | " << line << "\n";
   }
+  if (r.advice) t << advice_table(*r.advice, option_names);
   return t.str();
 }
 

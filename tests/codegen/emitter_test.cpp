@@ -494,6 +494,31 @@ TEST(EmitterSynthesis, ReasonCannotBreakTheCommentAndMissingReasonIsSaid) {
             "// NOT CERTIFIED: (no reason given)");
 }
 
+// The header's opening says which certificate decided: with certified_by, its theorems and only the
+// checks they require (a Theorem R record fails (27) and is still certified); without, every check.
+TEST(EmitterSynthesis, TheOpeningNamesTheCertificateThatDecided) {
+  std::mt19937_64 rng(27);
+  const models::Model model = heading_model(rng);
+  const Eigen::MatrixXd K = random_spd(rng, 6), L = random_matrix(rng, 3, 6), Q = random_spd(rng, 6);
+  codegen::SynthesisProvenance s = example_synthesis(rng, true);
+  const std::vector<std::string> plain = lines_of(codegen::render_gains(model, K, L, Q, {{}, {}, s}).header_text);
+  EXPECT_THAT(plain[1], HasSubstr("searched for LMI (27)"));
+  EXPECT_EQ(plain[2], "// and certified: every check of spoofguard-verify passed on the record.");
+  s.certified_by = "Theorem R (docs/math.md 10) for the realizable (22); not Theorem 2";
+  const std::vector<std::string> theorem_r = lines_of(codegen::render_gains(model, K, L, Q, {{}, {}, s}).header_text);
+  EXPECT_THAT(theorem_r[1], HasSubstr("for spoofguard::runtime, certified by"));
+  EXPECT_EQ(theorem_r[2], "// Theorem R (docs/math.md 10) for the realizable (22); not Theorem 2");
+  EXPECT_EQ(theorem_r[3], "// (every check of spoofguard-verify this certificate requires passed on the record).");
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_THAT(theorem_r[i], Not(HasSubstr("LMI (27)"))) << i;
+  for (const std::string& line : theorem_r) EXPECT_THAT(line, Not(HasSubstr("every check of spoofguard-verify passed")));
+  s.certified = false;
+  s.not_certified_reason = "verify failed: lmi fail";
+  const std::vector<std::string> refused = lines_of(codegen::render_gains(model, K, L, Q, {{}, {}, s}).header_text);
+  EXPECT_EQ(refused[1], "// NOT CERTIFIED: verify failed: lmi fail");
+  EXPECT_THAT(refused[2], HasSubstr("for spoofguard::runtime, searched for"));
+  EXPECT_EQ(refused[4], "// and NOT certified: spoofguard-verify does not accept them (see above).");
+}
+
 TEST(EmitterSynthesis, RecordCarriesTheConstantsBitwise) {
   for (std::uint64_t seed = 30; seed < 40; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));

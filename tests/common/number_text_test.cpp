@@ -129,6 +129,19 @@ TEST(NumberText, ExactReadsBackToTheSameDouble) {
   }
 }
 
+TEST(NumberText, ShortestReadsBackToTheSameDoubleAndIsNeverLongerThanExact) {
+  for (double x : sample_doubles()) {
+    if (!std::isfinite(x)) continue;
+    const std::string written = text::shortest(x);
+    const double back = std::strtod(written.c_str(), nullptr);  // C locale: the second route
+    ASSERT_EQ(std::memcmp(&back, &x, sizeof x), 0) << written;
+    ASSERT_LE(written.size(), text::exact(x).size()) << written;
+  }
+  EXPECT_EQ(text::shortest(0.025), "0.025");  // exact() gives 0.025000000000000001
+  EXPECT_EQ(text::shortest(20.0), "20");
+  EXPECT_EQ(text::shortest(std::numeric_limits<double>::infinity()), "inf");
+}
+
 TEST(NumberText, NonFiniteValuesAreSpelledLikePrintf) {
   const double inf = std::numeric_limits<double>::infinity();
   EXPECT_EQ(text::number(inf), printf_g(inf, 6));

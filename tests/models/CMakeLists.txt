@@ -6,3 +6,4 @@ spoofguard_add_test(models_plant_test SOURCES plant_test.cpp LIBS spoofguard::mo
 spoofguard_add_test(models_scenario_file_test SOURCES scenario_file_test.cpp LIBS spoofguard::models)
 spoofguard_add_test(models_campaign_file_test SOURCES campaign_file_test.cpp LIBS spoofguard::models tomlplusplus::tomlplusplus)
 spoofguard_add_test(models_gains_record_test SOURCES gains_record_test.cpp LIBS spoofguard::models)
+

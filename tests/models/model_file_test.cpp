@@ -325,8 +325,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadModelCase{"synthesis_unknown_key.toml", "synthesis.margin", "unknown key"},
         BadModelCase{"synthesis_certificate_unknown.toml", "synthesis.certificate",
                      "expected \"paper\", \"realizable\" or \"both\", got \"theorem2\""},
-        BadModelCase{"synthesis_leak_under_realizable.toml", "synthesis.objective",
-                     "expected objective = \"margin\" (or no objective) with certificate = \"realizable\""}),
+        BadModelCase{"synthesis_leak_with_dead_reckoning.toml", "synthesis.dead_reckoning",
+                     "expected no objective = \"leak\" with it (dead-reckoning gains are fixed, there is no leak to "
+                     "minimize) unless certificate = \"realizable\""},
+        BadModelCase{"synthesis_min_margin_realizable_one.toml", "synthesis.min_margin",
+                     "expected < 1 under certificate \"realizable\" (a Theorem R margin 1 - rate), got 1"}),
     [](const ::testing::TestParamInfo<BadModelCase>& info) {
       std::string name = info.param.file;
       name = name.substr(0, name.find('.'));

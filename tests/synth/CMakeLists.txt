@@ -1,4 +1,4 @@
-# Tests for synth/: the margin problem, the solvers against CSDP, the Q search, the leak objective.
+# Tests for synth/: the margin problem, the solvers against CSDP, the Q search, the leak objective, the NLopt callback guard.
 
 spoofguard_add_test(synth_q_search_test
   SOURCES q_search_test.cpp
@@ -27,3 +27,7 @@ spoofguard_add_test(synth_solver_agreement_test
 spoofguard_add_test(synth_leak_objective_test SOURCES leak_objective_test.cpp LIBS spoofguard::synth)
 spoofguard_add_test(synth_synthesis_options_test SOURCES synthesis_options_test.cpp LIBS spoofguard::synth)
 spoofguard_add_test(synth_realizable_synthesis_test SOURCES realizable_synthesis_test.cpp LIBS spoofguard::synth)
+spoofguard_add_test(synth_design_advice_test SOURCES design_advice_test.cpp LIBS spoofguard::synth)
+spoofguard_add_test(synth_realizable_objectives_test SOURCES realizable_objectives_test.cpp LIBS spoofguard::synth)
+# The NLopt callback guard (synth/src/nlopt_guard.hpp), a private header tested directly.
+spoofguard_add_test(synth_nlopt_guard_test SOURCES nlopt_guard_test.cpp LIBS spoofguard::common NLopt::nlopt)

@@ -7,9 +7,12 @@
 #include <algorithm>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <sstream>
+#include <string>
 
 #include "spoofguard/common/error.hpp"
+#include "spoofguard/common/number_text.hpp"
 #include "spoofguard/synth/synthesis.hpp"
 
 namespace spoofguard::synth {
@@ -37,6 +40,24 @@ double largest_simulated_leak(const SynthesisReport& r) {
   return *std::max_element(c.simulated->leak.begin(), c.simulated->leak.end());
 }
 
+// What the provenance says of the objective, in the header ("//   objective:      ...") or the record
+// ("objective": "..."), up to the end of its line or string.
+std::string objective_text(const std::string& text, const std::string& opening) {
+  const std::size_t at = text.find(opening);
+  if (at == std::string::npos) return "";
+  const std::size_t from = at + opening.size();
+  return text.substr(from, text.find_first_of("\"\n", from) - from);
+}
+
+// The number in `text` after `label`, up to `end` (or the end of the text).
+double number_after(const std::string& text, const std::string& label, const std::string& end = "") {
+  const std::size_t at = text.find(label);
+  if (at == std::string::npos) return std::numeric_limits<double>::quiet_NaN();
+  const std::size_t from = at + label.size();
+  const std::size_t to = end.empty() ? text.size() : text.find(end, from);
+  return common::text::parse(text.substr(from, to - from)).value_or(std::numeric_limits<double>::quiet_NaN());
+}
+
 class Objectives : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -62,6 +83,24 @@ TEST_F(Objectives, BothAreCertifiedAndReportBothNumbers) {
   EXPECT_TRUE(leak_->leak_optimal->certified);
   // The margin objective's design leaks: (27) forces a correction of x^ (docs/math.md 9.3).
   EXPECT_GT(margin_->margin_optimal->max_leak, 0.05);
+  // The header and the record say which objective chose the gains and the (27) margin verify
+  // certified on the record as written (6 significant digits: within 5e-6 relative of verify's number).
+  for (const SynthesisReport* r : {margin_, leak_}) {
+    ASSERT_TRUE(r->emitted.has_value());
+    ASSERT_TRUE(r->verification.has_value());
+    ASSERT_TRUE(r->verification->lmi.has_value());
+    const double certified = r->verification->lmi->margin;
+    for (const std::string& text : {objective_text(r->emitted->header_text, "//   objective:      "),
+                                    objective_text(r->emitted->record_text, "\"objective\": \"")}) {
+      EXPECT_EQ(text.rfind(r == margin_ ? "margin (the largest margin of (27)); " : "leak (the smallest largest leak, ", 0),
+                0u)
+          << text;
+      EXPECT_NEAR(number_after(text, "(27) margin on the record "), certified, 5e-6 * std::abs(certified)) << text;
+      if (r == leak_) {
+        EXPECT_NEAR(number_after(text, "min_margin = ", ")"), leak_->min_margin, 5e-6 * leak_->min_margin) << text;
+      }
+    }
+  }
 }
 
 TEST_F(Objectives, LeakObjectiveLeaksClearlyLessThanTheMarginObjective) {
@@ -90,6 +129,11 @@ TEST_F(Objectives, LeakObjectiveKeepsTheMarginAskedFor) {
   ASSERT_TRUE(leak_->verification->lmi.has_value());
   EXPECT_EQ(leak_->verification->lmi->verdict, verify::Verdict::kPass);
   EXPECT_GE(leak_->verification->lmi->margin, leak_->min_margin);
+  // Under "both" (the default) min_margin is (27)'s, and Theorem R must hold on the same record too.
+  EXPECT_EQ(leak_->required_certificate, models::SynthesisCertificate::kBoth);
+  ASSERT_TRUE(leak_->verification->realizable.has_value());
+  EXPECT_EQ(leak_->verification->realizable->verdict, verify::Verdict::kPass);
+  EXPECT_EQ(leak_->leak_optimal->theorem, "2");
 }
 
 // min_margin is what verify certifies on the record as written, not the search's t (nu = 0).

@@ -1,6 +1,6 @@
 // Tests for synth/src/realizable_synthesis.cpp (certificate "realizable", docs/synth.md
 // "Certificates"): the heading model with the position dead-reckoned, checked by routes other than
-// the synthesis itself: the record re-read and re-verified, the leak of check 7, the structure of M.
+// the synthesis itself: the record re-read and re-verified, the structure of M.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -46,12 +46,17 @@ TEST(RealizableSynthesis, HeadingModelWithThePositionDeadReckonedIsCertifiedByTh
   EXPECT_EQ(v.verdict, verify::Verdict::kPass) << verify::report_table(v);
   ASSERT_TRUE(v.realizable.has_value());
   EXPECT_LT(v.realizable->rate, 1.0);
-  // Position dead-reckoned: rows x, y of M = K^-1 L^T are zero, so nothing of an attack reaches x^.
+  // Position dead-reckoned: rows x, y of M = K^-1 L^T are zero; the heading is corrected.
   const models::ObserverMatrices om = models::derive_observer_matrices(model, record.K, record.L, record.Q);
   EXPECT_EQ(om.correction_gain.topRows(2).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_GT(std::abs(om.correction_gain(2, 2)), 0.0) << "the heading must be corrected from w_phi";
-  ASSERT_TRUE(v.identifiability.has_value());
-  for (double leak : v.identifiability->projector.leak) EXPECT_LT(leak, 1e-9);
+  // Objective margin: the record is the margin objective's design, the larger certified Theorem R
+  // margin of the structured point and the search over every entry (whose heading row may read the
+  // attacked channels and leak a little: objective "leak" keeps the structured point's zero leak,
+  // tests/synth/realizable_objectives_test.cpp).
+  ASSERT_TRUE(r.margin_optimal.has_value());
+  EXPECT_TRUE(r.margin_optimal->certified);
+  EXPECT_EQ(r.margin_optimal->certified_margin, 1.0 - v.realizable->rate);
   // (27) does not hold for them, and the report says so: Theorem 2 does not certify them.
   ASSERT_TRUE(v.lmi.has_value());
   EXPECT_NE(v.lmi->verdict, verify::Verdict::kPass);
@@ -74,8 +79,29 @@ TEST(RealizableSynthesis, CommandLineCertificateOverridesTheModel) {
   EXPECT_THROW(synthesize(model, options), common::InputError);
   options.certificate = models::SynthesisCertificate::kRealizable;
   EXPECT_EQ(synthesize(model, options).outcome, SynthesisOutcome::kCertified);
+  // The rows not dead-reckoned are searched under "realizable", so a sweep applies; under "both"
+  // the dead-reckoning gains are fixed and there is nothing to sweep.
   options.sweep_margins = 4;
+  EXPECT_NO_THROW(options.validate(model));
+  options.certificate = models::SynthesisCertificate::kBoth;
   EXPECT_THROW(options.validate(model), common::InvalidOption);
+}
+
+// A model whose reader accepts dead reckoning with the leak objective (certificate "realizable")
+// is bad input when --certificate asks for "both": those gains are fixed there.
+TEST(RealizableSynthesis, LeakWithDeadReckoningUnderAnOverridingCertificateBothIsBadInput) {
+  const models::Model model =
+      heading_with("certificate = \"realizable\"\nobjective = \"leak\"\ndead_reckoning = [\"x\", \"y\"]\n");
+  SynthesisOptions options;
+  EXPECT_NO_THROW(options.validate(model));
+  options.certificate = models::SynthesisCertificate::kBoth;
+  try {
+    options.validate(model);
+    FAIL() << "accepted";
+  } catch (const common::InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("car_like_heading: synthesis.dead_reckoning: expected no "
+                                    "objective = \"leak\" with it under certificate \"paper\" or \"both\""));
+  }
 }
 
 }  // namespace

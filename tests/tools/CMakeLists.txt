@@ -22,6 +22,17 @@ target_compile_definitions(tools_synth_tool_test PRIVATE
   SPOOFGUARD_VERIFY="$<TARGET_FILE:spoofguard-verify>")
 add_dependencies(tools_synth_tool_test spoofguard-synth spoofguard-verify)
 
+# The shipped vehicles (models/vehicles/, docs/vehicles.md) run through the tools as a user runs them:
+# synth certifies each, verify passes on the record, each scenario and campaign runs on it.
+spoofguard_add_test(tools_vehicles_test
+  SOURCES vehicles_test.cpp
+  LIBS spoofguard::models nlohmann_json::nlohmann_json)
+target_compile_definitions(tools_vehicles_test PRIVATE
+  SPOOFGUARD_SYNTH="$<TARGET_FILE:spoofguard-synth>"
+  SPOOFGUARD_VERIFY="$<TARGET_FILE:spoofguard-verify>"
+  SPOOFGUARD_SIM="$<TARGET_FILE:spoofguard-sim>")
+add_dependencies(tools_vehicles_test spoofguard-synth spoofguard-verify spoofguard-sim)
+
 # cmake/SpoofguardGenerateGains.cmake used by a tiny project outside the tree with the built
 # spoofguard-synth: generated header compiles, regenerated on a model change, a rejected model fails
 # the build with synth's message.

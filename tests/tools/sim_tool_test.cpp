@@ -390,6 +390,103 @@ TEST(SimTool, CompiledGainsRefuseAModelWithoutACompiledHeader) {
   EXPECT_FALSE(fs::exists(work / "out"));
 }
 
+namespace {
+
+const std::string kHeadingRecord = std::string(SPOOFGUARD_SOURCE_DIR) + "/models/gains/heading_dead_reckoning_gains.json";
+
+/// A small campaign in `work` on `scenario_file`: attack-free and step runs, with an optional
+/// [calibration] section (attack-free runs to calibrate on, docs/robustness.md).
+fs::path campaign_file(const fs::path& work, const std::string& name, const std::string& scenario_file,
+                       bool calibration = false) {
+  const fs::path file = work / (name + ".toml");
+  std::ofstream(file) << "[campaign]\nname = \"c\"\nscenario = \"" << scenario_file << "\"\nruns = 8\nduration = 10.0\n"
+                      << "[disturbances]\nnoise_std = 0.02\n[[family]]\nname = \"none\"\nkind = \"none\"\nweight = 2\n"
+                      << "[[family]]\nname = \"step\"\nkind = \"step\"\namplitude = 2.0\nstart = 5.0\n"
+                      << (calibration ? "[calibration]\ntarget_false_alarm_rate = 0.5\npersistence = [1, 5]\n" : "");
+  return file;
+}
+
+/// heading_observer_feedback naming kHeadingRecord itself, written into `work` (absolute file names
+/// are allowed in a scenario).
+fs::path heading_scenario_naming_the_record(const fs::path& work) {
+  std::string text = read(scenario("heading_observer_feedback"));
+  const std::string models = std::string(SPOOFGUARD_SOURCE_DIR) + "/models/";
+  for (const std::string& relative : {std::string("../car_like_heading.toml"), std::string("../paths/paper_path.toml")}) {
+    for (std::size_t at = text.find(relative); at != std::string::npos; at = text.find(relative, at)) {
+      text.replace(at, relative.size(), models + relative.substr(3));
+    }
+  }
+  text.replace(text.find("duration = "), 0, "gains = \"" + kHeadingRecord + "\"\n");
+  const fs::path named = work / "named_scenario.toml";
+  std::ofstream(named) << text;
+  return named;
+}
+
+}  // namespace
+
+// --gains with --campaign: every run uses that record, so a campaign may name a scenario without one
+// (heading_observer_feedback names none); without --gains such a campaign is bad input naming the key,
+// and --gains with --merge is a usage error. The runs are those of the record: the same campaign on
+// the record written into the scenario gives the same rows.
+TEST(SimTool, GainsGiveACampaignTheRecordItsScenarioDoesNotName) {
+  const fs::path work = scratch("campaign_gains");
+  const fs::path without = campaign_file(work, "without", scenario("heading_observer_feedback"));
+  ToolRun run = sim("--campaign '" + without.string() + "' --no-figures --quiet --out '" + (work / "refused").string() + "'", work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.stderr_text, HasSubstr("without.toml: campaign.scenario: expected a scenario that names its gains record"));
+  EXPECT_FALSE(fs::exists(work / "refused"));
+
+  run = sim("--campaign '" + without.string() + "' --gains '" + kHeadingRecord + "' --no-figures --quiet --out '" +
+                (work / "given").string() + "'",
+            work);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  const fs::path named = campaign_file(work, "named", heading_scenario_naming_the_record(work).string());
+  run = sim("--campaign '" + named.string() + "' --no-figures --quiet --out '" + (work / "named").string() + "'", work);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_EQ(read(work / "given" / "runs.csv"), read(work / "named" / "runs.csv"));
+
+  run = sim("--merge '" + (work / "given").string() + "' --gains '" + kHeadingRecord + "' --out '" + (work / "merged").string() + "'", work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(lines(run.stderr_text), 1) << run.stderr_text;
+  EXPECT_FALSE(fs::exists(work / "merged"));
+}
+
+// --gains with --calibrate: as with --campaign, the record every run uses; the calibration on it is
+// the calibration on the scenario naming the same record.
+TEST(SimTool, GainsGiveACalibrationTheRecordItsScenarioDoesNotName) {
+  const fs::path work = scratch("calibrate_gains");
+  const fs::path without = campaign_file(work, "without", scenario("heading_observer_feedback"), true);
+  ToolRun run = sim("--calibrate '" + without.string() + "' --quiet --out '" + (work / "refused").string() + "'", work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.stderr_text, HasSubstr("without.toml: campaign.scenario: expected a scenario that names its gains record"));
+  EXPECT_FALSE(fs::exists(work / "refused"));
+
+  run = sim("--calibrate '" + without.string() + "' --gains '" + kHeadingRecord + "' --quiet --out '" + (work / "given").string() + "'",
+            work);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  const fs::path named = campaign_file(work, "named", heading_scenario_naming_the_record(work).string(), true);
+  run = sim("--calibrate '" + named.string() + "' --quiet --out '" + (work / "named").string() + "'", work);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  ASSERT_TRUE(fs::exists(work / "given" / "calibration.json"));
+  EXPECT_EQ(read(work / "given" / "calibration.json"), read(work / "named" / "calibration.json"));
+  EXPECT_EQ(read(work / "given" / "runs.csv"), read(work / "named" / "runs.csv"));
+}
+
+// A record of another model given with --campaign is bad input: one line naming the record, the key
+// (model) and the model expected; nothing written.
+TEST(SimTool, CampaignGainsOfAnotherModelAreRefusedNamingTheFileAndKey) {
+  const fs::path work = scratch("campaign_other_gains");
+  const fs::path file = campaign_file(work, "campaign", scenario("heading_observer_feedback"));
+  const std::string paper_record = std::string(SPOOFGUARD_SOURCE_DIR) + "/models/gains/paper_gains.json";
+  const ToolRun run = sim("--campaign '" + file.string() + "' --gains '" + paper_record + "' --no-figures --quiet --out '" +
+                              (work / "out").string() + "'",
+                          work);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(lines(run.stderr_text), 1) << run.stderr_text;
+  EXPECT_THAT(run.stderr_text, HasSubstr("paper_gains.json: model: expected \"car_like_heading\""));
+  EXPECT_FALSE(fs::exists(work / "out"));
+}
+
 TEST(Simulate, RuntimeGainsOfAnotherModelAreRefusedNamingTheKey) {
   namespace sm = spoofguard::models;
   const sm::Scenario heading = sm::load_scenario(scenario("heading_observer_feedback"));

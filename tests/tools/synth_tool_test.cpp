@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -16,12 +18,15 @@
 
 #include "tool_run.hpp"
 #include "dense_lmi27.hpp"
+#include "json_matrix.hpp"
+#include "model_settings.hpp"
 #include "spoofguard/common/sha256.hpp"
 #include "spoofguard/models/model.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using spoofguard::tool_test::matrix;
 using spoofguard::tool_test::read;
 using spoofguard::tool_test::run_tool;
 using spoofguard::tool_test::scratch;
@@ -36,12 +41,13 @@ std::string shell_quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
 bool empty_dir(const fs::path& dir) { return !fs::exists(dir) || fs::is_empty(dir); }
 
-Eigen::MatrixXd matrix(const nlohmann::json& rows) {
-  Eigen::MatrixXd X(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(rows.at(0).size()));
-  for (Eigen::Index i = 0; i < X.rows(); ++i) {
-    for (Eigen::Index j = 0; j < X.cols(); ++j) X(i, j) = rows.at(i).at(j).get<double>();
+// Field `index` (from 0) of a CSV row without quoting.
+std::string csv_field(const std::string& row, std::size_t index) {
+  std::istringstream fields(row);
+  std::string field;
+  for (std::size_t i = 0; i <= index && std::getline(fields, field, ','); ++i) {
   }
-  return X;
+  return field;
 }
 
 // (27) from the record alone and the model file (dense_lmi27.hpp): returns lambda_max.
@@ -253,19 +259,22 @@ TEST(SynthTool, SweepMarginWritesTheTradeoffCsvAndFigure) {
   std::getline(lines, header);
   std::getline(lines, first);
   std::getline(lines, second);
-  // x axis: the certified margin (verify's, nu = t/2 written); the search's t is the last column.
-  EXPECT_EQ(header, "certified_margin,certified,max_leak,leak_theta1,leak_theta2,margin_t");
+  // x axis: the certified margin (verify's, nu = t/2 written); the search's t is margin_t, and the
+  // last column says whose margin it is: (27)'s, Theorem 2.
+  EXPECT_EQ(header, "certified_margin,certified,max_leak,leak_theta1,leak_theta2,margin_t,theorem");
   EXPECT_FALSE(std::getline(lines, extra));
   const double t_star = s.report.at("margin_optimal").at("margin").get<double>();
   const double certified_star = s.report.at("margin_optimal").at("certified_margin").get<double>();
   EXPECT_LT(certified_star, t_star);  // the written nu costs margin
-  EXPECT_EQ(std::stod(second), certified_star);
-  EXPECT_EQ(std::stod(second.substr(second.rfind(',') + 1)), t_star);
-  EXPECT_GE(std::stod(first.substr(first.rfind(',') + 1)), t_star / 2 * (1 - 1e-12));
+  EXPECT_EQ(std::stod(csv_field(second, 0)), certified_star);
+  EXPECT_EQ(std::stod(csv_field(second, 5)), t_star);
+  EXPECT_GE(std::stod(csv_field(first, 5)), t_star / 2 * (1 - 1e-12));
   EXPECT_GT(std::stod(first), 0.0);
-  EXPECT_THAT(read(s.out / "tradeoff.gp"), HasSubstr("set xlabel 'certified margin"));
-  EXPECT_THAT(first, HasSubstr(",1,"));
-  EXPECT_THAT(second, HasSubstr(",1,"));
+  EXPECT_THAT(read(s.out / "tradeoff.gp"), HasSubstr("set xlabel 'certified margin of LMI (27)"));
+  for (const std::string* row : {&first, &second}) {
+    EXPECT_EQ(csv_field(*row, 1), "1");
+    EXPECT_EQ(csv_field(*row, 6), "2");
+  }
   EXPECT_GT(fs::file_size(s.out / "tradeoff.png"), 1000u);
   EXPECT_EQ(s.report.at("tradeoff").size(), 2u);
 }
@@ -309,21 +318,123 @@ TEST(SynthTool, MinMarginWithoutTheLeakObjectiveIsBadInput) {
                    "car_like_heading.toml: synthesis.min_margin: expected only with objective = \"leak\"");
 }
 
-// Under certificate "realizable" only the quotient-radius design exists: the leak objective and its
-// min_margin (both about (27)) are refused, whether the model or --certificate asks for realizable.
-TEST(SynthTool, TheLeakObjectiveUnderCertificateRealizableIsBadInput) {
-  const fs::path work = scratch("synth_tool", "leak_realizable_model");
-  const fs::path in_model = work / "car_like_heading.toml";
-  std::ofstream(in_model) << read(source("models/car_like_heading.toml"))
-                          << "\n[synthesis]\ncertificate = \"realizable\"\nobjective = \"leak\"\nmin_margin = 0.5\n";
-  expect_bad_input("leak_under_realizable_model", shell_quoted(in_model),
-                   "car_like_heading.toml: synthesis.objective: expected objective = \"margin\"");
-  const fs::path leak_model = work / "leak" / "car_like_heading.toml";
-  fs::create_directories(leak_model.parent_path());
-  std::ofstream(leak_model) << read(source("models/car_like_heading.toml"))
-                            << "\n[synthesis]\nobjective = \"leak\"\nmin_margin = 0.5\n";
-  expect_bad_input("leak_under_realizable_option", shell_quoted(leak_model) + " --certificate realizable",
-                   "car_like_heading.toml: synthesis.objective: expected objective = \"margin\"");
+// The heading model with the slow attack update of tests/support/slow_attack_update.toml (Q = 2.25 I):
+// each attack error contracts by g = 0.2 per step, and with the positions not corrected from the
+// attacked channels the quotient keeps the eigenvalue 1 - g = 0.8 at D = 0 (docs/math.md 10.8), so no
+// Theorem R margin 1 - rate above 0.2 exists; correcting the positions from the attacked channels
+// buys more, and leaks. `synthesis` is appended to its [synthesis] table.
+fs::path slow_attack_update_model(const fs::path& work, const std::string& synthesis) {
+  const fs::path model = work / "car_like_heading.toml";
+  fs::create_directories(work);
+  std::ofstream(model) << read(source("models/car_like_heading.toml")) << "\n"
+                       << read(source("tests/support/slow_attack_update.toml")) << synthesis;
+  return model;
+}
+
+// The check named `name` of a spoofguard-verify JSON report (null when absent).
+nlohmann::json verify_check(const nlohmann::json& report, const std::string& name) {
+  for (const nlohmann::json& c : report.at("checks")) {
+    if (c.at("name") == name) return c;
+  }
+  return nlohmann::json();
+}
+
+// Objective leak under certificate "realizable" (--certificate overriding the model's "both"), the
+// wiring: min_margin 0.15 is below the bound 0.2, so the structured search's point (positions read
+// w_phi only: no leak) keeps it and no COBYLA runs; spoofguard-verify, run here on the record, certifies
+// it with 1 - rate >= min_margin. The leak search itself is tested in tests/synth/realizable_objectives_test.cpp.
+TEST(SynthTool, TheLeakObjectiveUnderCertificateRealizableWritesARecordVerifyCertifiesWithMinMargin) {
+  const fs::path work = scratch("synth_tool", "leak_realizable");
+  const fs::path model = slow_attack_update_model(work / "model", "objective = \"leak\"\nmin_margin = 0.15\n");
+  const Synthesized s = synthesize("leak_realizable_run", model.string(), "--certificate realizable");
+  ASSERT_EQ(s.run.exit_code, 0) << s.run.stdout_text << s.run.stderr_text;
+  EXPECT_EQ(s.report.at("objective"), "leak");
+  EXPECT_EQ(s.report.at("certificate_required"), "realizable");
+  EXPECT_EQ(s.report.at("leak_optimal").at("theorem"), "R");
+  EXPECT_EQ(s.report.at("leak_search").at("status"), "a start leaks nothing");
+  EXPECT_THAT(read(s.out / "car_like_heading_gains.hpp"), HasSubstr("//   objective:      leak (the smallest largest leak"));
+  const fs::path verified = work / "verify.json";
+  const auto run = run_tool(kVerify, shell_quoted(model) + " --gains " + shell_quoted(s.out / "car_like_heading_gains.json") +
+                                         " --certificate realizable --quiet --json " + shell_quoted(verified), work);
+  ASSERT_EQ(run.exit_code, 0) << run.stdout_text << run.stderr_text;
+  const nlohmann::json report = nlohmann::json::parse(read(verified));
+  const nlohmann::json theorem_r = verify_check(report, "realizable");
+  EXPECT_EQ(theorem_r.at("verdict"), "pass");
+  EXPECT_GE(1.0 - theorem_r.at("rate").get<double>(), 0.15);
+  // The record leaks nothing (check 7 at rounding level), less than the margin optimum, which leaks.
+  // The check is held in a variable: a range-for over a member of a temporary reads freed memory.
+  const nlohmann::json identifiability = verify_check(report, "identifiability");
+  double leak = 0;
+  for (const auto& l : identifiability.at("leak")) leak = std::max(leak, l.get<double>());
+  EXPECT_LT(leak, 1e-9);
+  EXPECT_GT(s.report.at("margin_optimal").at("max_leak").get<double>(), 1e-3);
+}
+
+TEST(SynthTool, AMinMarginTheDeadReckonedPositionsCannotKeepExitsOneAndWritesNothing) {
+  const fs::path work = scratch("synth_tool", "leak_realizable_refused");
+  const fs::path model = slow_attack_update_model(
+      work / "model", "certificate = \"realizable\"\nobjective = \"leak\"\nmin_margin = 0.3\ndead_reckoning = [\"x\", \"y\"]\n");
+  const Synthesized s = synthesize("leak_realizable_refused_run", model.string(), "");
+  EXPECT_EQ(s.run.exit_code, 1) << s.run.stdout_text << s.run.stderr_text;
+  EXPECT_THAT(s.run.stdout_text, HasSubstr("min_margin = 0.3 is above the largest Theorem R margin found"));
+  EXPECT_THAT(s.run.stdout_text, HasSubstr("spoofguard-synth: nothing written"));
+  EXPECT_TRUE(empty_dir(s.out));
+  EXPECT_EQ(s.report.at("outputs"), nullptr);
+}
+
+// A model file that asks for dead reckoning with the leak objective under "realizable" is bad input
+// when --certificate both overrides it (those gains are fixed there); so is min_margin >= 1 when
+// --certificate realizable overrides a file whose min_margin is a (27) margin.
+TEST(SynthTool, OverridingCertificatesThatTheModelFileCannotMeetAreBadInput) {
+  const fs::path work = scratch("synth_tool", "certificate_override_model");
+  const fs::path leak = work / "leak" / "car_like_heading.toml";
+  fs::create_directories(leak.parent_path());
+  std::ofstream(leak) << read(source("models/car_like_heading.toml"))
+                      << "\n[synthesis]\ncertificate = \"realizable\"\nobjective = \"leak\"\ndead_reckoning = [\"x\", \"y\"]\n";
+  expect_bad_input("leak_dead_reckoning_under_both", shell_quoted(leak) + " --certificate both",
+                   "car_like_heading.toml: synthesis.dead_reckoning: expected no objective = \"leak\" with it under "
+                   "certificate \"paper\" or \"both\"");
+  const fs::path margin = work / "margin" / "car_like_heading.toml";
+  fs::create_directories(margin.parent_path());
+  std::ofstream(margin) << read(source("models/car_like_heading.toml"))
+                        << "\n[synthesis]\nobjective = \"leak\"\nmin_margin = 1.5\n";
+  expect_bad_input("min_margin_under_realizable", shell_quoted(margin) + " --certificate realizable",
+                   "car_like_heading.toml: synthesis.min_margin: expected < 1 under certificate \"realizable\"");
+}
+
+// --sweep-margin under "realizable": the same CSV and figure, every point certified by Theorem R.
+// With 2 points the first target is half the margin optimum's 1 - rho (0.58 / 2, above the bound 0.2),
+// so the first point must correct the positions too: a genuine trade-off point. The last point is the
+// margin objective's design, the record written (as under "paper").
+TEST(SynthTool, SweepMarginUnderCertificateRealizableWritesTheoremRPoints) {
+  const fs::path work = scratch("synth_tool", "sweep_realizable");
+  const fs::path model = slow_attack_update_model(work / "model", "certificate = \"realizable\"\n");
+  const Synthesized s = synthesize("sweep_realizable_run", model.string(), "--sweep-margin 2 --leak-evaluations 300");
+  ASSERT_EQ(s.run.exit_code, 0) << s.run.stdout_text << s.run.stderr_text;
+  std::istringstream lines(read(s.out / "tradeoff.csv"));
+  std::string header, row;
+  std::getline(lines, header);
+  EXPECT_EQ(header, "certified_margin,certified,max_leak,leak_theta1,leak_theta2,margin_t,theorem");
+  std::vector<std::string> rows;
+  while (std::getline(lines, row)) rows.push_back(row);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const std::string& r : rows) {
+    EXPECT_EQ(csv_field(r, 1), "1") << r;
+    EXPECT_EQ(csv_field(r, 6), "R") << r;
+    // (D30): no certified rate is below the quotient's spectral radius, 1 - rate <= 1 - radius.
+    EXPECT_LE(std::stod(csv_field(r, 0)), std::stod(csv_field(r, 5))) << r;
+  }
+  const double target = std::stod(csv_field(rows.back(), 5)) / 2;
+  EXPECT_GT(target, 0.2);
+  EXPECT_GE(std::stod(csv_field(rows.front(), 5)), target * (1 - 1e-12));  // i/N of it, formed in rounding
+  // The leak does not rise as the margin asked for falls (within kNegligibleLeak, 1e-12: among leaks at
+  // rounding level the larger margin is kept), and here it falls: the trade-off is real.
+  EXPECT_LT(std::stod(csv_field(rows.front(), 2)), std::stod(csv_field(rows.back(), 2)));
+  // The record written is the last point: verify's certified 1 - rate on it is the CSV's.
+  ASSERT_TRUE(s.report.at("realizable").is_object());
+  EXPECT_EQ(1.0 - s.report.at("realizable").at("rate").get<double>(), std::stod(csv_field(rows.back(), 0)));
+  EXPECT_THAT(read(s.out / "tradeoff.gp"), HasSubstr("set xlabel 'certified margin of Theorem R: 1 - rate"));
+  EXPECT_GT(fs::file_size(s.out / "tradeoff.png"), 1000u);
 }
 
 // --out is "created if missing": a --json inside it is valid before it exists, and is written with it.
@@ -343,6 +454,87 @@ TEST(SynthTool, JsonInsideAnOutDirectoryThatDoesNotExistYet) {
   expect_bad_input("json_elsewhere", shell_quoted(source("models/car_like_heading.toml")) + " --json " + shell_quoted(elsewhere),
                    "--json");
   EXPECT_FALSE(fs::exists(elsewhere.parent_path()));
+}
+
+}  // namespace
+
+namespace {
+
+// A road vehicle beyond walking pace (docs/synth.md, "Advice"): the sedan at 20 Hz, dt 0.05 s,
+// wheelbase 2.7 m, v_max 15 m/s, A_f = 10 I, certificate "both" (the default: (27) asked for).
+// Theorem 2 refuses it; the advice must name a change that certifies when a user makes it in the
+// model file and runs synth again.
+TEST(SynthTool, TheSedanAt20HzIsAdvisedAChangeThatCertifiesWhenApplied) {
+  using spoofguard::test_support::sedan_54kmh_model_text;
+  using spoofguard::test_support::with_setting;
+  const fs::path work = scratch("synth_tool", "sedan_20hz");
+  const fs::path model = work / "sedan.toml";
+  const std::string text = sedan_54kmh_model_text(0.05, 10);
+  std::ofstream(model) << text;
+  const Synthesized refused = synthesize("sedan_20hz_refused", model.string(), "");
+  ASSERT_EQ(refused.run.exit_code, 1) << refused.run.stdout_text << refused.run.stderr_text;
+  EXPECT_THAT(refused.run.stdout_text,
+              HasSubstr("  advice         the first change, in a fixed order of preference, that certifies: "));
+  const nlohmann::json& advice = refused.report.at("advice");
+  ASSERT_TRUE(advice.is_array()) << refused.report.dump(2);
+  ASSERT_FALSE(refused.report.at("advice_nearest").is_null()) << refused.run.stdout_text;
+  const nlohmann::json& nearest = advice.at(refused.report.at("advice_nearest").get<std::size_t>());
+  EXPECT_TRUE(nearest.at("certifies").get<bool>());
+  EXPECT_EQ(nearest.at("result"), "certified");
+  EXPECT_TRUE(nearest.at("option").is_null());  // the certificate came from the model file
+  bool to_realizable = false;
+  for (const nlohmann::json& setting : nearest.at("settings")) {
+    to_realizable = to_realizable || setting.at("key") == "synthesis.certificate";
+  }
+  const bool says_27_given_up =
+      refused.report.at("advice_conclusion").get<std::string>().find("gives up the paper's certificate (27)") !=
+      std::string::npos;
+  EXPECT_EQ(says_27_given_up, to_realizable) << refused.report.at("advice_conclusion");
+  for (const nlohmann::json& trial : advice) {
+    EXPECT_TRUE(trial.contains("change") && trial.contains("result")) << trial.dump();
+  }
+  // Apply it to the file as a user would and run synth again: certified, exit 0.
+  std::string changed = text;
+  for (const nlohmann::json& setting : nearest.at("settings")) {
+    changed = with_setting(changed, setting.at("key").get<std::string>(), setting.at("value").get<std::string>());
+  }
+  const fs::path changed_model = work / "sedan_changed.toml";
+  std::ofstream(changed_model) << changed;
+  const Synthesized applied = synthesize("sedan_20hz_applied", changed_model.string(), "--no-advice");
+  EXPECT_EQ(applied.run.exit_code, 0) << nearest.dump(2) << applied.run.stdout_text << applied.run.stderr_text;
+  EXPECT_EQ(applied.report.at("outcome"), "certified");
+  EXPECT_TRUE(applied.report.at("advice").is_null());
+}
+
+// The sedan at 50 Hz with A_f = 25 I: (27) is feasible, and the checks of the observer that runs
+// scale with its slowest mode and its own scales (docs/verify.md, (V9)-(V11)): it is certified
+// (the step run on theta1 used to stop at a fixed 20000 steps and refuse it as inconclusive), and
+// the leak from the projector and the one from the simulated step run, two independent routes,
+// agree to well within the (V10) tolerance.
+TEST(SynthTool, TheSedanAt50HzIsNotRefusedAsInconclusive) {
+  const fs::path work = scratch("synth_tool", "sedan_50hz");
+  const fs::path model = work / "sedan.toml";
+  std::ofstream(model) << spoofguard::test_support::sedan_54kmh_model_text(0.02, 25);
+  const Synthesized s = synthesize("sedan_50hz_run", model.string(), "--no-advice");
+  ASSERT_EQ(s.run.exit_code, 0) << s.run.stdout_text << s.run.stderr_text;
+  EXPECT_EQ(s.report.at("outcome"), "certified");
+  ASSERT_FALSE(s.report.at("verification").is_null()) << s.run.stdout_text;
+  for (const nlohmann::json& check : s.report.at("verification").at("checks")) {
+    EXPECT_EQ(check.at("verdict"), "pass") << check.dump(2);
+  }
+  bool compared = false;
+  for (const nlohmann::json& check : s.report.at("verification").at("checks")) {
+    if (check.at("name") != "identifiability") continue;
+    const nlohmann::json& leak = check.at("leak");
+    const nlohmann::json& simulated = check.at("leak_simulated");
+    ASSERT_TRUE(simulated.is_array()) << check.dump(2);
+    ASSERT_EQ(leak.size(), simulated.size());
+    for (std::size_t j = 0; j < leak.size(); ++j) {
+      EXPECT_LE(std::abs(leak[j].get<double>() - simulated[j].get<double>()), 1e-5) << check.dump(2);
+    }
+    compared = true;
+  }
+  EXPECT_TRUE(compared) << "no identifiability check in the report";
 }
 
 }  // namespace

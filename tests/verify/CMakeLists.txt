@@ -6,3 +6,4 @@ spoofguard_add_test(verify_checks_test SOURCES structure_check_test.cpp detectab
 spoofguard_add_test(verify_report_test SOURCES verification_report_test.cpp LIBS spoofguard::verify)
 spoofguard_add_test(verify_identifiability_test SOURCES identifiability_test.cpp LIBS spoofguard::verify)
 spoofguard_add_test(verify_realizable_test SOURCES realizable_test.cpp LIBS spoofguard::verify synth_test_support)
+spoofguard_add_test(verify_barrier_sdp_test SOURCES barrier_sdp_test.cpp LIBS spoofguard::verify)

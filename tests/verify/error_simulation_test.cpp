@@ -279,6 +279,35 @@ TEST(ErrorSimulation, WrongHeldShapesAreAnInternalError) {
   }
 }
 
+// Gains ten times slower than the hand-built ones would need longer than the default envelope:
+// the built-in drive is lengthened to the steps (V11) of the printed system's slowest mode, and a
+// cap below them makes a run that has not decayed inconclusive instead of a failure.
+TEST(ErrorSimulation, TheEnvelopeIsAsLongAsTheSlowestModeNeeds) {
+  const models::Model model = models::load_model(SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml");
+  const models::GainsRecord g = models::load_gains_record(SPOOFGUARD_SOURCE_DIR "/models/gains/heading_hand_gains.json", model);
+  models::ObserverMatrices held = models::derive_observer_matrices(model, g.K, g.L, g.Q);
+  held.correction_gain *= 0.02;  // M_i = [0.01; 0.01]: G_i has the eigenvalues 0.99 and 0.5
+  const models::AugmentedSystem sys = models::augment(model);
+  const MatrixXd G = sys.Aa - held.correction_gain * sys.Ca;
+  const double slowest = Eigen::EigenSolver<MatrixXd>(G, false).eigenvalues().cwiseAbs().maxCoeff();
+  ASSERT_NEAR(slowest, 0.99, 1e-9);  // the closed form: roots of l^2 - 1.49 l + 0.495
+  const long long needed = static_cast<long long>(std::ceil(2 * std::log(0.01) / std::log(0.99)));  // 917
+  EXPECT_EQ(printed_decay_steps(slowest), needed);
+  EXPECT_EQ(printed_decay_steps(1.0), -1);
+  ErrorSimulationOptions options;
+  options.runs = 10;
+  options.envelope_steps = 100;
+  const ErrorSimulationCheck c = check_error_simulation(model, g, held, {}, options);
+  EXPECT_EQ(c.steps_needed, needed);
+  EXPECT_EQ(find(c, "envelope", "printed (25)-(26)").steps, needed);
+  EXPECT_EQ(c.verdict, Verdict::kPass) << c.reason;
+  options.max_envelope_steps = static_cast<int>(needed / 4);  // 0.99^(needed/4) = 0.1: not yet 1 %
+  const ErrorSimulationCheck short_run = check_error_simulation(model, g, held, {}, options);
+  EXPECT_EQ(find(short_run, "envelope", "printed (25)-(26)").steps, needed / 4);
+  EXPECT_EQ(short_run.verdict, Verdict::kInconclusive) << short_run.reason;
+  EXPECT_THAT(short_run.reason, HasSubstr("(V11)"));
+}
+
 TEST(ErrorSimulationOptions, ValidateNamesTheField) {
   const auto field_of = [](ErrorSimulationOptions o) {
     try {
@@ -298,6 +327,10 @@ TEST(ErrorSimulationOptions, ValidateNamesTheField) {
   o = {};
   o.envelope_steps = 0;
   EXPECT_EQ(field_of(o), "ErrorSimulationOptions::envelope_steps");
+  o = {};
+  o.max_envelope_steps = o.envelope_steps - 1;
+  EXPECT_EQ(field_of(o), "ErrorSimulationOptions::max_envelope_steps");
+  o = {};
   // checked before any work, even for a model the check would not run on
   const models::Model generic = model_test::generic_model("[[0.5]]", "[[1]]", "[[1]]", "[[5]]");
   o.envelope_steps = 0;

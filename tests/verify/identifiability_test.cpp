@@ -4,10 +4,12 @@
 // hand-made heading gains (LMI (27) certified) and random gain sets.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -336,19 +338,83 @@ TEST(Identifiability, AnInfiniteLeakFailsAndIsNullInTheJson) {
   for (const auto& l : check->at("leak_simulated")) EXPECT_TRUE(l.is_null()) << l;
 }
 
-TEST(Identifiability, AStepRunThatDoesNotSettleIsInconclusive) {
+TEST(Identifiability, AStepRunWhoseBudgetExceedsTheCapIsInconclusive) {
   // Paper gains: x^ is dead reckoning, so the state error is 0 at every step and the projector and
-  // the simulated leak agree after any number of steps; but two steps do not settle theta~.
+  // the simulated leak agree after any number of steps; but theta~ needs more than two steps to
+  // settle, and a cap of 2 is below the budget (V9) of J's slowest stable mode.
   const models::Model model = paper_model();
   const models::ObserverMatrices om = matrices_of(model, "paper_gains.json");
   const IdentifiabilityCheck c = check_identifiability(model, om.correction_gain, om.attack_gain, 2);
   ASSERT_TRUE(c.simulated.has_value());
   EXPECT_FALSE(c.simulated->settled[0]);
+  EXPECT_FALSE(c.budget.within_cap());
+  EXPECT_FALSE(ran_budget(c, 0)) << "two steps are not the budget (V9) asks for";
   EXPECT_LE(c.max_disagreement, c.agreement_tolerance);
   EXPECT_EQ(c.verdict, Verdict::kInconclusive);
   EXPECT_NE(c.reason.find("did not settle within 2 steps"), std::string::npos) << c.reason;
-  // With the default budget the same gains settle and pass.
+  EXPECT_NE(c.reason.find("more than the cap of 2"), std::string::npos) << c.reason;
+  // With the default cap the same gains settle and pass.
   EXPECT_EQ(check_identifiability(model, om.correction_gain, om.attack_gain).verdict, Verdict::kPass);
+}
+
+TEST(Identifiability, TheStepBudgetFollowsTheSlowestStableMode) {
+  // Hand-built heading gains: every eigenvalue of J other than the neutral 1s has modulus 1/2
+  // (G_i's double eigenvalue 0.5 and the roots of l^2 + (3/7) l + 1/4, identifiability.md), so
+  // (V9) asks for max(2 ln(1e-9) / ln(1/2), 10 (n + m + q)) steps.
+  const models::Model model = heading_model();
+  const models::ObserverMatrices om = matrices_of(model, "heading_hand_gains.json");
+  const IdentifiabilityCheck c = check_identifiability(model, om.correction_gain, om.attack_gain);
+  EXPECT_NEAR(c.budget.slowest_modulus, 0.5, 1e-6);
+  EXPECT_EQ(c.budget.needed, static_cast<long long>(std::max(std::ceil(2 * std::log(1e-9) / std::log(0.5)), 80.0)));
+  EXPECT_TRUE(c.budget.within_cap());
+  ASSERT_TRUE(c.simulated.has_value());
+  for (int steps : c.simulated->steps) EXPECT_LE(steps, c.budget.needed);
+  EXPECT_EQ(c.verdict, Verdict::kPass);
+  // The rounding term (V10) is the vehicle's: 16 eps sqrt(k) (k dt v + 1) / amplitude.
+  const double k = 1000, eps = std::numeric_limits<double>::epsilon();
+  EXPECT_NEAR(leak_rounding_tolerance(model, c.point, 1000, kLeakStepAmplitude),
+              16 * eps * std::sqrt(k) * (k * model.dt * model.vehicle.v_max / 2 + 1) / kLeakStepAmplitude, 1e-20);
+}
+
+TEST(Identifiability, ASimulationThatDisagreesWithJIsInconclusive) {
+  // Gains whose heading row reads the attacked x channel: a step on theta1 turns the heading
+  // estimate for a while, and dead reckoning carries that into y^ by dt v, so the leak depends on
+  // the speed J is linearized at. Evidence from a drive at four times that speed is not evidence
+  // about J: the two disagree, and the verdict says so instead of passing.
+  const models::Model model = heading_model();
+  models::ObserverMatrices om = matrices_of(model, "heading_hand_gains.json");
+  om.correction_gain(2, 0) = 0.5;  // phi^ corrected from w1 - w1^ (x is triangular: J stays stable)
+  IdentifiabilityCheck c = check_identifiability(model, om.correction_gain, om.attack_gain);
+  ASSERT_EQ(c.verdict, Verdict::kPass) << c.reason;
+  IdentifiabilityOperatingPoint faster = c.point;
+  faster.u(0) *= 4;
+  c.simulated = simulated_leak(model, om.correction_gain, om.attack_gain, faster, kLeakStepAmplitude,
+                               c.budget.steps(), c.budget.slowest_modulus);
+  compare_simulated_leak(model, c);
+  decide_identifiability(c);
+  EXPECT_GT(c.max_disagreement, c.agreement_tolerance);
+  EXPECT_EQ(c.verdict, Verdict::kInconclusive);
+  EXPECT_NE(c.reason.find("J does not describe this observer"), std::string::npos) << c.reason;
+}
+
+TEST(Identifiability, ARoundingEstimateBeyondItsMaximumIsInconclusive) {
+  // The same check as if the drive started 1e9 m down the road: 16 eps sqrt(k) (1e9 + k dt v + 1) / a
+  // is far above kMaxLeakRoundingTolerance, so the tolerance is capped and the run confirms nothing.
+  const models::Model model = heading_model();
+  const models::ObserverMatrices om = matrices_of(model, "heading_hand_gains.json");
+  IdentifiabilityCheck c = check_identifiability(model, om.correction_gain, om.attack_gain);
+  ASSERT_EQ(c.verdict, Verdict::kPass) << c.reason;
+  c.point.x(0) = 1e9;
+  compare_simulated_leak(model, c);
+  decide_identifiability(c);
+  int longest = 0;
+  for (int steps : c.simulated->steps) longest = std::max(longest, steps);
+  const double k = longest, eps = std::numeric_limits<double>::epsilon();
+  EXPECT_GT(16 * eps * std::sqrt(k) * 1e9 / kLeakStepAmplitude, kMaxLeakRoundingTolerance);
+  EXPECT_GT(c.rounding_tolerance, kMaxLeakRoundingTolerance);
+  EXPECT_EQ(c.agreement_tolerance, kLeakAgreementTolerance + kMaxLeakRoundingTolerance);
+  EXPECT_EQ(c.verdict, Verdict::kInconclusive);
+  EXPECT_NE(c.reason.find("more than its maximum"), std::string::npos) << c.reason;
 }
 
 }  // namespace

@@ -87,17 +87,24 @@ TEST(RealizableCheck, DeadReckoningHeadingDesignPasses) {
   for (double l : leak.projector.leak) EXPECT_LT(l, 1e-9);
 }
 
-// The rate of the bisection (J_q^T P J_q <= lambda^2 P) checked on its own Lyapunov matrix, at every
-// vertex of the polygon, with a dense eigensolver: V(eta+) <= rate^2 V(eta) along each vertex.
-TEST(RealizableCheck, TheBisectedRateHoldsForItsLyapunovMatrixAtEveryVertex) {
+// The rate of a P's own certificate (J_q^T P J_q <= lambda^2 P) checked on that Lyapunov matrix, at
+// every vertex of the polygon, with a dense eigensolver: V(eta+) <= rate^2 V(eta) along each vertex;
+// and the numbers reported for that P (not the margin's) are its own.
+TEST(RealizableCheck, TheCertifiedRateHoldsForItsLyapunovMatrixAtEveryVertex) {
   const models::Model model = heading_model();
   const models::ObserverMatrices om = matrices(model, dead_reckoning_heading_gains());
   const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, tight_car_like(model));
   ASSERT_EQ(c.verdict, Verdict::kPass) << c.reason;
-  ASSERT_LT(c.rate_lambda, 1.0) << "the bisection found nothing below the margin's rate";
+  ASSERT_LT(c.rate_lambda, 1.0) << "no P certified a rate below (D29) at the margin's P";
   const double margin_rate = std::sqrt(1.0 - c.margin / c.lyapunov_lambda_max);
-  EXPECT_LT(c.rate, margin_rate);  // the bisection improves on (D29) at the margin's P
+  EXPECT_LT(c.rate, margin_rate);  // better than (D29) at the margin's P
   const MatrixXd& P = c.rate_lyapunov;
+  const Eigen::VectorXd p_eigenvalues = Eigen::SelfAdjointEigenSolver<MatrixXd>(P).eigenvalues();
+  EXPECT_NEAR(c.rate_lyapunov_lambda_min, p_eigenvalues(0), 1e-9 * p_eigenvalues.maxCoeff());
+  EXPECT_GE(c.rate_lyapunov_lambda_max, p_eigenvalues.maxCoeff());
+  EXPECT_LE(c.rate_lyapunov_lambda_max, p_eigenvalues.maxCoeff() * (1.0 + 1e-12));
+  EXPECT_GT(c.rate_certificate_tau, 0.0);
+  EXPECT_EQ(c.lyapunov_certificate.definiteness, Definiteness::kCertified);  // P > 0, the margin's
   const MatrixXd L = P.llt().matrixL();
   for (const MatrixXd& Jq : quotient_vertex_matrices(model, om.correction_gain, om.attack_gain)) {
     // the largest generalized eigenvalue of (J^T P J, P): that of L^-1 J^T P J L^-T
@@ -108,9 +115,21 @@ TEST(RealizableCheck, TheBisectedRateHoldsForItsLyapunovMatrixAtEveryVertex) {
   }
 }
 
+// The largest spectral radius of the joint error (D22) at the polygon's corners without the
+// eigenvalues of N (dimension 2 on the heading model, math.md 10.6): no quadratic certificate beats
+// it, computed without the quotient's basis.
+double vertex_radius_without_neutral(const models::Model& model, const models::ObserverMatrices& om) {
+  double radius = 0;
+  for (const MatrixXd& D : heading_linearization_vertices(model, kHeadingPolygonVertices)) {
+    radius = std::max(radius, radius_without_neutral(joint_error_matrix(model, om.correction_gain, om.attack_gain, D), 2));
+  }
+  return radius;
+}
+
 // The smallest lambda at which CSDP finds the SDP of Theorem R with the vertices divided by lambda
 // (the exported problem at that lambda) feasible with a margin of at least `margin`, by a bisection
-// in the test down to `resolution`: the independent route to the best rate of a quadratic certificate.
+// in the test from `lo` down to `resolution`: the independent route to the best rate of a quadratic
+// certificate. NaN when CSDP does not solve a step (exit status other than 0).
 double csdp_best_rate(const RealizableProblem& problem, double lo, double margin, double resolution) {
   double hi = 1.0;
   RealizableProblem scaled = problem;
@@ -118,21 +137,26 @@ double csdp_best_rate(const RealizableProblem& problem, double lo, double margin
     const double lambda = 0.5 * (lo + hi);
     for (std::size_t i = 0; i < problem.vertices.size(); ++i) scaled.vertices[i] = problem.vertices[i] / lambda;
     const test_support::CsdpResult csdp = test_support::run_csdp_on_text(sdpa_text(scaled.sdp(), "rate"));
-    const bool feasible = csdp.y.size() > 0 && csdp.margin() >= margin;
-    (feasible ? hi : lo) = lambda;
+    if (csdp.status != 0 || csdp.y.size() == 0) {
+      ADD_FAILURE() << "CSDP at lambda " << lambda << " exited " << csdp.status << ":\n" << csdp.output;
+      return std::nan("");
+    }
+    (csdp.margin() >= margin ? hi : lo) = lambda;
   }
   return hi;
 }
 
-// docs/verify.md "Rate": the rate is within 1e-3 of every lambda at which the SDP has a margin above
-// 1e-9 (the normalization 0 <= P <= I); CSDP's bisection asks for 1e-8, which its own accuracy
-// decides. The design of math.md 10.6 (a double root 0.65: the best P is ill-conditioned) and random
-// dead-reckoned heading gains, whose quotient radius is below 1.
+// docs/verify.md "Rate": when every bisection step decided (rate_accuracy_reached), the rate is
+// within 1e-3 of every lambda at which the SDP has a margin above 1e-9 (the normalization
+// 0 <= P <= I); CSDP's bisection asks for 1e-8, which its own accuracy decides. The design of
+// math.md 10.6 (a double root 0.65: the best P is ill-conditioned) and one random dead-reckoned
+// heading design whose quotient radius is below 1 (two designs: under the asan preset each check
+// takes about 10 s).
 TEST(RealizableCheck, TheRateIsWithinItsAccuracyOfTheBestRateCsdpFinds) {
   const models::Model model = heading_model();
   std::vector<models::GainsRecord> designs{dead_reckoning_heading_gains()};
   test_support::Random random(29);
-  while (designs.size() < 4) {
+  while (designs.size() < 2) {
     models::GainsRecord g = dead_reckoning_heading_gains(random.uniform(0.1, 0.4));
     g.L.rightCols(3) = random.uniform(0.1, 0.5) * MatrixXd::Identity(3, 3) + 0.05 * random.normal(3, 3);
     g.Q = random.uniform(0.05, 0.5) * MatrixXd::Identity(6, 6);
@@ -144,10 +168,12 @@ TEST(RealizableCheck, TheRateIsWithinItsAccuracyOfTheBestRateCsdpFinds) {
     const models::ObserverMatrices om = matrices(model, designs[k]);
     const RealizableCheck c = check_realizable(model, om.correction_gain, om.attack_gain, tight_car_like(model));
     ASSERT_EQ(c.verdict, Verdict::kPass) << k << ": " << c.reason;
+    ASSERT_TRUE(c.rate_accuracy_reached) << k << ": " << c.reason;  // else the accuracy is not claimed
+    const double radius = vertex_radius_without_neutral(model, om);
     const RealizableProblem problem = realizable_problem(model, om.correction_gain, om.attack_gain, tight_car_like(model));
-    const double best = csdp_best_rate(problem, c.vertex_spectral_radius, 1e-8, 1e-5);
+    const double best = csdp_best_rate(problem, radius - 1e-6, 1e-8, 1e-5);
     EXPECT_LE(c.rate, best + 1e-3) << k;
-    EXPECT_GE(c.rate, c.vertex_spectral_radius - 1e-9) << k;  // no quadratic certificate beats it
+    EXPECT_GE(c.rate, radius - 1e-9) << k;  // no quadratic certificate beats it
   }
 }
 

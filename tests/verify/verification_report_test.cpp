@@ -10,6 +10,9 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/verify/verification.hpp"
@@ -450,23 +453,45 @@ TEST(VerificationReport, RecordedMultipliersAreUsed) {
 }
 
 // synth verifies each record with the Assumption-3 check it ran first (verify_gains with the check
-// given): the report must be the one verify_gains writes searching on its own, and a check of
-// another model is refused. The paper model: its declared constants fail check 3, so its result
-// decides the tight-constant (27) and the verdict.
-TEST(VerificationReport, AGivenAssumption3CheckGivesTheSameReportAndMustBeTheModels) {
-  const Fixture f = paper();
+// given). That check is used, not searched again: a copy whose tight rho is planted higher sets the
+// "auto" rho of (27). One computed from other inputs is refused before any work: other model data,
+// [lmi] epsilons (they choose eta "auto"), search options, a declared constant edited, a check never
+// computed. One Assumption-3 search and one verification in all.
+TEST(VerificationReport, AGivenAssumption3CheckIsUsedAndOnlyForTheInputsItWasComputedFrom) {
+  const Fixture f = heading();
+  ASSERT_FALSE(f.model.assumption3.rho.has_value()) << "the test needs rho = \"auto\"";
   VerifyOptions options;
   options.error_simulation.runs = 10;
   const Assumption3Check a3 = check_assumption3(f.model, options.assumption3);
-  ASSERT_EQ(a3.verdict, Verdict::kFail);
-  json searched = json::parse(report_json(verify_gains(f.model, f.gains, options)));
-  json given = json::parse(report_json(verify_gains(f.model, f.gains, options, a3)));
-  searched.erase("wall_time_s");
-  given.erase("wall_time_s");
-  EXPECT_EQ(given, searched);
-  const Fixture other = heading();
-  const Assumption3Check of_heading = check_assumption3(other.model, options.assumption3);
-  EXPECT_THROW(verify_gains(f.model, f.gains, options, of_heading), common::InternalError);
+  Assumption3Check planted = a3;
+  planted.rho_tight = a3.rho_tight + 0.125;
+  const VerificationReport r = verify_gains(f.model, f.gains, options, planted);
+  ASSERT_TRUE(r.lmi.has_value());
+  EXPECT_EQ(r.lmi->sources.rho, ConstantSource::kAuto);
+  EXPECT_EQ(r.lmi->constants.rho, a3.rho_tight + 0.125);
+  EXPECT_EQ(r.assumption3.rho_tight, planted.rho_tight);
+
+  std::vector<std::pair<std::string, models::Model>> models_differing;
+  const auto differing = [&](const std::string& what, auto change) {
+    models::Model m = f.model;
+    change(m);
+    models_differing.emplace_back(what, m);
+  };
+  differing("v_max", [](models::Model& m) { m.vehicle.v_max *= 1.5; });
+  differing("wheelbase", [](models::Model& m) { m.vehicle.wheelbase += 0.5; });
+  differing("dt", [](models::Model& m) { m.dt *= 0.5; });
+  differing("max_state_error", [](models::Model& m) { m.envelope.max_state_error = 2.0; });
+  differing("epsilon1, epsilon2", [](models::Model& m) { m.lmi.epsilon1 = 0.5, m.lmi.epsilon2 = 10.0; });
+  for (const auto& [what, model] : models_differing) {
+    EXPECT_THROW(verify_gains(model, f.gains, options, a3), common::InternalError) << what;
+  }
+  VerifyOptions other_search = options;
+  other_search.assumption3.seed += 1;
+  EXPECT_THROW(verify_gains(f.model, f.gains, other_search, a3), common::InternalError) << "seed";
+  Assumption3Check edited = a3;
+  edited.rho_declared = 0.1;
+  EXPECT_THROW(verify_gains(f.model, f.gains, options, edited), common::InternalError) << "rho_declared";
+  EXPECT_THROW(verify_gains(f.model, f.gains, options, Assumption3Check{}), common::InternalError) << "default";
 }
 
 TEST(VerificationReport, BrokenStructureSkipsTheChecksThatNeedIt) {

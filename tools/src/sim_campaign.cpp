@@ -109,7 +109,7 @@ void write_campaign_output(const fs::path& dir, const std::vector<spoofguard::ca
 }
 
 sm::Campaign load(const std::string& campaign_file, const CampaignCommand& command) {
-  sm::Campaign campaign = sm::load_campaign(campaign_file);
+  sm::Campaign campaign = sm::load_campaign(campaign_file, command.gains);
   if (!command.model.empty()) sm::replace_model(campaign, command.model, command.model, "--model");
   if (command.runs > campaign.runs) {
     throw spoofguard::common::InputError(campaign_file, "--runs", "expected at most the campaign's " + std::to_string(campaign.runs) +

@@ -20,6 +20,7 @@ struct CampaignCommand {
   bool no_figures = false;
   int runs = 0;        ///< > 0: only the first `runs` runs (a reduced campaign, the same rows as the full one's first)
   std::string model;   ///< another model file for the campaign (e.g. the calibrated one), empty: the scenario's
+  std::string gains;   ///< another gains record for the campaign (e.g. the one synth wrote), empty: the scenario's
 };
 
 /// Runs the campaign (or one shard) into out_dir: runs.csv, summary.json, campaign.json, figures.

@@ -164,7 +164,9 @@ void add_options(CLI::App& app, SimCommand& c) {
   campaign_option->excludes(calibrate_option)->excludes(merge_option);
   calibrate_option->excludes(merge_option);
   auto* gains_option =
-      app.add_option("--gains", c.gains_file, "gains record (JSON); default: the one the scenario names");
+      app.add_option("--gains", c.gains_file,
+                     "gains record (JSON) for the scenario, or with --campaign/--calibrate for every run; default: the one "
+                     "the scenario names");
   app.add_flag("--compiled-gains", c.compiled,
                "run with the gains compiled into spoofguard-sim from the generated headers (" +
                    compiled_model_names() + "), refused unless generated from the scenario's very model file")
@@ -182,8 +184,12 @@ bool usage_is_valid(const SimCommand& c) {
     std::fprintf(stderr, "spoofguard-sim: expected a SCENARIO, --campaign, --calibrate or --merge (see --help)\n");
     return false;
   }
-  if (c.scenario_file.empty() && (c.compiled || !c.gains_file.empty() || !c.json_file.empty())) {
-    std::fprintf(stderr, "spoofguard-sim: --gains, --compiled-gains and --json go with a SCENARIO (see --help)\n");
+  if (c.scenario_file.empty() && (c.compiled || !c.json_file.empty())) {
+    std::fprintf(stderr, "spoofguard-sim: --compiled-gains and --json go with a SCENARIO (see --help)\n");
+    return false;
+  }
+  if (!c.merge_dirs.empty() && !c.gains_file.empty()) {
+    std::fprintf(stderr, "spoofguard-sim: --gains goes with a SCENARIO, --campaign or --calibrate (see --help)\n");
     return false;
   }
   return true;
@@ -269,7 +275,7 @@ int main(int argc, char** argv) {
                                                               : c.merge_dirs.front();
   return spoofguard::tools::run_main("spoofguard-sim", input_label, kOptionFlags, [&]() -> int {
     const spoofguard::tools::CampaignCommand command{c.out_dir, c.shard, c.jobs, c.quiet, c.no_figures, c.reduced_runs,
-                                                     c.campaign_model};
+                                                     c.campaign_model, c.gains_file};
     if (!c.campaign_file.empty()) return spoofguard::tools::run_campaign_command(c.campaign_file, command);
     if (!c.calibrate_file.empty()) return spoofguard::tools::calibrate_command(c.calibrate_file, command);
     if (!c.merge_dirs.empty()) return spoofguard::tools::merge_command(c.merge_dirs, command);

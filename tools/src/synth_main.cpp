@@ -48,7 +48,7 @@ const spoofguard::tools::OptionFlags kOptionFlags{
 struct SynthCommand {
   std::string model_file, out_dir, solver = "ipopt", scalar = "double", json_file, sdpa_file;
   bool json = false, sdpa = false;
-  bool trust = false, verbose = false, emit_dead_reckoning = false;
+  bool trust = false, verbose = false, emit_dead_reckoning = false, no_advice = false, fixed_dt = false;
   int sweep_margins = 0, leak_evaluations = 6000;
   std::string certificate;  ///< empty: the model's [synthesis] certificate
 };
@@ -93,10 +93,13 @@ void add_options(CLI::App& app, SynthCommand& c) {
                "use declared Assumption-3 constants verify finds invalid; the output is marked NOT CERTIFIED");
   app.add_option("--sweep-margin", c.sweep_margins,
                  "also minimize the leak at N margins from t*/N to the largest t* and write DIR/tradeoff.csv and "
-                 "DIR/tradeoff.png (certified margin against leak; DIR = --out)")
+                 "DIR/tradeoff.png (certified margin against leak; DIR = --out; under --certificate realizable the "
+                 "margin is Theorem R's, 1 - rate)")
       ->check(CLI::Range(2, 200));
   app.add_option("--leak-evaluations", c.leak_evaluations,
-                 "COBYLA evaluations of each leak minimization (objective leak, each --sweep-margin point; default 6000)")
+                 "COBYLA evaluations of each leak minimization (objective leak, each --sweep-margin point; default "
+                 "6000); under --certificate realizable the budget of each COBYLA run, of which a search makes up to "
+                 "33 (3 starts, each with up to 10 restarts) per point, and objective leak up to 6 searches")
       ->check(CLI::Range(1, 1000000));
   app.add_flag("--emit-dead-reckoning", c.emit_dead_reckoning,
                "[synthesis] dead_reckoning: write the dead-reckoning gains although (27) cannot hold for them; the "
@@ -105,6 +108,10 @@ void add_options(CLI::App& app, SynthCommand& c) {
                  "which theorem the gains must satisfy, overriding [synthesis] certificate: paper (Theorem 2: (27) and "
                  "(32), the printed (22)), realizable (Theorem R, the observer that runs) or both (the default)")
       ->check(CLI::IsMember({"paper", "realizable", "both"}));
+  app.add_flag("--no-advice", c.no_advice,
+               "on a refusal, do not search what to change (by default synth tries up to 8 changes of A_f, dt, the "
+               "certificate and the trusted sensors, each a whole synthesis, and reports the first that certifies, in a fixed order of preference)");
+  app.add_flag("--fixed-dt", c.fixed_dt, "the sample time is fixed (by the hardware): the advice leaves dt alone");
   app.add_flag("--verbose", c.verbose, "solver progress (Ipopt's iteration log, the stages) on stderr");
 }
 
@@ -161,6 +168,8 @@ ss::SynthesisOptions options_of(const SynthCommand& c) {
   if (c.certificate == "realizable") options.certificate = sm::SynthesisCertificate::kRealizable;
   if (c.certificate == "both") options.certificate = sm::SynthesisCertificate::kBoth;
   if (c.verbose) options.solver_options.log = &std::cerr;
+  options.advice.search = !c.no_advice;
+  options.advice.sample_time_may_change = !c.fixed_dt;
   return options;
 }
 

@@ -463,9 +463,26 @@ Assumption3Search search_assumption3(const models::Model& model, double eta,
   return search_with_parameters(model, eta, options).search;
 }
 
+std::string assumption3_inputs(const models::Model& model, const Assumption3SearchOptions& options) {
+  using common::text::exact;
+  const auto constant = [](const std::optional<double>& value) { return value ? exact(*value) : std::string("auto"); };
+  const models::VehicleSection& v = model.vehicle;
+  return "model " + model.name + ", kind " + (model.kind == models::ModelKind::kCarLike ? "car_like" : "generic") +
+         ", dt " + exact(model.dt) + ", n " + std::to_string(model.n()) + ", m " + std::to_string(model.m()) +
+         ", vehicle " + (model.has_vehicle ? "" : "(absent) ") + exact(v.wheelbase) + " " + exact(v.v_max) + " " +
+         exact(v.delta_max) + " " + exact(v.k_d) + " " + exact(v.k_psi) + ", max_state_error " +
+         exact(model.envelope.max_state_error) + ", rho " + constant(model.assumption3.rho) + ", beta " +
+         constant(model.assumption3.beta) + ", eta " + constant(model.assumption3.eta) + ", epsilon1 " +
+         constant(model.lmi.epsilon1) + ", epsilon2 " + constant(model.lmi.epsilon2) + "; search: seed " +
+         std::to_string(options.seed) + ", starts " + std::to_string(options.random_starts) + ", global " +
+         std::to_string(options.global_evaluations) + ", local " + std::to_string(options.local_evaluations) +
+         ", min_error " + exact(options.min_error) + ", witness starts " + std::to_string(options.witness_starts);
+}
+
 Assumption3Check check_assumption3(const models::Model& model, const Assumption3SearchOptions& options) {
   options.validate();
   Assumption3Check check;
+  check.computed_from = assumption3_inputs(model, options);
   check.rho_declared = model.assumption3.rho;
   check.beta_declared = model.assumption3.beta;
   check.eta_declared = model.assumption3.eta;

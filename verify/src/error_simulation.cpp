@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "spoofguard/common/error.hpp"
+#include "decay_steps.hpp"
 #include "spoofguard/common/number_text.hpp"
 #include "spoofguard/models/runtime_gains.hpp"
 #include "spoofguard/runtime/observer.hpp"
@@ -234,8 +235,18 @@ ErrorDecay summarize(const std::string& trajectory, const std::string& system, i
 // The printed system is what Theorem 2 claims to contract: it must reach 1 %. The realizable
 // observer keeps a neutral direction (docs/math.md 9.2), so it is not asked to decay, only not to
 // diverge: it is what the firmware runs.
-void decide(ErrorSimulationCheck& check, bool all_printed_decay, bool realizable_diverged, int runs) {
+// A printed run that did not reach 1 % on a trajectory shorter than the slowest mode needs is no
+// evidence against the gains: inconclusive, with the numbers (unless something diverged).
+void decide(ErrorSimulationCheck& check, bool all_printed_decay, bool realizable_diverged, int runs,
+            const std::string& too_short) {
   check.verdict = all_printed_decay && !realizable_diverged ? Verdict::kPass : Verdict::kFail;
+  if (!all_printed_decay && !realizable_diverged && !too_short.empty()) {
+    check.verdict = Verdict::kInconclusive;
+    check.reason = "some run of the printed error system (25)-(26) did not fall below 1 % within " + too_short +
+                   ", but its slowest mode (|lambda| = " + common::text::number(check.slowest_modulus, 6) + ") needs " +
+                   std::to_string(check.steps_needed) + " steps (V11): the run was too short to decide";
+    return;
+  }
   std::string what = all_printed_decay
                          ? "every run of the printed error system (25)-(26) fell below 1 % of its initial error"
                          : "some run of the printed error system (25)-(26) did not fall below 1 % of its initial error";
@@ -259,6 +270,16 @@ void ErrorSimulationOptions::validate() const {
     throw common::InvalidOption("ErrorSimulationOptions::envelope_steps",
                                 "expected >= 1, got " + std::to_string(envelope_steps));
   }
+  if (max_envelope_steps < envelope_steps) {
+    throw common::InvalidOption("ErrorSimulationOptions::max_envelope_steps",
+                                "expected >= envelope_steps (" + std::to_string(envelope_steps) + "), got " +
+                                    std::to_string(max_envelope_steps));
+  }
+}
+
+long long printed_decay_steps(double slowest) {
+  if (!(slowest < 1.0 - 1e-12)) return -1;
+  return detail::steps_to_shrink_twice(0.01, slowest, 1.0);  // (V11)
 }
 
 TrueTrajectory envelope_trajectory(const models::Model& model, int steps) {
@@ -401,10 +422,17 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const mo
   const MatrixXd G = sys.Aa - held.correction_gain * sys.Ca;  // (23)
   const MatrixXd S = held.attack_gain * sys.Phi_a;            // Phi_a^T Xi Phi_a (26)
   const RealizableRun realizable_run = realizable_runner(model, held);
+  const auto spectral_radius = [](const MatrixXd& X) {
+    return X.size() == 0 ? 0.0 : Eigen::EigenSolver<MatrixXd>(X, false).eigenvalues().cwiseAbs().maxCoeff();
+  };
+  check.slowest_modulus = std::max(spectral_radius(G), spectral_radius(MatrixXd::Identity(S.rows(), S.cols()) - S));
+  check.steps_needed = printed_decay_steps(check.slowest_modulus);
 
   std::vector<TrueTrajectory> trajectories;
   if (scenarios.empty()) {
-    trajectories.push_back(envelope_trajectory(model, options.envelope_steps));
+    const long long wanted = std::min<long long>(std::max<long long>(check.steps_needed, options.envelope_steps),
+                                                 options.max_envelope_steps);
+    trajectories.push_back(envelope_trajectory(model, static_cast<int>(wanted)));
   } else {
     for (const models::Scenario& scenario : scenarios) trajectories.push_back(scenario_trajectory(model, gains, scenario));
   }
@@ -417,6 +445,8 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const mo
     return options.initial_error * (2.0 * unit - 1.0);
   };
   bool all_printed_decay = true, realizable_diverged = false;
+  bool every_failure_too_short = true;
+  std::string too_short;  // the trajectories shorter than steps_needed on which a printed run did not reach 1 %
   for (const TrueTrajectory& t : trajectories) {
     std::vector<Decay> printed, realizable;
     for (int r = 0; r < options.runs; ++r) {
@@ -429,10 +459,17 @@ ErrorSimulationCheck check_error_simulation(const models::Model& model, const mo
     check.results.push_back(summarize(t.name, "printed (25)-(26)", t.steps(), printed));
     check.results.push_back(summarize(t.name, "realizable observer", t.steps(), realizable));
     const ErrorDecay& p = check.results[check.results.size() - 2];
-    all_printed_decay = all_printed_decay && !p.diverged && p.runs_reaching_1_percent == p.runs;
+    const bool decayed = !p.diverged && p.runs_reaching_1_percent == p.runs;
+    all_printed_decay = all_printed_decay && decayed;
     realizable_diverged = realizable_diverged || check.results.back().diverged;
+    const bool cut_short = !p.diverged && check.steps_needed > t.steps();
+    if (!decayed && cut_short) {
+      too_short += (too_short.empty() ? "" : ", ") + t.name + "'s " + std::to_string(t.steps()) + " steps";
+    }
+    // Every failing trajectory must be too short for the verdict to be inconclusive.
+    every_failure_too_short = every_failure_too_short && (decayed || cut_short);
   }
-  decide(check, all_printed_decay, realizable_diverged, options.runs);
+  decide(check, all_printed_decay, realizable_diverged, options.runs, every_failure_too_short ? too_short : "");
   return check;
 }
 

@@ -11,6 +11,7 @@
 #include "spoofguard/models/runtime_gains.hpp"
 #include "spoofguard/runtime/observer.hpp"
 #include "spoofguard/common/error.hpp"
+#include "decay_steps.hpp"
 #include "spoofguard/verify/detectability.hpp"
 #include "spoofguard/common/number_text.hpp"
 
@@ -50,6 +51,10 @@ UnitCluster unit_cluster(const Eigen::VectorXcd& lambda, double j_norm) {
 }
 // |lambda| >= 1 - this counts as on or outside the unit circle (as check 4).
 constexpr double kUnitCircleTolerance = 1e-9;
+// How long the step runs show a step that the projector finds never settles (rho_s >= 1): the
+// verdict is the projector's; the runs are illustration, and would otherwise run the whole cap. A
+// fixed count, not one from the vehicle: no count makes such a run settle (docs/verify.md, (V9)).
+constexpr int kUnsettledRunSteps = 20000;
 
 std::string number_text(double x) { return common::text::number(x, 3); }
 
@@ -130,8 +135,8 @@ std::vector<NeutralDirection> eigenvalue_one_directions(const models::Model& mod
 
 template <int M, int Q>
 VectorXd run_step_attack(const models::Model& model, const models::ObserverMatrices& matrices,
-                                      const IdentifiabilityOperatingPoint& point, int channel, double amplitude,
-                                      int max_steps, int& steps_run, bool& settled) {
+                         const IdentifiabilityOperatingPoint& point, int channel, double amplitude, int max_steps,
+                         double settle_change, int& steps_run, bool& settled) {
   constexpr int N = 3;
   const auto gains = models::make_runtime_gains<double, N, M, Q>(model, matrices);
   runtime::Observer<double, N, M, Q> observer(gains);
@@ -171,7 +176,7 @@ VectorXd run_step_attack(const models::Model& model, const models::ObserverMatri
     }
     for (int i = 0; i < Q; ++i) error(N + M + i) = theta(i) - observer.attack_estimate()[static_cast<std::size_t>(i)];
     if (!error.allFinite() || error.norm() > 1e6 * amplitude) return error / amplitude;
-    if (k > 0 && (error - previous_error).norm() < 1e-9 * amplitude) {
+    if (k > 0 && (error - previous_error).norm() < settle_change) {
       settled = true;
       return error / amplitude;
     }
@@ -183,11 +188,11 @@ VectorXd run_step_attack(const models::Model& model, const models::ObserverMatri
 template <int M>
 VectorXd step_attack_for_q(const models::Model& model, const models::ObserverMatrices& matrices,
                            const IdentifiabilityOperatingPoint& point, int channel, double amplitude,
-                           int max_steps, int& steps, bool& settled) {
+                           int max_steps, double settle_change, int& steps, bool& settled) {
   switch (model.q()) {
-    case 1: return run_step_attack<M, 1>(model, matrices, point, channel, amplitude, max_steps, steps, settled);
-    case 2: return run_step_attack<M, 2>(model, matrices, point, channel, amplitude, max_steps, steps, settled);
-    case 3: return run_step_attack<M, 3>(model, matrices, point, channel, amplitude, max_steps, steps, settled);
+    case 1: return run_step_attack<M, 1>(model, matrices, point, channel, amplitude, max_steps, settle_change, steps, settled);
+    case 2: return run_step_attack<M, 2>(model, matrices, point, channel, amplitude, max_steps, settle_change, steps, settled);
+    case 3: return run_step_attack<M, 3>(model, matrices, point, channel, amplitude, max_steps, settle_change, steps, settled);
     default: throw common::InternalError("verify/identifiability: simulated_leak: the runtime is instantiated for q = 1..3 attack channels");
   }
 }
@@ -278,8 +283,11 @@ ProjectorLeak projector_leak(const Eigen::MatrixXd& J, int n, int m, int q) {
 
 SimulatedLeak simulated_leak(const models::Model& model, const Eigen::MatrixXd& correction_gain,
                              const Eigen::MatrixXd& attack_gain, const IdentifiabilityOperatingPoint& point,
-                             double amplitude, int max_steps) {
-  if (!(amplitude > 0) || max_steps < 1) throw common::InternalError("verify/identifiability: simulated_leak: expected amplitude > 0, max_steps >= 1");
+                             double amplitude, int max_steps, double slowest_modulus) {
+  if (!(amplitude > 0) || max_steps < 1 || !(slowest_modulus >= 0 && slowest_modulus < 1)) {
+    throw common::InternalError("verify/identifiability: simulated_leak: expected amplitude > 0, max_steps >= 1, "
+                                "0 <= slowest_modulus < 1");
+  }
   if (model.kind != models::ModelKind::kCarLike || model.n() != 3) {
     throw common::InternalError("verify/identifiability: simulated_leak: car_like models only (f known)");
   }
@@ -287,15 +295,17 @@ SimulatedLeak simulated_leak(const models::Model& model, const Eigen::MatrixXd& 
   matrices.correction_gain = correction_gain;
   matrices.attack_gain = attack_gain;
   matrices.initial_state_map = MatrixXd::Zero(model.n(), model.m());  // unused: set_state starts it
+  // The geometric tail of a mode of modulus rho_s after a change c per step is c rho_s / (1 - rho_s).
+  const double settle_change = kSettleResidual * amplitude * (1.0 - slowest_modulus);
   SimulatedLeak out;
   for (int j = 0; j < model.q(); ++j) {
     int steps = 0;
     bool settled = false;
     VectorXd error;
     switch (model.m()) {
-      case 1: error = step_attack_for_q<1>(model, matrices, point, j, amplitude, max_steps, steps, settled); break;
-      case 2: error = step_attack_for_q<2>(model, matrices, point, j, amplitude, max_steps, steps, settled); break;
-      case 3: error = step_attack_for_q<3>(model, matrices, point, j, amplitude, max_steps, steps, settled); break;
+      case 1: error = step_attack_for_q<1>(model, matrices, point, j, amplitude, max_steps, settle_change, steps, settled); break;
+      case 2: error = step_attack_for_q<2>(model, matrices, point, j, amplitude, max_steps, settle_change, steps, settled); break;
+      case 3: error = step_attack_for_q<3>(model, matrices, point, j, amplitude, max_steps, settle_change, steps, settled); break;
       default: throw common::InternalError("verify/identifiability: simulated_leak: the runtime is instantiated for m = 1..3 outputs");
     }
     const bool finite = error.allFinite() && error.norm() <= 1e6;  // error is per unit of attack
@@ -308,11 +318,12 @@ SimulatedLeak simulated_leak(const models::Model& model, const Eigen::MatrixXd& 
 
 namespace {
 
-// The first attack channel whose simulated step run did not settle, or -1 (none, or not simulated).
+// The first attack channel whose simulated step run neither settled nor ran the budget (V9) asks
+// for, or -1 (none, or not simulated).
 int unsettled_channel(const IdentifiabilityCheck& check) {
   if (!check.simulated) return -1;
   for (std::size_t j = 0; j < check.simulated->settled.size(); ++j) {
-    if (!check.simulated->settled[j]) return static_cast<int>(j);
+    if (!check.simulated->settled[j] && !ran_budget(check, j)) return static_cast<int>(j);
   }
   return -1;
 }
@@ -345,6 +356,13 @@ void add_modes_outside_the_unit_disc(const models::Model& model, const MatrixXd&
 
 }
 
+}  // namespace
+
+bool ran_budget(const IdentifiabilityCheck& check, std::size_t channel) {
+  return check.simulated && channel < check.simulated->steps.size() && !check.simulated->settled[channel] &&
+         check.budget.within_cap() && check.simulated->steps[channel] >= check.budget.needed;
+}
+
 // The verdict of check 7 from the leaks, their agreement with the simulation and its settling.
 void decide_identifiability(IdentifiabilityCheck& check) {
   double worst = 0;
@@ -365,6 +383,11 @@ void decide_identifiability(IdentifiabilityCheck& check) {
   } else if (worst > check.leak_bound) {
     check.verdict = Verdict::kFail;
     check.reason = worst_text + ": that much of a step attack ends in the state estimate, not in theta^";
+  } else if (check.simulated && check.rounding_tolerance > kMaxLeakRoundingTolerance) {
+    check.verdict = Verdict::kInconclusive;
+    check.reason = worst_text + ", but the rounding estimate (V10) of the simulated step run is " +
+                   number_text(check.rounding_tolerance) + ", more than its maximum " +
+                   number_text(kMaxLeakRoundingTolerance) + ": the run cannot confirm the projector's leak";
   } else if (check.simulated && check.max_disagreement > check.agreement_tolerance) {
     check.verdict = Verdict::kInconclusive;
     check.reason = worst_text + ", but the simulated leak differs by " + number_text(check.max_disagreement) +
@@ -373,19 +396,66 @@ void decide_identifiability(IdentifiabilityCheck& check) {
     const auto j = static_cast<std::size_t>(unsettled_channel(check));
     check.verdict = Verdict::kInconclusive;
     check.reason = worst_text + ", but the simulated step run on " + check.attack_names[j] + " did not settle within " +
-                   std::to_string(check.simulated->steps[j]) + " steps: its last error is not the leak";
+                   std::to_string(check.simulated->steps[j]) + " steps, and the slowest stable mode of J (|lambda| = " +
+                   number_text(check.budget.slowest_modulus) + ") needs " + std::to_string(check.budget.needed) +
+                   " steps (V9), more than the cap of " + std::to_string(check.budget.cap) +
+                   ": its last error is not the leak";
   } else {
     check.verdict = Verdict::kPass;
     check.reason = worst_text + (check.simulated ? "; the simulated leak agrees within " +
-                                                       number_text(check.agreement_tolerance)
+                                                       number_text(check.agreement_tolerance) + " after at most " +
+                                                       std::to_string(check.budget.steps()) + " steps (slowest stable |lambda| " +
+                                                       number_text(check.budget.slowest_modulus) + ")"
                                                  : "; " + check.simulated_skipped);
   }
 }
 
-}  // namespace
+LeakStepBudget leak_step_budget(const Eigen::MatrixXd& J, const ProjectorLeak& projector, int cap) {
+  LeakStepBudget budget;
+  budget.cap = cap;
+  const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) {
+    const bool in_cluster =
+        projector.eigenvalue_one_multiplicity > 0 &&
+        std::abs(lambda(i) - 1.0) <= 1.001 * projector.eigenvalue_one_radius + 1e-15;  // a second decomposition
+    if (!in_cluster) budget.slowest_modulus = std::max(budget.slowest_modulus, std::abs(lambda(i)));
+  }
+  const double floor_steps = 10.0 * static_cast<double>(J.rows());  // a Jordan block at a small eigenvalue
+  // (V9): rho_s^k <= kSettleResidual twice over.
+  budget.needed = budget.slowest_modulus >= 1.0 - kUnitCircleTolerance
+                      ? -1
+                      : detail::steps_to_shrink_twice(kSettleResidual, budget.slowest_modulus, floor_steps);
+  return budget;
+}
+
+double leak_rounding_tolerance(const models::Model& model, const IdentifiabilityOperatingPoint& point, int steps,
+                               double amplitude) {
+  const double travelled = static_cast<double>(steps) * model.dt * std::abs(point.u(0));
+  const double scale = point.x.head(std::min<Eigen::Index>(2, point.x.size())).cwiseAbs().maxCoeff() + travelled + 1.0;
+  return 16.0 * std::numeric_limits<double>::epsilon() * std::sqrt(static_cast<double>(steps)) * scale / amplitude;
+}
+
+void compare_simulated_leak(const models::Model& model, IdentifiabilityCheck& check) {
+  check.max_disagreement = 0;
+  check.agreement_tolerance = kLeakAgreementTolerance;
+  check.rounding_tolerance = 0;
+  if (!check.simulated) return;
+  int longest = 0;
+  for (int steps : check.simulated->steps) longest = std::max(longest, steps);
+  check.rounding_tolerance = leak_rounding_tolerance(model, check.point, std::max(longest, 1), kLeakStepAmplitude);
+  check.agreement_tolerance += std::min(check.rounding_tolerance, kMaxLeakRoundingTolerance);
+  for (std::size_t j = 0; j < check.projector.leak.size() && j < check.simulated->leak.size(); ++j) {
+    const double a = check.projector.leak[j];
+    const double b = check.simulated->leak[j];
+    const double gap = std::isfinite(a) && std::isfinite(b) ? std::abs(a - b) / std::max(1.0, a)
+                       : (std::isfinite(a) == std::isfinite(b) ? 0.0 : std::numeric_limits<double>::infinity());
+    check.max_disagreement = std::max(check.max_disagreement, gap);
+  }
+}
 
 IdentifiabilityCheck check_identifiability(const models::Model& model, const Eigen::MatrixXd& correction_gain,
-                                           const Eigen::MatrixXd& attack_gain, int simulation_steps) {
+                                           const Eigen::MatrixXd& attack_gain, int max_simulation_steps) {
+  if (max_simulation_steps < 1) throw common::InternalError("verify/identifiability: expected max_simulation_steps >= 1");
   IdentifiabilityCheck check;
   check.leak_bound = model.verify.leak_bound;
   check.agreement_tolerance = kLeakAgreementTolerance;
@@ -411,18 +481,16 @@ IdentifiabilityCheck check_identifiability(const models::Model& model, const Eig
   check.neutral_directions = eigenvalue_one_directions(model, J, check.projector.eigenvalue_one_multiplicity);
   add_modes_outside_the_unit_disc(model, J, check);
 
+  check.budget = leak_step_budget(J, check.projector, max_simulation_steps);
   const bool runtime_sizes = model.m() <= 3 && model.q() <= 3;  // the runtime instantiations simulated_leak has
   if (model.kind == models::ModelKind::kCarLike && runtime_sizes) {
-    check.simulated =
-        simulated_leak(model, correction_gain, attack_gain, check.point, kLeakStepAmplitude, simulation_steps);
-    check.simulated_unit_step = simulated_leak(model, correction_gain, attack_gain, check.point, 1.0, simulation_steps);
-    for (int j = 0; j < model.q(); ++j) {
-      const double a = check.projector.leak[static_cast<std::size_t>(j)];
-      const double b = check.simulated->leak[static_cast<std::size_t>(j)];
-      const double gap = std::isfinite(a) && std::isfinite(b) ? std::abs(a - b) / std::max(1.0, a)
-                         : (std::isfinite(a) == std::isfinite(b) ? 0.0 : std::numeric_limits<double>::infinity());
-      check.max_disagreement = std::max(check.max_disagreement, gap);
-    }
+    // A step that never settles (rho_s >= 1) is decided by the projector (infinite leak); the runs
+    // then only show it, for as long as the cap allows.
+    const double slowest = check.budget.needed >= 0 ? check.budget.slowest_modulus : 0.0;
+    const int steps = check.budget.needed >= 0 ? check.budget.steps() : std::min(check.budget.cap, kUnsettledRunSteps);
+    check.simulated = simulated_leak(model, correction_gain, attack_gain, check.point, kLeakStepAmplitude, steps, slowest);
+    check.simulated_unit_step = simulated_leak(model, correction_gain, attack_gain, check.point, 1.0, steps, slowest);
+    compare_simulated_leak(model, check);
   } else if (model.kind == models::ModelKind::kCarLike) {
     check.simulated_skipped = "not simulated: the runtime is instantiated here for at most 3 outputs and 3 attack "
                               "channels (the projector leak is still computed)";

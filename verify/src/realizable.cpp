@@ -204,7 +204,8 @@ struct Candidate {
   double e1 = 0, e2 = 0;
   std::string solver_status;
   int solver_iterations = 0;
-  bool target_reached = false;  // the feasibility target of BarrierOptions
+  bool target_reached = false;      // the feasibility target of BarrierOptions
+  bool target_unreachable = false;  // its optimum above the target (a centred stage's bound)
 };
 
 Candidate solve(const RealizableProblem& problem, const detail::BarrierOptions& options) {
@@ -214,6 +215,7 @@ Candidate solve(const RealizableProblem& problem, const detail::BarrierOptions& 
   out.solver_status = solution.status;
   out.solver_iterations = solution.iterations;
   out.target_reached = solution.target_reached;
+  out.target_unreachable = solution.target_unreachable;
   const Eigen::Index d = problem.quotient_dimension();
   out.P = MatrixXd(d, d);
   Eigen::Index k = 0;
@@ -224,13 +226,20 @@ Candidate solve(const RealizableProblem& problem, const detail::BarrierOptions& 
   return out;
 }
 
-// The certificate of Theorem R at a candidate, for the (scaled) problem: each block shifted by s and
-// certified negative definite with its formation bound (docs/math.md 10.7).
+// The certificate of Theorem R at a candidate, for the (scaled) problem: P > 0 (-P certified negative
+// definite) and each block shifted by s and certified negative definite with its formation bound
+// (docs/math.md 10.7).
 struct Attempt {
   bool found = false, certified = false;
   double shift = 0, rate = 1, lambda_min = 0, lambda_max = 0, e1 = 0, e2 = 0;
   MatrixXd P;
+  NegativeDefiniteCertificate positive_definite;  // of -P
   std::vector<NegativeDefiniteCertificate> certificates;
+  double worst_tau() const {
+    double tau = 0;
+    for (const NegativeDefiniteCertificate& c : certificates) tau = std::max(tau, c.tau);
+    return tau;
+  }
 };
 
 Attempt certify(const ScaledProblem& scaled_problem, double scale, const MatrixXd& P, double e1, double e2,
@@ -255,8 +264,12 @@ Attempt certify(const ScaledProblem& scaled_problem, double scale, const MatrixX
   if (!(largest < 0) || !(out.lambda_min > 0)) return out;
   out.found = true;
   out.shift = shift_fraction * -largest;
+  // P is a matrix as stored, exactly symmetric (filled from y's upper triangle) and the same in the
+  // exact quotient's coordinates up to the orthogonal Q of (R1), which keeps definiteness; -P is
+  // formed exactly (a negation), so the formation bound is 0.
+  out.positive_definite = certify_negative_definite(-P, 0.0);
   const std::vector<double> basis = quotient_error(problem, scaled_problem.rounding, P, e1, e2);
-  out.certified = true;
+  out.certified = out.positive_definite.definiteness == Definiteness::kCertified;
   for (std::size_t i = 0; i < blocks.size(); ++i) {
     // Symmetrized (J^T P J is symmetric only to rounding): one more rounding, counted in n_terms.
     const MatrixXd S = 0.5 * (blocks[i] + blocks[i].transpose());
@@ -279,13 +292,16 @@ Attempt certify(const ScaledProblem& scaled_problem, double scale, const MatrixX
 // (with shift 0: J_q^T P J_q - lambda^2 P < 0 itself, rate lambda). No quadratic certificate beats
 // the vertices' spectral radius, so when r(P) of the margin's P is within kRateAccuracy of it
 // nothing more is solved; else a bisection on lambda, each step only a feasibility solve of the
-// same SDP with the vertices divided by lambda (a margin of at least kFeasibleMargin, which no
-// point below the bisection's lower end has: the margin only grows with lambda), whose P's own
-// r(P) is then certified the same way. The rate ends within kRateAccuracy of every lambda at which
-// the SDP has a margin above kFeasibleMargin.
+// same SDP with the vertices divided by lambda (a margin of at least kFeasibleMargin), whose P's own
+// r(P) is then certified the same way. A step decides when its point is certified (the upper end
+// falls) or when the solver proves that no point has that margin (the lower end rises: the margin
+// only grows with lambda). When every step decided, the rate is within kRateAccuracy of every lambda
+// at which the SDP has a margin above kFeasibleMargin (`rate_accuracy_reached`); a step that did not
+// decide still raises the lower end, so that the bisection goes on, and is reported.
 constexpr double kRateAccuracy = 1e-3;
 constexpr double kFeasibleMargin = 1e-9;
 constexpr int kMaxBisectionSteps = 12;  // 2^-10 < kRateAccuracy: the accuracy is reached first
+constexpr int kOwnRateTries = 3;        // lambdas tried per P, the last at the largest allowed
 
 double own_rate(const std::vector<MatrixXd>& vertices, const MatrixXd& P) {
   const Eigen::LLT<MatrixXd> llt(P);
@@ -302,29 +318,39 @@ double own_rate(const std::vector<MatrixXd>& vertices, const MatrixXd& P) {
   return std::isfinite(worst) ? std::sqrt(worst) : std::numeric_limits<double>::infinity();
 }
 
+// Keeps a certified rate attempt when it beats check.rate, with what stands behind it.
+void keep_if_better(const Attempt& a, double lambda, RealizableCheck& check) {
+  if (!(a.rate < check.rate)) return;
+  check.rate = a.rate;
+  check.rate_lambda = lambda;
+  check.rate_lyapunov = a.P;
+  check.rate_lyapunov_lambda_min = a.lambda_min;
+  check.rate_lyapunov_lambda_max = a.lambda_max;
+  check.rate_certificate_tau = a.worst_tau();
+}
+
 // Certifies P at its own rate (no lambda above `largest`); keeps it when it beats check.rate.
-// Returns the certified rate (infinity when nothing was certified).
+// Returns the certified rate (infinity when nothing was certified). The last try is `largest`
+// itself: in the bisection, the lambda at which the solver found the margin kFeasibleMargin.
 double certify_own_rate(const RealizableProblem& problem, const detail::QuotientRounding& rounding, const MatrixXd& P,
                         double largest, RealizableCheck& check) {
   const double own = own_rate(problem.vertices, P);
   const double lambda_min = Eigen::SelfAdjointEigenSolver<MatrixXd>(P, Eigen::EigenvaluesOnly).eigenvalues()(0);
-  double lambda = own * (1.0 + 1e-6), tau = 0;
-  for (int trial = 0; trial < 3 && lambda > 0 && lambda < 1.0; ++trial) {
-    lambda = std::min(lambda, largest);
-    const Attempt a = certify(scaled(problem, rounding, 1.0 / lambda), 1.0 / lambda, P, 0.0, 0.0, 0.0);
+  double lambda = own * (1.0 + 1e-6);
+  for (int trial = 0; trial < kOwnRateTries; ++trial) {
+    lambda = trial + 1 == kOwnRateTries ? largest : std::min(lambda, largest);
+    if (!(lambda > 0 && lambda < 1.0)) break;
+    const double scale = 1.0 / lambda;  // the certificate is about the vertices times this double
+    const Attempt a = certify(scaled(problem, rounding, scale), scale, P, 0.0, 0.0, 0.0);
     if (a.certified) {
-      if (a.rate < check.rate) {
-        check.rate = a.rate;
-        check.rate_lambda = lambda;
-        check.rate_lyapunov = P;
-      }
+      keep_if_better(a, lambda, check);
       return a.rate;
     }
     if (lambda == largest) break;
-    // the margin at lambda is at least (1 - own^2 / lambda^2) lambda_min(P): aim at 8 tau
-    for (const NegativeDefiniteCertificate& c : a.certificates) tau = std::max(tau, c.tau);
-    const double wanted = 8.0 * std::max(tau, kUnitRoundoff) / lambda_min;
-    lambda = wanted < 0.5 ? std::max(lambda * (1.0 + 1e-6), own / std::sqrt(1.0 - wanted)) : largest;
+    // the margin at lambda is at least (1 - own^2 / lambda^2) lambda_min(P): aim at 8 tau; when the
+    // blocks were not even negative definite as computed (no tau), go to `largest`
+    const double wanted = 8.0 * std::max(a.worst_tau(), kUnitRoundoff) / lambda_min;
+    lambda = a.found && wanted < 0.5 ? std::max(lambda * (1.0 + 1e-6), own / std::sqrt(1.0 - wanted)) : largest;
   }
   return std::numeric_limits<double>::infinity();
 }
@@ -338,13 +364,72 @@ void improve_rate(const RealizableProblem& problem, const detail::QuotientRoundi
   for (int step = 0; step < kMaxBisectionSteps && hi - lo > kRateAccuracy; ++step) {
     const double lambda = 0.5 * (lo + hi);
     const Candidate c = solve(scaled(problem, rounding, 1.0 / lambda).problem, feasibility);
-    const double certified = c.target_reached ? certify_own_rate(problem, rounding, c.P, lambda, check)
-                                              : std::numeric_limits<double>::infinity();
-    if (std::isfinite(certified)) {
-      hi = std::min(hi, certified);
-    } else {
-      lo = lambda;
+    ++check.rate_bisection_steps;
+    if (c.target_reached) {
+      const double certified = certify_own_rate(problem, rounding, c.P, lambda, check);
+      if (std::isfinite(certified)) {
+        hi = std::min(hi, certified);
+        continue;
+      }
+      check.rate_undecided.push_back("lambda " + text(lambda) + ": the point with margin " + text(kFeasibleMargin) +
+                                     " is not certified");
+    } else if (!c.target_unreachable) {
+      check.rate_undecided.push_back("lambda " + text(lambda) + ": the barrier solver decided nothing (" +
+                                     c.solver_status + ")");
     }
+    lo = lambda;
+  }
+  check.rate_accuracy_reached = check.rate_undecided.empty() && hi - lo <= kRateAccuracy;
+}
+
+// The verdict at the margin's point: its certificate, then the rate.
+void decide(const RealizableProblem& problem, const detail::QuotientRounding& rounding, const Candidate& candidate,
+            RealizableCheck& check) {
+  const Attempt first = certify(scaled(problem, rounding, 1.0), 1.0, candidate.P, candidate.e1, candidate.e2, kShiftFraction);
+  check.solver_status = candidate.solver_status;
+  check.solver_iterations = candidate.solver_iterations;
+  check.lyapunov = first.P;
+  check.lyapunov_lambda_min = first.lambda_min;
+  check.lyapunov_lambda_max = first.lambda_max;
+  check.lyapunov_certificate = first.positive_definite;
+  check.epsilon1 = first.e1;
+  check.epsilon2 = first.e2;
+  check.certificates = first.certificates;
+  check.margin = first.shift;
+  const std::string solver = "barrier solver: " + candidate.solver_status;
+  if (!first.found) {
+    check.verdict = Verdict::kInconclusive;
+    check.reason = "the quotient's spectral radius is " + text(check.quotient_spectral_radius) +
+                   " < 1 on the linearizations examined, but no Lyapunov function of Theorem R was found "
+                   "(largest eigenvalue of the decrease condition " + text(-first.shift) + ", " + solver + ")";
+    return;
+  }
+  if (!first.certified) {
+    check.verdict = Verdict::kInconclusive;
+    check.reason = "a Lyapunov function of Theorem R was found, but " +
+                   (first.positive_definite.definiteness != Definiteness::kCertified
+                        ? "its P is not certified positive definite (lambda_min(P) " + text(first.lambda_min) + " as computed)"
+                        : "its margin " + text(first.shift) + " does not survive the rounding bound of the certificate") +
+                   " (" + solver + ")";
+    return;
+  }
+  check.rate = first.rate;
+  check.rate_lambda = 1.0;
+  check.rate_lyapunov_lambda_min = first.lambda_min;
+  check.rate_lyapunov_lambda_max = first.lambda_max;
+  check.rate_certificate_tau = first.worst_tau();
+  if (problem.route != RealizableRoute::kSProcedure) improve_rate(problem, rounding, first.P, check);
+  check.verdict = check.rate < 1.0 ? Verdict::kPass : Verdict::kInconclusive;
+  if (check.verdict != Verdict::kPass) {
+    check.reason = "the certified rate rounds to 1";
+    return;
+  }
+  check.reason = "Theorem R holds (" + to_string(problem.route) + "): the realizable error converges to N at rate " +
+                 text(check.rate) + " per step, certified with margin " + text(first.shift);
+  if (problem.route != RealizableRoute::kSProcedure && !check.rate_accuracy_reached) {
+    check.reason += "; the rate's accuracy is not stated (" +
+                    (check.rate_undecided.empty() ? std::string("the bisection did not close") : check.rate_undecided.front()) +
+                    ")";
   }
 }
 
@@ -381,38 +466,7 @@ RealizableCheck check_realizable(const models::Model& model, const MatrixXd& cor
     return check;
   }
 
-  const Candidate candidate = solve(problem, detail::BarrierOptions{});
-  const Attempt first = certify(scaled(problem, rounding, 1.0), 1.0, candidate.P, candidate.e1, candidate.e2, kShiftFraction);
-  check.solver_status = candidate.solver_status;
-  check.solver_iterations = candidate.solver_iterations;
-  check.lyapunov = first.P;
-  check.lyapunov_lambda_min = first.lambda_min;
-  check.lyapunov_lambda_max = first.lambda_max;
-  check.epsilon1 = first.e1;
-  check.epsilon2 = first.e2;
-  check.certificates = first.certificates;
-  check.margin = first.shift;
-  if (!first.found) {
-    check.verdict = Verdict::kInconclusive;
-    check.reason = "the quotient's spectral radius is " + text(check.quotient_spectral_radius) +
-                   " < 1 on the linearizations examined, but no Lyapunov function of Theorem R was found "
-                   "(largest eigenvalue of the decrease condition " + text(-first.shift) + ", barrier solver: " + candidate.solver_status + ")";
-    return check;
-  }
-  if (!first.certified) {
-    check.verdict = Verdict::kInconclusive;
-    check.reason = "a Lyapunov function of Theorem R was found, but its margin " + text(first.shift) +
-                   " does not survive the rounding bound of the certificate";
-    return check;
-  }
-  check.rate = first.rate;
-  check.rate_lambda = 1.0;
-  if (problem.route != RealizableRoute::kSProcedure) improve_rate(problem, rounding, first.P, check);
-  check.verdict = check.rate < 1.0 ? Verdict::kPass : Verdict::kInconclusive;
-  check.reason = check.verdict == Verdict::kPass
-                     ? "Theorem R holds (" + to_string(problem.route) + "): the realizable error converges to N at rate " +
-                           text(check.rate) + " per step, certified with margin " + text(first.shift)
-                     : "the certified rate rounds to 1";
+  decide(problem, rounding, solve(problem, detail::BarrierOptions{}), check);
   return check;
 }
 

@@ -251,20 +251,19 @@ std::string realizable_sdpa_text(const models::Model& model, const models::Gains
   return sdpa_text(problem.sdp(), comment);
 }
 
-VerificationReport verify_gains(const models::Model& model, const models::GainsRecord& gains,
-                                const VerifyOptions& options) {
-  // 3. Assumption 3 first: "auto" constants of (27) come from it; the scenarios are checked before.
-  for (const models::Scenario& scenario : options.scenarios) require_scenario_of(model, scenario);
-  return verify_gains(model, gains, options, check_assumption3(model, options.assumption3));
-}
+namespace {
 
-VerificationReport verify_gains(const models::Model& model, const models::GainsRecord& gains,
-                                const VerifyOptions& options, const Assumption3Check& assumption3) {
-  const auto start = std::chrono::steady_clock::now();
-  if (assumption3.rho_declared != model.assumption3.rho || assumption3.beta_declared != model.assumption3.beta ||
-      assumption3.eta_declared != model.assumption3.eta || assumption3.search.has_value() != (model.kind != models::ModelKind::kGeneric)) {
-    throw common::InternalError("verify/verification: the Assumption-3 check passed in is not of model '" +
-                                model.name + "'");
+// Checks 1-7 and `realizable` with check 3 given; the wall time counts from `start`.
+VerificationReport verify_with(const models::Model& model, const models::GainsRecord& gains, const VerifyOptions& options,
+                               const Assumption3Check& assumption3, std::chrono::steady_clock::time_point start) {
+  // The check must be check_assumption3(model, options.assumption3): the same inputs (model data,
+  // [lmi] epsilons, search options) and the declared constants it reports not edited since.
+  if (assumption3.computed_from != assumption3_inputs(model, options.assumption3) ||
+      assumption3.rho_declared != model.assumption3.rho || assumption3.beta_declared != model.assumption3.beta ||
+      assumption3.eta_declared != model.assumption3.eta ||
+      assumption3.search.has_value() != (model.kind != models::ModelKind::kGeneric)) {
+    throw common::InternalError("verify/verification: the Assumption-3 check passed in was not computed from model '" +
+                                model.name + "' and these search options");
   }
   VerificationReport report = start_report(model, gains, options);
   const models::AugmentedSystem system = models::augment(model);
@@ -281,6 +280,23 @@ VerificationReport verify_gains(const models::Model& model, const models::GainsR
   report.verdict = overall_verdict(report, structure_ok);
   report.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
+}
+
+}  // namespace
+
+VerificationReport verify_gains(const models::Model& model, const models::GainsRecord& gains,
+                                const VerifyOptions& options) {
+  const auto start = std::chrono::steady_clock::now();  // check 3 included
+  // 3. Assumption 3 first: "auto" constants of (27) come from it; the scenarios are checked before.
+  for (const models::Scenario& scenario : options.scenarios) require_scenario_of(model, scenario);
+  return verify_with(model, gains, options, check_assumption3(model, options.assumption3), start);
+}
+
+VerificationReport verify_gains(const models::Model& model, const models::GainsRecord& gains,
+                                const VerifyOptions& options, const Assumption3Check& assumption3) {
+  const auto start = std::chrono::steady_clock::now();  // check 3 ran before, in the caller's time
+  for (const models::Scenario& scenario : options.scenarios) require_scenario_of(model, scenario);
+  return verify_with(model, gains, options, assumption3, start);
 }
 
 }  // namespace spoofguard::verify

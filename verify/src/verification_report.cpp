@@ -193,6 +193,8 @@ json simulation_json(const ErrorSimulationCheck& s, const ErrorSimulationOptions
               {"evidence_not_proof", true},
               {"seed", options.seed},
               {"initial_error", options.initial_error},
+              {"slowest_modulus", num(s.slowest_modulus)},
+              {"steps_needed", s.steps_needed >= 0 ? json(s.steps_needed) : json(nullptr)},
               {"results", results}};
 }
 
@@ -220,12 +222,14 @@ json identifiability_json(const IdentifiabilityCheck& c, const std::vector<std::
     leak.push_back(num(c.projector.leak[j]));
     final_errors.push_back(vec(c.projector.final_state_error[j]));
   }
-  json simulated = nullptr, steps = nullptr, settled = nullptr, unit_step = nullptr;
+  json simulated = nullptr, steps = nullptr, settled = nullptr, ran_whole_budget = nullptr, unit_step = nullptr;
   if (c.simulated) {
     simulated = json::array();
     for (double x : c.simulated->leak) simulated.push_back(num(x));
     steps = c.simulated->steps;
     settled = c.simulated->settled;
+    ran_whole_budget = json::array();
+    for (std::size_t j = 0; j < c.simulated->steps.size(); ++j) ran_whole_budget.push_back(ran_budget(c, j));
   }
   if (c.simulated_unit_step) {
     unit_step = json::array();
@@ -246,10 +250,15 @@ json identifiability_json(const IdentifiabilityCheck& c, const std::vector<std::
               {"leak_simulated", simulated},
               {"leak_simulated_steps", steps},
               {"leak_simulated_settled", settled},
+              {"leak_simulated_ran_budget", ran_whole_budget},
               {"leak_simulated_amplitude", num(kLeakStepAmplitude)},
               {"leak_simulated_unit_step", unit_step},
               {"leak_simulated_skipped", c.simulated ? json(nullptr) : json(c.simulated_skipped)},
+              {"slowest_stable_modulus", num(c.budget.slowest_modulus)},
+              {"leak_simulated_budget", c.budget.needed >= 0 ? json(c.budget.needed) : json(nullptr)},
+              {"leak_simulated_cap", c.budget.cap},
               {"agreement_tolerance", num(c.agreement_tolerance)},
+              {"rounding_tolerance", num(c.rounding_tolerance)},
               {"max_disagreement", num(c.max_disagreement)},
               {"leak_bound", num(c.leak_bound)}};
 }
@@ -262,12 +271,11 @@ json realizable_json(const RealizableCheck& c) {
                              {"direction", vec(w.direction)},
                              {"description", w.description}});
   }
+  const auto certificate = [](const NegativeDefiniteCertificate& cert) {
+    return json{{"definiteness", to_string(cert.definiteness)}, {"lambda_max", num(cert.lambda_max)}, {"tau", num(cert.tau)}};
+  };
   json certificates = json::array();
-  for (const NegativeDefiniteCertificate& cert : c.certificates) {
-    certificates.push_back(json{{"definiteness", to_string(cert.definiteness)},
-                                {"lambda_max", num(cert.lambda_max)},
-                                {"tau", num(cert.tau)}});
-  }
+  for (const NegativeDefiniteCertificate& cert : c.certificates) certificates.push_back(certificate(cert));
   return json{{"name", "realizable"},
               {"theorem", "R"},
               {"verdict", to_string(c.verdict)},
@@ -282,9 +290,16 @@ json realizable_json(const RealizableCheck& c) {
               {"witnesses", witnesses},
               {"margin", num(c.margin)},
               {"rate", num(c.rate)},
+              {"rate_accuracy_reached", c.rate_accuracy_reached},
+              {"rate_bisection_steps", c.rate_bisection_steps},
+              {"rate_undecided", c.rate_undecided},
               {"rate_lambda", num(c.rate_lambda)},
+              {"rate_lyapunov_lambda_max", num(c.rate_lyapunov_lambda_max)},
+              {"rate_lyapunov_lambda_min", num(c.rate_lyapunov_lambda_min)},
+              {"rate_certificate_tau", num(c.rate_certificate_tau)},
               {"lyapunov_lambda_max", num(c.lyapunov_lambda_max)},
               {"lyapunov_lambda_min", num(c.lyapunov_lambda_min)},
+              {"lyapunov_certificate", certificate(c.lyapunov_certificate)},
               {"multipliers", json{{"epsilon1", num(c.epsilon1)}, {"epsilon2", num(c.epsilon2)}}},
               {"certificates", certificates},
               {"solver_status", c.solver_status},

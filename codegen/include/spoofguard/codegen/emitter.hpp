@@ -49,6 +49,9 @@ struct SynthesisProvenance {
   // Which theorems certify the gains, e.g. "Theorem 2 ((27), (32)) and Theorem R (docs/math.md 10)";
   // empty: Theorem 2 (the header and record then say nothing more, as before Theorem R existed).
   std::string certified_by;
+  // Which objective chose the gains and the margin certified for it, e.g. "leak: the smallest largest
+  // leak with the Theorem R margin 1 - rate >= min_margin 0.3: ..."; empty: nothing said.
+  std::string objective;
 };
 
 /// Where the candidate gains came from (a gains record's path and the SHA-256 of its bytes);

@@ -16,6 +16,11 @@ std::string number(double x, int significant_digits = 6);
 /// (CSV, JSON, TOML) and for messages that must show the exact value.
 std::string exact(double x);
 
+/// The shortest text that reads back to the same double ("0.025", not exact()'s
+/// "0.025000000000000001"): std::to_chars without a precision. For values a person types back into
+/// a file (a model file change synth advises). "inf", "-inf", "nan" for non-finite values.
+std::string shortest(double x);
+
 /// `decimals` digits after the point, as printf's "%.<decimals>f" in the C locale (for tables:
 /// "0.1235 m"); "inf", "-inf", "nan" for non-finite values. decimals in 0..17.
 std::string fixed(double x, int decimals);

@@ -63,7 +63,9 @@ struct Campaign {
 };
 
 /// Reads and validates a campaign and the scenario it names; throws InputError (file, key, expected).
-Campaign load_campaign(const std::filesystem::path& file);
+/// `gains_file`, when not empty, is the gains record the runs use instead of the scenario's (then the
+/// scenario need not name one: a vehicle's scenario run on the gains synth wrote for it).
+Campaign load_campaign(const std::filesystem::path& file, const std::filesystem::path& gains_file = {});
 
 /// Runs the campaign with another model file of the same name, kind and sizes (e.g. the one with the
 /// alarm spoofguard-sim --calibrate wrote); InputError(file, key, ...) otherwise.

@@ -15,6 +15,15 @@
 
 namespace spoofguard::synth {
 
+/// Per-channel leak of the gains as held (correction_gain = M = K^-1 L^T, attack_gain = Phi_a^T Xi): verify's
+/// projector leak of check 7 on J linearized with `f_jacobian` (verify::nonlinearity_jacobian at
+/// verify::identifiability_operating_point, as check 7 does); +inf on a channel whose error does not
+/// settle. Both certificates' leak objectives measure this, so their leaks are comparable.
+std::vector<double> leak_of_gains(const models::Model& model, const Eigen::MatrixXd& correction_gain,
+                                  const Eigen::MatrixXd& attack_gain, const Eigen::MatrixXd& f_jacobian);
+/// The largest entry of a leak vector (+inf when any is not finite).
+double largest_leak(const std::vector<double>& leak);
+
 /// Per-channel leak of the gains at x with this Q (verify::projector_leak on J linearized as check 7
 /// does); +inf on a channel whose error does not settle or when the observer matrices cannot be formed.
 std::vector<double> leak_at(const models::Model& model, const MarginProblem& problem, const Eigen::VectorXd& x,

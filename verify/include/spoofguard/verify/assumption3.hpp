@@ -101,7 +101,15 @@ struct Assumption3Check {
   /// by so little that no point shows it; `reason` then says so.
   std::optional<Assumption3Point> rho_witness, beta_witness;
   double rho_violation = 0, beta_violation = 0;  ///< the positive amount at the witness (0 if none)
+  /// assumption3_inputs(model, options) of the call that computed the check (empty when it was not
+  /// computed by check_assumption3): verify_gains refuses a check given for other inputs.
+  std::string computed_from;
 };
+
+/// Everything check_assumption3(model, options) reads, exactly, as text: the model's name, kind, dt,
+/// sizes, [vehicle], [envelope], declared [assumption3] constants and the [lmi] epsilons (which
+/// choose eta "auto"), and every search option. Equal texts, equal checks.
+std::string assumption3_inputs(const models::Model& model, const Assumption3SearchOptions& options);
 /// Searches the envelope and compares with the model's declared constants. "auto" constants are
 /// valid by construction (they are filled from rho_tight, beta_tight); eta "auto" uses
 /// epsilon1/epsilon2 when both are declared (c2 = c3 = 0), otherwise 0 (docs/verify.md).

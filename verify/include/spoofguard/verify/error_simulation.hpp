@@ -20,10 +20,14 @@ struct ErrorSimulationOptions {
   unsigned seed = 20261212;
   int runs = 100;                     ///< random initial errors per trajectory
   double initial_error = 1.0;         ///< each component of (z~_0, theta~_0) uniform in [-e, e]
-  int envelope_steps = 2000;          ///< length of the built-in trajectory (no scenario given)
+  /// shortest length of the built-in trajectory (no scenario given); it is lengthened to the steps
+  /// the slowest mode of the printed error system needs (ErrorSimulationCheck::steps_needed, (V11)),
+  /// at most max_envelope_steps
+  int envelope_steps = 2000;
+  int max_envelope_steps = 20000;
 
   /// Throws common::InvalidOption naming the field: runs >= 1, initial_error finite and > 0,
-  /// envelope_steps >= 1.
+  /// envelope_steps >= 1, max_envelope_steps >= envelope_steps.
   void validate() const;
 };
 
@@ -41,10 +45,22 @@ struct ErrorDecay {
 };
 
 struct ErrorSimulationCheck {
-  Verdict verdict = Verdict::kNotChecked;  ///< pass: every run of the printed system fell below 1 %
+  /// pass: every run of the printed system fell below 1 % and no run diverged; inconclusive: a
+  /// printed run did not, on a trajectory shorter than steps_needed (the cap or the scenario cut it)
+  Verdict verdict = Verdict::kNotChecked;
   std::string reason;
   std::vector<ErrorDecay> results;
+  /// The slowest mode of the printed error system (25)-(26): max(rho(G), rho(I - Phi_a^T Xi Phi_a)),
+  /// and the steps (V11) it needs to fall below 1 % twice over, 2 ln(0.01) / ln(slowest); -1 when
+  /// slowest >= 1 (it cannot decay, no length would do).
+  double slowest_modulus = 0;
+  long long steps_needed = 0;
 };
+
+/// The steps (V11) a printed error system whose slowest mode has modulus `slowest` needs to fall
+/// below 1 % twice over (a transient amplification of up to 100 included): 2 ln(0.01) / ln(slowest),
+/// at least 1; -1 when slowest >= 1.
+long long printed_decay_steps(double slowest);
 
 /// A true trajectory of check 6: states x_k (n), filter states w_k (m) of (9), attacks theta_k (q)
 /// for k = 0..steps; inputs u_k and measurements y_k = C x_k + Phi theta_k for k = 0..steps - 1.

@@ -67,27 +67,56 @@ struct ProjectorLeak {
 };
 ProjectorLeak projector_leak(const Eigen::MatrixXd& J, int n, int m, int q);
 
+/// The budget of the simulated step runs, from the slowest stable mode of J (docs/verify.md, check 7,
+/// (V9)): rho_s = the largest |lambda| of J outside the eigenvalue-1 cluster. A mode of modulus
+/// rho_s has shrunk below kSettleResidual after ln(kSettleResidual) / ln(rho_s) steps; the budget is
+/// twice that (a non-normal transient of J may first amplify by up to 1 / kSettleResidual), and at
+/// least 10 (n + m + q) steps (a Jordan block at a small eigenvalue). `cap` bounds what is run.
+struct LeakStepBudget {
+  double slowest_modulus = 0;  ///< rho_s (0 when J has no eigenvalue outside the cluster)
+  long long needed = 0;        ///< the steps (V9) asks for; -1 when rho_s >= 1 (the step never settles)
+  int cap = 0;
+  bool within_cap() const { return needed >= 0 && needed <= cap; }
+  int steps() const { return within_cap() ? static_cast<int>(needed) : cap; }
+};
+inline constexpr double kSettleResidual = 1e-9;
+/// The default cap of the step runs: rho_s up to 1 - 4.1e-5 (2 ln(1e9) / (1 - rho_s) <= 1e6).
+inline constexpr int kMaxLeakSimulationSteps = 1000000;
+LeakStepBudget leak_step_budget(const Eigen::MatrixXd& J, const ProjectorLeak& projector, int cap);
+
 /// The leak measured by simulating the full nonlinear realizable observer (runtime::Observer, the
 /// code the firmware runs) on a step attack of `amplitude` on each channel, from exact initial
-/// estimates, on the straight drive of `point`; the leak is |x - x^| / amplitude when the joint
-/// error has settled (change below 1e-9 amplitude per step: above the rounding of a
-/// position that grows along the drive) or after `max_steps`. The leak is a
+/// estimates, on the straight drive of `point`; the leak is |x - x^| / amplitude after `max_steps`
+/// steps, or earlier when the joint error has settled: its change per step is below
+/// kSettleResidual amplitude (1 - slowest_modulus), so that the geometric tail of a mode of modulus
+/// slowest_modulus is below kSettleResidual amplitude (pass J's rho_s; 0 asks for a change below
+/// kSettleResidual amplitude). The leak is a
 /// small-attack (linear) quantity: with a large step the heading transient's second-order terms
 /// move the landing point on the neutral plane. Car-like models only (f known).
 struct SimulatedLeak {
   std::vector<double> leak;
   std::vector<int> steps;       ///< steps run per channel
-  std::vector<bool> settled;    ///< the error settled before max_steps
+  std::vector<bool> settled;    ///< the change per step fell below the tolerance before max_steps
 };
 SimulatedLeak simulated_leak(const models::Model& model, const Eigen::MatrixXd& correction_gain,
                              const Eigen::MatrixXd& attack_gain, const IdentifiabilityOperatingPoint& point,
-                             double amplitude, int max_steps = 20000);
+                             double amplitude, int max_steps = 20000, double slowest_modulus = 0);
 
 /// The step of the simulated leak that is compared with the projector (small: second-order terms of
 /// f, relative size ~ amplitude, stay below the tolerance), and the tolerance: |leak - simulated|
-/// <= kLeakAgreementTolerance max(1, leak).
+/// <= (kLeakAgreementTolerance + the rounding term of leak_rounding_tolerance) max(1, leak).
 inline constexpr double kLeakStepAmplitude = 1e-4;
 inline constexpr double kLeakAgreementTolerance = 1e-3;
+/// The rounding of a simulated leak after `steps` steps of the drive of `point` (docs/verify.md,
+/// (V10)): x and x^ grow to X = |x_0| + steps dt v, each step rounds them by up to eps X, and the
+/// neutral direction keeps what rounding puts into it (a random walk): 16 eps sqrt(steps) X /
+/// amplitude, relative to the step.
+double leak_rounding_tolerance(const models::Model& model, const IdentifiabilityOperatingPoint& point, int steps,
+                               double amplitude);
+/// The largest rounding term (V10) admits: the rounding term is an estimate (a random-walk model
+/// of the rounding), so it may widen the tolerance by at most this much; a run whose estimate
+/// exceeds it cannot confirm the projector's leak, and the check is inconclusive.
+inline constexpr double kMaxLeakRoundingTolerance = kLeakAgreementTolerance;
 
 struct IdentifiabilityCheck {
   Verdict verdict = Verdict::kFail;   ///< fail: some leak exceeds leak_bound (or is infinite)
@@ -101,7 +130,11 @@ struct IdentifiabilityCheck {
   /// the same with a 1 (m) step: what a large attack really leaves (informative, not compared)
   std::optional<SimulatedLeak> simulated_unit_step;
   std::string simulated_skipped;           ///< why, when absent
-  double agreement_tolerance = 0;     ///< |leak - leak_simulated| / max(1, leak) expected below this
+  LeakStepBudget budget;              ///< of the simulated step runs (V9)
+  /// |leak - leak_simulated| / max(1, leak) expected below this: kLeakAgreementTolerance plus the
+  /// rounding of the longest run (V10)
+  double agreement_tolerance = 0;
+  double rounding_tolerance = 0;      ///< the rounding estimate of (V10) alone, uncapped
   double max_disagreement = 0;        ///< max over channels of |leak - leak_simulated| / max(1, leak)
   double leak_bound = 0;              ///< from the model file ([verify] leak_bound)
   std::vector<std::string> attack_names;  ///< "theta1".."thetaq"
@@ -109,9 +142,22 @@ struct IdentifiabilityCheck {
 };
 
 /// Runs check 7 with the gains as held by the runtime (gains_as_held); each simulated step run
-/// (car_like models) has at most `simulation_steps` steps, and a run that does not settle within
-/// them makes the verdict inconclusive (its last error is not the leak).
+/// (car_like models) gets the budget (V9) of J's slowest stable mode, at most `max_simulation_steps`
+/// steps. Inconclusive only when the evidence disagrees: the simulated and the projector's leak
+/// differ beyond agreement_tolerance, or the budget needed exceeds the cap and a run has not settled.
 IdentifiabilityCheck check_identifiability(const models::Model& model, const Eigen::MatrixXd& correction_gain,
-                                           const Eigen::MatrixXd& attack_gain, int simulation_steps = 20000);
+                                           const Eigen::MatrixXd& attack_gain,
+                                           int max_simulation_steps = kMaxLeakSimulationSteps);
+
+/// The last two steps of check_identifiability, for evidence gathered elsewhere: max_disagreement
+/// and agreement_tolerance from check.projector and check.simulated, then the verdict and reason
+/// from them, check.budget and the leak bound.
+void compare_simulated_leak(const models::Model& model, IdentifiabilityCheck& check);
+
+/// Whether the simulated step run on `channel` ran the whole budget (V9) without settling first: its
+/// slowest mode is then below kSettleResidual (times a transient of up to 1 / kSettleResidual) and
+/// its last error is the leak, although `settled` reads false.
+bool ran_budget(const IdentifiabilityCheck& check, std::size_t channel);
+void decide_identifiability(IdentifiabilityCheck& check);
 
 }  // namespace spoofguard::verify

@@ -130,17 +130,26 @@ struct RealizableCheck {
   double margin = 0;
   /// the best certified rate: (D29) at the margin's P, or (polytope and linear routes) the rate a
   /// Lyapunov matrix certifies by J_q,i^T P J_q,i - lambda^2 P < 0 at every vertex: the margin's P at
-  /// its own generalized eigenvalue, then the P of a bisection on lambda, to within 1e-3 of every
-  /// lambda at which the SDP has a margin above 1e-9 (docs/verify.md "Rate")
+  /// its own generalized eigenvalue, then the P of a bisection on lambda (docs/verify.md "Rate")
   double rate = 1;
+  /// true when every step of that bisection decided and its ends met: then `rate` is within 1e-3 of
+  /// every lambda at which the SDP has a margin above 1e-9 (false on the s_procedure route)
+  bool rate_accuracy_reached = false;
+  int rate_bisection_steps = 0;              ///< feasibility solves of the bisection
+  std::vector<std::string> rate_undecided;   ///< its steps that decided nothing, in words
   double rate_lambda = 1;                    ///< the lambda whose certificate gave `rate` (1: (D29) at the margin's P)
   Eigen::MatrixXd rate_lyapunov;             ///< its P (empty when rate_lambda = 1: then `lyapunov`)
-  double lyapunov_lambda_max = 0;            ///< an upper bound on lambda_max(P)
+  /// lambda_min (as computed) and an upper bound on lambda_max of the P behind `rate`: the transient
+  /// factor of Theorem R is sqrt(cond P), which may be large for a rate near the spectral radius
+  double rate_lyapunov_lambda_min = 0, rate_lyapunov_lambda_max = 0;
+  double rate_certificate_tau = 0;           ///< the largest tau of the certificates behind `rate`
+  double lyapunov_lambda_max = 0;            ///< an upper bound on lambda_max(P), P the margin's
   double lyapunov_lambda_min = 0;            ///< lambda_min(P) as computed
-  Eigen::MatrixXd lyapunov;                  ///< P (quotient coordinates)
+  Eigen::MatrixXd lyapunov;                  ///< P (quotient coordinates), the margin's
+  NegativeDefiniteCertificate lyapunov_certificate;  ///< of -P: P > 0 certified
   double epsilon1 = 0, epsilon2 = 0;         ///< kSProcedure
   std::vector<NegativeDefiniteCertificate> certificates;  ///< one per certified block
-  std::string solver_status;                 ///< how the barrier solver's last stage ended, in its words
+  std::string solver_status;                 ///< how the barrier solver's solve of the margin ended, in its words
   int solver_iterations = 0;
   std::string reason;                        ///< the verdict in one sentence
 };

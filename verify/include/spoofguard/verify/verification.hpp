@@ -102,7 +102,7 @@ struct VerificationReport {
   Certificate certificate = Certificate::kPaper;        ///< what the verdict asks for
 
   Verdict verdict = Verdict::kFail;  ///< pass iff no check the certificate asks for failed or was inconclusive
-  double wall_time_s = 0;
+  double wall_time_s = 0;  ///< of verify_gains, check 3 included unless it was given
 };
 
 /// Runs checks 1-7 and `realizable`. The constants of (27): rho, beta, eta as declared, or the tight values of the
@@ -115,7 +115,9 @@ VerificationReport verify_gains(const models::Model& model, const models::GainsR
 /// The same, with check 3 already run by the caller: `assumption3` must be
 /// check_assumption3(model, options.assumption3), which depends on nothing else (synth runs it
 /// first for its constants, and verifies each record it writes without searching again). Throws
-/// common::InternalError when its declared constants are not the model's.
+/// common::InternalError when it was computed from other inputs (Assumption3Check::computed_from
+/// against assumption3_inputs(model, options.assumption3)) or its declared constants are not the
+/// model's. wall_time_s then leaves out check 3, which ran in the caller's time.
 VerificationReport verify_gains(const models::Model& model, const models::GainsRecord& gains,
                                 const VerifyOptions& options, const Assumption3Check& assumption3);
 
