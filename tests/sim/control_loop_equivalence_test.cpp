@@ -1,6 +1,6 @@
-// The simulator runs the shipping tick: for every shipped scenario (models/scenarios/*.toml), as
-// shipped and with odometry error, dropouts, measurement feedback and an unknown start switched on,
-// spoofguard-sim's run and a loop over runtime::ControlLoop (tests/sim/firmware_loop.hpp) log the
+// The simulator runs the shipping tick: for every shipped scenario (models/scenarios/**/*.toml,
+// the vehicles' included), as shipped and with odometry error, dropouts, measurement feedback and
+// an unknown start switched on, spoofguard-sim's run and a loop over runtime::ControlLoop (tests/sim/firmware_loop.hpp) log the
 // same numbers bit for bit. That loop is the firmware's call sequence: the odometry tick
 // tick(y_k, u^meas over [k-1, k]), which defers the observer step until the interval's odometry is
 // measured, on the same plant (models::plant_step) and the same disturbance draws
@@ -54,11 +54,12 @@ void expect_simulator_runs_the_firmware_loop(const sm::Scenario& s, const std::s
   }
 }
 
-/// Every shipped scenario, changed by `change`; at least the five that ship today.
+/// Every shipped scenario, changed by `change`; at least the eight that ship today (five of the
+/// paper's and heading models, three of the vehicles).
 template <typename Change>
 void for_every_shipped_scenario(const std::string& variant, Change change) {
   const std::vector<fs::path> files = shipped_scenarios();
-  ASSERT_GE(files.size(), 5u);
+  ASSERT_GE(files.size(), 8u);
   for (const fs::path& file : files) {
     sm::Scenario s = sm::load_scenario(file);
     change(s);

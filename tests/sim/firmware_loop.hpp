@@ -159,22 +159,34 @@ FirmwareLog firmware_loop(const models::Scenario& s, const models::GainsRecord& 
   return log;
 }
 
-/// models/scenarios/*.toml of this source tree, sorted (a test globs the folder, never lists names).
+/// models/scenarios/**/*.toml of this source tree (the paper's and heading scenarios, and the
+/// vehicles' in models/scenarios/vehicles/), sorted (a test globs the folder, never lists names).
 inline std::vector<std::filesystem::path> shipped_scenarios() {
   std::vector<std::filesystem::path> files;
-  for (const auto& entry :
-       std::filesystem::directory_iterator(std::filesystem::path(SPOOFGUARD_SOURCE_DIR) / "models" / "scenarios")) {
-    if (entry.path().extension() == ".toml") files.push_back(entry.path());
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(std::filesystem::path(SPOOFGUARD_SOURCE_DIR) /
+                                                                         "models" / "scenarios")) {
+    if (entry.is_regular_file() && entry.path().extension() == ".toml") files.push_back(entry.path());
   }
   std::sort(files.begin(), files.end());
   return files;
 }
 
-/// The scenario's gains record; a scenario that names none (the heading model's) runs with the
-/// record synthesized at build time beside the compiled header (SPOOFGUARD_HEADING_GAINS_RECORD).
+/// The scenario's gains record. A scenario that names none runs with a record synthesized at build
+/// time: the vehicles' (SPOOFGUARD_VEHICLE_GAINS_RECORDS, '|'-separated, one <model name>_gains.json
+/// per models/vehicles/*.toml) when one was generated for its model, else the heading model's
+/// (SPOOFGUARD_HEADING_GAINS_RECORD).
 inline models::GainsRecord scenario_gains(const models::Scenario& scenario) {
-  const std::filesystem::path file =
-      scenario.gains_file.empty() ? std::filesystem::path(SPOOFGUARD_HEADING_GAINS_RECORD) : scenario.gains_file;
+  std::filesystem::path file = scenario.gains_file;
+  if (file.empty()) {
+    file = SPOOFGUARD_HEADING_GAINS_RECORD;
+    const std::string records = SPOOFGUARD_VEHICLE_GAINS_RECORDS;
+    for (std::size_t begin = 0; begin <= records.size();) {
+      const std::size_t end = std::min(records.find('|', begin), records.size());
+      const std::filesystem::path record = records.substr(begin, end - begin);
+      if (record.filename() == scenario.model.name + "_gains.json") file = record;
+      begin = end + 1;
+    }
+  }
   return models::load_gains_record(file, scenario.model);
 }
 
