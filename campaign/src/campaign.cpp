@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "spoofguard/common/math_constants.hpp"
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/common/number_text.hpp"
 #include "spoofguard/common/sha256.hpp"
@@ -24,7 +25,7 @@ using common::text::exact;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using common::kPi;
 using Kind = models::AttackFamily::Kind;
 
 /// The run's own generator, seeded from (campaign seed, run index) only.
@@ -443,9 +444,10 @@ CampaignIdentity identity_of(const models::Campaign& campaign, const models::Gai
 }
 
 std::string differing_input(const CampaignIdentity& a, const CampaignIdentity& b) {
-  for (const auto& [name, hash] : a.inputs) {
+  for (const auto& input : a.inputs) {
+    const std::string& name = input.first;  // not a structured binding: C++17 lambdas cannot capture one
     const auto other = std::find_if(b.inputs.begin(), b.inputs.end(), [&](const auto& entry) { return entry.first == name; });
-    if (other == b.inputs.end() || other->second != hash) return name;
+    if (other == b.inputs.end() || other->second != input.second) return name;
   }
   for (const auto& entry : b.inputs) {
     if (std::none_of(a.inputs.begin(), a.inputs.end(), [&](const auto& mine) { return mine.first == entry.first; })) return entry.first;

@@ -15,7 +15,7 @@ namespace {
 using detail::format_number;
 using detail::TableReader;
 
-const auto& resolve = detail::resolve_relative;
+using detail::resolve_relative;
 
 /// A number (fixed) or [low, high] with low <= high, both within [min, max].
 Range read_range(const TableReader& t, std::string_view key, double min, double max, const std::string& unit) {
@@ -91,7 +91,7 @@ void read_campaign_table(const TableReader& t, const std::filesystem::path& file
   }
   if (t.has("description")) (void)t.string("description");
   const std::string scenario = t.string("scenario");
-  const std::filesystem::path scenario_file = resolve(file, scenario);
+  const std::filesystem::path scenario_file = resolve_relative(file, scenario);
   std::error_code ec;
   if (!std::filesystem::is_regular_file(scenario_file, ec)) {
     t.fail("scenario", "expected an existing scenario file (relative to the campaign file), got \"" + scenario + "\"");
@@ -104,7 +104,7 @@ void read_campaign_table(const TableReader& t, const std::filesystem::path& file
   if (c.base.gains_file.empty()) {
     t.fail("scenario", "expected a scenario that names its gains record (scenario.gains), or a gains record given for the campaign");
   }
-  if (t.has("model")) replace_model(c, resolve(file, t.string("model")), t.file(), "campaign.model");
+  if (t.has("model")) replace_model(c, resolve_relative(file, t.string("model")), t.file(), "campaign.model");
   const std::int64_t runs = t.integer("runs");
   if (runs < 1 || runs > 10000000) t.fail("runs", "expected an integer in [1, 10000000], got " + std::to_string(runs));
   c.runs = static_cast<int>(runs);

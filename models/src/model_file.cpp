@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "spoofguard/common/math_constants.hpp"
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/common/input_file.hpp"
 #include "spoofguard/common/number_text.hpp"
@@ -22,7 +23,7 @@ namespace {
 using detail::format_number;
 using detail::TableReader;
 
-constexpr double kPi = 3.14159265358979323846;
+using common::kPi;
 
 using common::text::shape;
 

@@ -4,6 +4,7 @@
 #include <limits>
 #include <string>
 
+#include "spoofguard/common/math_constants.hpp"
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/common/input_file.hpp"
 #include "spoofguard/models/scenario.hpp"
@@ -16,7 +17,7 @@ namespace {
 using detail::format_number;
 using detail::TableReader;
 
-constexpr double kPi = 3.14159265358979323846;
+using common::kPi;
 constexpr double kDefaultSpacing = 0.5;  // [m]
 
 // C1 smoothstep on [0, 1]: value and rate continuous at both ends.
@@ -26,12 +27,12 @@ double smoothstep(double s) {
   return s * s * (3.0 - 2.0 * s);
 }
 
-const auto& resolve = detail::resolve_relative;
+using detail::resolve_relative;
 
 std::filesystem::path existing_file(const TableReader& t, std::string_view key, const std::filesystem::path& base) {
   const std::string value = t.string(key);
   if (value.empty()) t.fail(key, "expected a file name, got an empty string");
-  const std::filesystem::path file = resolve(base, value);
+  const std::filesystem::path file = resolve_relative(base, value);
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
     t.fail(key, "expected an existing file (relative to the scenario file), got \"" + value + "\" -> " +
@@ -47,7 +48,7 @@ bool is_scenario_name(const std::string& name) {
   });
 }
 
-double positive(const TableReader& t, std::string_view key, const std::string& unit = "") {
+double positive_number(const TableReader& t, std::string_view key, const std::string& unit = "") {
   const double value = t.number(key);
   if (!(value > 0)) t.fail(key, "expected a number > 0" + unit + ", got " + format_number(value));
   return value;
@@ -106,8 +107,8 @@ void read_waypoints(const TableReader& t, bool has_spacing, double spacing, std:
 // `heading`, which it advances by the angle.
 void append_arc(const TableReader& seg, double spacing, double& heading, std::vector<Eigen::Vector2d>& pts) {
   seg.allow_only({"kind", "radius", "angle_deg", "turn"});
-  const double radius = positive(seg, "radius", " [m]");
-  const double angle_deg = positive(seg, "angle_deg", " [degrees]");
+  const double radius = positive_number(seg, "radius", " [m]");
+  const double angle_deg = positive_number(seg, "angle_deg", " [degrees]");
   if (angle_deg > 360.0) seg.fail("angle_deg", "expected at most 360 degrees, got " + format_number(angle_deg));
   const std::string turn = seg.string("turn");
   double sign = 0;
@@ -149,7 +150,7 @@ void read_segments(const TableReader& t, double spacing, std::vector<Eigen::Vect
     const std::string kind = seg.string("kind");
     if (kind == "straight") {
       seg.allow_only({"kind", "length"});
-      const double length = positive(seg, "length", " [m]");
+      const double length = positive_number(seg, "length", " [m]");
       const Eigen::Vector2d to = pts.back() + length * Eigen::Vector2d(std::cos(heading), std::sin(heading));
       append_straight(pts, to, spacing);
     } else if (kind == "arc") {
@@ -180,7 +181,7 @@ void read_path_table(const TableReader& t, PathSpec& path) {
   t.allow_only({"closed", "spacing", "start", "heading_deg", "segment", "waypoints"});
   path.closed = t.has("closed") ? t.boolean("closed") : false;
   const bool has_spacing = t.has("spacing");
-  const double spacing = has_spacing ? positive(t, "spacing", " [m]") : kDefaultSpacing;
+  const double spacing = has_spacing ? positive_number(t, "spacing", " [m]") : kDefaultSpacing;
   const bool has_segments = t.has("segment");
   const bool has_waypoints = t.has("waypoints");
   if (has_segments == has_waypoints) {
@@ -205,11 +206,11 @@ AttackComponent read_component(const TableReader& c) {
   if (kind == "ramp") {
     c.allow_only({"kind", "start", "duration", "amplitude"});
     out.kind = AttackComponent::Kind::kRamp;
-    out.duration = positive(c, "duration", " [s] (use kind = \"step\" for an abrupt change)");
+    out.duration = positive_number(c, "duration", " [s] (use kind = \"step\" for an abrupt change)");
   } else if (kind == "sine") {
     c.allow_only({"kind", "start", "amplitude", "period", "fade_in"});
     out.kind = AttackComponent::Kind::kSine;
-    out.period = positive(c, "period", " [s]");
+    out.period = positive_number(c, "period", " [s]");
     out.fade_in = c.has("fade_in") ? non_negative(c, "fade_in", " [s]") : 0.0;
   } else if (kind == "step") {
     c.allow_only({"kind", "start", "amplitude"});
@@ -273,7 +274,7 @@ void read_scenario_table(const TableReader& s, const std::filesystem::path& file
   sc.model_file = existing_file(s, "model", file);
   sc.model = load_model(sc.model_file);
   if (s.has("gains")) sc.gains_file = existing_file(s, "gains", file);
-  sc.duration = positive(s, "duration", " [s]");
+  sc.duration = positive_number(s, "duration", " [s]");
   if (sc.duration < sc.model.dt) {
     s.fail("duration", "expected at least one sample time (model.dt = " + format_number(sc.model.dt) +
                            " s), got " + format_number(sc.duration));
@@ -335,7 +336,7 @@ void read_plant_table(const TableReader& p, Scenario& sc) {
     if (model.kind != ModelKind::kCarLike) {
       p.fail("wheelbase", "expected no wheelbase for a generic model (it has no vehicle), got one");
     }
-    sc.plant_wheelbase = positive(p, "wheelbase", " [m]");
+    sc.plant_wheelbase = positive_number(p, "wheelbase", " [m]");
   }
 }
 

@@ -8,6 +8,10 @@
 
 namespace spoofguard::synth::detail {
 
+// A leak that does not settle is given this value inside COBYLA (it needs finite numbers); it is far
+// above any leak of a settling design, so the search moves away from it.
+inline constexpr double kUnsettledLeak = 1e3;
+
 /// Initial step per variable, the evaluation budget, and stops at rounding level (relative step
 /// 1e-10, objective change 1e-10): the budget, not the tolerances, ends a search that still gains.
 inline void set_cobyla_budget(nlopt::opt& opt, const std::vector<double>& step, int budget) {

@@ -222,7 +222,7 @@ class BarrierNlp : public Ipopt::TNLP {
   Eigen::MatrixXd W1_, W2_, W3_;
 };
 
-constexpr int kMaxStages = 60;  // mu from 0.1 to 1e-20 is 20 stages; the rest for uncentred ones
+constexpr int kMaxIpoptStages = 60;  // mu from 0.1 to 1e-20 is 20 stages; the rest for uncentred ones
 
 std::string ipopt_status_text(Ipopt::ApplicationReturnStatus status) {
   switch (status) {
@@ -311,7 +311,7 @@ MarginSolution solve_with_ipopt(const MarginProblem& problem, const SolverOption
     } else if (solved && gap <= std::max(options.relative_gap * std::abs(t), options.absolute_gap * k_max)) {
       solution.status = SolveStatus::kConverged;
       done = true;
-    } else if (solution.iterations >= options.max_iterations || solution.stages >= kMaxStages) {
+    } else if (solution.iterations >= options.max_iterations || solution.stages >= kMaxIpoptStages) {
       solution.status = SolveStatus::kIterationLimit;
       done = true;
     }

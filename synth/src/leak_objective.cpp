@@ -17,9 +17,7 @@
 namespace spoofguard::synth {
 namespace {
 
-// A leak that does not settle is given this value inside the optimizer (COBYLA needs finite numbers);
-// it is far above any leak of a settling design, so the search moves away from it.
-constexpr double kUnsettledLeak = 1e3;
+using detail::kUnsettledLeak;
 
 std::vector<double> leak_with_jacobian(const models::Model& model, const MarginProblem& problem,
                                        const Eigen::VectorXd& x, const Eigen::MatrixXd& Q,
@@ -42,7 +40,7 @@ KBox k_box(const MarginProblem& problem, const Eigen::VectorXd& x) {
   return {e.eigenvalues()(0), e.eigenvalues()(e.eigenvalues().size() - 1)};
 }
 
-struct Search {
+struct PaperLeakSearch {
   const models::Model& model;
   const MarginProblem& problem;
   const Eigen::MatrixXd& Q;
@@ -101,7 +99,7 @@ LeakSolution minimize_leak(const models::Model& model, const MarginProblem& prob
   if (start.size() != problem.size() || !(min_margin > 0) || max_evaluations < 1) {
     throw common::InternalError("synth/leak_objective: minimize_leak expects a start of problem.size(), min_margin > 0, a budget >= 1");
   }
-  Search search{model, problem, Q,
+  PaperLeakSearch search{model, problem, Q,
                 verify::nonlinearity_jacobian(model, verify::identifiability_operating_point(model)), min_margin,
                 LeakSolution{}, 0, {}};
   search.best.max_leak = std::numeric_limits<double>::infinity();
@@ -132,20 +130,20 @@ LeakSolution minimize_leak(const models::Model& model, const MarginProblem& prob
   detail::set_cobyla_budget(opt, step, max_evaluations);
   opt.set_min_objective(
       [](unsigned size, const double* x, double*, void* data) {
-        auto* s = static_cast<Search*>(data);
+        auto* s = static_cast<PaperLeakSearch*>(data);
         return s->guard([&] { return s->objective(Eigen::Map<const Eigen::VectorXd>(x, size)); });
       },
       &search);
   // (27) keeps min_margin; K stays in its box (constraints <= 0).
   opt.add_inequality_constraint(
       [](unsigned size, const double* x, double*, void* data) {
-        auto* s = static_cast<Search*>(data);
+        auto* s = static_cast<PaperLeakSearch*>(data);
         return s->guard([&] { return s->min_margin - lmi_margin(s->problem, Eigen::Map<const Eigen::VectorXd>(x, size)); });
       },
       &search, 0.0);
   opt.add_inequality_constraint(
       [](unsigned size, const double* x, double*, void* data) {
-        auto* s = static_cast<Search*>(data);
+        auto* s = static_cast<PaperLeakSearch*>(data);
         return s->guard([&] {
           return s->problem.normalization().k_min - k_box(s->problem, Eigen::Map<const Eigen::VectorXd>(x, size)).lowest;
         });
@@ -153,7 +151,7 @@ LeakSolution minimize_leak(const models::Model& model, const MarginProblem& prob
       &search, 0.0);
   opt.add_inequality_constraint(
       [](unsigned size, const double* x, double*, void* data) {
-        auto* s = static_cast<Search*>(data);
+        auto* s = static_cast<PaperLeakSearch*>(data);
         return s->guard([&] {
           return k_box(s->problem, Eigen::Map<const Eigen::VectorXd>(x, size)).highest - s->problem.normalization().k_max;
         });

@@ -37,7 +37,7 @@ constexpr double kFirstSharpness = 10.0;   // s k_max at the first stage
 constexpr double kLastSharpness = 1e10;    // s k_max: log(N)/s below the default absolute_gap k_max
 // Stages beyond the last sharpness restart L-BFGS from where it stopped (fresh curvature memory),
 // until one brings no progress.
-constexpr int kMaxStages = 40;
+constexpr int kMaxNloptStages = 40;
 
 using EigenSolver = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>;
 
@@ -274,7 +274,7 @@ MarginSolution solve_with_nlopt(const MarginProblem& problem, const SolverOption
   double best_bound = std::numeric_limits<double>::infinity();
   double last_value = -std::numeric_limits<double>::infinity();
   solution.status = SolveStatus::kIterationLimit;
-  while (solution.stages < kMaxStages) {
+  while (solution.stages < kMaxNloptStages) {
     const int remaining = evaluation_budget - objective.evaluations;
     if (remaining <= 0) break;
     const bool restart = objective.sharpness * nz.k_max >= kLastSharpness * 0.999 && solution.stages > 0;

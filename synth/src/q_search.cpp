@@ -25,7 +25,7 @@ Eigen::MatrixXd diagonal_q(const double* log_q, Eigen::Index p) {
   return d.asDiagonal();
 }
 
-struct Search {
+struct QSearchState {
   const models::AugmentedSystem& system;
   double target;
   int evaluations = 0;
@@ -33,16 +33,16 @@ struct Search {
 
 // Objective: log of the alpha factor (scale-free); constraint: contraction - target <= 0.
 double objective(unsigned n, const double* x, double*, void* data) {
-  auto* s = static_cast<Search*>(data);
+  auto* s = static_cast<QSearchState*>(data);
   ++s->evaluations;
   return std::log(alpha_factor(s->system, diagonal_q(x, n)));
 }
 double contraction_excess(unsigned n, const double* x, double*, void* data) {
-  auto* s = static_cast<Search*>(data);
+  auto* s = static_cast<QSearchState*>(data);
   return attack_contraction(s->system, diagonal_q(x, n)) - s->target;
 }
 double contraction_only(unsigned n, const double* x, double*, void* data) {
-  auto* s = static_cast<Search*>(data);
+  auto* s = static_cast<QSearchState*>(data);
   ++s->evaluations;
   return attack_contraction(s->system, diagonal_q(x, n));
 }
@@ -105,7 +105,7 @@ QSearch search_q(const models::AugmentedSystem& system, double target) {
     return result;
   }
 
-  Search search{system, target};
+  QSearchState search{system, target};
   const auto n = static_cast<unsigned>(p);
   const std::vector<double> lower(n, std::log(q0) - 30.0), upper(n, std::log(q0) + 30.0);
   std::vector<double> x(n, std::log(q0));

@@ -26,10 +26,6 @@ namespace {
 
 using Eigen::MatrixXd;
 using common::text::number;
-
-// A leak that does not settle is given this value inside COBYLA (it needs finite numbers); it is far
-// above any leak of a settling design, so the search moves away from it.
-constexpr double kUnsettledLeak = 1e3;
 // A design that leaks nothing computes a leak at rounding level (~1e-16): below this, leaks are not
 // told apart, and the larger search margin is the better design.
 constexpr double kNegligibleLeak = 1e-12;
@@ -198,7 +194,7 @@ std::vector<double> coordinates_of(const LeakSolution& s) {
 }
 
 // A design point under Theorem R: its search margin and leak; not certified yet (NaN).
-DesignPoint design_point(const Designs& designs, const std::vector<double>& x) {
+DesignPoint realizable_design_point(const Designs& designs, const std::vector<double>& x) {
   DesignPoint point;
   point.theorem = "R";
   point.margin = designs.search_margin(x);
@@ -229,7 +225,7 @@ struct Candidate {
 };
 
 Candidate candidate(const Designs& designs, const MatrixXd& M, std::string search) {
-  return Candidate{M, std::move(search), design_point(designs, designs.space.coordinates(M)), ""};
+  return Candidate{M, std::move(search), realizable_design_point(designs, designs.space.coordinates(M)), ""};
 }
 
 // Of the two designs, the one with the larger certified Theorem R margin; `certify(i)` certifies
@@ -275,7 +271,7 @@ void sweep_realizable_margins(const Designs& designs, const SynthesisOptions& op
                                  target, options.leak_evaluations);
     above = coordinates_of(s);  // feasible: the start `above` was
     DesignPoint& point = points[static_cast<std::size_t>(i - 1)];
-    point = design_point(designs, above);
+    point = realizable_design_point(designs, above);
     certify_by_check(designs, designs.space.matrix(above), r.constants, point);
   }
   r.tradeoff = std::move(points);
@@ -324,7 +320,7 @@ std::optional<RealizableRecord> realizable_leak_record(const models::Model& mode
     RealizableRecord record = verify_realizable_record(model, options, M, "leak", r);
     record.search = "the leak search: largest leak " + number(r.leak_search->max_leak) + " at search target 1 - rho >= " +
                     number(target) + " (" + r.leak_search->status + ")";
-    r.leak_optimal = design_point(designs, coordinates_of(*r.leak_search));
+    r.leak_optimal = realizable_design_point(designs, coordinates_of(*r.leak_search));
     set_certificate(*r.leak_optimal, record.certified(), record.theorem_r_margin());
     if (record.certified() && record.theorem_r_margin() >= r.min_margin) return record;
     if (round == kLeakRounds || target >= best.point.margin) {

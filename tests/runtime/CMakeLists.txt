@@ -6,6 +6,9 @@ spoofguard_add_test(runtime_observer_test SOURCES observer_test.cpp LIBS spoofgu
 spoofguard_add_test(runtime_alarm_test SOURCES alarm_test.cpp LIBS spoofguard::runtime)
 spoofguard_add_test(runtime_nan_test SOURCES nan_test.cpp LIBS spoofguard::runtime)
 spoofguard_add_test(runtime_allocation_test SOURCES allocation_test.cpp LIBS spoofguard::runtime)
+# Compiled on its own, not through a unity batch: GCC takes a .cpp that a batch includes for a header
+# and then reports its typed-test fixture in an anonymous namespace (-Wsubobject-linkage).
+set_source_files_properties(allocation_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 spoofguard_add_test(runtime_control_loop_test SOURCES control_loop_test.cpp LIBS spoofguard::runtime)
 
 # compile-only: the runtime as firmware builds it (no exceptions, no RTTI, stricter warnings)

@@ -9,6 +9,7 @@ spoofguard_add_test(synth_q_search_test
 find_program(SPOOFGUARD_CSDP csdp REQUIRED)
 add_library(synth_test_support STATIC ../support/csdp_runner.cpp ../support/random_generic_models.cpp)
 target_link_libraries(synth_test_support PUBLIC Eigen3::Eigen)
+target_compile_features(synth_test_support PUBLIC cxx_std_17)
 target_compile_definitions(synth_test_support PRIVATE SPOOFGUARD_CSDP="${SPOOFGUARD_CSDP}")
 spoofguard_warnings(synth_test_support)
 

@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "spoofguard/common/math_constants.hpp"
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/common/number_text.hpp"
 
@@ -27,7 +28,7 @@ namespace spoofguard::verify {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using common::kPi;
 /// Relative tolerance for rounding when a declared constant is compared with the tight one.
 constexpr double kRelativeTolerance = 1e-12;
 /// How many decades below the searched minimum error the witness refinement goes.
@@ -198,7 +199,7 @@ Assumption3Point decode_full(const Layout& layout, const std::vector<double>& fu
 
 /// The objective handed to NLopt; it remembers the best point itself (so a failed or
 /// roundoff-limited run still leaves a usable best point).
-struct Objective {
+struct ConstantsObjective {
   const models::Model* model = nullptr;
   const Layout* layout = nullptr;
   Target target = Target::kOneSided;
@@ -227,7 +228,7 @@ struct Objective {
 };
 
 double nlopt_objective(unsigned dim, const double* x, double* gradient, void* data) {
-  auto* objective = static_cast<Objective*>(data);
+  auto* objective = static_cast<ConstantsObjective*>(data);
   (void)dim;
   (void)gradient;  // derivative-free algorithms only
   try {
@@ -239,7 +240,7 @@ double nlopt_objective(unsigned dim, const double* x, double* gradient, void* da
 }
 
 /// Runs one NLopt optimization; every NLopt exception stays here (the best point is in `objective`).
-void run(nlopt::opt& opt, std::vector<double>& x, Objective& objective) {
+void run_search(nlopt::opt& opt, std::vector<double>& x, ConstantsObjective& objective) {
   double value = 0;
   try {
     opt.optimize(x, value);
@@ -268,7 +269,7 @@ std::vector<double> random_free_point(const Layout& layout, std::mt19937_64& rng
   return x;
 }
 
-void local_search(Objective& objective, std::vector<double> start, int max_evaluations) {
+void local_search(ConstantsObjective& objective, std::vector<double> start, int max_evaluations) {
   const Layout& layout = *objective.layout;
   const unsigned dim = static_cast<unsigned>(layout.free.size());
   nlopt::opt local(dim >= 2 ? nlopt::LN_BOBYQA : nlopt::LN_COBYLA, dim);
@@ -278,15 +279,15 @@ void local_search(Objective& objective, std::vector<double> start, int max_evalu
   local.set_maxeval(max_evaluations);
   local.set_xtol_rel(1e-8);
   local.set_ftol_rel(1e-10);
-  run(local, start, objective);
+  run_search(local, start, objective);
 }
 
 /// The search of one target: the global algorithm, then local refinements from its best point and from
 /// random starts. Returns the objective (best value, its full parameter vector, the evaluations).
-Objective maximize(const models::Model& model, const Layout& layout, Target target, double eta,
+ConstantsObjective maximize(const models::Model& model, const Layout& layout, Target target, double eta,
                    double constant, const Assumption3SearchOptions& options,
                    const std::vector<std::vector<double>>& extra_starts, int random_starts, bool global) {
-  Objective objective;
+  ConstantsObjective objective;
   objective.model = &model;
   objective.layout = &layout;
   objective.target = target;
@@ -304,7 +305,7 @@ Objective maximize(const models::Model& model, const Layout& layout, Target targ
     direct.set_max_objective(nlopt_objective, &objective);
     direct.set_maxeval(options.global_evaluations);
     std::vector<double> x = free_bound(layout, layout.fixed);
-    run(direct, x, objective);
+    run_search(direct, x, objective);
   }
   const int local_budget = std::max(options.local_evaluations, 1);
   for (const std::vector<double>& start : extra_starts) local_search(objective, free_bound(layout, start), local_budget);
@@ -319,7 +320,7 @@ Objective maximize(const models::Model& model, const Layout& layout, Target targ
   return objective;
 }
 
-WorstCase to_worst_case(const Objective& objective) {
+WorstCase to_worst_case(const ConstantsObjective& objective) {
   WorstCase worst;
   worst.value = objective.best;
   worst.witness = decode_full(*objective.layout, objective.best_full);
@@ -341,9 +342,9 @@ SearchWithParameters search_with_parameters(const models::Model& model, double e
   SearchWithParameters out;
   out.layout = make_layout(model, assumption3_envelope(model), options.min_error);
   const int starts = std::max(options.random_starts, 0);
-  const Objective one_sided = maximize(model, out.layout, Target::kOneSided, eta, 0, options, {}, starts, true);
-  const Objective inner = maximize(model, out.layout, Target::kInner, eta, 0, options, {}, starts, true);
-  const Objective lipschitz = maximize(model, out.layout, Target::kLipschitz, eta, 0, options, {}, starts, true);
+  const ConstantsObjective one_sided = maximize(model, out.layout, Target::kOneSided, eta, 0, options, {}, starts, true);
+  const ConstantsObjective inner = maximize(model, out.layout, Target::kInner, eta, 0, options, {}, starts, true);
+  const ConstantsObjective lipschitz = maximize(model, out.layout, Target::kLipschitz, eta, 0, options, {}, starts, true);
   out.search.one_sided = to_worst_case(one_sided);
   out.search.inner = to_worst_case(inner);
   out.search.lipschitz = to_worst_case(lipschitz);
@@ -353,21 +354,21 @@ SearchWithParameters search_with_parameters(const models::Model& model, double e
   return out;
 }
 
-std::string fmt(double value, int digits = 6) { return common::text::number(value, digits); }
+std::string constant_text(double value, int digits = 6) { return common::text::number(value, digits); }
 
 /// A declared value as written in a model file (the shortest text that reads back as the same double),
 /// and the tight value with at least 6 digits and as many more as it takes to tell the two apart.
 std::pair<std::string, std::string> fmt_pair(double declared, double tight) {
-  std::string declared_text = fmt(declared, 17);
+  std::string declared_text = constant_text(declared, 17);
   for (int digits = 6; digits < 17; ++digits) {
-    if (common::text::parse(fmt(declared, digits)) == declared) {
-      declared_text = fmt(declared, digits);
+    if (common::text::parse(constant_text(declared, digits)) == declared) {
+      declared_text = constant_text(declared, digits);
       break;
     }
   }
   int digits = 6;
-  while (digits < 17 && declared != tight && fmt(tight, digits) == declared_text) ++digits;
-  return {declared_text, fmt(tight, digits)};
+  while (digits < 17 && declared != tight && constant_text(tight, digits) == declared_text) ++digits;
+  return {declared_text, constant_text(tight, digits)};
 }
 
 struct Witness {
@@ -388,7 +389,7 @@ std::optional<Witness> find_witness(const models::Model& model, const Layout& la
     if (amount > rounding_bound(target, terms, eta, constant, layout.p)) return Witness{point, amount};
     return std::nullopt;
   };
-  const Objective violation = maximize(model, layout, target, eta, constant, options, {ratio_best},
+  const ConstantsObjective violation = maximize(model, layout, target, eta, constant, options, {ratio_best},
                                        std::max(options.witness_starts, 0), false);
   if (violation.best > 0) {
     if (auto witness = accept(decode_full(layout, violation.best_full))) return witness;
@@ -403,8 +404,8 @@ std::optional<Witness> find_witness(const models::Model& model, const Layout& la
 
 std::string describe_point(const Assumption3Point& point) {
   const Eigen::VectorXd z_tilde = point.z - point.z_hat;
-  return "|z~| = " + fmt(z_tilde.norm()) + ", max |z~_i| = " + fmt(z_tilde.lpNorm<Eigen::Infinity>()) +
-         ", v = " + fmt(point.u(0)) + ", delta = " + fmt(point.u(1));
+  return "|z~| = " + constant_text(z_tilde.norm()) + ", max |z~_i| = " + constant_text(z_tilde.lpNorm<Eigen::Infinity>()) +
+         ", v = " + constant_text(point.u(0)) + ", delta = " + constant_text(point.u(1));
 }
 
 bool below(double declared, double tight) { return declared < tight - kRelativeTolerance * std::abs(tight); }
@@ -507,7 +508,7 @@ Assumption3Check check_assumption3(const models::Model& model, const Assumption3
     check.beta_tight = std::max(check.beta_tight, check.analytic->beta);
     check.lipschitz_c = std::max(check.lipschitz_c, check.analytic->lipschitz);
   }
-  const std::string eta_text = "eta = " + fmt(check.eta_used) + (check.eta_declared ? "" : " (auto)");
+  const std::string eta_text = "eta = " + constant_text(check.eta_used) + (check.eta_declared ? "" : " (auto)");
 
   std::vector<std::string> failures;
   if (check.rho_declared && below(*check.rho_declared, check.rho_tight)) {
@@ -522,8 +523,8 @@ Assumption3Check check_assumption3(const models::Model& model, const Assumption3
       check.rho_witness = witness->point;
       check.rho_violation = witness->violation;
       const PairTerms t = pair_terms(model, witness->point);
-      text += ": at the witness (" + describe_point(witness->point) + ") z~^T Delta f = " + fmt(t.cross) +
-              " > rho |z~|^2 = " + fmt(rho * t.error2);
+      text += ": at the witness (" + describe_point(witness->point) + ") z~^T Delta f = " + constant_text(t.cross) +
+              " > rho |z~|^2 = " + constant_text(rho * t.error2);
     } else {
       text += ", but below it by so little that no point shows the violation above the rounding of its evaluation, so no witness is given";
     }
@@ -541,8 +542,8 @@ Assumption3Check check_assumption3(const models::Model& model, const Assumption3
       check.beta_witness = witness->point;
       check.beta_violation = witness->violation;
       const PairTerms t = pair_terms(model, witness->point);
-      text += ": at the witness (" + describe_point(witness->point) + ") |Delta f|^2 = " + fmt(t.df2) +
-              " > beta |z~|^2 + eta z~^T Delta f = " + fmt(beta * t.error2 + check.eta_used * t.cross);
+      text += ": at the witness (" + describe_point(witness->point) + ") |Delta f|^2 = " + constant_text(t.df2) +
+              " > beta |z~|^2 + eta z~^T Delta f = " + constant_text(beta * t.error2 + check.eta_used * t.cross);
     } else {
       text += ", but below it by so little that no point shows the violation above the rounding of its evaluation, so no witness is given";
     }
@@ -556,10 +557,10 @@ Assumption3Check check_assumption3(const models::Model& model, const Assumption3
       return d + " >= " + t;
     };
     const std::string rho_text = check.rho_declared ? "rho = " + ge(*check.rho_declared, check.rho_tight)
-                                                    : "rho auto = " + fmt(check.rho_tight);
+                                                    : "rho auto = " + constant_text(check.rho_tight);
     const std::string beta_text = check.beta_declared
                                       ? "beta = " + ge(*check.beta_declared, check.beta_tight)
-                                      : "beta auto = " + fmt(check.beta_tight);
+                                      : "beta auto = " + constant_text(check.beta_tight);
     check.reason = "Assumption 3 holds over the envelope: " + rho_text + " and " + beta_text + " for " + eta_text +
                    (check.analytic ? " (tight values: the search and the analytic suprema of docs/math.md D19-D20)"
                                    : " (tight values: the search)");

@@ -8,6 +8,9 @@
 
 namespace spoofguard::verify::detail {
 
+// |lambda| >= 1 - this: a mode on or outside the unit circle (checks identifiability and realizable).
+inline constexpr double kUnitCircleTolerance = 1e-9;
+
 inline long long steps_to_shrink_twice(double residual, double modulus, double floor_steps) {
   if (modulus <= 0) return static_cast<long long>(std::ceil(floor_steps));  // gone after one step
   const double k = 2.0 * std::log(residual) / std::log(modulus);

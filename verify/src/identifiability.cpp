@@ -50,7 +50,7 @@ UnitCluster unit_cluster(const Eigen::VectorXcd& lambda, double j_norm) {
   return cluster;
 }
 // |lambda| >= 1 - this counts as on or outside the unit circle (as check 4).
-constexpr double kUnitCircleTolerance = 1e-9;
+using detail::kUnitCircleTolerance;
 // How long the step runs show a step that the projector finds never settles (rho_s >= 1): the
 // verdict is the projector's; the runs are illustration, and would otherwise run the whole cap. A
 // fixed count, not one from the vehicle: no count makes such a run settle (docs/verify.md, (V9)).

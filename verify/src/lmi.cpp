@@ -13,28 +13,21 @@
 #include <string>
 
 #include "spoofguard/common/error.hpp"
+#include "rounding_error.hpp"
 
 namespace spoofguard::verify {
 namespace {
 
-constexpr double kUnitRoundoff = 0x1p-53;
-constexpr double kBoundSafety = 1.01;  // covers the rounding of evaluating the bound itself
-
-double gamma(double k) {
-  const double ku = k * kUnitRoundoff;
-  return ku / (1.0 - ku);
-}
-
 using common::text::shape;
 
-std::string format(double x) { return common::text::number(x, 17); }
+std::string lmi_text(double x) { return common::text::number(x, 17); }
 
 void require_finite(const char* function, const char* name, const Eigen::MatrixXd& X) {
   for (Eigen::Index j = 0; j < X.cols(); ++j) {
     for (Eigen::Index i = 0; i < X.rows(); ++i) {
       if (!std::isfinite(X(i, j))) {
         throw common::NumericalError(std::string(function) + ": " + name + "(" + std::to_string(i) +
-                                     ", " + std::to_string(j) + ") is " + format(X(i, j)) +
+                                     ", " + std::to_string(j) + ") is " + lmi_text(X(i, j)) +
                                      ", expected a finite number");
       }
     }
@@ -43,7 +36,7 @@ void require_finite(const char* function, const char* name, const Eigen::MatrixX
 
 void require_finite(const char* function, const char* name, double x) {
   if (!std::isfinite(x)) {
-    throw common::NumericalError(std::string(function) + ": " + name + " is " + format(x) +
+    throw common::NumericalError(std::string(function) + ": " + name + " is " + lmi_text(x) +
                                  ", expected a finite number");
   }
 }

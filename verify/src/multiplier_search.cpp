@@ -11,13 +11,13 @@
 #include <vector>
 
 #include "spoofguard/verify/lmi.hpp"
+#include "rounding_error.hpp"
 
 namespace spoofguard::verify {
 namespace {
 
 constexpr double kLogLower = -8.0;  // free multipliers stay in [1e-8 min(1, lambda_min(K)), 1e8]
 constexpr double kLogUpper = 8.0;   // (K normalized to max|K| in [0.5, 1) by search_multipliers)
-constexpr double kUnitRoundoff = 0x1.0p-53;
 
 enum Slot { kEpsilon1 = 0, kEpsilon2 = 1, kNu = 2 };
 
@@ -26,9 +26,9 @@ enum Slot { kEpsilon1 = 0, kEpsilon2 = 1, kNu = 2 };
 // epsilon2 where the margin is below rounding and nothing can be certified; lambda_max + tau < 0 is
 // what the certificate needs. M is affine in (c1, c2, c3, c4), so the constant part is assembled once
 // and the c_i are added on the diagonals of the blocks (same arithmetic as assemble_lmi27).
-class Objective {
+class MultiplierObjective {
  public:
-  Objective(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
+  MultiplierObjective(const models::AugmentedSystem& system, const Eigen::MatrixXd& K,
             const Eigen::MatrixXd& L, const LmiConstants& start, const FreeMultipliers& free,
             double log_lower)
       : system_(system), K_(K), L_(L), start_(start), p_(K.rows()), log_lower_(log_lower) {
@@ -98,7 +98,7 @@ class Objective {
 
   static double callback(const std::vector<double>& x, std::vector<double>& gradient, void* data) {
     (void)gradient;  // derivative-free algorithms only
-    return (*static_cast<Objective*>(data))(x);
+    return (*static_cast<MultiplierObjective*>(data))(x);
   }
 
   const std::vector<double>& best_x() const { return best_x_; }
@@ -124,7 +124,7 @@ class Objective {
 // One NLopt run from x; every NLopt failure is caught here: the objective keeps the best point it
 // has seen, which is what the search returns (nlopt::roundoff_limited and forced_stop still leave
 // usable points behind).
-void run(nlopt::algorithm algorithm, Objective& objective, std::vector<double> x, int max_evaluations,
+void run(nlopt::algorithm algorithm, MultiplierObjective& objective, std::vector<double> x, int max_evaluations,
          double initial_step) {
   if (max_evaluations <= 0) return;
   try {
@@ -132,7 +132,7 @@ void run(nlopt::algorithm algorithm, Objective& objective, std::vector<double> x
     nlopt::opt opt(algorithm, n);
     opt.set_lower_bounds(std::vector<double>(n, objective.log_lower()));
     opt.set_upper_bounds(std::vector<double>(n, kLogUpper));
-    opt.set_min_objective(&Objective::callback, &objective);
+    opt.set_min_objective(&MultiplierObjective::callback, &objective);
     opt.set_maxeval(max_evaluations);
     if (initial_step > 0) {  // local: stop on a tiny step; the global pass uses its whole budget
       opt.set_xtol_abs(1e-10);
@@ -149,7 +149,7 @@ void run(nlopt::algorithm algorithm, Objective& objective, std::vector<double> x
 // Deterministic compass search from the best point (robust where lambda_max has a kink, which
 // stalls the model-based local methods): try +-step on each coordinate, halve the step when none
 // improves.
-void compass(Objective& objective, int max_evaluations) {
+void compass(MultiplierObjective& objective, int max_evaluations) {
   std::vector<double> x = objective.best_x();
   double value = objective.best_value();
   double step = 0.5;
@@ -186,7 +186,7 @@ MultiplierSearch search_normalized(const models::AugmentedSystem& system, const 
                              .minCoeff();
     if (k_min > 0 && k_min < 1) log_lower = std::max(-300.0, kLogLower + std::log10(k_min));
   }
-  Objective objective(system, K, L, start, free, log_lower);  // validates sizes and finiteness
+  MultiplierObjective objective(system, K, L, start, free, log_lower);  // validates sizes and finiteness
   MultiplierSearch out;
   if (!free.any()) {
     out.constants = start;

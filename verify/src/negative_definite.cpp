@@ -15,22 +15,14 @@
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/verify/lmi.hpp"
 #include "spoofguard/common/number_text.hpp"
+#include "rounding_error.hpp"
 
 namespace spoofguard::verify {
 namespace {
 
-constexpr double kUnitRoundoff = 0x1p-53;  // u for IEEE double, round to nearest
 constexpr int kDenseLimit = 300;           // kAutomatic: dense up to this many rows
-// Every bound below is itself evaluated in floating point; a relative error of (N + 10) u in
-// evaluating it is covered by this factor (N < 10^13).
-constexpr double kBoundSafety = 1.01;
 
-double gamma(double k) {
-  const double ku = k * kUnitRoundoff;
-  return ku / (1.0 - ku);
-}
-
-std::string format(double x) { return common::text::number(x, 17); }
+std::string bound_text(double x) { return common::text::number(x, 17); }
 
 bool dense_llt_completes(const Eigen::MatrixXd& A) {
   const Eigen::LLT<Eigen::MatrixXd> llt(A);
@@ -52,14 +44,14 @@ double validate_input(const Eigen::MatrixXd& M, double formation_error_bound) {
     for (Eigen::Index i = 0; i < n; ++i) {
       if (!std::isfinite(M(i, j))) {
         throw common::NumericalError("certify_negative_definite: M(" + std::to_string(i) + ", " +
-                                     std::to_string(j) + ") is " + format(M(i, j)) +
+                                     std::to_string(j) + ") is " + bound_text(M(i, j)) +
                                      ", expected a finite number");
       }
     }
   }
   if (!std::isfinite(formation_error_bound) || formation_error_bound < 0) {
     throw common::InternalError("verify/negative_definite: formation_error_bound is " +
-                                format(formation_error_bound) + ", expected a finite number >= 0");
+                                bound_text(formation_error_bound) + ", expected a finite number >= 0");
   }
   const double frobenius = M.norm();
   if (!std::isfinite(frobenius)) {
@@ -71,7 +63,7 @@ double validate_input(const Eigen::MatrixXd& M, double formation_error_bound) {
   // certified. (27) is homogeneous: scaling K, L and the multipliers by a power of 2 fixes it.
   const double largest = M.cwiseAbs().maxCoeff();  // ||M||_F itself may underflow to 0 here
   if (largest > 0 && largest < 0x1.0p-900) {
-    throw common::NumericalError("certify_negative_definite: max |M_ij| = " + format(largest) +
+    throw common::NumericalError("certify_negative_definite: max |M_ij| = " + bound_text(largest) +
                                  " is below 2^-900, where rounding underflows; expected a matrix of "
                                  "normal scale (scale K, L and the multipliers by a power of 2)");
   }
@@ -103,8 +95,8 @@ SymmetricPart symmetric_part(const Eigen::MatrixXd& M, double frobenius) {
     throw common::NumericalError(
         "certify_negative_definite: M is not symmetric: |M(" + std::to_string(ai) + ", " +
         std::to_string(aj) + ") - M(" + std::to_string(aj) + ", " + std::to_string(ai) +
-        ")| = " + format(asymmetry) + " exceeds the rounding tolerance " +
-        format(symmetry_tolerance));
+        ")| = " + bound_text(asymmetry) + " exceeds the rounding tolerance " +
+        bound_text(symmetry_tolerance));
   }
   SymmetricPart out{M, 0.0};
   if (asymmetry > 0) {

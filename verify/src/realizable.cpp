@@ -10,11 +10,14 @@
 #include <vector>
 
 #include "barrier_sdp.hpp"
+#include "decay_steps.hpp"
 #include "realizable_rounding.hpp"
+#include "spoofguard/common/math_constants.hpp"
 #include "spoofguard/common/number_text.hpp"
 #include "spoofguard/verify/detectability.hpp"
 #include "spoofguard/verify/identifiability.hpp"
 #include "spoofguard/verify/realizable.hpp"
+#include "rounding_error.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -22,14 +25,12 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kUnitRoundoff = 0x1p-53;
-constexpr double kUnitCircleTolerance = 1e-9;  // |lambda| >= 1 - this: on or outside the circle (as check 7)
+using common::kPi;
+using detail::kUnitCircleTolerance;
 constexpr int kCircleSamples = 64;             // genuine linearizations |d| = dt v_max examined for witnesses
 // The certified shift s is this fraction of -lambda_max of the block found (the rest absorbs rounding).
 constexpr double kShiftFraction = 0.99;
 
-double gamma(double k) { return k * kUnitRoundoff / (1.0 - k * kUnitRoundoff); }
 std::string text(double x) { return common::text::number(x, 3); }
 
 // The genuine linearizations whose quotient is examined for a witness: the circle |d| = dt v_max

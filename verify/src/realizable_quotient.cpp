@@ -6,18 +6,19 @@
 #include <string>
 #include <vector>
 
+#include "spoofguard/common/math_constants.hpp"
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/verify/detectability.hpp"
 #include "spoofguard/verify/identifiability.hpp"
 #include "spoofguard/verify/realizable.hpp"
+#include "rounding_error.hpp"
 
 namespace spoofguard::verify {
 namespace {
 
 using Eigen::MatrixXd;
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kUnitRoundoff = 0x1p-53;
+using common::kPi;
 // R's singular values relative to the largest, after each block row of R is scaled to norm 1 (so
 // neither the size of the sensor entries nor of A - I decides the rank): at most this is zero ...
 constexpr double kZeroRelative = 1e-14;

@@ -8,14 +8,12 @@
 #include <string>
 
 #include "spoofguard/verify/identifiability.hpp"
+#include "rounding_error.hpp"
 
 namespace spoofguard::verify::detail {
 namespace {
 
 using Eigen::MatrixXd;
-
-constexpr double kUnitRoundoff = 0x1p-53;
-double gamma(double k) { return k * kUnitRoundoff / (1.0 - k * kUnitRoundoff); }
 
 // |J| built from the absolute values of its factors: J's entries are products and sums of model
 // entries and gains (A_ft C, Gamma_w A_ft Phi, ...), each within gamma_k of this entrywise (10.7).
