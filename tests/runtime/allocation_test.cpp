@@ -12,6 +12,7 @@
 
 #include "paper_gains_by_hand.hpp"
 #include "spoofguard/runtime/runtime.hpp"
+#include "sanitizers.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -29,7 +30,7 @@ void* counted_aligned_alloc(std::size_t n, std::align_val_t al) {
 }
 }  // namespace
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#if defined(SPOOFGUARD_ADDRESS_SANITIZER) || defined(SPOOFGUARD_THREAD_SANITIZER)
 constexpr bool kMallocHooked = false;  // the sanitizer runtime interposes malloc itself
 #else
 constexpr bool kMallocHooked = true;

@@ -28,6 +28,7 @@
 #include "spoofguard/synth/margin_solver.hpp"
 #include "spoofguard/synth/sdpa_export.hpp"
 #include "spoofguard/verify/lmi.hpp"
+#include "sanitizers.hpp"
 
 namespace spoofguard::synth {
 namespace {
@@ -41,7 +42,7 @@ constexpr std::uint64_t kSeed = 20240611;
 // Release: 60 instances, every size. Under AddressSanitizer (a Debug build: Eigen at -O0 is
 // slower by far) the first 60 instances with p <= 8 only, same generator and seed.
 constexpr int kInstances = 60;
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SPOOFGUARD_ADDRESS_SANITIZER)
 constexpr int kMaxP = 8;
 #else
 constexpr int kMaxP = 16;
@@ -216,7 +217,7 @@ TEST(SolverAgreement, IpoptAgreesWithCsdpAndItsPointsAreCertified) {
   RecordProperty("unclear", unclear);
   RecordProperty("max_disagreement", std::to_string(max_disagreement));
   RecordProperty("max_primal_disagreement", std::to_string(max_primal_disagreement));
-#if !defined(__SANITIZE_ADDRESS__)
+#if !defined(SPOOFGUARD_ADDRESS_SANITIZER)
   EXPECT_GE(static_cast<int>(all.size()), 50);
 #endif
   // The generator must give both answers, or the test shows nothing.
