@@ -248,13 +248,7 @@ codegen::EmittedGains certified_realizable_output(const models::Model& model, co
 
 void synthesize_realizable(const models::Model& model, const SynthesisOptions& options, SynthesisReport& r) {
   const models::AugmentedSystem system = models::augment(model);
-  if (model.synthesis.Q) {
-    r.Q = *model.synthesis.Q;
-    r.q_fixed = true;
-  } else {
-    r.q_search = search_q(system, model.synthesis.attack_contraction);
-    r.Q = r.q_search->Q;
-  }
+  detail::set_q(model, system, r);
   const int p = model.p(), m = model.m();
   const MatrixXd attack_gain =
       models::derive_observer_matrices(model, MatrixXd::Identity(p, p), MatrixXd::Zero(m, p), r.Q).attack_gain;

@@ -189,13 +189,7 @@ void set_dead_reckoning_gains(const models::Model& model, const models::Augmente
   M.bottomRows(m) = 0.2 * (Eigen::MatrixXd::Identity(m, m) - system.A_ft);
   r.K = r.normalization.k_max * Eigen::MatrixXd::Identity(p, p);
   r.L = (r.K * M).transpose();
-  if (model.synthesis.Q) {
-    r.Q = *model.synthesis.Q;
-    r.q_fixed = true;
-  } else {
-    r.q_search = search_q(system, model.synthesis.attack_contraction);
-    r.Q = r.q_search->Q;
-  }
+  detail::set_q(model, system, r);
 }
 
 // (27) at the dead-reckoning gains with the multipliers that give it its best chance (verify's
@@ -363,14 +357,8 @@ bool solve_and_certify(const models::Model& model, const SynthesisOptions& optio
 // 3. Q: fixed by the model file, or the diagonal Q that reaches the attack contraction target (26).
 //    False when none does.
 bool choose_q(const models::Model& model, const models::AugmentedSystem& system, SynthesisReport& r) {
-  if (model.synthesis.Q) {
-    r.Q = *model.synthesis.Q;
-    r.q_fixed = true;
-    return true;
-  }
-  r.q_search = search_q(system, model.synthesis.attack_contraction);
-  r.Q = r.q_search->Q;
-  if (r.q_search->target_met) return true;
+  detail::set_q(model, system, r);
+  if (r.q_fixed || r.q_search->target_met) return true;
   r.outcome = SynthesisOutcome::kQTargetMissed;
   r.summary = "no diagonal Q reaches the attack contraction target";
   r.explanation = "The best diagonal Q found gives rho(I - Phi_a^T Xi Phi_a) = " +

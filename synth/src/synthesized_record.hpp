@@ -2,12 +2,14 @@
 // The numbers a synthesized record carries (synthesis.cpp under "paper" and "both",
 // realizable_synthesis.cpp under "realizable"): the constants of (27) in its provenance, and the last
 // guard before synth writes: the final rendering carries the numbers verify found, and must read back
-// to exactly the gains and constants verify certified on the draft record.
+// to exactly the gains and constants verify certified on the draft record; and the Q it carries.
 #include <string>
 
 #include "spoofguard/codegen/emitter.hpp"
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/models/gains_record.hpp"
+#include "spoofguard/synth/q_search.hpp"
+#include "spoofguard/synth/synthesis.hpp"
 #include "spoofguard/verify/lmi.hpp"
 
 namespace spoofguard::synth::detail {
@@ -20,6 +22,18 @@ inline void record_constants(codegen::SynthesisProvenance& provenance, const ver
   provenance.rho = c.rho;
   provenance.beta = c.beta;
   provenance.eta = c.eta;
+}
+
+/// Q as the model file fixes it (r.q_fixed), or the diagonal Q the search finds for the attack
+/// contraction target (r.q_search; whether it met the target is the caller's to judge).
+inline void set_q(const models::Model& model, const models::AugmentedSystem& system, SynthesisReport& r) {
+  if (model.synthesis.Q) {
+    r.Q = *model.synthesis.Q;
+    r.q_fixed = true;
+  } else {
+    r.q_search = search_q(system, model.synthesis.attack_contraction);
+    r.Q = r.q_search->Q;
+  }
 }
 
 /// Throws common::InternalError, naming `where`, unless the record of `final_output` reads back to the
