@@ -48,8 +48,16 @@ constexpr int kMaxP = 8;
 constexpr int kMaxP = 16;
 #endif
 // NLopt needs an eigendecomposition per evaluation and many evaluations (up to 20 s for p = 12):
-// it is compared on the instances with p <= 8.
+// it is compared on the instances with p <= 8. Under the sanitizers the comparison looks for
+// memory and undefined-behaviour errors, not for agreement statistics (release has those): the
+// first 16 clear instances (feasible and infeasible ones, checked below) exercise the NLopt adapter
+// at a quarter of the time (the whole subset took 218 s there, the largest test).
 constexpr int kNloptMaxP = 8;
+#if defined(SPOOFGUARD_ADDRESS_SANITIZER)
+constexpr int kNloptMaxCompared = 16;
+#else
+constexpr int kNloptMaxCompared = kInstances;
+#endif
 constexpr double kClearance = 1e-4;  // |t_csdp| > kClearance k_max counts as clear
 
 enum class CsdpVerdict { kFeasible, kInfeasible, kUnclear };
@@ -235,12 +243,13 @@ TEST(SolverAgreement, IpoptAgreesWithCsdpAndItsPointsAreCertified) {
 //   * infeasible instances: a negative bound and a negative margin, as CSDP and Ipopt say.
 TEST(SolverAgreement, NloptReachesCsdpsMarginWithinTheGapAskedFor) {
   const std::vector<const Instance*> subset = instances(kNloptMaxP);
-  int compared = 0, outside_box = 0, nlopt_evaluations = 0;
+  int compared = 0, compared_infeasible = 0, outside_box = 0, nlopt_evaluations = 0;
   double nlopt_seconds = 0, ipopt_seconds = 0, max_shortfall = 0;
   std::string worst;
   for (const Instance* instance : subset) {
     const Instance& in = *instance;
     if (in.verdict == CsdpVerdict::kUnclear) continue;
+    if (compared == kNloptMaxCompared) break;
     SCOPED_TRACE(describe(in));
     const MarginSolution ipopt = solve_margin(in.problem, Solver::kIpopt);
     const MarginSolution nlopt = solve_margin(in.problem, Solver::kNlopt);
@@ -256,6 +265,7 @@ TEST(SolverAgreement, NloptReachesCsdpsMarginWithinTheGapAskedFor) {
                                                      << ", bound " << nlopt.margin_upper_estimate;
     EXPECT_GE(nlopt.margin_upper_estimate, t_csdp - csdp_error(in)) << "t_nlopt " << nlopt.margin;
     if (in.verdict == CsdpVerdict::kInfeasible) {
+      ++compared_infeasible;
       EXPECT_LT(nlopt.margin_upper_estimate, 0.0) << "t_nlopt " << nlopt.margin;
       EXPECT_LT(nlopt.margin, 0.0) << "t_ipopt " << ipopt.margin;
       EXPECT_LT(ipopt.margin, 0.0);
@@ -278,6 +288,9 @@ TEST(SolverAgreement, NloptReachesCsdpsMarginWithinTheGapAskedFor) {
   RecordProperty("nlopt_max_shortfall", std::to_string(max_shortfall));
   RecordProperty("nlopt_seconds", std::to_string(nlopt_seconds));
   EXPECT_GE(compared, 10);
+  // Both answers, or the subset shows only half of the adapter.
+  EXPECT_GE(compared_infeasible, 1);
+  EXPECT_GE(compared - compared_infeasible, 1);
 }
 
 }  // namespace
