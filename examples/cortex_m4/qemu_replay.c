@@ -113,7 +113,8 @@ static int replay_row(const input_header* header, const double* row, double x[ST
   before = spoofguard_replay_systick_now();
   tick = spoofguard_tick(y, (size_t)header->outputs, odometry);
   after = spoofguard_replay_systick_now();
-  if (tick.observer != SPOOFGUARD_OK && tick.observer != SPOOFGUARD_MEASUREMENT_NOT_FINITE) {
+  if (tick.observer != SPOOFGUARD_OK && tick.observer != SPOOFGUARD_MEASUREMENT_PARTIAL &&
+      tick.observer != SPOOFGUARD_MEASUREMENT_NOT_FINITE) {
     stop("qemu_replay: the observer failed\n", 3);
   }
   if (spoofguard_estimate(x_hat, STATES) != SPOOFGUARD_OK ||

@@ -236,7 +236,7 @@ int main(int argc, char** argv) {
     const rt::TickResult<Scalar> tick = loop.tick(y, odometry);
     const rt::Vector<Scalar, N> x_hat = loop.observer().state_estimate();
     const auto theta_hat = loop.observer().attack_estimate();
-    if (tick.observer != rt::StepStatus::kOk && tick.observer != rt::StepStatus::kMeasurementNotFinite) {
+    if (!rt::observer_stepped(tick.observer)) {
       std::fclose(out);
       return fail("the observer failed at row " + std::to_string(k + 1) + ": " + rt::to_string(tick.observer));
     }

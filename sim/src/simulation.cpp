@@ -431,12 +431,13 @@ class ClosedLoop {
     return loop_.decide(pose);
   }
 
-  /// observe(y_k, odometry over [k, k+1]): a dropped sample predicts only and is counted.
+  /// observe(y_k, odometry over [k, k+1]): a dropped sample (every channel NaN) predicts only and
+  /// is counted; channels not sampled at this step are skipped alone (kMeasurementPartial).
   void observe(double t, const typename Loop::OutputVector& y, const Eigen::Vector2d& odometry) {
     const runtime::StepStatus status = timed([&] { return loop_.observe(y, {odometry(0), odometry(1)}); });
     if (status == runtime::StepStatus::kMeasurementNotFinite) {
       metrics_.add_rejected_measurement();
-    } else if (status != runtime::StepStatus::kOk) {
+    } else if (!runtime::observer_stepped(status)) {
       throw common::NumericalError("observer step failed at t = " + common::text::number(t, 6));
     }
   }

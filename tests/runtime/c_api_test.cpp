@@ -62,7 +62,8 @@ Recording record_cpp_run(bool with_odometry) {
   std::array<float, 2> odometry{nan, nan};  // before the first interval: not read
   for (int k = 0; k < kSteps; ++k) {
     std::array<float, 2> y = measure(k);
-    if (k % 97 == 96) y[0] = nan;
+    if (k % 97 == 96) y[0] = nan;          // one channel not sampled: kMeasurementPartial
+    if (k % 151 == 150) y = {nan, nan};   // none: kMeasurementNotFinite
     const rt::TickResult<float> tick = with_odometry ? loop.tick(y, odometry) : loop.tick(y);
     r.measurements.insert(r.measurements.end(), y.begin(), y.end());
     r.odometry.insert(r.odometry.end(), odometry.begin(), odometry.end());
@@ -82,7 +83,7 @@ void expect_c_client_equals(const Recording& r, bool with_odometry) {
                              r.measurements.data(), with_odometry ? r.odometry.data() : nullptr, kSteps,
                              steps.data()),
             0);
-  int alarms = 0, dropped = 0, rejected = 0, saturated = 0;
+  int alarms = 0, dropped = 0, partial = 0, rejected = 0, saturated = 0;
   for (int k = 0; k < kSteps; ++k) {
     const rt::TickResult<float>& want = r.ticks[static_cast<std::size_t>(k)];
     const c_api_client_step& got = steps[static_cast<std::size_t>(k)];
@@ -104,12 +105,16 @@ void expect_c_client_equals(const Recording& r, bool with_odometry) {
     }
     alarms += want.alarm ? 1 : 0;
     dropped += want.observer == rt::StepStatus::kMeasurementNotFinite ? 1 : 0;
+    partial += got.tick.observer == SPOOFGUARD_MEASUREMENT_PARTIAL ? 1 : 0;
     rejected += want.odometry_rejected ? 1 : 0;
     saturated += want.command.saturated ? 1 : 0;
   }
   // The run went through what the comparison is meant to cover.
   EXPECT_GT(alarms, 0) << "the ramp attack must raise the alarm";
   EXPECT_GT(dropped, 0) << "the dropped samples must show";
+  // the C API reports a tick with one channel missing as SPOOFGUARD_MEASUREMENT_PARTIAL: one per
+  // k % 97 == 96 (none of which is also a k % 151 == 150)
+  EXPECT_EQ(partial, kSteps / 97) << "the partial samples must show as SPOOFGUARD_MEASUREMENT_PARTIAL";
   EXPECT_GT(saturated, 0) << "the corners must saturate the steering";
   EXPECT_EQ(rejected, with_odometry ? 1 : 0);
 }
@@ -208,11 +213,13 @@ TEST(CApi, ANonFiniteStartIsRefusedAndANullMeasurementIsAStop) {
 }
 
 TEST(CApi, StatusNamesAreTheRuntimes) {
-  for (int s = 0; s <= SPOOFGUARD_PATH_END; ++s) {
+  for (int s = 0; s <= SPOOFGUARD_MEASUREMENT_PARTIAL; ++s) {
     EXPECT_STREQ(spoofguard_status_name(static_cast<spoofguard_status>(s)),
                  rt::to_string(static_cast<rt::StepStatus>(s)));
   }
   EXPECT_STREQ(spoofguard_status_name(SPOOFGUARD_MEASUREMENT_NOT_FINITE), "measurement_not_finite");
+  EXPECT_STREQ(spoofguard_status_name(SPOOFGUARD_MEASUREMENT_PARTIAL), "measurement_partial");
+  EXPECT_STREQ(spoofguard_status_name(SPOOFGUARD_MEASUREMENT_PARTIAL + 1), "unknown");
   EXPECT_STREQ(spoofguard_status_name(200), "unknown");
 }
 

@@ -73,12 +73,52 @@ TEST(ControlLoop, DroppedSampleStillCommandsAndPredicts) {
   const std::array<double, 3> x{1.0, -2.0, 0.2};
   ASSERT_EQ(loop.start(measure(x, 0), x), rt::StepStatus::kOk);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const rt::TickResult<double> tick = loop.tick({nan, 0.0});
+  const rt::TickResult<double> tick = loop.tick({nan, nan});
   EXPECT_EQ(tick.follower, rt::StepStatus::kOk);
   EXPECT_EQ(tick.observer, rt::StepStatus::kMeasurementNotFinite);
   EXPECT_GT(tick.command.v, 0.0);
   // Predicted by dead reckoning with the command: x^ moved by dt v cos(phi^).
   EXPECT_NEAR(loop.observer().state_estimate()[0], x[0] + gains.dt * tick.command.v * std::cos(x[2]), 1e-12);
+}
+
+// A slower channel (y sampled every 4th tick, phase 1): start() refuses an incomplete y_0 and
+// changes nothing, the loop waits (stops) until the first tick with every channel, then the ticks
+// with the slow channel missing correct with the rest (kMeasurementPartial), as a bare observer
+// started on that same tick does.
+TEST(ControlLoop, ASlowChannelStartsOnTheFirstCompleteSample) {
+  const auto gains = paper_gains_by_hand<double>();
+  const auto path = square_path();
+  rt::ControlLoop<double, 3, 2, 2, kCapacity> loop(gains, path);
+  rt::Observer<double, 3, 2, 2> observer(gains);
+  const rt::CarLikeDynamics<double> car(gains.dt, gains.vehicle.wheelbase);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::array<double, 3> x{1.0, -2.0, 0.2};
+  int started_at = -1, partial = 0;
+  for (int k = 0; k < 40; ++k) {
+    std::array<double, 2> y = measure(x, k);
+    if (k % 4 != 1) y[1] = nan;  // the slow channel is due at k = 1, 5, 9, ...
+    if (started_at < 0) {
+      const rt::StepStatus started = loop.start(y, x);
+      if (started != rt::StepStatus::kOk) {
+        ASSERT_EQ(started, rt::StepStatus::kMeasurementNotFinite) << k;
+        const rt::TickResult<double> waiting = loop.tick(y);
+        ASSERT_EQ(waiting.follower, rt::StepStatus::kNotInitialized);
+        ASSERT_EQ(waiting.command.v, 0.0);
+        continue;  // a stop: the vehicle has not moved
+      }
+      started_at = k;
+      ASSERT_EQ(observer.initialize(y, x), rt::StepStatus::kOk);
+    }
+    const rt::TickResult<double> tick = loop.tick(y);
+    ASSERT_EQ(tick.observer, k % 4 == 1 ? rt::StepStatus::kOk : rt::StepStatus::kMeasurementPartial) << k;
+    partial += tick.observer == rt::StepStatus::kMeasurementPartial ? 1 : 0;
+    ASSERT_EQ(observer.step(y, {tick.command.v, tick.command.delta}), tick.observer);
+    ASSERT_EQ(loop.observer().state_estimate(), observer.state_estimate()) << k;
+    ASSERT_EQ(loop.observer().attack_estimate(), observer.attack_estimate()) << k;
+    x = car.step(x, {tick.command.v, tick.command.delta});
+  }
+  EXPECT_EQ(started_at, 1);
+  EXPECT_EQ(partial, 29);  // ticks 1..39 without the slow channel: 39 - 10 (k = 1, 5, ..., 37)
 }
 
 TEST(ControlLoop, DecideThenObserveIsATick) {
@@ -190,14 +230,14 @@ TEST(ControlLoop, DroppedKeptSamplePredictsOnly) {
   rt::Observer<double, 3, 2, 2> observer(gains);
   ASSERT_EQ(observer.initialize(measure(x, 0), x), rt::StepStatus::kOk);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const rt::TickResult<double> dropped = loop.tick({nan, 0.0}, {0.0, 0.0});
+  const rt::TickResult<double> dropped = loop.tick({nan, nan}, {0.0, 0.0});
   EXPECT_EQ(dropped.observer, rt::StepStatus::kOk) << "the dropped sample is only kept at this tick";
   const auto theta_hat = loop.observer().attack_estimate();
   const rt::TickResult<double> next = loop.tick(measure(x, 1), {2.0, 0.0});
   EXPECT_EQ(next.observer, rt::StepStatus::kMeasurementNotFinite);
   EXPECT_EQ(next.follower, rt::StepStatus::kOk);
   EXPECT_EQ(loop.observer().attack_estimate(), theta_hat);
-  ASSERT_EQ(observer.step({nan, 0.0}, {2.0, 0.0}), rt::StepStatus::kMeasurementNotFinite);
+  ASSERT_EQ(observer.step({nan, nan}, {2.0, 0.0}), rt::StepStatus::kMeasurementNotFinite);
   EXPECT_EQ(loop.observer().state_estimate(), observer.state_estimate());
   EXPECT_EQ(loop.observer().filter_state(), observer.filter_state());
   // Dead reckoning (4)-(6) with the odometry: x^ moved by dt v cos(phi^), y^ by dt v sin(phi^).

@@ -41,7 +41,8 @@ TYPED_TEST(NanTest, BadMeasurementKeepsPrediction) {
   using T = TypeParam;
   const T nan = std::numeric_limits<T>::quiet_NaN();
   const T inf = std::numeric_limits<T>::infinity();
-  for (const std::array<T, 2>& bad : {std::array<T, 2>{nan, T(1)}, {T(1), inf}, {-inf, T(0)}, {nan, nan}}) {
+  // every channel missing (one channel missing is kMeasurementPartial: observer_test.cpp)
+  for (const std::array<T, 2>& bad : {std::array<T, 2>{nan, inf}, {inf, -inf}, {-inf, nan}, {nan, nan}}) {
     const auto g = paper_gains_by_hand<T>();
     rt::Observer<T, 3, 2, 2> obs(g);
     warm_up(obs);
@@ -145,7 +146,7 @@ TYPED_TEST(NanTest, RandomGarbageNeverReachesStateOrOutputs) {
     std::array<T, 2> y{corrupt(x[0] + T(noise(gen))), corrupt(x[1] + T(noise(gen)))};
     std::array<T, 2> u{corrupt(cmd.v), corrupt(cmd.delta)};
     const rt::StepStatus os = obs.step(y, u);
-    if (os == rt::StepStatus::kMeasurementNotFinite) ++bad_y;
+    if (os == rt::StepStatus::kMeasurementNotFinite || os == rt::StepStatus::kMeasurementPartial) ++bad_y;
     if (os == rt::StepStatus::kInputNotFinite) ++bad_u;
     ASSERT_NE(os, rt::StepStatus::kNumericalFailure);
     ASSERT_TRUE(finite(obs.state_estimate()) && finite(obs.filter_state()) && finite(obs.filter_estimate()) &&

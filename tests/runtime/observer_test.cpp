@@ -1,14 +1,17 @@
 // Observer (21) + realizable (22) against a dense, textbook Eigen implementation written here;
 // realizable (22) against the printed (22) (which reads the simulated truth) when C x~ = 0;
-// initialization; float against double.
+// initialization; float against double; per-channel missing measurements against the masked
+// update of docs/math.md 4.6 written here.
 #include "spoofguard/runtime/observer.hpp"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "spoofguard/runtime/car_like.hpp"
 
@@ -450,6 +453,189 @@ TEST(ObserverTest, FloatTracksDouble) {
   EXPECT_LT(max_dx, 0.05);   // dead reckoning over ~225 m in float
   EXPECT_LT(max_dth, 0.05);
   EXPECT_GT(max_dx, 0.0);    // they are really different computations
+}
+
+
+// ---- Per-channel missing measurements (docs/math.md 4.6) ----
+
+// The masked step of 4.6 by its definition, dense: D_S = diag(sampled), the innovation D_S (w - Ca z^),
+// the used measurement D_S y + (I - D_S) y^ in (9) and in the residual (D11) (again as the w-block
+// one-step prediction residual of the filter, not its simplified form).
+template <int M, int Q>
+void masked_reference_step(const Design<M, Q>& design, const Reference<M, Q>& ref, VectorXd& zh, VectorXd& th,
+                           VectorXd& w, const VectorXd& y, const std::vector<bool>& sampled, const VectorXd& u) {
+  constexpr int p = N + M;
+  MatrixXd D = MatrixXd::Zero(M, M);
+  VectorXd y_finite = VectorXd::Zero(M);  // a NaN times 0 is NaN: the missing entries are zeroed first
+  for (int j = 0; j < M; ++j) {
+    D(j, j) = sampled[static_cast<std::size_t>(j)] ? 1.0 : 0.0;
+    if (sampled[static_cast<std::size_t>(j)]) y_finite(j) = y(j);
+  }
+  const MatrixXd I = MatrixXd::Identity(M, M);
+  const VectorXd xh = zh.head(N);
+  const VectorXd y_hat = design.C * xh + design.Phi * th;
+  const VectorXd y_used = D * y_finite + (I - D) * y_hat;
+  const VectorXd zn = ref.Aa * zh + ref.fa(xh, u) + ref.Phia * th + design.Mcorr * D * (w - ref.Ca * zh);
+  const VectorXd w_next = (I - design.Aft) * w + design.Aft * y_used;
+  VectorXd res = VectorXd::Zero(p);
+  res.tail(M) = w_next - (I - design.Aft) * w - design.Aft * y_hat;
+  th = th + design.Gamma * res;
+  w = w_next;
+  zh = zn;
+}
+
+template <int M, int Q>
+void random_masked_steps(unsigned seed, int count) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> uv(0.0, 3.0), ud(-0.6, 0.6);
+  std::uniform_int_distribution<int> pick_mask(0, (1 << M) - 1);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  int partial = 0, none = 0, all = 0;
+  Design<M, Q> design = random_design<M, Q>(gen);
+  for (int k = 0; k < count; ++k) {
+    if (k % 10 == 0) design = random_design<M, Q>(gen);
+    const Reference<M, Q> ref(design);
+    rt::Observer<double, N, M, Q> obs(design.g);
+    VectorXd zh = random_vec(gen, N + M, 5.0), th = random_vec(gen, Q, 2.0), w = random_vec(gen, M, 5.0);
+    zh(2) = std::remainder(zh(2), 6.283185307179586);
+    VectorXd y = random_vec(gen, M, 5.0);
+    const int mask = pick_mask(gen);
+    std::vector<bool> sampled(static_cast<std::size_t>(M));
+    int sampled_count = 0;
+    for (int j = 0; j < M; ++j) {
+      sampled[static_cast<std::size_t>(j)] = ((mask >> j) & 1) != 0;
+      if (!sampled[static_cast<std::size_t>(j)]) y(j) = (k + j) % 3 == 0 ? nan : ((k + j) % 3 == 1 ? inf : -inf);
+      sampled_count += sampled[static_cast<std::size_t>(j)] ? 1 : 0;
+    }
+    VectorXd u(2);
+    u << uv(gen), ud(gen);
+    ASSERT_EQ(obs.set_state(arr<N>(zh.head(N)), arr<M>(w), arr<M>(zh.tail(M)), arr<Q>(th)), rt::StepStatus::kOk);
+    const rt::StepStatus want = sampled_count == M   ? rt::StepStatus::kOk
+                                : sampled_count == 0 ? rt::StepStatus::kMeasurementNotFinite
+                                                     : rt::StepStatus::kMeasurementPartial;
+    ASSERT_EQ(obs.step(arr<M>(y), arr<2>(u)), want) << "step " << k;
+    partial += want == rt::StepStatus::kMeasurementPartial ? 1 : 0;
+    none += want == rt::StepStatus::kMeasurementNotFinite ? 1 : 0;
+    all += want == rt::StepStatus::kOk ? 1 : 0;
+    masked_reference_step(design, ref, zh, th, w, y, sampled, u);
+    ASSERT_TRUE(close_rel(vec(obs.state_estimate()), zh.head(N), 1e-12)) << "step " << k;
+    ASSERT_TRUE(close_rel(vec(obs.filter_estimate()), zh.tail(M), 1e-12)) << "step " << k;
+    ASSERT_TRUE(close_rel(vec(obs.attack_estimate()), th, 1e-12)) << "step " << k;
+    ASSERT_TRUE(close_rel(vec(obs.filter_state()), w, 1e-12)) << "step " << k;
+  }
+  EXPECT_GT(partial, count / 4);
+  EXPECT_GT(none, 0);
+  EXPECT_GT(all, 0);
+}
+
+TEST(ObserverTest, MissingChannelsMatchTheMaskedUpdateTwoOutputs) { random_masked_steps<2, 2>(11, 1000); }
+TEST(ObserverTest, MissingChannelsMatchTheMaskedUpdateThreeOutputs) { random_masked_steps<3, 2>(12, 1000); }
+
+// One channel dropped: the others still correct (the step differs from the prediction-only step)
+// and the missing channel's own innovation is not used (the step does not depend on w_j - w^_j).
+TEST(ObserverTest, OneDroppedChannelCorrectsWithTheRest) {
+  std::mt19937 gen(21);
+  const Design<3, 2> design = random_design<3, 2>(gen);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const VectorXd zh = random_vec(gen, N + 3, 2.0), th = random_vec(gen, 2, 1.0), w = random_vec(gen, 3, 2.0);
+  const rt::Vector<double, 3> y{1.0, nan, -0.5};
+  const rt::Vector<double, 2> u{1.5, 0.1};
+  rt::Observer<double, N, 3, 2> partial(design.g), predicted(design.g), other_w1(design.g);
+  VectorXd w_moved = w;
+  w_moved(1) += 3.0;  // the missing channel's filter state: only its own (9) row may see it
+  ASSERT_EQ(partial.set_state(arr<N>(zh.head(N)), arr<3>(w), arr<3>(zh.tail(3)), arr<2>(th)), rt::StepStatus::kOk);
+  ASSERT_EQ(predicted.set_state(arr<N>(zh.head(N)), arr<3>(w), arr<3>(zh.tail(3)), arr<2>(th)), rt::StepStatus::kOk);
+  ASSERT_EQ(other_w1.set_state(arr<N>(zh.head(N)), arr<3>(w_moved), arr<3>(zh.tail(3)), arr<2>(th)), rt::StepStatus::kOk);
+  ASSERT_EQ(partial.step(y, u), rt::StepStatus::kMeasurementPartial);
+  ASSERT_EQ(predicted.step({nan, nan, nan}, u), rt::StepStatus::kMeasurementNotFinite);
+  ASSERT_EQ(other_w1.step(y, u), rt::StepStatus::kMeasurementPartial);
+  EXPECT_GT((vec(partial.attack_estimate()) - vec(predicted.attack_estimate())).norm(), 1e-3);
+  EXPECT_GT((vec(partial.state_estimate()) - vec(predicted.state_estimate())).norm(), 1e-3);
+  EXPECT_TRUE(close_rel(vec(other_w1.state_estimate()), vec(partial.state_estimate()), 1e-14));
+  EXPECT_TRUE(close_rel(vec(other_w1.filter_estimate()), vec(partial.filter_estimate()), 1e-14));
+  EXPECT_TRUE(close_rel(vec(other_w1.attack_estimate()), vec(partial.attack_estimate()), 1e-14));
+}
+
+// Every channel missing: the rule before per-channel measurements, written out in plain loops in its
+// own order of operations (prediction only, theta^ held, w advanced with y^), equal bit for bit.
+TEST(ObserverTest, AllChannelsDroppedIsThePredictionOnlyStepBitForBit) {
+  std::mt19937 gen(31);
+  constexpr int M = 3, Q = 2;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int trial = 0; trial < 200; ++trial) {
+    const Design<M, Q> design = random_design<M, Q>(gen);
+    const auto& g = design.g;
+    rt::Vector<double, N> x = arr<N>(random_vec(gen, N, 5.0));
+    const rt::Vector<double, M> w = arr<M>(random_vec(gen, M, 5.0)), wh = arr<M>(random_vec(gen, M, 5.0));
+    rt::Vector<double, Q> th = arr<Q>(random_vec(gen, Q, 2.0));
+    if (trial % 2 == 0) th[0] = -0.0;  // a held -0 stays -0
+    const rt::Vector<double, 2> u{1.0 + 0.01 * trial, 0.2};
+    rt::Observer<double, N, M, Q> obs(g);
+    ASSERT_EQ(obs.set_state(x, w, wh, th), rt::StepStatus::kOk);
+    ASSERT_EQ(obs.step({nan, nan, nan}, u), rt::StepStatus::kMeasurementNotFinite);
+
+    const rt::CarLikeDynamics<double> car(g.dt, g.vehicle.wheelbase);
+    const rt::Vector<double, N> fx = car.f(x, u);
+    rt::Vector<double, M> y_hat{};
+    for (int i = 0; i < M; ++i) {
+      double acc = 0;
+      for (int j = 0; j < N; ++j) acc += g.C[i][j] * x[j];
+      for (int j = 0; j < Q; ++j) acc += g.Phi[i][j] * th[j];
+      y_hat[i] = acc;
+    }
+    rt::Vector<double, N> x_next{};
+    for (int i = 0; i < N; ++i) {
+      double acc = fx[i];
+      for (int j = 0; j < N; ++j) acc += g.A[i][j] * x[j];
+      for (int j = 0; j < M; ++j) acc += g.correction_gain[i][j] * 0.0;
+      x_next[i] = acc;
+    }
+    rt::Vector<double, M> wh_next{}, w_next{};
+    for (int i = 0; i < M; ++i) {
+      double acc = wh[i], acc_w = w[i];
+      for (int j = 0; j < M; ++j) {
+        acc += g.A_ft[i][j] * (y_hat[j] - wh[j]) + g.correction_gain[N + i][j] * 0.0;
+        acc_w += g.A_ft[i][j] * (y_hat[j] - w[j]);
+      }
+      wh_next[i] = acc;
+      w_next[i] = acc_w;
+    }
+    for (int i = 0; i < N; ++i) ASSERT_EQ(std::memcmp(&obs.state_estimate()[i], &x_next[i], sizeof(double)), 0) << trial;
+    for (int i = 0; i < M; ++i) {
+      ASSERT_EQ(std::memcmp(&obs.filter_estimate()[i], &wh_next[i], sizeof(double)), 0) << trial;
+      ASSERT_EQ(std::memcmp(&obs.filter_state()[i], &w_next[i], sizeof(double)), 0) << trial;
+    }
+    for (int i = 0; i < Q; ++i) ASSERT_EQ(std::memcmp(&obs.attack_estimate()[i], &th[i], sizeof(double)), 0) << trial;
+  }
+}
+
+// A slow channel: y (channel 1) dropped for 2000 steps while x (channel 0) corrects, under an
+// attack on both, with the paper's gains: the state stays finite and bounded, theta^_y is held.
+TEST(ObserverTest, AChannelDroppedForManyStepsKeepsTheStateFinite) {
+  const Design<2, 2> design = paper_design();
+  rt::Observer<double, 3, 2, 2> obs(design.g);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  VectorXd x(3);
+  x << 1.0, -2.0, 0.3;
+  ASSERT_EQ(obs.initialize(arr<2>(design.C * x), arr<3>(x)), rt::StepStatus::kOk);
+  for (int k = 0; k < 2000; ++k) {
+    const VectorXd y = design.C * x + design.Phi * Scenario::theta(k), u = Scenario::u(k);
+    const bool slow_due = k < 100 || k % 4 == 0;  // every 4th step until 100, then never
+    const double y1 = slow_due && k < 100 ? y(1) : nan;
+    ASSERT_EQ(obs.step({y(0), y1}, arr<2>(u)), y1 == y1 ? rt::StepStatus::kOk : rt::StepStatus::kMeasurementPartial);
+    x = x + f_car(x, u, 0.05, 3.0);
+    for (std::size_t i = 0; i < 3; ++i) ASSERT_TRUE(std::isfinite(obs.state_estimate()[i])) << k;
+    for (std::size_t i = 0; i < 2; ++i) {
+      ASSERT_TRUE(std::isfinite(obs.filter_state()[i]) && std::isfinite(obs.filter_estimate()[i])) << k;
+      ASSERT_TRUE(std::isfinite(obs.attack_estimate()[i])) << k;
+    }
+  }
+  // the sampled channel still tracks its attack (4 m after step 600) ...
+  EXPECT_NEAR(obs.attack_estimate()[0], Scenario::theta(1999)(0), 0.05);
+  // ... and nothing grew without bound on the unsampled one
+  EXPECT_LT(std::fabs(obs.attack_estimate()[1]), 10.0);
+  EXPECT_LT((vec(obs.state_estimate()) - x).norm(), 10.0);
 }
 
 }  // namespace

@@ -123,7 +123,7 @@ FirmwareLog firmware_loop(const models::Scenario& s, const models::GainsRecord& 
       // The firmware's odometry tick: the step over [k-1, k] with y_{k-1}, then decide on x^_k (or on
       // the measured pose).
       tick = observer_feedback ? loop.tick(y_k, odometry) : loop.tick(y_k, odometry, steering_pose);
-      const bool stepped = tick.observer == rt::StepStatus::kOk || tick.observer == rt::StepStatus::kMeasurementNotFinite;
+      const bool stepped = rt::observer_stepped(tick.observer);
       if (!stepped || tick.odometry_rejected) return {};  // a failed step would go unseen in the log
     } else {
       tick = observer_feedback ? loop.decide() : loop.decide(steering_pose);

@@ -96,9 +96,9 @@ class RuntimeRealizable {
       typename Observer::OutputVector y{};
       for (int i = 0; i < M; ++i) y[at(i)] = t.y[at(k)](i);
       const runtime::StepStatus status = observer.step(y, {t.u[at(k)](0), t.u[at(k)](1)});
-      // A measurement the runtime cannot use (a dropout) is handled by the runtime; anything else
-      // it refuses leaves the estimate where it was.
-      if (status != runtime::StepStatus::kOk && status != runtime::StepStatus::kMeasurementNotFinite) return false;
+      // A measurement the runtime cannot use in full (a dropout, a channel not due) is handled by
+      // the runtime; anything else it refuses leaves the estimate where it was.
+      if (!runtime::observer_stepped(status)) return false;
       if (!visit(k + 1, observer)) return true;
     }
     return true;

@@ -31,12 +31,15 @@ extern "C" {
    firmware does on each. */
 enum {
   SPOOFGUARD_OK = 0,                     /* normal step */
-  SPOOFGUARD_MEASUREMENT_NOT_FINITE = 1, /* y had a NaN/Inf (a dropped sample): predicted only */
+  SPOOFGUARD_MEASUREMENT_NOT_FINITE = 1, /* every entry of y NaN/Inf (a dropped sample): predicted only */
   SPOOFGUARD_INPUT_NOT_FINITE = 2,       /* an input (odometry, pose, prior) had a NaN/Inf */
   SPOOFGUARD_NUMERICAL_FAILURE = 3,      /* the update overflowed: state unchanged */
   SPOOFGUARD_NOT_INITIALIZED = 4,        /* tick before a successful start: the command is a stop */
   SPOOFGUARD_INVALID_PARAMETERS = 5,     /* bad gains, bad path, or a wrong array count */
-  SPOOFGUARD_PATH_END = 6                /* the end of an open path: the command is a stop */
+  SPOOFGUARD_PATH_END = 6,               /* the end of an open path: the command is a stop */
+  SPOOFGUARD_MEASUREMENT_PARTIAL = 7     /* some entries of y NaN/Inf (channels not sampled this
+                                            tick, e.g. a slower sensor): those skipped, the others
+                                            corrected */
 };
 typedef uint8_t spoofguard_status;
 
@@ -78,12 +81,14 @@ spoofguard_status spoofguard_set_path(const float* xy, size_t waypoint_count, in
    SPOOFGUARD_INVALID_PARAMETERS when y0 or prior_pose is NULL, output_count is wrong or no valid
    path is loaded (spoofguard_set_path has not succeeded since the last refused one): a loop with
    no path never starts, and its ticks stay stops. A non-finite y0 is
-   SPOOFGUARD_MEASUREMENT_NOT_FINITE, a non-finite prior_pose SPOOFGUARD_INPUT_NOT_FINITE. A refused
+   SPOOFGUARD_MEASUREMENT_NOT_FINITE (y0 must be complete: with a slower channel, start on the
+   first tick at which every channel has a sample), a non-finite prior_pose SPOOFGUARD_INPUT_NOT_FINITE. A refused
    start changes nothing. */
 spoofguard_status spoofguard_start(const float* y0, size_t output_count, const float prior_pose[3]);
 
 /* One tick, every dt of the gains. y: this tick's measurement (output_count == M values, a NaN
-   marks a dropped sample). odometry: NULL for the commanded tick (the command is taken as what
+   marks a channel with no sample this tick: a dropout, or a slower sensor that is not due; that
+   channel alone is skipped, SPOOFGUARD_MEASUREMENT_PARTIAL). odometry: NULL for the commanded tick (the command is taken as what
    moved the vehicle), or {wheel speed [m/s], steering angle [rad]} measured over the interval since
    the previous tick (the odometry tick: the observer step over that interval happens now, with the
    measurement kept from the previous tick). A wrong output_count is a stop (v = 0, delta = 0)

@@ -22,7 +22,8 @@ static_assert(SPOOFGUARD_OK == static_cast<int>(StepStatus::kOk) &&
                   SPOOFGUARD_NUMERICAL_FAILURE == static_cast<int>(StepStatus::kNumericalFailure) &&
                   SPOOFGUARD_NOT_INITIALIZED == static_cast<int>(StepStatus::kNotInitialized) &&
                   SPOOFGUARD_INVALID_PARAMETERS == static_cast<int>(StepStatus::kInvalidParameters) &&
-                  SPOOFGUARD_PATH_END == static_cast<int>(StepStatus::kPathEnd),
+                  SPOOFGUARD_PATH_END == static_cast<int>(StepStatus::kPathEnd) &&
+                  SPOOFGUARD_MEASUREMENT_PARTIAL == static_cast<int>(StepStatus::kMeasurementPartial),
               "c_api.h's status values must be runtime::StepStatus's");
 
 /// ControlLoop<float, N, M, Q, PathCapacity> on the gains object kGains (the constexpr kGains<float>
@@ -124,7 +125,7 @@ class CApiLoop {
   std::uint8_t alarm() noexcept { return flag(constructed_ && built().alarm().raised()); }
 
   static const char* status_name(spoofguard_status code) noexcept {
-    return code <= SPOOFGUARD_PATH_END ? to_string(static_cast<StepStatus>(code)) : "unknown";
+    return code <= SPOOFGUARD_MEASUREMENT_PARTIAL ? to_string(static_cast<StepStatus>(code)) : "unknown";
   }
 
  private:

@@ -21,7 +21,8 @@ struct TickResult {
   Command<Scalar> command;            ///< to apply now, until the next tick: u_k = [v, delta]
   PathProjection<Scalar> projection;  ///< the steered pose (x^_k, or decide's argument) projected on the path (d, psi of (2))
   StepStatus follower = StepStatus::kOk;  ///< PathFollower::step: kOk, kPathEnd (stop), or a safe command
-  StepStatus observer = StepStatus::kOk;  ///< Observer::step of this tick: kOk, kMeasurementNotFinite (predicted only), ...
+  StepStatus observer = StepStatus::kOk;  ///< Observer::step of this tick: kOk, kMeasurementPartial (some
+                                          ///< channels skipped), kMeasurementNotFinite (predicted only), ...
   bool alarm = false;                 ///< AttackAlarm on theta^_k
   /// Odometry tick only: the odometry of the elapsed interval was not finite (a wheel-encoder
   /// glitch), so the deferred step used the command applied over that interval instead; `observer`
@@ -76,7 +77,10 @@ class ControlLoop {
 
   /// Observer::initialize from the first (unattacked) measurement and a prior pose; on success the
   /// alarm and the follower start afresh and no measurement is kept (the next odometry tick has no
-  /// elapsed interval); on failure nothing changes (the status says why).
+  /// elapsed interval); on failure nothing changes (the status says why). y0 must be complete (every
+  /// channel finite, else kMeasurementNotFinite): a loop with a slower channel calls start() on
+  /// every tick until it returns kOk, i.e. it waits for the first tick at which every channel has a
+  /// sample; the ticks before are stops (kNotInitialized).
   StepStatus start(const OutputVector& y0, const StateVector& prior) noexcept {
     const StepStatus status = observer_.initialize(y0, prior);
     if (status == StepStatus::kOk) {
@@ -98,15 +102,17 @@ class ControlLoop {
   TickResult<Scalar> decide(const StateVector& steering_pose) noexcept { return decide_on(steering_pose); }
 
   /// The second half: observer.step(y_k, input), input = what moved the vehicle over [k, k+1]
-  /// (the command, or the odometry of that interval). y_k may hold NaN for a dropped sample: the
-  /// observer then predicts only (kMeasurementNotFinite).
+  /// (the command, or the odometry of that interval). y_k may hold NaN in the channels with no
+  /// sample (a dropout, a slower sensor not due): those channels are skipped and the others
+  /// correct (kMeasurementPartial); with every channel NaN the observer predicts only
+  /// (kMeasurementNotFinite).
   StepStatus observe(const OutputVector& y, const Input& input) noexcept {
     has_kept_measurement_ = false;  // stepped by hand: a kept y_{k-1} would be stale
     return observer_.step(y, input);
   }
 
   /// One tick with the commanded input as odometry: decide(), then observe(y_k, u_k). y_k may hold
-  /// NaN for a dropped sample: the observer then predicts and the command still comes.
+  /// NaN in channels with no sample (observe()): the command still comes.
   TickResult<Scalar> tick(const OutputVector& y) noexcept {
     TickResult<Scalar> result = decide();
     if (result.follower == StepStatus::kNotInitialized) return result;

@@ -3,6 +3,7 @@
 // docs/math.md 3.2 (+ sign, correction acts on h - Ca z^ = w - w^) and the REALIZABLE attack update (22)
 // derived in docs/math.md 4.3 (it reads only data available on board, never the true state).
 
+#include <array>
 #include <cmath>
 #include <cstddef>
 
@@ -28,6 +29,10 @@ namespace spoofguard::runtime {
 ///   z^_{k+1}    = Aa z^_k + fa(x^_k, u_k) + Phi_a theta^_k + K^-1 L^T (w_k - w^_k)      (21), errata
 ///   theta^_{k+1} = theta^_k + Gamma_w r_k                                              realizable (22)
 ///   w_{k+1}     = (I - A_ft) w_k + A_ft y_k                                             (9) with y
+///
+/// A non-finite channel y_j of y_k is a channel not sampled at step k: it is skipped alone, the
+/// others still correct (step(); docs/math.md 4.6). Multi-rate sensors pass NaN in the channels
+/// that are not due.
 ///
 /// with z = [x; w], Aa = [A 0; A_ft C, I - A_ft], Phi_a = [0; A_ft Phi], fa = [f; 0] (11),
 /// K^-1 L^T = gains.correction_gain (p x M) and Gamma_w = the last M columns of
@@ -108,17 +113,30 @@ class Observer {
   }
 
   /// One step: (21) with the errata, realizable (22), (9). See the class comment.
-  /// - kOk;
-  /// - kMeasurementNotFinite: y_k has a NaN/Inf: no correction term, theta^ unchanged, the
-  ///   prediction z^_{k+1} = Aa z^_k + fa + Phi_a theta^_k is kept, and w advances with the
-  ///   predicted measurement C x^_k + Phi theta^_k in place of y_k;
+  /// Each channel j of y_k is used only if it is finite (docs/math.md 4.6, the mask D_S of the
+  /// sample set S): a missing channel contributes no innovation (e_j = w_j - w^_j is taken as 0 in
+  /// the correction K^-1 L^T e) and the predicted measurement y^_j = [C x^_k + Phi theta^_k]_j stands
+  /// in for y_j in the residual r = A_ft (y - y^) of (22) and in the filter (9). The other channels
+  /// correct as usual. Statuses:
+  /// - kOk: every channel finite;
+  /// - kMeasurementPartial: some channels non-finite, at least one finite: those skipped, the rest
+  ///   corrected;
+  /// - kMeasurementNotFinite: every channel non-finite: no correction term, theta^ unchanged, the
+  ///   prediction z^_{k+1} = Aa z^_k + fa + Phi_a theta^_k is kept, and w advances with y^_k in place
+  ///   of y_k (the per-channel rule with S empty);
   /// - kInputNotFinite (u_k has a NaN/Inf), kNotInitialized, kInvalidParameters: state unchanged;
   /// - kNumericalFailure: the update overflowed; state unchanged.
   StepStatus step(const OutputVector& y, const Input& u) noexcept {
     if (!valid_) return StepStatus::kInvalidParameters;
     if (!initialized_) return StepStatus::kNotInitialized;
     if (!detail::all_finite(u)) return StepStatus::kInputNotFinite;
-    const bool y_ok = detail::all_finite(y);
+    // the sample set S of this step: the finite channels (docs/math.md 4.6)
+    std::array<bool, static_cast<std::size_t>(M)> sampled{};
+    int sampled_count = 0;
+    for (int i = 0; i < M; ++i) {
+      sampled[ix(i)] = std::isfinite(y[ix(i)]);
+      sampled_count += sampled[ix(i)] ? 1 : 0;
+    }
 
     // predicted measurement y^_k = C x^_k + Phi theta^_k (the Ca z + Phi theta part of (9))
     const OutputVector cx = mul_C(x_hat_);
@@ -128,11 +146,15 @@ class Observer {
       for (int j = 0; j < Q; ++j) acc += gains_->Phi[i][j] * theta_hat_[ix(j)];
       y_hat[ix(i)] = acc;
     }
-    // innovation of (21): h_k - Ca z^_k = w_k - w^_k (zero when the measurement is unusable)
+    // the measurement the step uses: y_j where sampled, y^_j in place of a missing channel
+    // (D_S y + (I - D_S) y^)
+    OutputVector y_used;
+    for (int i = 0; i < M; ++i) y_used[ix(i)] = sampled[ix(i)] ? y[ix(i)] : y_hat[ix(i)];
+    // innovation of (21): h_k - Ca z^_k = w_k - w^_k, masked: D_S (w_k - w^_k)
     OutputVector e;
-    for (int i = 0; i < M; ++i) e[ix(i)] = y_ok ? w_[ix(i)] - w_hat_[ix(i)] : Scalar(0);
+    for (int i = 0; i < M; ++i) e[ix(i)] = sampled[ix(i)] ? w_[ix(i)] - w_hat_[ix(i)] : Scalar(0);
 
-    // (21), x-block: A x^ + f(x^, u) + [K^-1 L^T]_x (w - w^)
+    // (21), x-block: A x^ + f(x^, u) + [K^-1 L^T]_x D_S (w - w^)
     const StateVector fx = dynamics_.f(x_hat_, u);
     StateVector x_next;
     for (int i = 0; i < N; ++i) {
@@ -141,8 +163,8 @@ class Observer {
       for (int j = 0; j < M; ++j) acc += gains_->correction_gain[i][j] * e[ix(j)];
       x_next[ix(i)] = acc;
     }
-    // (21), w-block: A_ft C x^ + (I - A_ft) w^ + A_ft Phi theta^ + [K^-1 L^T]_w (w - w^)
-    //              = w^ + A_ft (y^ - w^) + [K^-1 L^T]_w (w - w^)
+    // (21), w-block: A_ft C x^ + (I - A_ft) w^ + A_ft Phi theta^ + [K^-1 L^T]_w D_S (w - w^)
+    //              = w^ + A_ft (y^ - w^) + [K^-1 L^T]_w D_S (w - w^)
     OutputVector w_hat_next;
     for (int i = 0; i < M; ++i) {
       Scalar acc = w_hat_[ix(i)];
@@ -152,13 +174,14 @@ class Observer {
       }
       w_hat_next[ix(i)] = acc;
     }
-    // realizable (22): theta^ + Gamma_w A_ft (y - y^); skipped without a usable measurement
+    // realizable (22): theta^ + Gamma_w A_ft D_S (y - y^); with no channel sampled the residual is
+    // 0 and theta^ is held as it is (not added to, so that a -0 stays -0)
     AttackVector theta_next = theta_hat_;
-    if (y_ok) {
+    if (sampled_count > 0) {
       OutputVector r;
       for (int i = 0; i < M; ++i) {
         Scalar acc = Scalar(0);
-        for (int j = 0; j < M; ++j) acc += gains_->A_ft[i][j] * (y[ix(j)] - y_hat[ix(j)]);
+        for (int j = 0; j < M; ++j) acc += gains_->A_ft[i][j] * (y_used[ix(j)] - y_hat[ix(j)]);
         r[ix(i)] = acc;
       }
       for (int q = 0; q < Q; ++q) {
@@ -167,14 +190,11 @@ class Observer {
         theta_next[ix(q)] = acc;
       }
     }
-    // (9) on board: w + A_ft (y - w) = (I - A_ft) w + A_ft y  (y^ in place of an unusable y)
+    // (9) on board: w + A_ft (y - w) = (I - A_ft) w + A_ft y, with y^_j in place of a missing y_j
     OutputVector w_next;
     for (int i = 0; i < M; ++i) {
       Scalar acc = w_[ix(i)];
-      for (int j = 0; j < M; ++j) {
-        const Scalar yj = y_ok ? y[ix(j)] : y_hat[ix(j)];
-        acc += gains_->A_ft[i][j] * (yj - w_[ix(j)]);
-      }
+      for (int j = 0; j < M; ++j) acc += gains_->A_ft[i][j] * (y_used[ix(j)] - w_[ix(j)]);
       w_next[ix(i)] = acc;
     }
 
@@ -186,7 +206,8 @@ class Observer {
     w_hat_ = w_hat_next;
     theta_hat_ = theta_next;
     w_ = w_next;
-    return y_ok ? StepStatus::kOk : StepStatus::kMeasurementNotFinite;
+    if (sampled_count == M) return StepStatus::kOk;
+    return sampled_count == 0 ? StepStatus::kMeasurementNotFinite : StepStatus::kMeasurementPartial;
   }
 
   /// Forgets the state (step() returns kNotInitialized until initialize() or set_state()).
