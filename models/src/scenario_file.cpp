@@ -353,10 +353,72 @@ void read_observer_table(const TableReader& o, Scenario& sc) {
   }
 }
 
-// [noise]: measurement noise per output, its seed, dropouts.
+// Whole steps of dt in `seconds` of entry `index` of `key`, or the one-line error.
+int steps_of(const TableReader& z, std::string_view key, double seconds, Eigen::Index index, double dt) {
+  const double steps = seconds / dt;
+  const double whole = std::round(steps);
+  if (!(std::isfinite(steps) && whole <= 1e7 && std::fabs(steps - whole) <= 1e-9 * std::max(1.0, whole))) {
+    z.fail(key, "expected a multiple of model.dt = " + format_number(dt) + " s, got " + format_number(seconds) +
+                    " at index " + std::to_string(index));
+  }
+  return static_cast<int>(whole);
+}
+
+// [noise] sample_period, sample_phase, channel_dropout_rate, channel_dropout_burst: one entry per output.
+void read_channel_sampling(const TableReader& z, Scenario& sc) {
+  const Eigen::Index m = sc.model.m();
+  const std::string outputs = "m = " + std::to_string(m) + " outputs of the model";
+  sc.channels.assign(static_cast<std::size_t>(m), ChannelSampling{});
+  auto channel = [&sc](Eigen::Index i) -> ChannelSampling& { return sc.channels[static_cast<std::size_t>(i)]; };
+  if (z.has("sample_period")) {
+    const Eigen::VectorXd period = sized_vector(z, "sample_period", m, outputs);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (!(period(i) > 0)) {
+        z.fail("sample_period", "expected periods > 0 [s], got " + format_number(period(i)) + " at index " + std::to_string(i));
+      }
+      channel(i).period_steps = steps_of(z, "sample_period", period(i), i, sc.model.dt);
+    }
+  }
+  if (z.has("sample_phase")) {
+    const Eigen::VectorXd phase = sized_vector(z, "sample_phase", m, outputs);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const int steps = phase(i) >= 0 ? steps_of(z, "sample_phase", phase(i), i, sc.model.dt) : -1;
+      if (steps < 0 || steps >= channel(i).period_steps) {
+        z.fail("sample_phase", "expected a phase in [0, sample_period) [s], got " + format_number(phase(i)) +
+                                   " at index " + std::to_string(i));
+      }
+      channel(i).phase_steps = steps;
+    }
+  }
+  if (z.has("channel_dropout_rate")) {
+    const Eigen::VectorXd rate = sized_vector(z, "channel_dropout_rate", m, outputs);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (!(rate(i) >= 0 && rate(i) <= 1)) {
+        z.fail("channel_dropout_rate", "expected probabilities per step in [0, 1], got " + format_number(rate(i)) +
+                                           " at index " + std::to_string(i));
+      }
+      channel(i).dropouts.rate = rate(i);
+    }
+  }
+  if (z.has("channel_dropout_burst")) {
+    const Eigen::VectorXd burst = sized_vector(z, "channel_dropout_burst", m, outputs);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (!(burst(i) >= 1 && burst(i) <= 1000000 && burst(i) == std::floor(burst(i)))) {
+        z.fail("channel_dropout_burst", "expected integers in [1, 1000000] steps, got " + format_number(burst(i)) +
+                                            " at index " + std::to_string(i));
+      }
+      channel(i).dropouts.burst_steps = static_cast<int>(burst(i));
+    }
+  }
+}
+
+// [noise]: measurement noise per output, its seed, dropouts (all outputs, and per channel), the
+// sample period of each channel.
 void read_noise_table(const TableReader& z, Scenario& sc) {
   const Eigen::Index m = sc.model.m();
-  z.allow_only({"std", "seed", "dropout_rate", "dropout_burst"});
+  z.allow_only({"std", "seed", "dropout_rate", "dropout_burst", "sample_period", "sample_phase",
+                "channel_dropout_rate", "channel_dropout_burst"});
+  read_channel_sampling(z, sc);
   if (z.has("std")) {
     sc.noise_std = sized_vector(z, "std", m, "m = " + std::to_string(m) + " outputs of the model");
     for (Eigen::Index i = 0; i < m; ++i) {
@@ -430,6 +492,12 @@ double Scenario::attack_onset() const {
     }
   }
   return onset;
+}
+
+bool Scenario::channel_due(Eigen::Index channel, int step) const {
+  if (step == 0 || channels.empty()) return true;
+  const ChannelSampling& c = channels.at(static_cast<std::size_t>(channel));
+  return step % c.period_steps == c.phase_steps;
 }
 
 Eigen::VectorXd Scenario::attack_at(double t) const {

@@ -1,10 +1,12 @@
 #include "spoofguard/sim/disturbances.hpp"
 
+#include <limits>
+
 namespace spoofguard::sim {
 
 namespace {
 
-/// The stream `kind` of the scenario seed (0 measurement, 1 dropouts, 2 odometry).
+/// The stream `kind` of the scenario seed (0 measurement, 1 dropouts, 2 odometry, 3 per-channel dropouts).
 std::mt19937_64 stream(std::uint64_t seed, std::uint64_t kind) {
   std::seed_seq sequence{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
                          static_cast<std::uint32_t>(kind)};
@@ -17,7 +19,9 @@ Disturbances::Disturbances(const models::Scenario& scenario)
     : scenario_(scenario),
       measurement_(scenario.noise_seed),
       dropout_(stream(scenario.noise_seed, 1)),
-      odometry_(stream(scenario.noise_seed, 2)) {}
+      odometry_(stream(scenario.noise_seed, 2)),
+      channel_dropout_(stream(scenario.noise_seed, 3)),
+      channel_dropout_left_(scenario.channels.size(), 0) {}
 
 void Disturbances::add_measurement_noise(Eigen::VectorXd& y) {
   for (Eigen::Index i = 0; i < y.size(); ++i) {
@@ -31,6 +35,24 @@ bool Disturbances::dropped(int step) {
   if (dropout_left_ == 0) return false;
   --dropout_left_;
   return true;
+}
+
+void Disturbances::remove_unsampled(int step, Eigen::VectorXd& y) {
+  if (step == 0) return;
+  for (std::size_t i = 0; i < scenario_.channels.size(); ++i) {
+    const Eigen::Index channel = static_cast<Eigen::Index>(i);
+    const models::Dropouts& d = scenario_.channels[i].dropouts;
+    bool lost = false;
+    if (d.rate > 0) {
+      int& left = channel_dropout_left_[i];
+      if (left == 0 && uniform_(channel_dropout_) < d.rate) left = d.burst_steps;
+      if (left > 0) {
+        --left;
+        lost = true;
+      }
+    }
+    if (lost || !scenario_.channel_due(channel, step)) y(channel) = std::numeric_limits<double>::quiet_NaN();
+  }
 }
 
 Eigen::Vector2d Disturbances::measured_input(const Eigen::Vector2d& u) {

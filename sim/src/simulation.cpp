@@ -387,13 +387,15 @@ class ClosedLoop {
 
  private:
   /// One step's disturbances: y_k = C x_k + Phi theta_k (8), noise, replay of the attacked outputs
-  /// (theta becomes the attack this amounts to), a dropout (all NaN).
+  /// (theta becomes the attack this amounts to), a dropout (all NaN), the channels with no sample at
+  /// this step (their period and phase, their own dropouts: NaN).
   Eigen::VectorXd measure(int step, double t, Eigen::VectorXd& theta) {
     const Eigen::VectorXd cx = model_.C * x_;
     Eigen::VectorXd y = cx + model_.Phi * theta;  // (8)
     disturbances_.add_measurement_noise(y);
     replay_.apply(t, cx, y, theta);
     if (disturbances_.dropped(step)) y.setConstant(std::numeric_limits<double>::quiet_NaN());
+    disturbances_.remove_unsampled(step, y);
     return y;
   }
 

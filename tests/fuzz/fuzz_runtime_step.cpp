@@ -4,7 +4,9 @@
 // 1e308 all come): the first is y_0 (2) and the prior pose (3); every later one is y (2), odometry
 // (v, delta) and a number that picks the call: its sign bit set, the odometry tick
 // tick(y, odometry) (the observer step deferred to the kept measurement); else its lowest bit set,
-// the halves decide() then observe(y, odometry); else tick(y) with the command as odometry.
+// the halves decide() then observe(y, odometry); else tick(y) with the command as odometry. Bits 1
+// and 2 of that number make channel 0 and channel 1 of y NaN (a channel not sampled at this tick, as
+// a multi-rate vehicle passes it), so that every sample set S (docs/math.md 4.6) comes often.
 //
 // After every tick the control loop must keep the promises of status.hpp, observer.hpp and
 // control_loop.hpp:
@@ -13,6 +15,9 @@
 //   kNotInitialized mean a stop;
 // - observer kInputNotFinite, kNumericalFailure, kNotInitialized: the observer's state unchanged;
 //   kMeasurementNotFinite: theta^ unchanged;
+// - a step that ran (kOk, kMeasurementPartial, kMeasurementNotFinite) says which channels of the y
+//   it used were finite: all, some, none (the odometry tick's y is the one kept from its previous
+//   tick);
 // - follower kOk: the projection finite.
 // A broken promise aborts (the fuzzer keeps the input); a crash or sanitizer report is a bug too.
 #include <array>
@@ -22,6 +27,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 
 #include "../runtime/paper_gains_by_hand.hpp"
 #include "spoofguard/runtime/control_loop.hpp"
@@ -78,6 +84,14 @@ const rt::Path<T, kCapacity>& fuzz_path(bool open) {
   return open ? ell : square;
 }
 
+/// The status a step that runs must report for measurement y (observer.hpp).
+template <typename T>
+rt::StepStatus sampled_status(const std::array<T, 2>& y) {
+  const int finite_channels = (std::isfinite(y[0]) ? 1 : 0) + (std::isfinite(y[1]) ? 1 : 0);
+  if (finite_channels == 2) return rt::StepStatus::kOk;
+  return finite_channels == 0 ? rt::StepStatus::kMeasurementNotFinite : rt::StepStatus::kMeasurementPartial;
+}
+
 template <typename T>
 struct ObserverState {
   std::array<T, 3> x_hat;
@@ -108,16 +122,26 @@ void run(Bytes bytes, bool open_path) {
               started == rt::StepStatus::kInputNotFinite || started == rt::StepStatus::kNumericalFailure,
           "start returned an undocumented status");
   require((started == rt::StepStatus::kOk) == loop.observer().initialized(), "start's status and the observer disagree");
+  std::array<T, 2> kept{};  // the y the next odometry tick steps with
+  bool has_kept = false;
   for (int tick = 0; tick < 4096 && bytes.has(kRecord); ++tick) {
-    const std::array<T, 2> y{static_cast<T>(bytes.number()), static_cast<T>(bytes.number())};
+    std::array<T, 2> y{static_cast<T>(bytes.number()), static_cast<T>(bytes.number())};
     const std::array<T, 2> odometry{static_cast<T>(bytes.number()), static_cast<T>(bytes.number())};
     const double pick = bytes.number();
     std::uint64_t pick_bits = 0;
     std::memcpy(&pick_bits, &pick, sizeof pick_bits);
+    if (pick_bits & 2u) y[0] = std::numeric_limits<T>::quiet_NaN();
+    if (pick_bits & 4u) y[1] = std::numeric_limits<T>::quiet_NaN();
     const auto before = snapshot<T>(loop.observer());
     rt::TickResult<T> result;
+    std::array<T, 2> stepped_with = y;
+    bool stepped_known = true;
     if (std::signbit(pick)) {
+      stepped_with = kept;
+      stepped_known = has_kept;
       result = loop.tick(y, odometry);
+      kept = y;
+      has_kept = loop.observer().initialized();
     } else if (pick_bits & 1u) {
       result = loop.decide();
       require(snapshot<T>(loop.observer()) == before, "decide() changed the observer's state");
@@ -127,8 +151,10 @@ void run(Bytes bytes, bool open_path) {
       } else {
         require(observed == rt::StepStatus::kNotInitialized, "observe() before start did not say so");
       }
+      has_kept = false;
     } else {
       result = loop.tick(y);
+      has_kept = false;
     }
     const auto after = snapshot<T>(loop.observer());
 
@@ -154,8 +180,12 @@ void run(Bytes bytes, bool open_path) {
       default:
         require(false, "an undocumented follower status");
     }
+    if (stepped_known && rt::observer_stepped(result.observer) && result.follower != rt::StepStatus::kNotInitialized) {
+      require(result.observer == sampled_status(stepped_with), "the status does not match the finite channels of y");
+    }
     switch (result.observer) {
       case rt::StepStatus::kOk:
+      case rt::StepStatus::kMeasurementPartial:
         break;
       case rt::StepStatus::kMeasurementNotFinite:
         require(std::memcmp(&before.theta_hat, &after.theta_hat, sizeof before.theta_hat) == 0,

@@ -346,6 +346,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenarioCase{"syntax", "seed = 7", "seed = = 7", "line 10", "expected valid TOML"},
         BadScenarioCase{"dropout_rate", "seed = 7", "seed = 7\ndropout_rate = 1.5", "noise.dropout_rate", "expected a probability per step in [0, 1]"},
         BadScenarioCase{"dropout_burst", "seed = 7", "seed = 7\ndropout_burst = 0", "noise.dropout_burst", "expected an integer in [1, 1000000]"},
+        BadScenarioCase{"sample_period_size", "seed = 7", "seed = 7\nsample_period = [0.05]", "noise.sample_period", "expected 2 entries"},
+        BadScenarioCase{"sample_period_zero", "seed = 7", "seed = 7\nsample_period = [0.05, 0.0]", "noise.sample_period", "expected periods > 0"},
+        BadScenarioCase{"sample_period_multiple", "seed = 7", "seed = 7\nsample_period = [0.05, 0.12]", "noise.sample_period", "expected a multiple of model.dt"},
+        BadScenarioCase{"sample_phase_range", "seed = 7", "seed = 7\nsample_period = [0.05, 0.2]\nsample_phase = [0.0, 0.2]", "noise.sample_phase", "expected a phase in [0, sample_period)"},
+        BadScenarioCase{"sample_phase_multiple", "seed = 7", "seed = 7\nsample_period = [0.05, 0.2]\nsample_phase = [0.0, 0.07]", "noise.sample_phase", "expected a multiple of model.dt"},
+        BadScenarioCase{"channel_dropout_rate", "seed = 7", "seed = 7\nchannel_dropout_rate = [0.0, -0.1]", "noise.channel_dropout_rate", "expected probabilities per step in [0, 1]"},
+        BadScenarioCase{"channel_dropout_burst", "seed = 7", "seed = 7\nchannel_dropout_burst = [1, 2.5]", "noise.channel_dropout_burst", "expected integers in [1, 1000000]"},
         BadScenarioCase{"odometry_key", "[path]\n", "[odometry]\nspeed_bias = 1.0\n[path]\n", "odometry.speed_bias", "unknown key"},
         BadScenarioCase{"odometry_scale", "[path]\n", "[odometry]\nspeed_scale_error = -1.0\n[path]\n", "odometry.speed_scale_error", "expected a fraction in (-1, 1)"},
         BadScenarioCase{"odometry_noise", "[path]\n", "[odometry]\nsteering_noise_std = -0.1\n[path]\n", "odometry.steering_noise_std", "expected a number >= 0"},
@@ -354,6 +361,30 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenarioCase{"replay_start", "[[attack.channel]]\ncomponents", "[attack]\nreplay_start = -1.0\n[[attack.channel]]\ncomponents", "attack.replay_start", "expected a number >= 0"},
         BadScenarioCase{"drift_amplitude", "kind = \"ramp\", start = 1.0, duration = 2.0, amplitude = 3.0", "kind = \"drift\", start = 1.0, amplitude = 3.0", "attack.channel[0].components[0].amplitude", "unknown key"}),
     [](const ::testing::TestParamInfo<BadScenarioCase>& info) { return std::string(info.param.name); });
+
+// Per-channel sampling: periods and phases in seconds become whole steps of dt = 0.05; a channel is
+// due where k mod period == phase, and at step 0 whatever its phase; no key: every channel every step.
+TEST(Scenario, PerChannelSamplePeriodsPhasesAndDropouts) {
+  const sm::Scenario plain = sm::load_scenario(write_temp("plain_sampling.toml", valid_text()));
+  for (int k = 0; k < 20; ++k) EXPECT_TRUE(plain.channel_due(0, k) && plain.channel_due(1, k));
+  const std::string text =
+      with(valid_text(), "seed = 7",
+           "seed = 7\nsample_period = [0.05, 0.2]\nsample_phase = [0.0, 0.1]\nchannel_dropout_rate = [0.0, 0.25]\n"
+           "channel_dropout_burst = [1, 3]");
+  const sm::Scenario s = sm::load_scenario(write_temp("sampling.toml", text));
+  ASSERT_EQ(s.channels.size(), 2u);
+  EXPECT_EQ(s.channels[0].period_steps, 1);
+  EXPECT_EQ(s.channels[1].period_steps, 4);
+  EXPECT_EQ(s.channels[1].phase_steps, 2);
+  EXPECT_EQ(s.channels[1].dropouts.rate, 0.25);
+  EXPECT_EQ(s.channels[1].dropouts.burst_steps, 3);
+  EXPECT_EQ(s.channels[0].dropouts.rate, 0.0);
+  EXPECT_TRUE(s.channel_due(1, 0));  // y_0 is complete
+  for (int k = 1; k < 40; ++k) {
+    EXPECT_TRUE(s.channel_due(0, k));
+    EXPECT_EQ(s.channel_due(1, k), k % 4 == 2) << k;
+  }
+}
 
 TEST(Scenario, BadModelIsReportedAgainstTheModelFile) {
   const std::string text = with(valid_text(), (kSource / "models/car_like_paper.toml").string(),

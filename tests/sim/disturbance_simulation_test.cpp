@@ -81,6 +81,64 @@ TEST(Dropouts, AreNanBurstsOfTheDeclaredLengthAndSeeded) {
   EXPECT_NE(simulate(s).metrics.measurement_rejected_steps, nan_rows);
 }
 
+// A slower channel: y2 with period 0.2 s at dt 0.05 (phase 0) is NaN on exactly 3 of every 4 steps,
+// y1 never; the observer reports those steps as partial (not rejected) and its estimate stays finite.
+TEST(ChannelSampling, ASlowChannelIsNanOnThreeOfEveryFourSteps) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.channels.assign(2, sm::ChannelSampling{});
+  s.channels[1].period_steps = 4;
+  const spoofguard::sim::SimulationResult r = simulate(s);
+  const auto& y1 = r.column("y1");
+  const auto& y2 = r.column("y2");
+  ASSERT_GT(y2.size(), 100u);
+  for (std::size_t k = 0; k < y2.size(); ++k) {
+    ASSERT_FALSE(std::isnan(y1[k])) << k;
+    ASSERT_EQ(std::isnan(y2[k]), k % 4 != 0) << k;
+  }
+  EXPECT_EQ(r.metrics.measurement_rejected_steps, 0);
+  for (const char* column : {"x_hat", "y_hat", "theta1_hat", "theta2_hat"}) {
+    for (double v : r.column(column)) ASSERT_TRUE(std::isfinite(v)) << column;
+  }
+}
+
+// Per-channel dropouts: bursts of the declared length on their channel alone, the other channel
+// untouched; the all-output dropouts of the same scenario draw the same samples as without them.
+TEST(ChannelSampling, PerChannelDropoutsAreBurstsOnTheirChannelOnly) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.channels.assign(2, sm::ChannelSampling{});
+  s.channels[0].dropouts = {0.01, 5};
+  const spoofguard::sim::SimulationResult r = simulate(s);
+  const auto& y1 = r.column("y1");
+  const auto& y2 = r.column("y2");
+  int nan_rows = 0, run = 0, bursts = 0;
+  for (std::size_t k = 0; k <= y1.size(); ++k) {
+    const bool nan = k < y1.size() && std::isnan(y1[k]);
+    if (k < y1.size()) {
+      ASSERT_FALSE(std::isnan(y2[k])) << k;
+    }
+    if (nan) {
+      ++nan_rows, ++run;
+    } else if (run > 0) {
+      ++bursts;
+      if (k < y1.size()) {
+        EXPECT_EQ(run % 5, 0) << "burst ending at row " << k;
+      }
+      run = 0;
+    }
+  }
+  EXPECT_GT(bursts, 10);
+  EXPECT_LT(bursts, 80);
+  EXPECT_EQ(r.metrics.measurement_rejected_steps, 0);
+  s.dropouts = {0.01, 6};  // the all-output dropouts: their own stream, the channel's bursts unchanged
+  const spoofguard::sim::SimulationResult both = simulate(s);
+  for (std::size_t k = 0; k < y1.size(); ++k) {
+    if (std::isnan(y1[k])) {
+      ASSERT_TRUE(std::isnan(both.column("y1")[k])) << k;
+    }
+  }
+  EXPECT_GT(both.metrics.measurement_rejected_steps, 0);
+}
+
 // The plant gets the applied inputs, the observer the measured ones: with the paper's gains x^ is
 // dead reckoning, so it must equal (4)-(6) driven by (1 + s) v and delta + b from the logged inputs.
 TEST(OdometryError, TheObserverDeadReckonsWithTheMeasuredInputs) {

@@ -96,6 +96,7 @@ FirmwareLog firmware_loop(const models::Scenario& s, const models::GainsRecord& 
     Eigen::VectorXd y = model.C * x + model.Phi * theta;  // (8)
     disturbances.add_measurement_noise(y);
     if (disturbances.dropped(k)) y.setConstant(nan);
+    disturbances.remove_unsampled(k, y);
     std::array<double, M> y_k{};
     for (int i = 0; i < M; ++i) y_k[static_cast<std::size_t>(i)] = y(i);
 

@@ -52,6 +52,16 @@ struct Dropouts {
   int burst_steps = 1;  // >= 1
 };
 
+/// Sampling of one output channel (docs/scenarios.md [noise] sample_period, sample_phase,
+/// channel_dropout_rate, channel_dropout_burst): the channel is measured at the steps k with
+/// k mod period_steps == phase_steps (a slower sensor), NaN at the others, and has dropouts of its
+/// own besides the all-output ones of Scenario::dropouts.
+struct ChannelSampling {
+  int period_steps = 1;  // >= 1: the sample period in steps of dt
+  int phase_steps = 0;   // in [0, period_steps)
+  Dropouts dropouts;     // this channel alone
+};
+
 struct Scenario {
   std::string name;
   std::filesystem::path source;
@@ -69,7 +79,8 @@ struct Scenario {
   Eigen::VectorXd initial_estimate_error;  // added to x^_0 after initialization (n): unknown start
   Eigen::VectorXd noise_std;         // per output channel (m), zeros = noise-free
   std::uint64_t noise_seed = 1;      // seeds every random disturbance (separate streams per kind)
-  Dropouts dropouts;
+  Dropouts dropouts;                 // every output at once
+  std::vector<ChannelSampling> channels;  // one per output; empty: every channel at every step
   OdometryError odometry;
   PathSpec path;
   std::vector<AttackChannel> attack; // q channels
@@ -78,6 +89,9 @@ struct Scenario {
   double replay_start = std::numeric_limits<double>::infinity();
   double attack_onset() const;       // earliest start of any component or of the replay (+inf if none)
   Eigen::VectorXd attack_at(double t) const;  // theta(t), q entries
+  /// Channel `channel` is due at step k by its period and phase (channels). Step 0 is due on every
+  /// channel: the observer initializes from a complete y_0 (docs/math.md 4.6).
+  bool channel_due(Eigen::Index channel, int step) const;
 };
 
 /// Reads and validates a scenario and the model it names; throws InputError (file, key, expected).
