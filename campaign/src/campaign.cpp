@@ -115,6 +115,17 @@ RunSetup draw_run(const models::Campaign& campaign, int index) {
   s.direction = Eigen::VectorXd(q);
   for (Eigen::Index j = 0; j < q; ++j) s.direction(j) = g.normal();
   s.direction /= s.direction.norm();  // uniform on the unit sphere
+  if (!d.channels.empty()) {
+    const Eigen::Index m = static_cast<Eigen::Index>(d.channels.size());
+    s.channel_noise_std.resize(m);
+    s.channel_dropout_rate.resize(m);
+    for (Eigen::Index j = 0; j < m; ++j) {
+      const models::ChannelDisturbanceRanges& c = d.channels[static_cast<std::size_t>(j)];
+      s.channel_noise_std(j) = g.uniform(c.noise_std);
+      s.channel_dropout_rate(j) = g.uniform(c.dropout_rate);
+    }
+    s.noise_std = s.channel_noise_std.maxCoeff();
+  }
   if (family->kind != Kind::kNone) s.attack_start = start;
   if (family->kind == Kind::kNone || family->kind == Kind::kReplay) s.attack_size = 0;
   if (family->kind != Kind::kOscillation) s.attack_period = 0;
@@ -128,6 +139,15 @@ models::Scenario scenario_for(const models::Campaign& campaign, const RunSetup& 
   sc.noise_std = Eigen::VectorXd::Constant(sc.model.m(), s.noise_std);
   sc.dropouts.rate = s.dropout_rate;
   sc.dropouts.burst_steps = campaign.disturbances.dropout_burst;
+  if (s.channel_noise_std.size() > 0) {
+    // per channel: the base scenario's sample periods and phases stay, the noise and dropouts are drawn
+    sc.noise_std = s.channel_noise_std;
+    sc.channels.resize(static_cast<std::size_t>(sc.model.m()));
+    for (std::size_t j = 0; j < sc.channels.size(); ++j) {
+      sc.channels[j].dropouts.rate = s.channel_dropout_rate(static_cast<Eigen::Index>(j));
+      sc.channels[j].dropouts.burst_steps = campaign.disturbances.channels[j].dropout_burst;
+    }
+  }
   sc.odometry = {s.speed_scale_error, s.speed_noise_std, s.steering_bias, s.steering_noise_std};
   sc.plant_wheelbase = sc.model.vehicle.wheelbase * (1.0 + s.wheelbase_error);
   sc.initial_estimate_error = Eigen::VectorXd::Zero(sc.model.n());

@@ -139,18 +139,47 @@ void read_campaign_table(const TableReader& t, const std::filesystem::path& file
   }
 }
 
+int read_burst(const TableReader& d) {
+  if (!d.has("dropout_burst")) return 1;
+  const std::int64_t burst = d.integer("dropout_burst");
+  if (burst < 1 || burst > 1000000) d.fail("dropout_burst", "expected an integer in [1, 1000000] steps, got " + std::to_string(burst));
+  return static_cast<int>(burst);
+}
+
+// [[disturbances.channel]]: none, or exactly one table per output of the model, in output order.
+std::vector<ChannelDisturbanceRanges> read_channel_disturbances(const TableReader& d, const toml::table& table,
+                                                                const std::string& label, Eigen::Index outputs,
+                                                                const Range& noise_std) {
+  std::vector<ChannelDisturbanceRanges> channels;
+  if (!d.has("channel")) return channels;
+  const toml::node* node = table.get("channel");
+  if (!node->is_array_of_tables() || node->as_array()->size() != static_cast<std::size_t>(outputs)) {
+    d.fail("channel", "expected " + std::to_string(outputs) + " [[disturbances.channel]] tables (one per output of the model), got " +
+                          (node->is_array_of_tables() ? std::to_string(node->as_array()->size()) : std::string("a ") + detail::type_name(*node)));
+  }
+  const auto& array = *node->as_array();
+  for (std::size_t i = 0; i < array.size(); ++i) {
+    const TableReader c(*array[i].as_table(), label, "disturbances.channel[" + std::to_string(i) + "]");
+    c.allow_only({"noise_std", "dropout_rate", "dropout_burst"});
+    ChannelDisturbanceRanges r;
+    r.noise_std = c.has("noise_std") ? read_range(c, "noise_std", 0, kHuge, " [m]") : noise_std;
+    r.dropout_rate = optional_range(c, "dropout_rate", 0, 1, " (per step)");
+    r.dropout_burst = read_burst(c);
+    channels.push_back(r);
+  }
+  return channels;
+}
+
 // [disturbances]: the ranges each run draws from.
-DisturbanceRanges read_disturbances_table(const TableReader& d) {
+DisturbanceRanges read_disturbances_table(const TableReader& d, const toml::table& table, const std::string& label,
+                                          Eigen::Index outputs) {
   d.allow_only({"noise_std", "dropout_rate", "dropout_burst", "speed_scale_error", "speed_noise_std", "steering_bias",
-                "steering_noise_std", "wheelbase_error", "initial_error"});
+                "steering_noise_std", "wheelbase_error", "initial_error", "channel"});
   DisturbanceRanges r;
   r.noise_std = optional_range(d, "noise_std", 0, kHuge, " [m]");
   r.dropout_rate = optional_range(d, "dropout_rate", 0, 1, " (per step)");
-  if (d.has("dropout_burst")) {
-    const std::int64_t burst = d.integer("dropout_burst");
-    if (burst < 1 || burst > 1000000) d.fail("dropout_burst", "expected an integer in [1, 1000000] steps, got " + std::to_string(burst));
-    r.dropout_burst = static_cast<int>(burst);
-  }
+  r.dropout_burst = read_burst(d);
+  r.channels = read_channel_disturbances(d, table, label, outputs, r.noise_std);
   r.speed_scale_error = optional_range(d, "speed_scale_error", -0.5, 0.5, " (fraction)");
   r.speed_noise_std = optional_range(d, "speed_noise_std", 0, kHuge, " [m/s]");
   r.steering_bias = optional_range(d, "steering_bias", -1, 1, " [rad]");
@@ -264,7 +293,8 @@ Campaign load_campaign(const std::filesystem::path& file, const std::filesystem:
   }
   read_campaign_table(TableReader(*campaign_node->as_table(), label, "campaign"), file, gains_file, c);
   if (const toml::node* node = root.get("disturbances")) {
-    c.disturbances = read_disturbances_table(TableReader(*node->as_table(), label, "disturbances"));
+    c.disturbances = read_disturbances_table(TableReader(*node->as_table(), label, "disturbances"), *node->as_table(),
+                                             label, c.base.model.m());
   }
   read_families(root, label, c);
   if (const toml::node* node = root.get("calibration")) {

@@ -283,6 +283,45 @@ TEST(Campaign, RunSetupsAreInTheirRanges) {
   EXPECT_LT(replay, 60);
 }
 
+// [[disturbances.channel]]: each channel draws its own noise and dropout rate in its ranges, the
+// scenario of the run carries them (and the base scenario's sample periods); everything drawn before
+// is drawn as without the tables (they come last in the run's stream).
+TEST(Campaign, PerChannelDisturbancesAreDrawnPerChannel) {
+  const fs::path work = scratch("channels");
+  const std::string plain_text = campaign_text(40, 1);
+  std::string text = plain_text;
+  const std::string before_family = "dropout_burst = 3\n";
+  text.replace(text.find(before_family), before_family.size(),
+               before_family + "[[disturbances.channel]]\nnoise_std = [0.05, 0.15]\n"
+                               "[[disturbances.channel]]\nnoise_std = [0.3, 0.4]\ndropout_rate = [0.0, 0.2]\ndropout_burst = 4\n");
+  const sm::Campaign plain = sm::load_campaign(write(work, "plain.toml", plain_text));
+  const sm::Campaign c = sm::load_campaign(write(work, "channels.toml", text));
+  ASSERT_EQ(c.disturbances.channels.size(), 2u);
+  for (int i = 0; i < 40; ++i) {
+    const spoofguard::campaign::RunSetup s = spoofguard::campaign::draw_run(c, i);
+    const spoofguard::campaign::RunSetup p = spoofguard::campaign::draw_run(plain, i);
+    EXPECT_EQ(s.seed, p.seed) << i;
+    EXPECT_EQ(s.direction, p.direction) << i;
+    EXPECT_EQ(s.initial_error_angle, p.initial_error_angle) << i;
+    EXPECT_EQ(p.channel_noise_std.size(), 0);
+    ASSERT_EQ(s.channel_noise_std.size(), 2);
+    EXPECT_GE(s.channel_noise_std(0), 0.05);
+    EXPECT_LE(s.channel_noise_std(0), 0.15);
+    EXPECT_GE(s.channel_noise_std(1), 0.3);
+    EXPECT_LE(s.channel_noise_std(1), 0.4);
+    EXPECT_EQ(s.channel_dropout_rate(0), 0.0);
+    EXPECT_LE(s.channel_dropout_rate(1), 0.2);
+    EXPECT_EQ(s.noise_std, s.channel_noise_std(1));  // the runs.csv column: the largest
+    const sm::Scenario scenario = spoofguard::campaign::scenario_for(c, s);
+    EXPECT_EQ(scenario.noise_std, s.channel_noise_std);
+    ASSERT_EQ(scenario.channels.size(), 2u);
+    EXPECT_EQ(scenario.channels[1].dropouts.rate, s.channel_dropout_rate(1));
+    EXPECT_EQ(scenario.channels[1].dropouts.burst_steps, 4);
+    EXPECT_EQ(scenario.channels[0].period_steps, 1);
+    EXPECT_EQ(scenario.dropouts.rate, 0.01);  // the all-output dropouts stay
+  }
+}
+
 TEST(Campaign, BadInputIsOneLineExitTwoNothingWritten) {
   const fs::path work = scratch("bad");
   const fs::path good = write(work, "small.toml", campaign_text(4, 1));

@@ -199,6 +199,26 @@ TEST(CampaignFile, RangesAndDefaults) {
   EXPECT_EQ(c.families[1].start.high, 30.0);
   EXPECT_EQ(c.calibration.margin, 1.0);
   EXPECT_TRUE(c.q_values.empty());
+  EXPECT_TRUE(c.disturbances.channels.empty());
+}
+
+// [[disturbances.channel]]: one table per output; a channel without noise_std takes [disturbances]'s.
+TEST(CampaignFile, PerChannelDisturbanceTables) {
+  const std::string text = with(valid_text(), "wheelbase_error = 0.01\n",
+                                "wheelbase_error = 0.01\n[[disturbances.channel]]\ndropout_rate = [0.0, 0.1]\ndropout_burst = 5\n"
+                                "[[disturbances.channel]]\nnoise_std = 0.3\n");
+  ASSERT_EQ(error_of("channels.toml", text), "NO ERROR");
+  const sm::Campaign c =
+      sm::load_campaign(std::filesystem::temp_directory_path() / "spoofguard_campaign_file_test" / "channels.toml");
+  ASSERT_EQ(c.disturbances.channels.size(), 2u);
+  EXPECT_EQ(c.disturbances.channels[0].noise_std.low, 0.0);
+  EXPECT_EQ(c.disturbances.channels[0].noise_std.high, 0.1);
+  EXPECT_EQ(c.disturbances.channels[0].dropout_rate.high, 0.1);
+  EXPECT_EQ(c.disturbances.channels[0].dropout_burst, 5);
+  EXPECT_EQ(c.disturbances.channels[1].noise_std.low, 0.3);
+  EXPECT_EQ(c.disturbances.channels[1].noise_std.high, 0.3);
+  EXPECT_EQ(c.disturbances.channels[1].dropout_rate.high, 0.0);
+  EXPECT_EQ(c.disturbances.channels[1].dropout_burst, 1);
 }
 
 struct BadCampaign {
@@ -239,5 +259,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadCampaign{"window", "[disturbances]", "[chi_square]\nwindow = 0\n[disturbances]", "chi_square.window: expected an integer in [1, 100000]"},
         BadCampaign{"other_model", "duration = 60.0", "duration = 60.0\nmodel = \"" SPOOFGUARD_SOURCE_DIR "/models/car_like_heading.toml\"",
                     "campaign.model: expected a model of the scenario's name, kind and sizes"},
+        BadCampaign{"channel_count", "wheelbase_error = 0.01\n", "wheelbase_error = 0.01\n[[disturbances.channel]]\nnoise_std = 0.1\n",
+                    "disturbances.channel: expected 2 [[disturbances.channel]] tables (one per output of the model), got 1"},
+        BadCampaign{"channel_key", "wheelbase_error = 0.01\n",
+                    "wheelbase_error = 0.01\n[[disturbances.channel]]\nnoise = 0.1\n[[disturbances.channel]]\nnoise_std = 0.1\n",
+                    "disturbances.channel[0].noise: "},
+        BadCampaign{"channel_dropout", "wheelbase_error = 0.01\n",
+                    "wheelbase_error = 0.01\n[[disturbances.channel]]\n[[disturbances.channel]]\ndropout_rate = 1.5\n",
+                    "disturbances.channel[1].dropout_rate: expected values in [0, 1]"},
+        BadCampaign{"channel_burst", "wheelbase_error = 0.01\n",
+                    "wheelbase_error = 0.01\n[[disturbances.channel]]\ndropout_burst = 0\n[[disturbances.channel]]\n",
+                    "disturbances.channel[0].dropout_burst: expected an integer in [1, 1000000]"},
         BadCampaign{"scenario", "paper_no_attack.toml", "nowhere.toml", "campaign.scenario: expected an existing scenario file"}),
     [](const ::testing::TestParamInfo<BadCampaign>& info) { return std::string(info.param.name); });

@@ -28,6 +28,10 @@ struct RunSetup {
   double attack_period = 0;     ///< oscillation [s]
   Eigen::VectorXd direction;    ///< unit vector in the q attack channels
   double initial_error_angle = 0;  ///< [rad] direction of the start error in the plane
+  /// [[disturbances.channel]] draws, one per output (empty without those tables): each channel's
+  /// noise std [m] and dropout rate. Drawn after everything above, so a campaign without them draws
+  /// as before. Like the direction, not in runs.csv (its noise_std column is then the largest).
+  Eigen::VectorXd channel_noise_std, channel_dropout_rate;
 };
 
 /// One row of runs.csv: the setup and the run's metrics (docs/robustness.md defines each column).

@@ -27,6 +27,13 @@ struct AttackFamily {
   Range period;        // oscillation [s]
 };
 
+/// Per-run ranges of one output channel ([[disturbances.channel]]), drawn for each channel apart.
+struct ChannelDisturbanceRanges {
+  Range noise_std;         // [m] this channel's measurement noise
+  Range dropout_rate;      // per step, this channel alone (besides the all-output dropout_rate)
+  int dropout_burst = 1;   // steps
+};
+
 /// Per-run disturbance ranges (each key is a number or [low, high] in the file).
 struct DisturbanceRanges {
   Range noise_std;           // [m] measurement noise, every output
@@ -38,6 +45,7 @@ struct DisturbanceRanges {
   Range steering_noise_std;  // [rad]
   Range wheelbase_error;     // fraction of the model's l, for the plant
   Range initial_error;       // [m] distance of the start estimate from the truth, random direction
+  std::vector<ChannelDisturbanceRanges> channels;  // one per output, or empty: noise_std on every output
 };
 
 /// [calibration]: spoofguard-sim --calibrate.
