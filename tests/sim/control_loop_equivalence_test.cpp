@@ -95,6 +95,19 @@ TEST(ControlLoopEquivalence, EveryShippedScenarioWithDropoutsAndNoise) {
   });
 }
 
+// Multi-rate: the last channel at a quarter of the rate with a phase, the first with dropouts of
+// its own (the steps with some channels missing are kMeasurementPartial in both loops).
+TEST(ControlLoopEquivalence, EveryShippedScenarioWithPerChannelRatesAndDropouts) {
+  for_every_shipped_scenario("per-channel rates", [](sm::Scenario& s) {
+    add_dropouts_and_noise(s);
+    s.channels.assign(static_cast<std::size_t>(s.model.m()), sm::ChannelSampling{});
+    s.channels.back().period_steps = 4;
+    s.channels.back().phase_steps = 1;
+    s.channels.front().dropouts = {0.02, 3};
+    s.duration = 60.0;
+  });
+}
+
 TEST(ControlLoopEquivalence, EveryShippedScenarioWithMeasurementFeedback) {
   for_every_shipped_scenario("measurement feedback", [](sm::Scenario& s) {
     s.feedback = sm::Feedback::kMeasurement;
