@@ -387,13 +387,15 @@ class ClosedLoop {
 
  private:
   /// One step's disturbances: y_k = C x_k + Phi theta_k (8), noise, replay of the attacked outputs
-  /// (theta becomes the attack this amounts to), a dropout (all NaN).
+  /// (theta becomes the attack this amounts to), a dropout (all NaN), the channels with no sample at
+  /// this step (their period and phase, their own dropouts: NaN).
   Eigen::VectorXd measure(int step, double t, Eigen::VectorXd& theta) {
     const Eigen::VectorXd cx = model_.C * x_;
     Eigen::VectorXd y = cx + model_.Phi * theta;  // (8)
     disturbances_.add_measurement_noise(y);
     replay_.apply(t, cx, y, theta);
     if (disturbances_.dropped(step)) y.setConstant(std::numeric_limits<double>::quiet_NaN());
+    disturbances_.remove_unsampled(step, y);
     return y;
   }
 
@@ -431,12 +433,13 @@ class ClosedLoop {
     return loop_.decide(pose);
   }
 
-  /// observe(y_k, odometry over [k, k+1]): a dropped sample predicts only and is counted.
+  /// observe(y_k, odometry over [k, k+1]): a dropped sample (every channel NaN) predicts only and
+  /// is counted; channels not sampled at this step are skipped alone (kMeasurementPartial).
   void observe(double t, const typename Loop::OutputVector& y, const Eigen::Vector2d& odometry) {
     const runtime::StepStatus status = timed([&] { return loop_.observe(y, {odometry(0), odometry(1)}); });
     if (status == runtime::StepStatus::kMeasurementNotFinite) {
       metrics_.add_rejected_measurement();
-    } else if (status != runtime::StepStatus::kOk) {
+    } else if (!runtime::observer_stepped(status)) {
       throw common::NumericalError("observer step failed at t = " + common::text::number(t, 6));
     }
   }
