@@ -12,6 +12,7 @@ spoofguard_add_area(verify
   src/alpha_check.cpp
   src/error_simulation.cpp
   src/identifiability.cpp
+  src/sampling_pattern.cpp
   src/realizable_quotient.cpp
   src/realizable_problem.cpp
   src/realizable_rounding.cpp

@@ -288,12 +288,35 @@ void require_stable_filter(const TableReader& sensors, const Model& model) {
   }
 }
 
+// [sensors] sample_period (optional): one period per output channel, in seconds, each a positive
+// integer multiple of dt (to a relative 1e-9, so that 0.2 / 0.05 passes); stored in steps.
+void read_sample_period(const TableReader& sensors, Model& model) {
+  const Eigen::Index m = model.C.rows();
+  model.sample_period_steps.assign(static_cast<std::size_t>(m), 1);
+  if (!sensors.has("sample_period")) return;
+  const Eigen::VectorXd period = sensors.vector("sample_period");
+  if (period.size() != m) {
+    sensors.fail("sample_period", "expected " + std::to_string(m) + " periods [s] (one per row of sensors.C), got " +
+                                      std::to_string(period.size()));
+  }
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const double steps = period(j) / model.dt;
+    const double whole = std::round(steps);
+    if (!(period(j) > 0) || !(whole >= 1) || std::abs(steps - whole) > 1e-9 * whole || whole > 1e6) {
+      sensors.fail("sample_period", "expected every period a positive integer multiple of model.dt = " +
+                                        format_number(model.dt) + " s (at most 1e6 steps), got " +
+                                        format_number(period(j)) + " for channel " + std::to_string(j + 1));
+    }
+    model.sample_period_steps[static_cast<std::size_t>(j)] = static_cast<int>(whole);
+  }
+}
+
 // [sensors] C (m x n), Phi (m x q), A_f (m x m), -A_f Hurwitz; n from [linear] A.
 void read_sensors_table(const TableReader& sensors, Model& model) {
   const Eigen::Index n = model.A.rows();
   const std::string n_source =
       model.kind == ModelKind::kCarLike ? "n = 3 for car_like" : "n = " + std::to_string(n) + " from linear.A";
-  sensors.allow_only({"C", "Phi", "A_f"});
+  sensors.allow_only({"C", "Phi", "A_f", "sample_period"});
   model.C = sensors.matrix("C");
   if (model.C.cols() != n) {
     sensors.fail("C", "expected " + std::to_string(n) + " columns (" + n_source + "), got " + shape(model.C));
@@ -310,6 +333,7 @@ void read_sensors_table(const TableReader& sensors, Model& model) {
                             std::to_string(m) + ", the rows of sensors.C), got " + shape(model.A_f));
   }
   require_stable_filter(sensors, model);
+  read_sample_period(sensors, model);
 }
 
 // [assumption3] rho, beta, eta: numbers, or "auto" where f is known (car_like).

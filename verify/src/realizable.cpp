@@ -17,6 +17,7 @@
 #include "spoofguard/verify/detectability.hpp"
 #include "spoofguard/verify/identifiability.hpp"
 #include "spoofguard/verify/realizable.hpp"
+#include "spoofguard/verify/sampling_pattern.hpp"
 #include "rounding_error.hpp"
 
 namespace spoofguard::verify {
@@ -88,8 +89,35 @@ double find_witness(const models::Model& model, const RealizableProblem& problem
       worst.direction.normalize();
     }
   }
+  bool over_period = false;
+  const SamplingPattern pattern = problem.mode_count > 1 ? sampling_pattern(model) : SamplingPattern{};
+  const double steps = static_cast<double>(pattern.periodic_schedule.size());
+  for (const MatrixXd& D : problem.mode_count > 1 ? genuine_linearizations(model) : std::vector<MatrixXd>{}) {
+    // the periodic pattern at a held D (10.9): its product over one period, per step
+    MatrixXd product = MatrixXd::Identity(U.cols(), U.cols());
+    for (const std::vector<bool>& sampled : pattern.periodic_schedule) {
+      product = U.transpose() * sampled_joint_error_matrix(model, M, Gamma, D, sampled) * U * product;
+    }
+    const Eigen::EigenSolver<MatrixXd> eigen(product, true);
+    for (Eigen::Index i = 0; i < product.rows(); ++i) {
+      const std::complex<double> mu = eigen.eigenvalues()(i);
+      const double per_step = std::pow(std::abs(mu), 1.0 / steps);
+      if (per_step <= radius + 1e-12) continue;
+      radius = per_step;
+      over_period = true;
+      worst.eigenvalue = mu;
+      worst.direction = U * eigen.eigenvectors().col(i).real();
+      if (worst.direction.norm() < 1e-12) worst.direction = U * eigen.eigenvectors().col(i).imag();
+      worst.direction.normalize();
+    }
+  }
   if (radius >= 1.0 - kUnitCircleTolerance) {
     worst.description = describe_witness(model, worst.direction, worst.eigenvalue);
+    if (over_period) {
+      worst.description = "under the declared sampling pattern (" + pattern.description + "), over one period of " +
+                          text(steps) + " steps, " + worst.description + " (per step |lambda|^(1/" + text(steps) +
+                          ") = " + text(radius) + ")";
+    }
     check.witnesses.push_back(worst);
   }
   return radius;
@@ -97,9 +125,17 @@ double find_witness(const models::Model& model, const RealizableProblem& problem
 
 // The blocks to certify at (P, epsilon): J_i^T P J_i - P per vertex, or T(P, epsilon) (D27), and the
 // same built from absolute values (for the rounding bound of forming them).
-std::vector<MatrixXd> lyapunov_blocks(const RealizableProblem& problem, const MatrixXd& P, double e1, double e2,
+// The Lyapunov matrices P_g, one per mode of the sampling pattern (one when every channel is
+// sampled every step).
+using Lyapunov = std::vector<MatrixXd>;
+
+int from_mode(const RealizableProblem& problem, std::size_t i) { return problem.vertex_from.empty() ? 0 : problem.vertex_from[i]; }
+int to_mode(const RealizableProblem& problem, std::size_t i) { return problem.vertex_to.empty() ? 0 : problem.vertex_to[i]; }
+
+std::vector<MatrixXd> lyapunov_blocks(const RealizableProblem& problem, const Lyapunov& Ps, double e1, double e2,
                                       bool absolute) {
   std::vector<MatrixXd> blocks;
+  const MatrixXd& P = Ps.front();
   if (problem.route == RealizableRoute::kSProcedure) {
     if (!absolute) return {problem.s_procedure_matrix(P, e1, e2)};
     // |J|^T |P| |J| + |P| + (e1 |rho| + e2 beta) |U_z|^T |U_z|,  |J|^T |P| |B| + |c| |B|,  |B|^T |P| |B| + e2 I
@@ -117,11 +153,15 @@ std::vector<MatrixXd> lyapunov_blocks(const RealizableProblem& problem, const Ma
     T.bottomRightCorner(n, n) = B.transpose() * Pa * B + e2 * MatrixXd::Identity(n, n);
     return {T};
   }
-  for (const MatrixXd& J : problem.vertices) {
+  for (std::size_t i = 0; i < problem.vertices.size(); ++i) {
+    // J^T P_to J - P_from (D31); one mode: J^T P J - P (D28)
+    const MatrixXd& J = problem.vertices[i];
+    const MatrixXd& P_from = Ps[static_cast<std::size_t>(from_mode(problem, i))];
+    const MatrixXd& P_to = Ps[static_cast<std::size_t>(to_mode(problem, i))];
     if (absolute) {
-      blocks.push_back(J.cwiseAbs().transpose() * P.cwiseAbs() * J.cwiseAbs() + P.cwiseAbs());
+      blocks.push_back(J.cwiseAbs().transpose() * P_to.cwiseAbs() * J.cwiseAbs() + P_from.cwiseAbs());
     } else {
-      blocks.push_back(J.transpose() * P * J - P);
+      blocks.push_back(J.transpose() * P_to * J - P_from);
     }
   }
   return blocks;
@@ -129,10 +169,11 @@ std::vector<MatrixXd> lyapunov_blocks(const RealizableProblem& problem, const Ma
 
 // What the quotient's computed basis and J's own formation add to each block (docs/math.md 10.7):
 // with delta_i >= ||J_q,i - exact||, ||G^T P G - exact|| <= (2 ||G|| + delta) delta ||P|| for
-// G = J_q (polytope) or G = [J_q B] (S-procedure, plus the terms of U_z and the cross term).
+// G = J_q (polytope) or G = [J_q B] (S-procedure, plus the terms of U_z and the cross term). With a
+// sampling pattern P is the P_to of the vertex's step; -P_from is exact (10.9).
 std::vector<double> quotient_error(const RealizableProblem& problem, const detail::QuotientRounding& rounding,
-                                   const MatrixXd& P, double e1, double e2) {
-  const double p_norm = P.norm(), eps = rounding.basis_distance;
+                                   const Lyapunov& Ps, double e1, double e2) {
+  const double p_norm = Ps.front().norm(), eps = rounding.basis_distance;
   std::vector<double> out;
   if (problem.route == RealizableRoute::kSProcedure) {
     const double delta = rounding.vertex_error.front() + eps;  // B = U_x^T is exact in U
@@ -147,22 +188,19 @@ std::vector<double> quotient_error(const RealizableProblem& problem, const detai
   }
   for (std::size_t i = 0; i < rounding.vertex_error.size(); ++i) {
     const double delta = rounding.vertex_error[i];
-    out.push_back((2.0 * rounding.vertex_norm[i] + delta) * delta * p_norm);
+    out.push_back((2.0 * rounding.vertex_norm[i] + delta) * delta * Ps[static_cast<std::size_t>(to_mode(problem, i))].norm());
   }
   return out;
-}
-
-std::vector<MatrixXd> vertex_linearizations(const models::Model& model, int vertex_count) {
-  if (model.kind == models::ModelKind::kCarLike) return heading_linearization_vertices(model, vertex_count);
-  return {MatrixXd::Zero(model.n(), model.n())};
 }
 
 VectorXd starting_point(const RealizableProblem& problem, const SdpaProblem& sdp) {
   const Eigen::Index d = problem.quotient_dimension();
   VectorXd y = VectorXd::Zero(sdp.c.size());
   Eigen::Index k = 0;
-  for (Eigen::Index i = 0; i < d; ++i) {
-    for (Eigen::Index j = i; j < d; ++j, ++k) y(k) = i == j ? 0.5 : 0.0;  // P = I / 2
+  for (int g = 0; g < problem.mode_count; ++g) {
+    for (Eigen::Index i = 0; i < d; ++i) {
+      for (Eigen::Index j = i; j < d; ++j, ++k) y(k) = i == j ? 0.5 : 0.0;  // P_g = I / 2
+    }
   }
   if (problem.route == RealizableRoute::kSProcedure) {
     y(k++) = 1.0;   // epsilon1
@@ -170,7 +208,8 @@ VectorXd starting_point(const RealizableProblem& problem, const SdpaProblem& sdp
   }
   // t strictly below the smallest eigenvalue of every LMI block at t = 0
   double t = std::numeric_limits<double>::infinity();
-  const std::size_t lmi_blocks = sdp.block_sizes.size() - (problem.route == RealizableRoute::kSProcedure ? 3 : 2);
+  const std::size_t lmi_blocks = sdp.block_sizes.size() - 2 * static_cast<std::size_t>(problem.mode_count) -
+                                 (problem.route == RealizableRoute::kSProcedure ? 1 : 0);
   for (std::size_t b = 0; b < lmi_blocks; ++b) {
     const MatrixXd S = sdp.slack(static_cast<int>(b), y);
     t = std::min(t, Eigen::SelfAdjointEigenSolver<MatrixXd>(S, Eigen::EigenvaluesOnly).eigenvalues()(0));
@@ -201,7 +240,7 @@ ScaledProblem scaled(const RealizableProblem& original, const detail::QuotientRo
 
 // A point of the SDP of Theorem R: P (and the multipliers), and what the solver said.
 struct Candidate {
-  MatrixXd P;
+  Lyapunov P;
   double e1 = 0, e2 = 0;
   std::string solver_status;
   int solver_iterations = 0;
@@ -218,10 +257,13 @@ Candidate solve(const RealizableProblem& problem, const detail::BarrierOptions& 
   out.target_reached = solution.target_reached;
   out.target_unreachable = solution.target_unreachable;
   const Eigen::Index d = problem.quotient_dimension();
-  out.P = MatrixXd(d, d);
   Eigen::Index k = 0;
-  for (Eigen::Index i = 0; i < d; ++i) {
-    for (Eigen::Index j = i; j < d; ++j, ++k) out.P(i, j) = out.P(j, i) = solution.y(k);
+  for (int g = 0; g < problem.mode_count; ++g) {
+    MatrixXd P(d, d);
+    for (Eigen::Index i = 0; i < d; ++i) {
+      for (Eigen::Index j = i; j < d; ++j, ++k) P(i, j) = P(j, i) = solution.y(k);
+    }
+    out.P.push_back(P);
   }
   if (problem.route == RealizableRoute::kSProcedure) out.e1 = solution.y(k), out.e2 = solution.y(k + 1);
   return out;
@@ -232,9 +274,9 @@ Candidate solve(const RealizableProblem& problem, const detail::BarrierOptions& 
 // (docs/math.md 10.7).
 struct Attempt {
   bool found = false, certified = false;
-  double shift = 0, rate = 1, lambda_min = 0, lambda_max = 0, e1 = 0, e2 = 0;
-  MatrixXd P;
-  NegativeDefiniteCertificate positive_definite;  // of -P
+  double shift = 0, rate = 1, lambda_min = 0, lambda_max = 0, e1 = 0, e2 = 0;  // lambda_*: over every P_g
+  Lyapunov P;
+  NegativeDefiniteCertificate positive_definite;  // of -P_g, the first not certified (else the last)
   std::vector<NegativeDefiniteCertificate> certificates;
   double worst_tau() const {
     double tau = 0;
@@ -243,7 +285,7 @@ struct Attempt {
   }
 };
 
-Attempt certify(const ScaledProblem& scaled_problem, double scale, const MatrixXd& P, double e1, double e2,
+Attempt certify(const ScaledProblem& scaled_problem, double scale, const Lyapunov& P, double e1, double e2,
                 double shift_fraction) {
   const RealizableProblem& problem = scaled_problem.problem;
   Attempt out;
@@ -251,10 +293,13 @@ Attempt certify(const ScaledProblem& scaled_problem, double scale, const MatrixX
   out.e1 = e1;
   out.e2 = e2;
   const Eigen::Index d = problem.quotient_dimension();
-  const Eigen::SelfAdjointEigenSolver<MatrixXd> p_eigen(P, Eigen::EigenvaluesOnly);
-  out.lambda_min = p_eigen.eigenvalues()(0);
-  out.lambda_max = p_eigen.eigenvalues()(d - 1) * (1.0 + gamma(4.0 * static_cast<double>(d))) +
-                   gamma(4.0 * static_cast<double>(d)) * P.norm();
+  out.lambda_min = std::numeric_limits<double>::infinity();
+  for (const MatrixXd& P_g : P) {
+    const Eigen::SelfAdjointEigenSolver<MatrixXd> p_eigen(P_g, Eigen::EigenvaluesOnly);
+    out.lambda_min = std::min(out.lambda_min, p_eigen.eigenvalues()(0));
+    out.lambda_max = std::max(out.lambda_max, p_eigen.eigenvalues()(d - 1) * (1.0 + gamma(4.0 * static_cast<double>(d))) +
+                                                  gamma(4.0 * static_cast<double>(d)) * P_g.norm());
+  }
   const std::vector<MatrixXd> blocks = lyapunov_blocks(problem, P, e1, e2, false);
   const std::vector<MatrixXd> absolute = lyapunov_blocks(problem, P, e1, e2, true);
   double largest = -std::numeric_limits<double>::infinity();
@@ -268,9 +313,13 @@ Attempt certify(const ScaledProblem& scaled_problem, double scale, const MatrixX
   // P is a matrix as stored, exactly symmetric (filled from y's upper triangle) and the same in the
   // exact quotient's coordinates up to the orthogonal Q of (R1), which keeps definiteness; -P is
   // formed exactly (a negation), so the formation bound is 0.
-  out.positive_definite = certify_negative_definite(-P, 0.0);
+  out.certified = true;
+  for (const MatrixXd& P_g : P) {
+    out.positive_definite = certify_negative_definite(-P_g, 0.0);
+    out.certified = out.positive_definite.definiteness == Definiteness::kCertified;
+    if (!out.certified) break;
+  }
   const std::vector<double> basis = quotient_error(problem, scaled_problem.rounding, P, e1, e2);
-  out.certified = out.positive_definite.definiteness == Definiteness::kCertified;
   for (std::size_t i = 0; i < blocks.size(); ++i) {
     // Symmetrized (J^T P J is symmetric only to rounding): one more rounding, counted in n_terms.
     const MatrixXd S = 0.5 * (blocks[i] + blocks[i].transpose());
@@ -304,13 +353,18 @@ constexpr double kFeasibleMargin = 1e-9;
 constexpr int kMaxBisectionSteps = 12;  // 2^-10 < kRateAccuracy: the accuracy is reached first
 constexpr int kOwnRateTries = 3;        // lambdas tried per P, the last at the largest allowed
 
-double own_rate(const std::vector<MatrixXd>& vertices, const MatrixXd& P) {
-  const Eigen::LLT<MatrixXd> llt(P);
-  if (llt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
+double own_rate(const RealizableProblem& problem, const Lyapunov& P) {
+  std::vector<Eigen::LLT<MatrixXd>> factors;
+  for (const MatrixXd& P_g : P) {
+    factors.emplace_back(P_g);
+    if (factors.back().info() != Eigen::Success) return std::numeric_limits<double>::infinity();
+  }
   double worst = 0;
-  for (const MatrixXd& J : vertices) {
-    // lambda_max(P^-1 J^T P J) = lambda_max(L^-1 J^T P J L^-T), P = L L^T
-    const MatrixXd X = llt.matrixL().solve(J.transpose() * P * J);
+  for (std::size_t i = 0; i < problem.vertices.size(); ++i) {
+    // lambda_max(P_from^-1 J^T P_to J) = lambda_max(L^-1 J^T P_to J L^-T), P_from = L L^T
+    const MatrixXd& J = problem.vertices[i];
+    const Eigen::LLT<MatrixXd>& llt = factors[static_cast<std::size_t>(from_mode(problem, i))];
+    const MatrixXd X = llt.matrixL().solve(J.transpose() * P[static_cast<std::size_t>(to_mode(problem, i))] * J);
     const MatrixXd S = llt.matrixL().solve(X.transpose());
     worst = std::max(worst, Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly)
                                 .eigenvalues()
@@ -324,7 +378,8 @@ void keep_if_better(const Attempt& a, double lambda, RealizableCheck& check) {
   if (!(a.rate < check.rate)) return;
   check.rate = a.rate;
   check.rate_lambda = lambda;
-  check.rate_lyapunov = a.P;
+  check.rate_lyapunov = a.P.front();
+  check.rate_mode_lyapunov = a.P;
   check.rate_lyapunov_lambda_min = a.lambda_min;
   check.rate_lyapunov_lambda_max = a.lambda_max;
   check.rate_certificate_tau = a.worst_tau();
@@ -333,10 +388,13 @@ void keep_if_better(const Attempt& a, double lambda, RealizableCheck& check) {
 // Certifies P at its own rate (no lambda above `largest`); keeps it when it beats check.rate.
 // Returns the certified rate (infinity when nothing was certified). The last try is `largest`
 // itself: in the bisection, the lambda at which the solver found the margin kFeasibleMargin.
-double certify_own_rate(const RealizableProblem& problem, const detail::QuotientRounding& rounding, const MatrixXd& P,
+double certify_own_rate(const RealizableProblem& problem, const detail::QuotientRounding& rounding, const Lyapunov& P,
                         double largest, RealizableCheck& check) {
-  const double own = own_rate(problem.vertices, P);
-  const double lambda_min = Eigen::SelfAdjointEigenSolver<MatrixXd>(P, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  const double own = own_rate(problem, P);
+  double lambda_min = std::numeric_limits<double>::infinity();
+  for (const MatrixXd& P_g : P) {
+    lambda_min = std::min(lambda_min, Eigen::SelfAdjointEigenSolver<MatrixXd>(P_g, Eigen::EigenvaluesOnly).eigenvalues()(0));
+  }
   double lambda = own * (1.0 + 1e-6);
   for (int trial = 0; trial < kOwnRateTries; ++trial) {
     lambda = trial + 1 == kOwnRateTries ? largest : std::min(lambda, largest);
@@ -356,7 +414,7 @@ double certify_own_rate(const RealizableProblem& problem, const detail::Quotient
   return std::numeric_limits<double>::infinity();
 }
 
-void improve_rate(const RealizableProblem& problem, const detail::QuotientRounding& rounding, const MatrixXd& P,
+void improve_rate(const RealizableProblem& problem, const detail::QuotientRounding& rounding, const Lyapunov& P,
                   RealizableCheck& check) {
   certify_own_rate(problem, rounding, P, 1.0, check);
   double lo = check.vertex_spectral_radius, hi = std::min(1.0, check.rate);
@@ -389,7 +447,8 @@ void decide(const RealizableProblem& problem, const detail::QuotientRounding& ro
   const Attempt first = certify(scaled(problem, rounding, 1.0), 1.0, candidate.P, candidate.e1, candidate.e2, kShiftFraction);
   check.solver_status = candidate.solver_status;
   check.solver_iterations = candidate.solver_iterations;
-  check.lyapunov = first.P;
+  check.lyapunov = first.P.front();
+  check.mode_lyapunov = first.P;
   check.lyapunov_lambda_min = first.lambda_min;
   check.lyapunov_lambda_max = first.lambda_max;
   check.lyapunov_certificate = first.positive_definite;
@@ -427,6 +486,12 @@ void decide(const RealizableProblem& problem, const detail::QuotientRounding& ro
   }
   check.reason = "Theorem R holds (" + to_string(problem.route) + "): the realizable error converges to N at rate " +
                  text(check.rate) + " per step, certified with margin " + text(first.shift);
+  if (problem.mode_count > 1) {
+    check.reason += "; over the declared sampling pattern (" + problem.sampling_description + ", " +
+                    std::to_string(problem.mode_count) +
+                    " Lyapunov matrices): every sequence in which no source is missing for more than its period "
+                    "minus one steps in a row, not random dropouts beyond that";
+  }
   if (problem.route != RealizableRoute::kSProcedure && !check.rate_accuracy_reached) {
     check.reason += "; the rate's accuracy is not stated (" +
                     (check.rate_undecided.empty() ? std::string("the bisection did not close") : check.rate_undecided.front()) +
@@ -445,16 +510,28 @@ RealizableCheck check_realizable(const models::Model& model, const MatrixXd& cor
   check.neutral_description = problem.neutral.description;
   check.quotient_dimension = problem.quotient_dimension();
   check.vertex_count = static_cast<int>(problem.vertices.size());
-  for (const MatrixXd& J : problem.vertices) {
-    const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues();
+  check.mode_count = problem.mode_count;
+  check.sampling_description = problem.sampling_description;
+  if (!problem.sampling_trouble.empty()) {
+    check.reason = problem.sampling_trouble;
+    return check;
+  }
+  for (std::size_t i = 0; i < problem.vertices.size(); ++i) {
+    // a lower bound on every certified rate: a vertex's own step repeated (one mode: every vertex;
+    // a pattern: the steps 0 -> 0), and the periodic pattern's product per step (10.9)
+    if (from_mode(problem, i) != to_mode(problem, i)) continue;
+    const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(problem.vertices[i], false).eigenvalues();
     check.vertex_spectral_radius = std::max(check.vertex_spectral_radius, lambda.cwiseAbs().maxCoeff());
+  }
+  if (problem.mode_count > 1) {
+    check.vertex_spectral_radius = std::max(check.vertex_spectral_radius,
+                                            periodic_quotient_radius(model, correction_gain, attack_gain, vertex_count));
   }
   if (!problem.neutral.trouble.empty()) {
     check.reason = problem.neutral.trouble;
     return check;
   }
-  const detail::QuotientRounding rounding =
-      detail::quotient_rounding(model, problem, correction_gain, attack_gain, vertex_linearizations(model, vertex_count));
+  const detail::QuotientRounding rounding = detail::quotient_rounding(model, problem, correction_gain, attack_gain);
   if (!rounding.trouble.empty() || !std::isfinite(rounding.basis_distance)) {
     check.reason = rounding.trouble.empty() ? "the basis of N's complement cannot be bounded against the exact one"
                                             : rounding.trouble;

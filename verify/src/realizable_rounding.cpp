@@ -53,8 +53,7 @@ double basis_distance(const RealizableProblem& problem) {
 }  // namespace
 
 QuotientRounding quotient_rounding(const models::Model& model, const RealizableProblem& problem,
-                                   const MatrixXd& correction_gain, const MatrixXd& attack_gain,
-                                   const std::vector<MatrixXd>& linearizations) {
+                                   const MatrixXd& correction_gain, const MatrixXd& attack_gain) {
   QuotientRounding out;
   const MatrixXd& U = problem.neutral.complement;
   const MatrixXd& N = problem.neutral.basis;
@@ -63,10 +62,14 @@ QuotientRounding quotient_rounding(const models::Model& model, const RealizableP
   const double o_U = (U.transpose() * U - MatrixXd::Identity(U.cols(), U.cols())).norm();
   out.basis_distance = eps;
   const MatrixXd U_abs = U.cwiseAbs();
-  for (const MatrixXd& D : linearizations) {
-    const MatrixXd J = joint_error_matrix(model, correction_gain, attack_gain, D);
-    const MatrixXd J_abs = absolute_joint_matrix(model, correction_gain, attack_gain, D);
-    // N_b is N only if J fixes it to rounding level (it does exactly, for every gain: 10.2).
+  for (std::size_t v = 0; v < problem.vertices.size(); ++v) {
+    const MatrixXd& D = problem.vertex_linearization[v];
+    const std::vector<bool>& sampled = problem.vertex_sampled[v];
+    const MatrixXd J = sampled_joint_error_matrix(model, correction_gain, attack_gain, D, sampled);
+    const MatrixXd J_abs = absolute_joint_matrix(masked_model(model, sampled),
+                                                 masked_correction_gain(correction_gain, sampled), attack_gain, D);
+    // N_b is N only if J fixes it to rounding level (it does exactly, for every gain and every
+    // sampled set: 10.2, 10.9).
     if (N.cols() > 0 && (J * N - N).norm() > 64.0 * size * kUnitRoundoff * J_abs.norm() * (1.0 + N.norm())) {
       out.trouble = "the computed N is not a fixed set of the joint error (||J N_b - N_b|| = " +
                     std::to_string((J * N - N).norm()) + "): the neutral subspace was not found";

@@ -8,6 +8,7 @@
 
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/verify/realizable.hpp"
+#include "spoofguard/verify/sampling_pattern.hpp"
 
 namespace spoofguard::verify::detail {
 
@@ -18,10 +19,10 @@ struct QuotientRounding {
   std::string trouble;               ///< non-empty: J(D_i) N_b != N_b beyond rounding (N is not N)
 };
 
-/// The bounds of docs/math.md 10.7 for the gains as held; `linearizations` are the D_i of the
-/// vertices (car_like: the polygon's; generic: D = 0).
+/// The bounds of docs/math.md 10.7 for the gains as held, one per vertex of `problem`: its D_i
+/// (car_like: the polygon's; generic: D = 0) and the channels its step samples (10.9: the mask is
+/// applied exactly, to C, Phi and M's columns, so the bound is that of the masked model).
 QuotientRounding quotient_rounding(const models::Model& model, const RealizableProblem& problem,
-                                   const Eigen::MatrixXd& correction_gain, const Eigen::MatrixXd& attack_gain,
-                                   const std::vector<Eigen::MatrixXd>& linearizations);
+                                   const Eigen::MatrixXd& correction_gain, const Eigen::MatrixXd& attack_gain);
 
 }  // namespace spoofguard::verify::detail

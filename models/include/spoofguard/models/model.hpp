@@ -97,6 +97,10 @@ struct Model {
   Eigen::MatrixXd C;            // m x n
   Eigen::MatrixXd Phi;          // m x q
   Eigen::MatrixXd A_f;          // m x m, -A_f Hurwitz
+  /// [sensors] sample_period: per output channel, in steps of dt (>= 1; 1 = sampled every step,
+  /// the default). Channels with the same period are one source, sampled together (docs/math.md
+  /// 10.9). Empty only for a Model built in code: then every channel is sampled every step.
+  std::vector<int> sample_period_steps;
   Assumption3Section assumption3;
   LmiSection lmi;
   AlarmSection alarm;
@@ -108,6 +112,10 @@ struct Model {
   int m() const { return static_cast<int>(C.rows()); }
   int q() const { return static_cast<int>(Phi.cols()); }
   int p() const { return n() + m(); }
+  /// sample_period_steps, or every channel at period 1 when it is empty.
+  std::vector<int> channel_periods() const {
+    return sample_period_steps.empty() ? std::vector<int>(static_cast<std::size_t>(m()), 1) : sample_period_steps;
+  }
 };
 
 /// Reads and validates a model file; throws InputError naming file and key on any problem

@@ -18,6 +18,7 @@
 
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/verify/lmi.hpp"
+#include "spoofguard/verify/sampling_pattern.hpp"
 #include "spoofguard/verify/sdpa_writer.hpp"
 #include "spoofguard/verify/verdict.hpp"
 
@@ -78,11 +79,12 @@ enum class RealizableRoute {
 std::string to_string(RealizableRoute route);  ///< "polytope", "linear", "s_procedure"
 
 /// The semidefinite program of Theorem R for fixed gains, in SDPA form (sdpa_writer.hpp):
-/// variables y = (P's upper triangle row by row, [epsilon1, epsilon2 for kSProcedure], t),
+/// variables y = (P's upper triangle row by row, for each mode of the sampling pattern in turn,
+/// [epsilon1, epsilon2 for kSProcedure], t),
 /// minimize -t subject to
-///   per vertex i (kPolytope, kLinear):  -(J_q,i^T P J_q,i - P) - t I >= 0                  (D28)
+///   per vertex i (kPolytope, kLinear):  -(J_q,i^T P_to J_q,i - P_from) - t I >= 0          (D28), (D31)
 ///   kSProcedure:                         -T(P, epsilon1, epsilon2) - t I >= 0               (D27)
-///   P >= 0,  I - P >= 0,  and for kSProcedure 0 <= epsilon_j <= kRealizableMultiplierMax.
+///   P_g >= 0,  I - P_g >= 0 per mode,  and for kSProcedure 0 <= epsilon_j <= kRealizableMultiplierMax.
 /// t > 0 at the optimum iff Theorem R holds for these gains at some rate below 1; a P with margin t
 /// certifies the rate sqrt(1 - t / lambda_max(P)) (D29).
 inline constexpr double kRealizableMultiplierMax = 1e3;
@@ -90,10 +92,23 @@ struct RealizableProblem {
   RealizableRoute route = RealizableRoute::kPolytope;
   NeutralSubspace neutral;
   std::vector<Eigen::MatrixXd> vertices;  ///< J_q,i (kSProcedure: the one linear part)
+  /// The sampling pattern (docs/math.md 10.9): one Lyapunov matrix P_g per mode, and each entry of
+  /// `vertices` is J_q(D, S) of one transition from mode vertex_from[i] to vertex_to[i] at one
+  /// linearization; its block is J_q^T P_to J_q - P_from. Every channel at period 1: one mode, every
+  /// vertex 0 -> 0 with every channel sampled, the program of (D28) itself.
+  int mode_count = 1;
+  std::vector<int> vertex_from, vertex_to;
+  std::vector<Eigen::MatrixXd> vertex_linearization;  ///< the D of each vertex
+  std::vector<std::vector<bool>> vertex_sampled;      ///< the channels its step samples
+  std::string sampling_description;                  ///< SamplingPattern::description
+  /// Non-empty when the check cannot treat the declared pattern (more than kMaxSamplingModes modes,
+  /// or a slow source on the s_procedure route): the check is then inconclusive with this reason.
+  std::string sampling_trouble;
   Eigen::MatrixXd input_map;              ///< B = U^T [I_n; 0; 0] (kSProcedure), (d x n)
   LmiConstants constants;                 ///< rho, beta, eta used by kSProcedure
   int attack_count = 0;                   ///< q
   int quotient_dimension() const { return static_cast<int>(neutral.complement.cols()); }
+  int lyapunov_variable_count() const;    ///< mode_count d (d + 1) / 2: the P_g's upper triangles, mode by mode
   int variable_count() const;             ///< of y, t included
   SdpaProblem sdp() const;                ///< the program above
   /// T(P, epsilon1, epsilon2) of (D27), (d + n) square (kSProcedure)
@@ -119,11 +134,15 @@ struct RealizableCheck {
   int neutral_dimension = 0;
   std::string neutral_description;
   int quotient_dimension = 0;
-  int vertex_count = 0;
+  int vertex_count = 0;                      ///< blocks: polygon vertices times steps of the sampling pattern
+  int mode_count = 1;                        ///< Lyapunov matrices, one per mode of the sampling pattern (10.9)
+  std::string sampling_description;          ///< the pattern in words
   /// the largest spectral radius of the quotient over the genuine linearizations examined (the
   /// circle |d| = dt v_max sampled, and d = 0; generic: the linear part): >= 1 refuses the gains
   double quotient_spectral_radius = 0;
-  double vertex_spectral_radius = 0;         ///< the largest over the polygon's vertices
+  /// the largest over the polygon's vertices; with a sampling pattern, over the steps 0 -> 0 (every
+  /// source sampled) and the periodic pattern's product per step (periodic_quotient_radius)
+  double vertex_spectral_radius = 0;
   std::vector<QuotientWitness> witnesses;
   /// the certificate: the matrix certified negative definite is each vertex's J^T P J - P + s I
   /// (or T + s I), s = margin; rate = sqrt(1 - margin / lambda_max(P)) rounded up
@@ -138,14 +157,16 @@ struct RealizableCheck {
   int rate_bisection_steps = 0;              ///< feasibility solves of the bisection
   std::vector<std::string> rate_undecided;   ///< its steps that decided nothing, in words
   double rate_lambda = 1;                    ///< the lambda whose certificate gave `rate` (1: (D29) at the margin's P)
-  Eigen::MatrixXd rate_lyapunov;             ///< its P (empty when rate_lambda = 1: then `lyapunov`)
+  Eigen::MatrixXd rate_lyapunov;             ///< its P (empty when rate_lambda = 1: then `lyapunov`); P_0 of a pattern
+  std::vector<Eigen::MatrixXd> rate_mode_lyapunov;  ///< its P_g, one per mode
   /// lambda_min (as computed) and an upper bound on lambda_max of the P behind `rate`: the transient
   /// factor of Theorem R is sqrt(cond P), which may be large for a rate near the spectral radius
   double rate_lyapunov_lambda_min = 0, rate_lyapunov_lambda_max = 0;
   double rate_certificate_tau = 0;           ///< the largest tau of the certificates behind `rate`
   double lyapunov_lambda_max = 0;            ///< an upper bound on lambda_max(P), P the margin's
   double lyapunov_lambda_min = 0;            ///< lambda_min(P) as computed
-  Eigen::MatrixXd lyapunov;                  ///< P (quotient coordinates), the margin's
+  Eigen::MatrixXd lyapunov;                  ///< P (quotient coordinates), the margin's; P_0 of a pattern
+  std::vector<Eigen::MatrixXd> mode_lyapunov;  ///< the margin's P_g, one per mode (one: `lyapunov`)
   NegativeDefiniteCertificate lyapunov_certificate;  ///< of -P: P > 0 certified
   double epsilon1 = 0, epsilon2 = 0;         ///< kSProcedure
   std::vector<NegativeDefiniteCertificate> certificates;  ///< one per certified block
