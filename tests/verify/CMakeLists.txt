@@ -7,3 +7,4 @@ spoofguard_add_test(verify_report_test SOURCES verification_report_test.cpp LIBS
 spoofguard_add_test(verify_identifiability_test SOURCES identifiability_test.cpp LIBS spoofguard::verify)
 spoofguard_add_test(verify_realizable_test SOURCES realizable_test.cpp LIBS spoofguard::verify synth_test_support)
 spoofguard_add_test(verify_barrier_sdp_test SOURCES barrier_sdp_test.cpp LIBS spoofguard::verify)
+spoofguard_add_test(verify_sampling_pattern_test SOURCES sampling_pattern_test.cpp LIBS spoofguard::verify synth_test_support)

@@ -1,0 +1,214 @@
+// Tests for Theorem R over a declared sampling pattern (verify/src/sampling_pattern.cpp and the
+// multi-P program of verify/src/realizable*.cpp; docs/math.md 10.9). A scalar generic model with an
+// attacked and a trusted channel, the trusted one every second step: the mode matrices J(S) are built
+// here from (D31) directly, and the verdict is compared with their periodic product (refusal), with
+// CSDP on the exported multi-P program and a dense check of the Lyapunov matrices found (pass), and
+// with the check of the same model without a declared pattern (period 1 everywhere).
+#include <gtest/gtest.h>
+#include <gmock/gmock.h>
+
+#include <Eigen/Eigenvalues>
+#include <string>
+#include <vector>
+
+#include "csdp_runner.hpp"
+#include "spoofguard/common/error.hpp"
+#include "spoofguard/models/model.hpp"
+#include "spoofguard/verify/identifiability.hpp"
+#include "spoofguard/verify/realizable.hpp"
+#include "spoofguard/verify/sampling_pattern.hpp"
+
+namespace spoofguard::verify {
+namespace {
+
+using Eigen::MatrixXd;
+using ::testing::HasSubstr;
+
+// x_{k+1} = x_k (f = 0: beta = eta = 0, the linear route), y1 = x + theta (attacked), y2 = x (trusted);
+// A_ft = 0.05 * 10 I = 0.5 I. N = {0}: y2 sees x, then y1 sees theta.
+models::Model scalar_model(const std::string& sample_period) {
+  const std::string text = std::string(R"(
+[model]
+name = "scalar_two_sources"
+kind = "generic"
+dt = 0.05
+[linear]
+A = [[1]]
+[sensors]
+C = [[1], [1]]
+Phi = [[1], [0]]
+A_f = [[10, 0], [0, 10]]
+)") + sample_period + R"(
+[assumption3]
+rho = 0
+beta = 0
+eta = 0
+[lmi]
+epsilon1 = "search"
+epsilon2 = "search"
+nu = "search"
+)";
+  return models::parse_model(text, "scalar_two_sources.toml");
+}
+
+// (D31) for this model, written out: xi = (x~, w~1, w~2, theta~), D_S = diag(1, trusted_sampled).
+MatrixXd mode_matrix(const MatrixXd& M, const MatrixXd& gamma_w, bool trusted_sampled) {
+  MatrixXd D = MatrixXd::Identity(2, 2);
+  D(1, 1) = trusted_sampled ? 1.0 : 0.0;
+  const MatrixXd C = (MatrixXd(2, 1) << 1, 1).finished(), Phi = (MatrixXd(2, 1) << 1, 0).finished();
+  const MatrixXd A_ft = 0.5 * MatrixXd::Identity(2, 2);
+  MatrixXd J = MatrixXd::Zero(4, 4);
+  J(0, 0) = 1.0;
+  J.block(0, 1, 1, 2) = -M.topRows(1) * D;
+  J.block(1, 0, 2, 1) = A_ft * D * C;
+  J.block(1, 1, 2, 2) = MatrixXd::Identity(2, 2) - A_ft - M.bottomRows(2) * D;
+  J.block(1, 3, 2, 1) = A_ft * D * Phi;
+  J.block(3, 0, 1, 1) = -gamma_w * A_ft * D * C;
+  J(3, 3) = 1.0 - (gamma_w * A_ft * D * Phi)(0, 0);
+  return J;
+}
+
+double spectral_radius(const MatrixXd& J) { return Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues().cwiseAbs().maxCoeff(); }
+
+struct Gains {
+  MatrixXd M = MatrixXd(3, 2);        // correction_gain, rows x, w1, w2
+  MatrixXd attack = MatrixXd::Zero(1, 3);  // attack_gain; its last m = 2 columns are Gamma_w
+  MatrixXd gamma_w() const { return attack.rightCols(2); }
+};
+
+// Stable when every channel is sampled (spectral radius 0.674), unstable sampled every second step.
+Gains unstable_under_pattern() {
+  Gains g;
+  g.M << -1.2, -0.3, 1.9, 2.0, -1.2, -0.4;
+  g.attack.rightCols(2) << 1.8, -2.4;
+  return g;
+}
+
+// Spectral radius 0.523 sampled every step and 0.581 per step over the periodic pattern.
+Gains stable_under_pattern() {
+  Gains g;
+  g.M << 0.8, 0.9, 0.8, 0.8, 0.3, 1.0;
+  g.attack.rightCols(2) << 1.6, -2.0;
+  return g;
+}
+
+TEST(SamplingPattern, ModelFileDeclaresThePeriodsInSteps) {
+  EXPECT_EQ(scalar_model("sample_period = [0.05, 0.1]").sample_period_steps, (std::vector<int>{1, 2}));
+  EXPECT_EQ(scalar_model("").sample_period_steps, (std::vector<int>{1, 1}));
+  EXPECT_THROW(scalar_model("sample_period = [0.05, 0.07]"), common::InputError);
+  EXPECT_THROW(scalar_model("sample_period = [0.05]"), common::InputError);
+  EXPECT_THROW(scalar_model("sample_period = [0.05, -0.1]"), common::InputError);
+  try {
+    scalar_model("sample_period = [0.05, 0.12]");
+  } catch (const common::InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("scalar_two_sources.toml: sensors.sample_period: expected every period a positive "
+                                    "integer multiple of model.dt"));
+  }
+}
+
+// One source of period p: modes 0 .. p-1, transitions g -> g+1 unsampled (g < p-1) and g -> 0 sampled.
+TEST(SamplingPattern, OneSlowSourceHasACounterPerStepSinceItsSample) {
+  const models::Model model = scalar_model("sample_period = [0.05, 0.15]");
+  const SamplingPattern pattern = sampling_pattern(model);
+  ASSERT_EQ(pattern.mode_count, 3);
+  EXPECT_EQ(pattern.transitions.size(), 5u);  // 0->1, 1->2 unsampled; 0->0, 1->0, 2->0 sampled
+  for (const SamplingTransition& t : pattern.transitions) {
+    EXPECT_TRUE(t.sampled[0]);
+    if (t.sampled[1]) {
+      EXPECT_EQ(t.to, 0);
+    } else {
+      EXPECT_EQ(t.to, t.from + 1);
+      EXPECT_LT(t.to, 3);
+    }
+  }
+  ASSERT_EQ(pattern.periodic_schedule.size(), 3u);
+  EXPECT_FALSE(pattern.periodic_schedule[0][1]);
+  EXPECT_FALSE(pattern.periodic_schedule[1][1]);
+  EXPECT_TRUE(pattern.periodic_schedule[2][1]);
+}
+
+// Where the trusted source is not sampled the quotient (N = {0}) keeps the eigenvalue 1: no single
+// P can decrease in that step (docs/math.md 10.9).
+TEST(SamplingPattern, TheUnsampledStepHasTheEigenvalueOne) {
+  const Gains g = stable_under_pattern();
+  EXPECT_NEAR(spectral_radius(mode_matrix(g.M, g.gamma_w(), false)), 1.0, 1e-9);
+  const models::Model model = scalar_model("sample_period = [0.05, 0.1]");
+  EXPECT_TRUE(sampled_joint_error_matrix(model, g.M, g.attack, MatrixXd::Zero(1, 1), {true, false})
+                  .isApprox(mode_matrix(g.M, g.gamma_w(), false)));
+}
+
+TEST(SamplingPattern, AnUnstablePeriodicProductIsRefused) {
+  const Gains g = unstable_under_pattern();
+  const MatrixXd sampled = mode_matrix(g.M, g.gamma_w(), true), unsampled = mode_matrix(g.M, g.gamma_w(), false);
+  ASSERT_LT(spectral_radius(sampled), 0.7);              // stable sampled every step
+  ASSERT_GT(spectral_radius(sampled * unsampled), 1.7);  // the period's product: > 1.15 per step
+  const models::Model every_step = scalar_model("");
+  EXPECT_EQ(check_realizable(every_step, g.M, g.attack, LmiConstants{}).verdict, Verdict::kPass);
+  const RealizableCheck c = check_realizable(scalar_model("sample_period = [0.05, 0.1]"), g.M, g.attack, LmiConstants{});
+  EXPECT_EQ(c.verdict, Verdict::kFail) << c.reason;
+  EXPECT_THAT(c.reason, HasSubstr("under the declared sampling pattern"));
+  EXPECT_NEAR(c.quotient_spectral_radius, std::sqrt(spectral_radius(sampled * unsampled)), 1e-9);
+}
+
+TEST(SamplingPattern, AStablePatternPassesWithLyapunovMatricesCheckedHereAndCsdpAgrees) {
+  const Gains g = stable_under_pattern();
+  const models::Model model = scalar_model("sample_period = [0.05, 0.1]");
+  const MatrixXd sampled = mode_matrix(g.M, g.gamma_w(), true), unsampled = mode_matrix(g.M, g.gamma_w(), false);
+  ASSERT_LT(std::sqrt(spectral_radius(sampled * unsampled)), 0.6);
+  const RealizableCheck c = check_realizable(model, g.M, g.attack, LmiConstants{});
+  ASSERT_EQ(c.verdict, Verdict::kPass) << c.reason;
+  EXPECT_EQ(c.mode_count, 2);
+  EXPECT_THAT(c.reason, HasSubstr("not random dropouts"));
+  // (D32) at the margin's P_0, P_1, with this file's mode matrices (U = I: N = {0}, up to the sign
+  // of the basis vectors, so compare in the check's coordinates): 0 -> 0 and 1 -> 0 sampled, 0 -> 1 not.
+  ASSERT_EQ(c.mode_lyapunov.size(), 2u);
+  const MatrixXd U = neutral_subspace(model).complement;
+  const MatrixXd Js = U.transpose() * sampled * U, Ju = U.transpose() * unsampled * U;
+  const MatrixXd& P0 = c.mode_lyapunov[0];
+  const MatrixXd& P1 = c.mode_lyapunov[1];
+  const auto largest = [](const MatrixXd& T) {
+    return Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (T + T.transpose())).eigenvalues().maxCoeff();
+  };
+  EXPECT_LT(largest(Js.transpose() * P0 * Js - P0), -0.5 * c.margin);
+  EXPECT_LT(largest(Js.transpose() * P0 * Js - P1), -0.5 * c.margin);
+  EXPECT_LT(largest(Ju.transpose() * P1 * Ju - P0), -0.5 * c.margin);
+  EXPECT_GE(c.rate, std::sqrt(spectral_radius(sampled * unsampled)) - 1e-9);  // no certificate beats the cycle
+  // CSDP on the exported multi-P program: a positive margin (and none for the refused gains)
+  const RealizableProblem problem = realizable_problem(model, g.M, g.attack, LmiConstants{});
+  EXPECT_EQ(problem.variable_count(), 2 * 10 + 1);
+  const test_support::CsdpResult csdp = test_support::run_csdp_on_text(sdpa_text(problem.sdp(), "pattern"));
+  ASSERT_GT(csdp.y.size(), 0) << csdp.output;
+  EXPECT_GT(csdp.margin(), 1e-3);
+  const Gains bad = unstable_under_pattern();
+  const test_support::CsdpResult refused = test_support::run_csdp_on_text(
+      sdpa_text(realizable_problem(model, bad.M, bad.attack, LmiConstants{}).sdp(), "pattern_refused"));
+  ASSERT_GT(refused.y.size(), 0) << refused.output;
+  EXPECT_LT(refused.margin(), 1e-7);
+}
+
+// Every channel declared at period 1 is the check without a pattern: one mode, the vertices of
+// (D28) (U^T J U with the joint error matrix of identifiability.hpp), the same numbers.
+TEST(SamplingPattern, PeriodOneEverywhereIsTheCheckWithoutAPattern) {
+  const Gains g = stable_under_pattern();
+  const models::Model declared = scalar_model("sample_period = [0.05, 0.05]");
+  const models::Model plain = scalar_model("");
+  const RealizableProblem problem = realizable_problem(declared, g.M, g.attack, LmiConstants{});
+  EXPECT_EQ(problem.mode_count, 1);
+  ASSERT_EQ(problem.vertices.size(), 1u);
+  const MatrixXd U = neutral_subspace(declared).complement;
+  EXPECT_EQ(problem.vertices[0], U.transpose() * joint_error_matrix(declared, g.M, g.attack, MatrixXd::Zero(1, 1)) * U);
+  EXPECT_EQ(problem.variable_count(), 10 + 1);
+  const RealizableCheck a = check_realizable(declared, g.M, g.attack, LmiConstants{});
+  models::Model built_in_code = plain;
+  built_in_code.sample_period_steps.clear();  // a Model built in code: every channel every step
+  const RealizableCheck b = check_realizable(built_in_code, g.M, g.attack, LmiConstants{});
+  EXPECT_EQ(a.verdict, Verdict::kPass) << a.reason;
+  EXPECT_EQ(a.verdict, b.verdict);
+  EXPECT_EQ(a.rate, b.rate);
+  EXPECT_EQ(a.margin, b.margin);
+  EXPECT_EQ(a.lyapunov, b.lyapunov);
+  EXPECT_NEAR(a.vertex_spectral_radius, spectral_radius(mode_matrix(g.M, g.gamma_w(), true)), 1e-9);
+}
+
+}  // namespace
+}  // namespace spoofguard::verify
