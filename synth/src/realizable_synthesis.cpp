@@ -146,7 +146,13 @@ double quotient_radius(const models::Model& model, const MatrixXd& M, const Matr
     center += J / static_cast<double>(vertices.size());
   }
   // J_q is affine in d and the polygon's corners sum to 0: their mean is J_q at D = 0.
-  return with_center ? std::max(radius, spectral_radius(center)) : radius;
+  if (with_center) radius = std::max(radius, spectral_radius(center));
+  // A declared sampling pattern (docs/math.md 10.9): the periodic pattern's product per step bounds
+  // the certified rate from below as the vertices' radius does, so the search holds it too.
+  if (verify::sampling_mode_count(model) > 1 && verify::sampling_mode_count(model) <= verify::kMaxSamplingModes) {
+    radius = std::max(radius, verify::periodic_quotient_radius(model, M, attack_gain, verify::kHeadingPolygonVertices));
+  }
+  return radius;
 }
 
 // The start: the dead-reckoning structure, each corrected state pulled towards its measurement by a

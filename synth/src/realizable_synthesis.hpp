@@ -42,7 +42,8 @@ RealizableDesignSpace every_entry_design_space(const models::Model& model);
 /// (D26)-(D28), and `with_center` also of the quotient at D = 0 (the polygon's center, which every
 /// certificate covers too). No certified rate is below it (J_q^T P J_q <= lambda^2 P bounds every
 /// eigenvalue of J_q by lambda), so 1 - it bounds the Theorem R margin 1 - rate from above
-/// (docs/math.md 10.8).
+/// (docs/math.md 10.8). Under a declared sampling pattern also the periodic pattern's product per
+/// step (verify::periodic_quotient_radius, docs/math.md 10.9), a lower bound on the rate as well.
 double quotient_radius(const models::Model& model, const Eigen::MatrixXd& M, const Eigen::MatrixXd& attack_gain,
                        bool with_center = false);
 

@@ -339,6 +339,29 @@ nlohmann::json verify_check(const nlohmann::json& report, const std::string& nam
   return nlohmann::json();
 }
 
+// The redundant model (a trusted position source every 0.2 s, docs/math.md 10.9): its [synthesis]
+// certificate = "realizable" is synthesized and spoofguard-verify, run here on the written record,
+// certifies it over the declared sampling pattern (4 modes, N = {0}: full convergence).
+TEST(SynthTool, TheRedundantModelIsCertifiedByTheoremROverItsSamplingPattern) {
+  const fs::path work = scratch("synth_tool", "redundant");
+  const std::string model = source("models/car_like_redundant.toml");
+  const Synthesized s = synthesize("redundant_run", model, "");
+  ASSERT_EQ(s.run.exit_code, 0) << s.run.stdout_text << s.run.stderr_text;
+  EXPECT_EQ(s.report.at("outcome"), "certified");
+  EXPECT_EQ(s.report.at("certificate_required"), "realizable");
+  const fs::path verified = work / "verify.json";
+  const auto run = run_tool(kVerify, shell_quoted(model) + " --gains " + shell_quoted(s.out / "car_like_redundant_gains.json") +
+                                         " --certificate realizable --quiet --json " + shell_quoted(verified), work);
+  ASSERT_EQ(run.exit_code, 0) << run.stdout_text << run.stderr_text;
+  const nlohmann::json report = nlohmann::json::parse(read(verified));
+  const nlohmann::json theorem_r = verify_check(report, "realizable");
+  EXPECT_EQ(theorem_r.at("verdict"), "pass");
+  EXPECT_EQ(theorem_r.at("neutral_dimension"), 0);
+  EXPECT_EQ(theorem_r.at("modes"), 4);  // the trusted source's counter: 0.2 s / 0.05 s
+  EXPECT_LT(theorem_r.at("rate").get<double>(), 1.0);
+  EXPECT_THAT(theorem_r.at("reason").get<std::string>(), HasSubstr("not random dropouts"));
+}
+
 // Objective leak under certificate "realizable" (--certificate overriding the model's "both"), the
 // wiring: min_margin 0.15 is below the bound 0.2, so the structured search's point (positions read
 // w_phi only: no leak) keeps it and no COBYLA runs; spoofguard-verify, run here on the record, certifies

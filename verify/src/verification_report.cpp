@@ -285,6 +285,8 @@ json realizable_json(const RealizableCheck& c) {
               {"neutral_subspace", c.neutral_description},
               {"quotient_dimension", c.quotient_dimension},
               {"vertices", c.vertex_count},
+              {"modes", c.mode_count},
+              {"sampling_pattern", c.sampling_description},
               {"quotient_spectral_radius", num(c.quotient_spectral_radius)},
               {"vertex_spectral_radius", num(c.vertex_spectral_radius)},
               {"witnesses", witnesses},
