@@ -245,7 +245,12 @@ std::string realizable_sdpa_text(const models::Model& model, const models::Gains
       "spoofguard Theorem R (docs/math.md 10) for model " + model.name + ", route " + to_string(problem.route) +
       "\nmaximize t: per LMI block -(decrease condition) - t I >= 0, P >= 0, I - P >= 0" +
       (problem.route == RealizableRoute::kSProcedure ? ", 0 <= epsilon_j <= 1000" : "") +
+      (problem.mode_count > 1 ? "\nsampling pattern: " + problem.sampling_description + "; " +
+                                    std::to_string(problem.mode_count) +
+                                    " modes, one P_g each, blocks -(J^T P_to J - P_from) - t I (docs/math.md 10.9)"
+                              : std::string()) +
       "\ny: P's upper triangle row by row (y_1 .. y_" + std::to_string(d * (d + 1) / 2) + ")" +
+      (problem.mode_count > 1 ? ", then P_1's, ... in the same order" : "") +
       (problem.route == RealizableRoute::kSProcedure ? ", epsilon1, epsilon2" : "") + ", t last (y_" +
       std::to_string(problem.variable_count()) + "); t > 0 iff Theorem R holds at a rate below 1";
   return sdpa_text(problem.sdp(), comment);
