@@ -64,7 +64,8 @@ inline constexpr int kHeadingPolygonVertices = 8;
 /// error matrix (D22) whose state block is A + D. car_like: one matrix per polygon vertex
 /// (heading_linearization_vertices(model, vertex_count)); generic: the single matrix of the
 /// linear part (D = 0). U = neutral_subspace(model).complement. This is the function a synthesis
-/// builds on: the quotient is affine in (M, Gamma_w).
+/// builds on: the quotient is affine in (M, Gamma_w). Every channel sampled: the steps of a declared
+/// sampling pattern are in RealizableProblem (realizable_problem) and periodic_quotient_radius.
 std::vector<Eigen::MatrixXd> quotient_vertex_matrices(const models::Model& model,
                                                       const Eigen::MatrixXd& correction_gain,
                                                       const Eigen::MatrixXd& attack_gain,
