@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 
 #include <Eigen/Eigenvalues>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -125,6 +126,63 @@ TEST(SamplingPattern, OneSlowSourceHasACounterPerStepSinceItsSample) {
   EXPECT_FALSE(pattern.periodic_schedule[0][1]);
   EXPECT_FALSE(pattern.periodic_schedule[1][1]);
   EXPECT_TRUE(pattern.periodic_schedule[2][1]);
+}
+
+// Two slow sources (periods 2 and 3): the modes are the pairs of counters, 2 x 3 = 6; from (g1, g2)
+// each source is sampled or, below its period minus one, not: (2 + 1)(2 + 2 + 1) = 15 transitions;
+// the periodic pattern is 6 steps long (the lcm).
+TEST(SamplingPattern, SeveralSlowSourcesTakeTheProductOfTheirCounters) {
+  const models::Model model = models::parse_model(R"(
+[model]
+name = "three_channels"
+kind = "generic"
+dt = 0.05
+[linear]
+A = [[1]]
+[sensors]
+C = [[1], [1], [1]]
+Phi = [[1], [0], [0]]
+A_f = [[10, 0, 0], [0, 10, 0], [0, 0, 10]]
+sample_period = [0.05, 0.1, 0.15]
+[assumption3]
+rho = 0
+beta = 0
+eta = 0
+[lmi]
+epsilon1 = "search"
+epsilon2 = "search"
+nu = "search"
+)", "three_channels.toml");
+  const SamplingPattern pattern = sampling_pattern(model);
+  EXPECT_EQ(pattern.mode_count, 6);
+  EXPECT_EQ(pattern.transitions.size(), 15u);
+  ASSERT_EQ(pattern.periodic_schedule.size(), 6u);
+  int samples_2 = 0, samples_3 = 0;
+  for (const std::vector<bool>& step : pattern.periodic_schedule) {
+    EXPECT_TRUE(step[0]);
+    samples_2 += step[1] ? 1 : 0;
+    samples_3 += step[2] ? 1 : 0;
+  }
+  EXPECT_EQ(samples_2, 3);
+  EXPECT_EQ(samples_3, 2);
+  // no path leaves a source unsampled for its whole period: every path of 7 steps from mode 0, with
+  // the runs without a sample counted here (at most 1 for period 2, 2 for period 3)
+  int paths = 0;
+  const std::function<void(int, int, int, int)> walk = [&](int mode, int run_2, int run_3, int depth) {
+    EXPECT_LE(run_2, 1);
+    EXPECT_LE(run_3, 2);
+    if (depth == 7) {
+      ++paths;
+      return;
+    }
+    for (const SamplingTransition& t : pattern.transitions) {
+      if (t.from != mode) continue;
+      EXPECT_TRUE(t.sampled[0]);
+      walk(t.to, t.sampled[1] ? 0 : run_2 + 1, t.sampled[2] ? 0 : run_3 + 1, depth + 1);
+    }
+  };
+  walk(0, 0, 0, 0);
+  EXPECT_GT(paths, 0);
 }
 
 // Where the trusted source is not sampled the quotient (N = {0}) keeps the eigenvalue 1: no single
