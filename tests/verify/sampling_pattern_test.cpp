@@ -25,31 +25,20 @@ namespace {
 using Eigen::MatrixXd;
 using ::testing::HasSubstr;
 
-// x_{k+1} = x_k (f = 0: beta = eta = 0, the linear route), y1 = x + theta (attacked), y2 = x (trusted);
-// A_ft = 0.05 * 10 I = 0.5 I. N = {0}: y2 sees x, then y1 sees theta.
+// A generic model x_{k+1} = x_k with f = 0 (beta = eta = 0: the linear route) and these sensors.
+models::Model unit_state_model(const std::string& name, const std::string& sensors) {
+  const std::string text = "[model]\nname = \"" + name + "\"\nkind = \"generic\"\ndt = 0.05\n[linear]\nA = [[1]]\n" +
+                           "[sensors]\n" + sensors +
+                           "\n[assumption3]\nrho = 0\nbeta = 0\neta = 0\n"
+                           "[lmi]\nepsilon1 = \"search\"\nepsilon2 = \"search\"\nnu = \"search\"\n";
+  return models::parse_model(text, name + ".toml");
+}
+
+// y1 = x + theta (attacked), y2 = x (trusted); A_ft = 0.05 * 10 I = 0.5 I. N = {0}: y2 sees x,
+// then y1 sees theta.
 models::Model scalar_model(const std::string& sample_period) {
-  const std::string text = std::string(R"(
-[model]
-name = "scalar_two_sources"
-kind = "generic"
-dt = 0.05
-[linear]
-A = [[1]]
-[sensors]
-C = [[1], [1]]
-Phi = [[1], [0]]
-A_f = [[10, 0], [0, 10]]
-)") + sample_period + R"(
-[assumption3]
-rho = 0
-beta = 0
-eta = 0
-[lmi]
-epsilon1 = "search"
-epsilon2 = "search"
-nu = "search"
-)";
-  return models::parse_model(text, "scalar_two_sources.toml");
+  return unit_state_model("scalar_two_sources",
+                          "C = [[1], [1]]\nPhi = [[1], [0]]\nA_f = [[10, 0], [0, 10]]\n" + sample_period);
 }
 
 // (D31) for this model, written out: xi = (x~, w~1, w~2, theta~), D_S = diag(1, trusted_sampled).
@@ -132,27 +121,10 @@ TEST(SamplingPattern, OneSlowSourceHasACounterPerStepSinceItsSample) {
 // each source is sampled or, below its period minus one, not: (2 + 1)(2 + 2 + 1) = 15 transitions;
 // the periodic pattern is 6 steps long (the lcm).
 TEST(SamplingPattern, SeveralSlowSourcesTakeTheProductOfTheirCounters) {
-  const models::Model model = models::parse_model(R"(
-[model]
-name = "three_channels"
-kind = "generic"
-dt = 0.05
-[linear]
-A = [[1]]
-[sensors]
-C = [[1], [1], [1]]
-Phi = [[1], [0], [0]]
-A_f = [[10, 0, 0], [0, 10, 0], [0, 0, 10]]
-sample_period = [0.05, 0.1, 0.15]
-[assumption3]
-rho = 0
-beta = 0
-eta = 0
-[lmi]
-epsilon1 = "search"
-epsilon2 = "search"
-nu = "search"
-)", "three_channels.toml");
+  const models::Model model = unit_state_model(
+      "three_channels",
+      "C = [[1], [1], [1]]\nPhi = [[1], [0], [0]]\nA_f = [[10, 0, 0], [0, 10, 0], [0, 0, 10]]\n"
+      "sample_period = [0.05, 0.1, 0.15]");
   const SamplingPattern pattern = sampling_pattern(model);
   EXPECT_EQ(pattern.mode_count, 6);
   EXPECT_EQ(pattern.transitions.size(), 15u);
