@@ -377,6 +377,11 @@ void read_channel_sampling(const TableReader& z, Scenario& sc) {
         z.fail("sample_period", "expected periods > 0 [s], got " + format_number(period(i)) + " at index " + std::to_string(i));
       }
       channel(i).period_steps = steps_of(z, "sample_period", period(i), i, sc.model.dt);
+      // A period far below dt rounds to 0 steps; channel_due divides by it.
+      if (channel(i).period_steps < 1) {
+        z.fail("sample_period", "expected a positive multiple of model.dt = " + format_number(sc.model.dt) + " s, got " +
+                                    format_number(period(i)) + " at index " + std::to_string(i));
+      }
     }
   }
   if (z.has("sample_phase")) {

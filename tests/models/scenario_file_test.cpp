@@ -348,6 +348,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenarioCase{"dropout_burst", "seed = 7", "seed = 7\ndropout_burst = 0", "noise.dropout_burst", "expected an integer in [1, 1000000]"},
         BadScenarioCase{"sample_period_size", "seed = 7", "seed = 7\nsample_period = [0.05]", "noise.sample_period", "expected 2 entries"},
         BadScenarioCase{"sample_period_zero", "seed = 7", "seed = 7\nsample_period = [0.05, 0.0]", "noise.sample_period", "expected periods > 0"},
+        BadScenarioCase{"sample_period_below_dt", "seed = 7", "seed = 7\nsample_period = [0.05, 1e-12]", "noise.sample_period", "expected a positive multiple of model.dt"},
         BadScenarioCase{"sample_period_multiple", "seed = 7", "seed = 7\nsample_period = [0.05, 0.12]", "noise.sample_period", "expected a multiple of model.dt"},
         BadScenarioCase{"sample_phase_range", "seed = 7", "seed = 7\nsample_period = [0.05, 0.2]\nsample_phase = [0.0, 0.2]", "noise.sample_phase", "expected a phase in [0, sample_period)"},
         BadScenarioCase{"sample_phase_multiple", "seed = 7", "seed = 7\nsample_period = [0.05, 0.2]\nsample_phase = [0.0, 0.07]", "noise.sample_phase", "expected a multiple of model.dt"},
