@@ -1,7 +1,7 @@
 // Tests for Theorem R over a declared sampling pattern (verify/src/sampling_pattern.cpp and the
 // multi-P program of verify/src/realizable*.cpp; docs/math.md 10.9). A scalar generic model with an
 // attacked and a trusted channel, the trusted one every second step: the mode matrices J(S) are built
-// here from (D31) directly, and the verdict is compared with their periodic product (refusal), with
+// here from (S3) directly, and the verdict is compared with their periodic product (refusal), with
 // CSDP on the exported multi-P program and a dense check of the Lyapunov matrices found (pass), and
 // with the check of the same model without a declared pattern (period 1 everywhere).
 #include <gtest/gtest.h>
@@ -41,7 +41,8 @@ models::Model scalar_model(const std::string& sample_period) {
                           "C = [[1], [1]]\nPhi = [[1], [0]]\nA_f = [[10, 0], [0, 10]]\n" + sample_period);
 }
 
-// (D31) for this model, written out: xi = (x~, w~1, w~2, theta~), D_S = diag(1, trusted_sampled).
+// (S3) of docs/math.md 4.6 for this model, written out: xi = (x~, w~1, w~2, theta~),
+// D_S = diag(1, trusted_sampled).
 MatrixXd mode_matrix(const MatrixXd& M, const MatrixXd& gamma_w, bool trusted_sampled) {
   MatrixXd D = MatrixXd::Identity(2, 2);
   D(1, 1) = trusted_sampled ? 1.0 : 0.0;
@@ -189,7 +190,7 @@ TEST(SamplingPattern, AStablePatternPassesWithLyapunovMatricesCheckedHereAndCsdp
   ASSERT_EQ(c.verdict, Verdict::kPass) << c.reason;
   EXPECT_EQ(c.mode_count, 2);
   EXPECT_THAT(c.reason, HasSubstr("not random dropouts"));
-  // (D32) at the margin's P_0, P_1, with this file's mode matrices (U = I: N = {0}, up to the sign
+  // (D31) at the margin's P_0, P_1, with this file's mode matrices (U = I: N = {0}, up to the sign
   // of the basis vectors, so compare in the check's coordinates): 0 -> 0 and 1 -> 0 sampled, 0 -> 1 not.
   ASSERT_EQ(c.mode_lyapunov.size(), 2u);
   const MatrixXd U = neutral_subspace(model).complement;
