@@ -54,6 +54,14 @@ DesignChange filter_change(const models::Model& model, const SynthesisOptions& o
   DesignChange c{{}, model, trial_options(options)};
   c.model.dt *= dt_scale;  // powers of 2: exact, so the value typed back is this very double
   c.model.A_f *= filter_scale;
+  // [sensors] sample_period is in seconds: the sensors keep their rates, so a period of p steps at dt
+  // is p / dt_scale steps at dt x dt_scale (the reader computes the same from the file); a period that
+  // is no whole number of the new steps leaves no change to offer.
+  for (int& steps : c.model.sample_period_steps) {
+    const double scaled = steps / dt_scale;
+    if (scaled != std::round(scaled) || scaled < 1) return DesignChange{{}, model, trial_options(options)};
+    steps = static_cast<int>(scaled);
+  }
   std::vector<std::string> parts;
   if (dt_scale != 1.0) {
     parts.push_back("dt x " + shortest(dt_scale));

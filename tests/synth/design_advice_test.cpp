@@ -95,6 +95,28 @@ TEST(DesignAdvice, ChangesAreInTheOrderOfPreferenceAndReadBackAsTheModelTheyRun)
   }
 }
 
+TEST(DesignAdvice, AHalvedSampleTimeKeepsASlowSourceAtItsRate) {
+  // The heading at 10 Hz on the 20 Hz sedan: 2 steps of dt = 0.05; at dt = 0.025 the same 0.1 s is 4
+  // steps, as the model reader computes from the file with the trial's settings typed in.
+  const std::string text =
+      with_setting(sedan_54kmh_model_text(0.05, 10), "sensors.sample_period", "[0.05, 0.05, 0.1]");
+  const models::Model slow_heading = models::parse_model(text, "slow_heading.toml");
+  ASSERT_EQ(slow_heading.sample_period_steps, (std::vector<int>{1, 1, 2}));
+  std::size_t dt_changes = 0;
+  for (const DesignChange& c : design_changes(slow_heading, SynthesisOptions{})) {
+    std::string changed = text;
+    for (const ModelSetting& s : c.trial.settings) changed = with_setting(changed, s.key, s.value);
+    const models::Model read_back = models::parse_model(changed, "changed.toml");
+    EXPECT_EQ(read_back.dt, c.model.dt) << c.trial.change;
+    EXPECT_EQ(read_back.sample_period_steps, c.model.sample_period_steps) << c.trial.change;
+    if (c.model.dt != slow_heading.dt) {
+      ++dt_changes;
+      EXPECT_EQ(c.model.sample_period_steps, (std::vector<int>{2, 2, 4})) << c.trial.change;
+    }
+  }
+  EXPECT_EQ(dt_changes, 2u) << "dt x 1/2 with A_f x 2, and dt x 1/2";
+}
+
 TEST(DesignAdvice, DeclaredConstantsOfAssumption3KeepTheSampleTime) {
   // rho, beta and eta declared as numbers hold for the declared dt: no change may move dt under them.
   for (const char* key : {"assumption3.rho", "assumption3.beta", "assumption3.eta"}) {

@@ -29,7 +29,10 @@ struct DesignChange {
 /// A_f x 2, A_f x 1/2, dt x 1/2 with A_f x 2 (dt A_f kept), A_f x 4, dt x 1/2, the certificate
 /// "realizable" (when "paper" or "both" is asked), then each attack channel trusted (q > 1). dt
 /// changes only for car_like models whose options let dt change (a generic model's A is given for
-/// its dt) and whose rho, beta and eta are "auto" (declared numbers hold for the declared dt); a filter change whose (9) would not contract (rho(I - dt A_f) >= 1) is left out. The
+/// its dt) and whose rho, beta and eta are "auto" (declared numbers hold for the declared dt); a dt
+/// change keeps the sensors' sample periods in seconds ([sensors] sample_period), so their periods in
+/// steps scale by 1 / dt_scale; a filter change whose (9) would not contract (rho(I - dt A_f) >= 1) is
+/// left out. The
 /// trials' options are `options` without the advice, the SDPA export, the sweep and the log.
 std::vector<DesignChange> design_changes(const models::Model& model, const SynthesisOptions& options);
 
