@@ -15,6 +15,7 @@
 #include "csdp_runner.hpp"
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/models/model.hpp"
+#include "spoofguard/runtime/observer.hpp"
 #include "spoofguard/verify/identifiability.hpp"
 #include "spoofguard/verify/realizable.hpp"
 #include "spoofguard/verify/sampling_pattern.hpp"
@@ -215,6 +216,59 @@ TEST(SamplingPattern, AStablePatternPassesWithLyapunovMatricesCheckedHereAndCsdp
       sdpa_text(realizable_problem(model, bad.M, bad.attack, LmiConstants{}).sdp(), "pattern_refused"));
   ASSERT_GT(refused.y.size(), 0) << refused.output;
   EXPECT_LT(refused.margin(), 1e-7);
+}
+
+// The observer of this file's model: x_{k+1} = x_k, so the nonlinear part of (7) is 0.
+struct UnitStateDynamics {
+  static constexpr int kStates = 1;
+  static constexpr int kInputs = 1;
+  using State = runtime::Vector<double, 1>;
+  using Input = runtime::Vector<double, 1>;
+  State f(const State&, const Input&) const noexcept { return State{0.0}; }
+};
+
+// The certificate is about the observer that runs: runtime::Observer, fed the trusted channel as NaN
+// on the steps where it is not due, moves the joint error xi = (x - x^, w - w^, theta - theta^) by
+// exactly the mode matrices built here from (S3): sampled, then unsampled, over each period.
+TEST(SamplingPattern, TheRuntimeObserverMovesTheErrorByTheModeMatrices) {
+  const Gains g = stable_under_pattern();
+  runtime::Gains<double, 1, 2, 1> gains{};
+  gains.dt = 0.05;
+  gains.A[0][0] = 1.0;
+  gains.C[0][0] = gains.C[1][0] = 1.0;
+  gains.Phi[0][0] = 1.0;
+  gains.A_ft[0][0] = gains.A_ft[1][1] = 0.5;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 2; ++j) gains.correction_gain[i][j] = g.M(i, j);
+    gains.attack_gain[0][i] = g.attack(0, i);
+  }
+  gains.initial_state_map[0][1] = 1.0;
+  runtime::Observer<double, 1, 2, 1, UnitStateDynamics> observer(gains, UnitStateDynamics{});
+  const double x = 0.7, theta = -1.3;  // the plant at rest and a constant attack
+  const double w0[2] = {0.4, 0.9};     // the on-board filter, not yet settled
+  ASSERT_EQ(observer.set_state({0.2}, {w0[0], w0[1]}, {-0.1, 0.3}, {0.5}), runtime::StepStatus::kOk);
+  const auto joint_error = [&] {
+    Eigen::Vector4d xi;
+    xi << x - observer.state_estimate()[0], observer.filter_state()[0] - observer.filter_estimate()[0],
+        observer.filter_state()[1] - observer.filter_estimate()[1], theta - observer.attack_estimate()[0];
+    return xi;
+  };
+  const MatrixXd sampled = mode_matrix(g.M, g.gamma_w(), true), unsampled = mode_matrix(g.M, g.gamma_w(), false);
+  const MatrixXd period = unsampled * sampled;
+  Eigen::Vector4d expected = joint_error();
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::Vector4d start = joint_error();
+    const bool due = k % 2 == 0;
+    const runtime::Vector<double, 2> y = {x + theta, due ? x : std::nan("")};
+    EXPECT_EQ(observer.step(y, {0.0}), due ? runtime::StepStatus::kOk : runtime::StepStatus::kMeasurementPartial);
+    const Eigen::Vector4d step_expected = (due ? sampled : unsampled) * start;
+    EXPECT_LT((joint_error() - step_expected).norm(), 1e-12) << "step " << k;
+    if (!due) {
+      expected = period * expected;  // one period from its first step
+      EXPECT_LT((joint_error() - expected).norm(), 1e-12) << "period ending at step " << k;
+    }
+  }
+  EXPECT_GT(expected.norm(), 1e-3);  // still far from 0: the comparison is not of two zeros
 }
 
 // Every channel declared at period 1 is the check without a pattern: one mode, the vertices of
