@@ -19,6 +19,7 @@
 #include "spoofguard/verify/identifiability.hpp"
 #include "spoofguard/verify/realizable.hpp"
 #include "spoofguard/verify/sampling_pattern.hpp"
+#include "spoofguard/verify/verification.hpp"
 
 namespace spoofguard::verify {
 namespace {
@@ -269,6 +270,59 @@ TEST(SamplingPattern, TheRuntimeObserverMovesTheErrorByTheModeMatrices) {
     }
   }
   EXPECT_GT(expected.norm(), 1e-3);  // still far from 0: the comparison is not of two zeros
+}
+
+// Gains of the record form (K = I, L, Q = 0.3 I) for `model`, any values: the patterns below are
+// refused before the gains matter.
+models::GainsRecord plain_record(const models::Model& model) {
+  models::GainsRecord g;
+  g.model_name = model.name;
+  g.K = MatrixXd::Identity(model.p(), model.p());
+  g.L = MatrixXd::Zero(model.m(), model.p());
+  g.L.rightCols(model.m()) = 0.2 * MatrixXd::Identity(model.m(), model.m());
+  g.Q = 0.3 * MatrixXd::Identity(model.p(), model.p());
+  return g;
+}
+
+// A pattern the program does not treat (a slow source on the S-procedure route; more than
+// kMaxSamplingModes modes): the check says so with the declared pattern in its report, and the SDPA
+// export refuses with the same sentence instead of writing the every-step program.
+TEST(SamplingPattern, APatternNotTreatedIsReportedAndNotExported) {
+  const std::string sproc =
+      "[model]\nname = \"sproc_slow\"\nkind = \"generic\"\ndt = 0.05\n[linear]\nA = [[0.9, 0.0], [0.1, 0.5]]\n"
+      "[sensors]\nC = [[1.0, 0.0], [0.0, 1.0]]\nPhi = [[1.0], [0.0]]\nA_f = [[10.0, 0.0], [0.0, 10.0]]\n"
+      "sample_period = [0.05, 0.1]\n[assumption3]\nrho = 0.02\nbeta = 0.001\neta = 0\n"
+      "[lmi]\nepsilon1 = \"search\"\nepsilon2 = \"search\"\nnu = \"search\"\n";
+  const models::Model many = unit_state_model(
+      "many_modes",
+      "C = [[1], [1], [1]]\nPhi = [[1], [0], [0]]\nA_f = [[10, 0, 0], [0, 10, 0], [0, 0, 10]]\n"
+      "sample_period = [0.05, 0.45, 0.5]");  // 9 x 10 = 90 modes
+  struct Case {
+    models::Model model;
+    std::string trouble, description;
+  };
+  const std::vector<Case> cases = {
+      {models::parse_model(sproc, "sproc_slow.toml"), "on the s_procedure route is not treated",
+       "channel 2 every 2 steps or sooner; the rest every step"},
+      {many, "more than 64 modes",
+       "channel 2 every 9 steps or sooner; channel 3 every 10 steps or sooner; the rest every step"}};
+  for (const Case& c : cases) {
+    const models::GainsRecord g = plain_record(c.model);
+    const models::ObserverMatrices om = models::derive_observer_matrices(c.model, g.K, g.L, g.Q);
+    LmiConstants constants;
+    constants.rho = 0.02, constants.beta = 0.001, constants.eta = 0.0;
+    const RealizableCheck check = check_realizable(c.model, om.correction_gain, om.attack_gain, constants);
+    EXPECT_NE(check.verdict, Verdict::kPass) << c.model.name;
+    EXPECT_THAT(check.reason, HasSubstr(c.trouble)) << c.model.name;
+    EXPECT_EQ(check.sampling_description, c.description) << c.model.name;
+    try {
+      (void)realizable_sdpa_text(c.model, g, ScalarType::kDouble);
+      ADD_FAILURE() << c.model.name << ": the program was exported";
+    } catch (const common::InputError& e) {
+      EXPECT_EQ(e.key(), "sensors.sample_period") << c.model.name;
+      EXPECT_THAT(e.what(), HasSubstr(c.trouble)) << c.model.name;
+    }
+  }
 }
 
 // Every channel declared at period 1 is the check without a pattern: one mode, the vertices of

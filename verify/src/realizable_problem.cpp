@@ -162,7 +162,8 @@ RealizableProblem realizable_problem(const models::Model& model, const MatrixXd&
     pattern = sampling_pattern(model);
   }
   problem.mode_count = pattern.mode_count;
-  problem.sampling_description = pattern.description;
+  // the declared pattern, also when it is not treated (the report says which one was refused)
+  problem.sampling_description = sampling_description(model);
   // vertex i of transition t: J_q(D_i, S_t) (10.9), transitions in the pattern's order (0 -> 0 first)
   for (const SamplingTransition& step : pattern.transitions) {
     for (const MatrixXd& D : linearizations) {

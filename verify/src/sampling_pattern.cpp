@@ -66,6 +66,18 @@ std::string channel_list(const std::vector<int>& channels) {
   return out;
 }
 
+// The sources in words, e.g. "channels 3, 4 every 4 steps or sooner; the rest every step".
+std::string describe(const SamplingPattern& pattern) {
+  if (pattern.source_period.empty()) return "every channel every step";
+  std::string out;
+  for (std::size_t s = 0; s < pattern.source_period.size(); ++s) {
+    out += (s == 0 ? "" : "; ") + std::string("channel") + (pattern.source_channels[s].size() > 1 ? "s " : " ") +
+           channel_list(pattern.source_channels[s]) + " every " + std::to_string(pattern.source_period[s]) +
+           " steps or sooner";
+  }
+  return out + "; the rest every step";
+}
+
 double spectral_radius(const MatrixXd& J) {
   return Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues().cwiseAbs().maxCoeff();
 }
@@ -120,18 +132,14 @@ SamplingPattern sampling_pattern(const models::Model& model) {
     }
     pattern.periodic_schedule.push_back(mask(model, pattern, subset));
   }
-  if (sources == 0) {
-    pattern.description = "every channel every step";
-  } else {
-    for (std::size_t s = 0; s < sources; ++s) {
-      pattern.description += (s == 0 ? "" : "; ") + std::string("channel") +
-                             (pattern.source_channels[s].size() > 1 ? "s " : " ") +
-                             channel_list(pattern.source_channels[s]) + " every " + std::to_string(periods[s]) +
-                             " steps or sooner";
-    }
-    pattern.description += "; the rest every step";
-  }
+  pattern.description = describe(pattern);
   return pattern;
+}
+
+std::string sampling_description(const models::Model& model) {
+  SamplingPattern pattern;
+  group_sources(model, pattern);
+  return describe(pattern);
 }
 
 models::Model masked_model(const models::Model& model, const std::vector<bool>& sampled) {

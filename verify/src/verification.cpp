@@ -240,6 +240,13 @@ std::string realizable_sdpa_text(const models::Model& model, const models::Gains
   Assumption3SearchOptions search;
   const ResolvedConstants resolved = resolve_constants(model, gains, check_assumption3(model, search));
   const RealizableProblem problem = realizable_problem(model, held.correction_gain, held.attack_gain, resolved.constants);
+  // A pattern the program does not treat would be exported as if every channel were sampled every
+  // step: a program that certifies nothing the model declares.
+  if (!problem.sampling_trouble.empty()) {
+    throw common::InputError("model '" + model.name + "'", "sensors.sample_period",
+                             "expected a sampling pattern that Theorem R's program treats, for the SDPA export: " +
+                                 problem.sampling_trouble);
+  }
   const int d = problem.quotient_dimension();
   const std::string comment =
       "spoofguard Theorem R (docs/math.md 10) for model " + model.name + ", route " + to_string(problem.route) +

@@ -39,6 +39,8 @@ inline constexpr int kMaxSamplingModes = 64;
 SamplingPattern sampling_pattern(const models::Model& model);
 /// The product of the slow sources' periods (saturated at kMaxSamplingModes + 1).
 int sampling_mode_count(const models::Model& model);
+/// SamplingPattern::description of the declared pattern, also when it has too many modes to build.
+std::string sampling_description(const models::Model& model);
 
 /// J(D, S) of docs/math.md 10.9: the joint error matrix (D22) with state block A + D and the
 /// innovation and the residual of the channels not in `sampled` set to 0 (C, Phi rows and M's
