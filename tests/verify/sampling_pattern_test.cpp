@@ -157,7 +157,22 @@ TEST(SamplingPattern, SeveralSlowSourcesTakeTheProductOfTheirCounters) {
     }
   };
   walk(0, 0, 0, 0);
-  EXPECT_GT(paths, 0);
+  // and no covered sequence is missing: every sequence of sampled/unsampled bits of the two slow
+  // sources over 7 steps, from a step that sampled both (mode 0), in which neither is missing for its
+  // period, counted here; each is one path (a dropped transition would over-claim the certificate)
+  int covered = 0;
+  for (unsigned bits = 0; bits < (1U << 14); ++bits) {
+    int run_2 = 0, run_3 = 0;
+    bool ok = true;
+    for (int k = 0; k < 7 && ok; ++k) {
+      run_2 = ((bits >> (2 * k)) & 1U) ? 0 : run_2 + 1;
+      run_3 = ((bits >> (2 * k + 1)) & 1U) ? 0 : run_3 + 1;
+      ok = run_2 <= 1 && run_3 <= 2;
+    }
+    covered += ok ? 1 : 0;
+  }
+  EXPECT_GT(covered, 0);
+  EXPECT_EQ(paths, covered);
 }
 
 // Where the trusted source is not sampled the quotient (N = {0}) keeps the eigenvalue 1: no single
