@@ -6,7 +6,8 @@ namespace spoofguard::sim {
 
 namespace {
 
-/// The stream `kind` of the scenario seed (0 measurement, 1 dropouts, 2 odometry, 3 per-channel dropouts).
+/// The stream `kind` of the scenario seed (0 measurement, 1 dropouts, 2 odometry, 3 + j the dropouts
+/// of channel j).
 std::mt19937_64 stream(std::uint64_t seed, std::uint64_t kind) {
   std::seed_seq sequence{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
                          static_cast<std::uint32_t>(kind)};
@@ -20,8 +21,11 @@ Disturbances::Disturbances(const models::Scenario& scenario)
       measurement_(scenario.noise_seed),
       dropout_(stream(scenario.noise_seed, 1)),
       odometry_(stream(scenario.noise_seed, 2)),
-      channel_dropout_(stream(scenario.noise_seed, 3)),
-      channel_dropout_left_(scenario.channels.size(), 0) {}
+      channel_dropout_left_(scenario.channels.size(), 0) {
+  for (std::size_t j = 0; j < scenario.channels.size(); ++j) {
+    channel_dropout_.push_back(stream(scenario.noise_seed, 3 + j));
+  }
+}
 
 void Disturbances::add_measurement_noise(Eigen::VectorXd& y) {
   for (Eigen::Index i = 0; i < y.size(); ++i) {
@@ -45,7 +49,7 @@ void Disturbances::remove_unsampled(int step, Eigen::VectorXd& y) {
     bool lost = false;
     if (d.rate > 0) {
       int& left = channel_dropout_left_[i];
-      if (left == 0 && uniform_(channel_dropout_) < d.rate) left = d.burst_steps;
+      if (left == 0 && uniform_(channel_dropout_[i]) < d.rate) left = d.burst_steps;
       if (left > 0) {
         --left;
         lost = true;

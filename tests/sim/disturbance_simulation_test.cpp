@@ -12,6 +12,7 @@
 #include "spoofguard/models/scenario.hpp"
 #include "spoofguard/sim/chi_square_detector.hpp"
 #include "spoofguard/models/gains_record.hpp"
+#include "spoofguard/sim/disturbances.hpp"
 #include "spoofguard/sim/simulation.hpp"
 
 namespace sm = spoofguard::models;
@@ -137,6 +138,31 @@ TEST(ChannelSampling, PerChannelDropoutsAreBurstsOnTheirChannelOnly) {
     }
   }
   EXPECT_GT(both.metrics.measurement_rejected_steps, 0);
+}
+
+// Each channel draws its dropouts from its own stream: switching on channel 1's dropouts leaves
+// channel 2's bursts where they were.
+TEST(ChannelSampling, OneChannelsDropoutsDoNotMoveAnothers) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.channels.assign(2, sm::ChannelSampling{});
+  s.channels[1].dropouts = {0.05, 3};
+  const auto lost = [](const sm::Scenario& scenario, Eigen::Index channel) {
+    spoofguard::sim::Disturbances d(scenario);
+    std::vector<bool> out;
+    for (int k = 0; k < 2000; ++k) {
+      Eigen::VectorXd y = Eigen::VectorXd::Ones(2);
+      d.remove_unsampled(k, y);
+      out.push_back(std::isnan(y(channel)));
+    }
+    return out;
+  };
+  const std::vector<bool> alone = lost(s, 1), first_kept = lost(s, 0);
+  EXPECT_GT(std::count(alone.begin(), alone.end(), true), 50);
+  EXPECT_EQ(std::count(first_kept.begin(), first_kept.end(), true), 0);
+  s.channels[0].dropouts = {0.2, 2};
+  const std::vector<bool> first_lost = lost(s, 0);
+  EXPECT_GT(std::count(first_lost.begin(), first_lost.end(), true), 50);
+  EXPECT_EQ(lost(s, 1), alone);
 }
 
 // The plant gets the applied inputs, the observer the measured ones: with the paper's gains x^ is

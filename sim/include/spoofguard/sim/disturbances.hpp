@@ -27,8 +27,8 @@ class Disturbances {
   bool dropped(int step);
   /// NaN in the channels of y with no sample at this step: not due by their sample period and phase
   /// (Scenario::channel_due), or lost to a burst of their own dropouts (ChannelSampling::dropouts,
-  /// one stream for all channels, drawn at every step > 0 whether or not the channel is due, so that
-  /// the dropouts do not depend on the periods). Never at step 0.
+  /// one stream per channel, drawn at every step > 0 whether or not the channel is due, so that the
+  /// dropouts depend neither on the periods nor on another channel's dropouts). Never at step 0.
   void remove_unsampled(int step, Eigen::VectorXd& y);
   /// What the odometry reports for the applied input u = (v, delta) over one interval: speed scale
   /// error and noise, steering bias and noise ([odometry]); u itself without odometry error.
@@ -36,7 +36,8 @@ class Disturbances {
 
  private:
   const models::Scenario& scenario_;
-  std::mt19937_64 measurement_, dropout_, odometry_, channel_dropout_;
+  std::mt19937_64 measurement_, dropout_, odometry_;
+  std::vector<std::mt19937_64> channel_dropout_;  // per channel: channel j's rate moves no other's draws
   // One distribution per stream: std::normal_distribution caches the second value of each pair it
   // draws, so a shared one would hand a sample of one stream to the other.
   std::normal_distribution<double> measurement_normal_{0.0, 1.0}, odometry_normal_{0.0, 1.0};
