@@ -610,20 +610,28 @@ TEST(ObserverTest, AllChannelsDroppedIsThePredictionOnlyStepBitForBit) {
   }
 }
 
-// A slow channel: y (channel 1) dropped for 2000 steps while x (channel 0) corrects, under an
-// attack on both, with the paper's gains: the state stays finite and bounded, theta^_y is held.
+// A slow channel: y (channel 1) sampled every 4th step until step 100, then never (dropped for the
+// remaining 1900 steps) while x (channel 0) corrects at every step, under an attack on both, with the
+// paper's gains: the state stays finite and bounded, and theta^_y is held exactly from the last
+// sample on, since the paper's Gamma_w = 20/7 I reads channel y alone.
 TEST(ObserverTest, AChannelDroppedForManyStepsKeepsTheStateFinite) {
   const Design<2, 2> design = paper_design();
+  ASSERT_EQ(design.g.attack_gain[1][3], 0.0);  // theta^_y takes nothing of channel x's residual
   rt::Observer<double, 3, 2, 2> obs(design.g);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   VectorXd x(3);
   x << 1.0, -2.0, 0.3;
   ASSERT_EQ(obs.initialize(arr<2>(design.C * x), arr<3>(x)), rt::StepStatus::kOk);
+  double theta_y_held = nan;
   for (int k = 0; k < 2000; ++k) {
     const VectorXd y = design.C * x + design.Phi * Scenario::theta(k), u = Scenario::u(k);
-    const bool slow_due = k < 100 || k % 4 == 0;  // every 4th step until 100, then never
-    const double y1 = slow_due && k < 100 ? y(1) : nan;
-    ASSERT_EQ(obs.step({y(0), y1}, arr<2>(u)), y1 == y1 ? rt::StepStatus::kOk : rt::StepStatus::kMeasurementPartial);
+    const bool slow_due = k < 100 && k % 4 == 0;
+    const double y1 = slow_due ? y(1) : nan;
+    ASSERT_EQ(obs.step({y(0), y1}, arr<2>(u)), slow_due ? rt::StepStatus::kOk : rt::StepStatus::kMeasurementPartial);
+    if (k == 96) theta_y_held = obs.attack_estimate()[1];  // after the last sample of channel y
+    if (k > 96) {
+      ASSERT_EQ(obs.attack_estimate()[1], theta_y_held) << k;
+    }
     x = x + f_car(x, u, 0.05, 3.0);
     for (std::size_t i = 0; i < 3; ++i) ASSERT_TRUE(std::isfinite(obs.state_estimate()[i])) << k;
     for (std::size_t i = 0; i < 2; ++i) {
