@@ -7,7 +7,10 @@ namespace spoofguard::runtime {
 /// Result of one step of the observer, the path tracker, the controller or the path follower.
 enum class StepStatus : unsigned char {
   kOk = 0,                ///< normal step
-  kMeasurementNotFinite,  ///< every channel of y was NaN/Inf: correction skipped, prediction kept (observer)
+  kMeasurementNotFinite,  ///< step(): every channel of y was NaN/Inf: correction skipped, prediction
+                          ///< kept (observer). Observer::initialize and ControlLoop::start: ANY
+                          ///< channel of y_0 NaN/Inf (an incomplete y_0, (D9) needs every channel;
+                          ///< never kMeasurementPartial): nothing initialized, the state unchanged
   kInputNotFinite,        ///< an input (u, pose, d, psi, x_prior) had a NaN/Inf: state unchanged,
                           ///< the controller returns its safe command (minimum speed, straight wheels)
   kNumericalFailure,      ///< the update produced a non-finite value: state unchanged
