@@ -189,7 +189,7 @@ TEST(SamplingPattern, AnUnstablePeriodicProductIsRefused) {
   const Gains g = unstable_under_pattern();
   const MatrixXd sampled = mode_matrix(g.M, g.gamma_w(), true), unsampled = mode_matrix(g.M, g.gamma_w(), false);
   ASSERT_LT(spectral_radius(sampled), 0.7);              // stable sampled every step
-  ASSERT_GT(spectral_radius(sampled * unsampled), 1.7);  // the period's product: > 1.15 per step
+  ASSERT_GT(spectral_radius(sampled * unsampled), 1.7);  // the period's product: > 1.3 per step
   const models::Model every_step = scalar_model("");
   EXPECT_EQ(check_realizable(every_step, g.M, g.attack, LmiConstants{}).verdict, Verdict::kPass);
   const RealizableCheck c = check_realizable(scalar_model("sample_period = [0.05, 0.1]"), g.M, g.attack, LmiConstants{});
