@@ -41,16 +41,18 @@ struct Designs {
   RealizableDesignSpace space;
   const MatrixXd& attack_gain;
   MatrixXd f_jacobian;  // check 7's linearization of Delta f
+  verify::QuotientGeometry geometry;  // of the model, once for every search_margin
 
   Designs(const models::Model& m, const MatrixXd& gain)
       : model(m),
         space(every_entry_design_space(m)),
         attack_gain(gain),
-        f_jacobian(verify::nonlinearity_jacobian(m, verify::identifiability_operating_point(m))) {}
+        f_jacobian(verify::nonlinearity_jacobian(m, verify::identifiability_operating_point(m))),
+        geometry(verify::quotient_geometry(m)) {}
   // 1 - the quotient's spectral radius at the polygon's vertices and center: no certified rate is
   // below it (docs/math.md 10.8).
   double search_margin(const std::vector<double>& x) const {
-    return 1.0 - quotient_radius(model, space.matrix(x), attack_gain, true);
+    return 1.0 - quotient_radius(model, geometry, space.matrix(x), attack_gain, true);
   }
   std::vector<double> leak(const std::vector<double>& x) const {
     return leak_of_gains(model, space.matrix(x), attack_gain, f_jacobian);

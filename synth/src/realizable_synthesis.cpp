@@ -34,11 +34,12 @@ struct Objective {
   const models::Model& model;
   const RealizableDesignSpace& parametrization;
   const MatrixXd& attack_gain;
+  verify::QuotientGeometry geometry;  // of the model, once per search
   int evaluations = 0;
   CallbackGuard guard;  // what the objective throws reaches the caller (nlopt_guard.hpp)
   double operator()(const std::vector<double>& x) {
     ++evaluations;
-    const double radius = quotient_radius(model, parametrization.matrix(x), attack_gain);
+    const double radius = quotient_radius(model, geometry, parametrization.matrix(x), attack_gain);
     return std::isfinite(radius) ? radius : std::numeric_limits<double>::max();
   }
   static double callback(const std::vector<double>& x, std::vector<double>&, void* data) {
@@ -134,8 +135,9 @@ RealizableDesignSpace every_entry_design_space(const models::Model& model) {
   return space;
 }
 
-double quotient_radius(const models::Model& model, const MatrixXd& M, const MatrixXd& attack_gain, bool with_center) {
-  const std::vector<MatrixXd> vertices = verify::quotient_vertex_matrices(model, M, attack_gain);
+double quotient_radius(const models::Model& model, const verify::QuotientGeometry& geometry, const MatrixXd& M,
+                       const MatrixXd& attack_gain, bool with_center) {
+  const std::vector<MatrixXd> vertices = verify::quotient_vertex_matrices(geometry, model, M, attack_gain);
   const auto spectral_radius = [](const MatrixXd& J) {
     return Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues().cwiseAbs().maxCoeff();
   };
@@ -149,10 +151,12 @@ double quotient_radius(const models::Model& model, const MatrixXd& M, const Matr
   if (with_center) radius = std::max(radius, spectral_radius(center));
   // A declared sampling pattern (docs/math.md 10.9): the periodic pattern's product per step bounds
   // the certified rate from below as the vertices' radius does, so the search holds it too.
-  if (verify::sampling_mode_count(model) > 1 && verify::sampling_mode_count(model) <= verify::kMaxSamplingModes) {
-    radius = std::max(radius, verify::periodic_quotient_radius(model, M, attack_gain, verify::kHeadingPolygonVertices));
-  }
+  if (geometry.pattern_declared) radius = std::max(radius, verify::periodic_quotient_radius(geometry, M, attack_gain));
   return radius;
+}
+
+double quotient_radius(const models::Model& model, const MatrixXd& M, const MatrixXd& attack_gain, bool with_center) {
+  return quotient_radius(model, verify::quotient_geometry(model), M, attack_gain, with_center);
 }
 
 // The start: the dead-reckoning structure, each corrected state pulled towards its measurement by a
@@ -167,7 +171,7 @@ std::vector<double> structured_start(const models::Model& model, const Realizabl
 
 RadiusSearch minimize_quotient_radius(const models::Model& model, const RealizableDesignSpace& parametrization,
                                       const MatrixXd& attack_gain, std::vector<double> x) {
-  Objective objective{model, parametrization, attack_gain, 0, {}};
+  Objective objective{model, parametrization, attack_gain, verify::quotient_geometry(model), 0, {}};
   nlopt::opt opt(nlopt::LN_NELDERMEAD, static_cast<unsigned>(x.size()));
   opt.set_min_objective(&Objective::callback, &objective);
   opt.set_maxeval(kEvaluations);

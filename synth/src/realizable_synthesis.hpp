@@ -8,6 +8,7 @@
 
 #include "spoofguard/models/model.hpp"
 #include "spoofguard/synth/synthesis.hpp"
+#include "spoofguard/verify/realizable.hpp"
 
 namespace spoofguard::synth::detail {
 
@@ -46,6 +47,10 @@ RealizableDesignSpace every_entry_design_space(const models::Model& model);
 /// step (verify::periodic_quotient_radius, docs/math.md 10.9), a lower bound on the rate as well.
 double quotient_radius(const models::Model& model, const Eigen::MatrixXd& M, const Eigen::MatrixXd& attack_gain,
                        bool with_center = false);
+/// The same with the model's geometry (verify::quotient_geometry(model)) computed once: what a
+/// search evaluates, without an SVD, the sampling pattern or a model copy per evaluation.
+double quotient_radius(const models::Model& model, const verify::QuotientGeometry& geometry, const Eigen::MatrixXd& M,
+                       const Eigen::MatrixXd& attack_gain, bool with_center = false);
 
 /// The dead-reckoning structure's start (each corrected state pulled towards its measurement by a
 /// quarter of C^+, the filter rows 0.2 (I - A_ft)), in `space`'s coordinates.

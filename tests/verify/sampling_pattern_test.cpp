@@ -221,6 +221,12 @@ TEST(SamplingPattern, AStablePatternPassesWithLyapunovMatricesCheckedHereAndCsdp
   EXPECT_LT(largest(Js.transpose() * P0 * Js - P1), -0.5 * c.margin);
   EXPECT_LT(largest(Ju.transpose() * P1 * Ju - P0), -0.5 * c.margin);
   EXPECT_GE(c.rate, std::sqrt(spectral_radius(sampled * unsampled)) - 1e-9);  // no certificate beats the cycle
+  // the geometry a synthesis computes once per search gives the same cycle radius
+  const QuotientGeometry geometry = quotient_geometry(model);
+  EXPECT_TRUE(geometry.pattern_declared);
+  EXPECT_NEAR(periodic_quotient_radius(geometry, g.M, g.attack), std::sqrt(spectral_radius(sampled * unsampled)), 1e-9);
+  EXPECT_EQ(periodic_quotient_radius(geometry, g.M, g.attack),
+            periodic_quotient_radius(model, g.M, g.attack, kHeadingPolygonVertices));
   // CSDP on the exported multi-P program: a positive margin (and none for the refused gains)
   const RealizableProblem problem = realizable_problem(model, g.M, g.attack, LmiConstants{});
   EXPECT_EQ(problem.variable_count(), 2 * 10 + 1);

@@ -156,20 +156,38 @@ std::vector<MatrixXd> heading_linearization_vertices(const models::Model& model,
   return vertices;
 }
 
-std::vector<MatrixXd> quotient_vertex_matrices(const models::Model& model, const MatrixXd& correction_gain,
-                                               const MatrixXd& attack_gain, int vertex_count) {
-  const MatrixXd U = neutral_subspace(model).complement;
-  std::vector<MatrixXd> linearizations;
+QuotientGeometry quotient_geometry(const models::Model& model, int vertex_count) {
+  QuotientGeometry g;
+  g.complement = neutral_subspace(model).complement;
+  g.cycle_linearizations.push_back(MatrixXd::Zero(model.n(), model.n()));
   if (model.kind == models::ModelKind::kCarLike) {
-    linearizations = heading_linearization_vertices(model, vertex_count);
+    g.vertices = heading_linearization_vertices(model, vertex_count);
+    g.cycle_linearizations.insert(g.cycle_linearizations.end(), g.vertices.begin(), g.vertices.end());
   } else {
-    linearizations.push_back(MatrixXd::Zero(model.n(), model.n()));
+    g.vertices.push_back(MatrixXd::Zero(model.n(), model.n()));
   }
+  const int modes = sampling_mode_count(model);
+  g.pattern_declared = modes > 1 && modes <= kMaxSamplingModes;
+  if (modes <= kMaxSamplingModes) {
+    g.periodic_schedule = sampling_pattern(model).periodic_schedule;
+    for (const std::vector<bool>& sampled : g.periodic_schedule) g.periodic_models.push_back(masked_model(model, sampled));
+  }
+  return g;
+}
+
+std::vector<MatrixXd> quotient_vertex_matrices(const QuotientGeometry& geometry, const models::Model& model,
+                                               const MatrixXd& correction_gain, const MatrixXd& attack_gain) {
+  const MatrixXd& U = geometry.complement;
   std::vector<MatrixXd> quotients;
-  for (const MatrixXd& D : linearizations) {
+  for (const MatrixXd& D : geometry.vertices) {
     quotients.push_back(U.transpose() * joint_error_matrix(model, correction_gain, attack_gain, D) * U);
   }
   return quotients;
+}
+
+std::vector<MatrixXd> quotient_vertex_matrices(const models::Model& model, const MatrixXd& correction_gain,
+                                               const MatrixXd& attack_gain, int vertex_count) {
+  return quotient_vertex_matrices(quotient_geometry(model, vertex_count), model, correction_gain, attack_gain);
 }
 
 }  // namespace spoofguard::verify

@@ -174,24 +174,31 @@ MatrixXd sampled_joint_error_matrix(const models::Model& model, const MatrixXd& 
                             attack_gain, f_jacobian);
 }
 
-double periodic_quotient_radius(const models::Model& model, const MatrixXd& correction_gain,
-                                const MatrixXd& attack_gain, int vertex_count) {
-  const SamplingPattern pattern = sampling_pattern(model);
-  const MatrixXd U = neutral_subspace(model).complement;
-  std::vector<MatrixXd> linearizations{MatrixXd::Zero(model.n(), model.n())};
-  if (model.kind == models::ModelKind::kCarLike) {
-    for (const MatrixXd& D : heading_linearization_vertices(model, vertex_count)) linearizations.push_back(D);
+double periodic_quotient_radius(const QuotientGeometry& geometry, const MatrixXd& correction_gain,
+                                const MatrixXd& attack_gain) {
+  if (geometry.periodic_schedule.empty()) {
+    throw common::InternalError("verify/sampling_pattern: more than " + std::to_string(kMaxSamplingModes) + " modes");
   }
-  const double steps = static_cast<double>(pattern.periodic_schedule.size());
+  const MatrixXd& U = geometry.complement;
+  const double steps = static_cast<double>(geometry.periodic_schedule.size());
   double radius = 0;
-  for (const MatrixXd& D : linearizations) {
+  for (const MatrixXd& D : geometry.cycle_linearizations) {
     MatrixXd product = MatrixXd::Identity(U.cols(), U.cols());
-    for (const std::vector<bool>& sampled : pattern.periodic_schedule) {
-      product = U.transpose() * sampled_joint_error_matrix(model, correction_gain, attack_gain, D, sampled) * U * product;
+    for (std::size_t k = 0; k < geometry.periodic_schedule.size(); ++k) {
+      // J(D, S_k) of the masked model (sampled_joint_error_matrix without copying the model)
+      const std::vector<bool>& sampled = geometry.periodic_schedule[k];
+      const MatrixXd J = joint_error_matrix(geometry.periodic_models[k], masked_correction_gain(correction_gain, sampled),
+                                            attack_gain, D);
+      product = U.transpose() * J * U * product;
     }
     radius = std::max(radius, std::pow(spectral_radius(product), 1.0 / steps));
   }
   return radius;
+}
+
+double periodic_quotient_radius(const models::Model& model, const MatrixXd& correction_gain,
+                                const MatrixXd& attack_gain, int vertex_count) {
+  return periodic_quotient_radius(quotient_geometry(model, vertex_count), correction_gain, attack_gain);
 }
 
 }  // namespace spoofguard::verify

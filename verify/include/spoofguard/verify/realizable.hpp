@@ -71,6 +71,29 @@ std::vector<Eigen::MatrixXd> quotient_vertex_matrices(const models::Model& model
                                                       const Eigen::MatrixXd& attack_gain,
                                                       int vertex_count = kHeadingPolygonVertices);
 
+/// What quotient_vertex_matrices and periodic_quotient_radius need of the model alone, computed once
+/// for many gains (a synthesis evaluates them thousands of times per search): U (neutral_subspace's
+/// SVD), the polygon's vertices, and the sampling pattern's periodic schedule with its masked models.
+/// The functions below give bit for bit the numbers of the model-only ones.
+struct QuotientGeometry {
+  Eigen::MatrixXd complement;                    ///< U = neutral_subspace(model).complement
+  std::vector<Eigen::MatrixXd> vertices;         ///< the D_i of quotient_vertex_matrices
+  std::vector<Eigen::MatrixXd> cycle_linearizations;  ///< D = 0, then the polygon's vertices (car_like)
+  /// SamplingPattern::periodic_schedule; empty when the pattern has more than kMaxSamplingModes modes
+  std::vector<std::vector<bool>> periodic_schedule;
+  std::vector<models::Model> periodic_models;    ///< masked_model of each step of periodic_schedule
+  bool pattern_declared = false;                 ///< 1 < sampling_mode_count <= kMaxSamplingModes
+};
+QuotientGeometry quotient_geometry(const models::Model& model, int vertex_count = kHeadingPolygonVertices);
+/// quotient_vertex_matrices with the geometry of `model` computed once.
+std::vector<Eigen::MatrixXd> quotient_vertex_matrices(const QuotientGeometry& geometry, const models::Model& model,
+                                                      const Eigen::MatrixXd& correction_gain,
+                                                      const Eigen::MatrixXd& attack_gain);
+/// periodic_quotient_radius with the geometry computed once. Throws common::InternalError when the
+/// schedule is empty (more than kMaxSamplingModes modes).
+double periodic_quotient_radius(const QuotientGeometry& geometry, const Eigen::MatrixXd& correction_gain,
+                                const Eigen::MatrixXd& attack_gain);
+
 /// Which form of Theorem R the check uses for Delta f.
 enum class RealizableRoute {
   kPolytope,     ///< car_like: the polygon of heading linearizations (D28)
