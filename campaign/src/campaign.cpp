@@ -123,6 +123,12 @@ RunSetup draw_run(const models::Campaign& campaign, int index) {
       const models::ChannelDisturbanceRanges& c = d.channels[static_cast<std::size_t>(j)];
       s.channel_noise_std(j) = g.uniform(c.noise_std);
       s.channel_dropout_rate(j) = g.uniform(c.dropout_rate);
+      // no dropout_rate in the channel's table: the base scenario's rate (drawn all the same, so that
+      // the other draws of the run do not move)
+      const std::size_t i = static_cast<std::size_t>(j);
+      if (!c.dropout_rate_given) {
+        s.channel_dropout_rate(j) = i < campaign.base.channels.size() ? campaign.base.channels[i].dropouts.rate : 0.0;
+      }
     }
     s.noise_std = s.channel_noise_std.maxCoeff();
   }
@@ -145,7 +151,10 @@ models::Scenario scenario_for(const models::Campaign& campaign, const RunSetup& 
     sc.channels.resize(static_cast<std::size_t>(sc.model.m()));
     for (std::size_t j = 0; j < sc.channels.size(); ++j) {
       sc.channels[j].dropouts.rate = s.channel_dropout_rate(static_cast<Eigen::Index>(j));
-      sc.channels[j].dropouts.burst_steps = campaign.disturbances.channels[j].dropout_burst;
+      // resize kept the base scenario's channels: its burst stays where the table has none
+      if (campaign.disturbances.channels[j].dropout_burst_given) {
+        sc.channels[j].dropouts.burst_steps = campaign.disturbances.channels[j].dropout_burst;
+      }
     }
   }
   sc.odometry = {s.speed_scale_error, s.speed_noise_std, s.steering_bias, s.steering_noise_std};

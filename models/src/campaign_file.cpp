@@ -155,7 +155,7 @@ std::vector<ChannelDisturbanceRanges> read_channel_disturbances(const TableReade
   const toml::node* node = table.get("channel");
   if (!node->is_array_of_tables() || node->as_array()->size() != static_cast<std::size_t>(outputs)) {
     d.fail("channel", "expected " + std::to_string(outputs) + " [[disturbances.channel]] tables (one per output of the model), got " +
-                          (node->is_array_of_tables() ? std::to_string(node->as_array()->size()) : std::string("a ") + detail::type_name(*node)));
+                          (node->is_array_of_tables() ? std::to_string(node->as_array()->size()) : detail::type_name(*node)));
   }
   const auto& array = *node->as_array();
   for (std::size_t i = 0; i < array.size(); ++i) {
@@ -165,6 +165,8 @@ std::vector<ChannelDisturbanceRanges> read_channel_disturbances(const TableReade
     r.noise_std = c.has("noise_std") ? read_range(c, "noise_std", 0, kHuge, " [m]") : noise_std;
     r.dropout_rate = optional_range(c, "dropout_rate", 0, 1, " (per step)");
     r.dropout_burst = read_burst(c);
+    r.dropout_rate_given = c.has("dropout_rate");
+    r.dropout_burst_given = c.has("dropout_burst");
     channels.push_back(r);
   }
   return channels;

@@ -320,6 +320,24 @@ TEST(Campaign, PerChannelDisturbancesAreDrawnPerChannel) {
     EXPECT_EQ(scenario.channels[0].period_steps, 1);
     EXPECT_EQ(scenario.dropouts.rate, 0.01);  // the all-output dropouts stay
   }
+  // A base scenario with its own channel dropouts: channel 1's table has no dropout keys, so its
+  // rate and burst stay the base's; channel 2's table sets both; nothing else of the run moves.
+  sm::Campaign with_base = c;
+  with_base.base.channels.assign(2, sm::ChannelSampling{});
+  with_base.base.channels[0].dropouts = {0.07, 6};
+  with_base.base.channels[1].dropouts = {0.5, 9};
+  for (int i = 0; i < 5; ++i) {
+    const spoofguard::campaign::RunSetup s = spoofguard::campaign::draw_run(with_base, i);
+    const spoofguard::campaign::RunSetup p = spoofguard::campaign::draw_run(c, i);
+    EXPECT_EQ(s.channel_noise_std, p.channel_noise_std) << i;
+    EXPECT_EQ(s.channel_dropout_rate(0), 0.07) << i;
+    EXPECT_EQ(s.channel_dropout_rate(1), p.channel_dropout_rate(1)) << i;
+    const sm::Scenario scenario = spoofguard::campaign::scenario_for(with_base, s);
+    EXPECT_EQ(scenario.channels[0].dropouts.rate, 0.07) << i;
+    EXPECT_EQ(scenario.channels[0].dropouts.burst_steps, 6) << i;
+    EXPECT_EQ(scenario.channels[1].dropouts.rate, p.channel_dropout_rate(1)) << i;
+    EXPECT_EQ(scenario.channels[1].dropouts.burst_steps, 4) << i;
+  }
 }
 
 TEST(Campaign, BadInputIsOneLineExitTwoNothingWritten) {

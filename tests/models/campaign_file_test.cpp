@@ -261,6 +261,8 @@ INSTANTIATE_TEST_SUITE_P(
                     "campaign.model: expected a model of the scenario's name, kind and sizes"},
         BadCampaign{"channel_count", "wheelbase_error = 0.01\n", "wheelbase_error = 0.01\n[[disturbances.channel]]\nnoise_std = 0.1\n",
                     "disturbances.channel: expected 2 [[disturbances.channel]] tables (one per output of the model), got 1"},
+        BadCampaign{"channel_type", "wheelbase_error = 0.01\n", "wheelbase_error = 0.01\nchannel = 3\n",
+                    "disturbances.channel: expected 2 [[disturbances.channel]] tables (one per output of the model), got an integer"},
         BadCampaign{"channel_key", "wheelbase_error = 0.01\n",
                     "wheelbase_error = 0.01\n[[disturbances.channel]]\nnoise = 0.1\n[[disturbances.channel]]\nnoise_std = 0.1\n",
                     "disturbances.channel[0].noise: "},

@@ -32,6 +32,8 @@ struct ChannelDisturbanceRanges {
   Range noise_std;         // [m] this channel's measurement noise
   Range dropout_rate;      // per step, this channel alone (besides the all-output dropout_rate)
   int dropout_burst = 1;   // steps
+  // Whether the table has the key: a key left out keeps the base scenario's value for the channel.
+  bool dropout_rate_given = false, dropout_burst_given = false;
 };
 
 /// Per-run disturbance ranges (each key is a number or [low, high] in the file).
