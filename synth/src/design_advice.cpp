@@ -2,6 +2,7 @@
 #include "spoofguard/synth/design_advice.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -55,9 +56,13 @@ DesignChange filter_change(const models::Model& model, const SynthesisOptions& o
   c.model.dt *= dt_scale;  // powers of 2: exact, so the value typed back is this very double
   c.model.A_f *= filter_scale;
   // [sensors] sample_period is in seconds: the sensors keep their rates, so a period of p steps at dt
-  // is p / dt_scale steps at dt x dt_scale (the reader computes the same from the file); a period that
-  // is no whole number of the new steps leaves no change to offer.
+  // is p / dt_scale steps at dt x dt_scale, as the reader computes from the file. Without a slow
+  // source every channel is at period 1, the key's default, which the reader keeps at any dt; a period
+  // that is no whole number of the new steps leaves no change to offer.
+  const std::vector<int>& periods = model.sample_period_steps;
+  const bool slow_source = std::any_of(periods.begin(), periods.end(), [](int p) { return p > 1; });
   for (int& steps : c.model.sample_period_steps) {
+    if (!slow_source) break;
     const double scaled = steps / dt_scale;
     if (scaled != std::round(scaled) || scaled < 1) return DesignChange{{}, model, trial_options(options)};
     steps = static_cast<int>(scaled);

@@ -75,6 +75,7 @@ TEST(DesignAdvice, ChangesAreInTheOrderOfPreferenceAndReadBackAsTheModelTheyRun)
     EXPECT_EQ(read_back.A_f, c.model.A_f) << c.trial.change;
     EXPECT_EQ(read_back.Phi, c.model.Phi) << c.trial.change;
     EXPECT_EQ(read_back.synthesis.certificate, c.model.synthesis.certificate) << c.trial.change;
+    EXPECT_EQ(read_back.sample_period_steps, c.model.sample_period_steps) << c.trial.change;  // every step
     EXPECT_FALSE(c.options.advice.search) << "a trial must not advise in turn";
     EXPECT_TRUE(c.trial.option.empty()) << "the certificate came from the model file";
   }

@@ -30,8 +30,9 @@ struct DesignChange {
 /// "realizable" (when "paper" or "both" is asked), then each attack channel trusted (q > 1). dt
 /// changes only for car_like models whose options let dt change (a generic model's A is given for
 /// its dt) and whose rho, beta and eta are "auto" (declared numbers hold for the declared dt); a dt
-/// change keeps the sensors' sample periods in seconds ([sensors] sample_period), so their periods in
-/// steps scale by 1 / dt_scale; a filter change whose (9) would not contract (rho(I - dt A_f) >= 1) is
+/// change keeps the sensors' sample periods in seconds ([sensors] sample_period), so with a slow
+/// source every period in steps scales by 1 / dt_scale (without one, every channel stays at every
+/// step, as the file without the key reads); a filter change whose (9) would not contract (rho(I - dt A_f) >= 1) is
 /// left out. The
 /// trials' options are `options` without the advice, the SDPA export, the sweep and the log.
 std::vector<DesignChange> design_changes(const models::Model& model, const SynthesisOptions& options);
