@@ -37,11 +37,58 @@ double sustained_level(const std::vector<double>& trace, int persistence) {
   return best;
 }
 
+std::size_t conformal_rank(std::size_t n, double target) {
+  // The 1e-9 keeps an exact product (e.g. 0.9 * 10) from rounding up past its integer.
+  return static_cast<std::size_t>(std::ceil((1.0 - target) * static_cast<double>(n + 1) - 1e-9));
+}
+
+std::size_t smallest_conformal_sample(double target) {
+  // (1 - target)(n + 1) <= n  <=>  n >= (1 - target) / target; checked against the rank itself.
+  std::size_t n = static_cast<std::size_t>(std::max(0.0, std::floor((1.0 - target) / target) - 1));
+  while (conformal_rank(n, target) > n) ++n;
+  return n;
+}
+
+std::optional<double> conformal_threshold(std::vector<double> levels, double target) {
+  const std::size_t rank = conformal_rank(levels.size(), target);
+  if (rank > levels.size()) return std::nullopt;
+  if (rank == 0) return -std::numeric_limits<double>::infinity();
+  std::nth_element(levels.begin(), levels.begin() + static_cast<std::ptrdiff_t>(rank - 1), levels.end());
+  return levels[rank - 1];
+}
+
+double kaplan_meier_restricted_mean(std::vector<AlarmTime> runs, double tau) {
+  if (runs.empty()) return 0;
+  // Alarms before censorings at a tied time (the usual convention: a run censored at t was at risk at t).
+  std::sort(runs.begin(), runs.end(), [](const AlarmTime& a, const AlarmTime& b) {
+    return a.time < b.time || (a.time == b.time && a.alarm && !b.alarm);
+  });
+  // S(t) is a step function: constant between distinct alarm times, multiplied by
+  // 1 - alarms / at-risk at each; the area under it up to tau.
+  double survival = 1, area = 0, last = 0;
+  std::size_t at_risk = runs.size(), i = 0;
+  while (i < runs.size()) {
+    const double t = runs[i].time;
+    if (t >= tau) break;
+    area += survival * (t - last);
+    last = t;
+    std::size_t alarms = 0, leaving = 0;
+    for (; i < runs.size() && runs[i].time == t; ++i) {
+      alarms += runs[i].alarm ? 1 : 0;
+      ++leaving;
+    }
+    survival *= 1.0 - static_cast<double>(alarms) / static_cast<double>(at_risk);
+    at_risk -= leaving;
+  }
+  return area + survival * std::max(0.0, tau - last);
+}
+
 namespace {
 
 using TraceOf = const std::vector<double>& (*)(const sim::DetectorTrace&);
 const std::vector<double>& alarm_input(const sim::DetectorTrace& t) { return t.theta_hat_norm; }
 const std::vector<double>& chi_square_input(const sim::DetectorTrace& t) { return t.chi_square; }
+const std::vector<double>& cusum_input(const sim::DetectorTrace& t) { return t.cusum; }
 
 struct Split {
   std::vector<std::size_t> calibration, held_out, attacked;  // positions in records
@@ -57,16 +104,34 @@ Split split(const std::vector<RunRecord>& records) {
   return s;
 }
 
-/// The smallest threshold at which at most floor(target n) of the runs raise, times the margin.
+/// The conformal threshold of the calibration runs' sustained levels (conformal_threshold), times
+/// the margin; the caller has checked that the calibration runs suffice for the target.
 double threshold_for(const std::vector<sim::DetectorTrace>& traces, const std::vector<std::size_t>& runs, TraceOf input,
                      int persistence, double target, double margin) {
   std::vector<double> levels;
   for (std::size_t i : runs) levels.push_back(sustained_level(input(traces[i]), persistence));
-  std::sort(levels.begin(), levels.end());
-  const auto allowed = static_cast<std::size_t>(std::floor(target * static_cast<double>(levels.size()) + 1e-9));
-  const double level = levels[levels.size() - 1 - std::min(allowed, levels.size() - 1)];
+  const std::optional<double> level = conformal_threshold(levels, target);
+  if (!level) throw common::InternalError("campaign/calibration: too few calibration runs for the conformal rank");
   // The model file wants a threshold > 0 (a noise-free campaign has levels of 0).
-  return std::max(level * margin, 1e-9);
+  return std::max(*level * margin, 1e-9);
+}
+
+MeanTimeToFalseAlarm mean_time_to_false_alarm(const std::vector<sim::DetectorTrace>& traces,
+                                              const std::vector<std::size_t>& runs, TraceOf input, double threshold,
+                                              int persistence, double dt) {
+  MeanTimeToFalseAlarm m;
+  std::vector<AlarmTime> times;
+  for (std::size_t i : runs) {
+    const std::vector<double>& trace = input(traces[i]);
+    const double end = trace.empty() ? 0.0 : static_cast<double>(trace.size() - 1) * dt;
+    m.restricted_to_s = std::max(m.restricted_to_s, end);
+    const auto raised = first_raise(trace, threshold, persistence);
+    times.push_back(raised ? AlarmTime{static_cast<double>(*raised) * dt, true} : AlarmTime{end, false});
+    m.alarms += raised.has_value();
+  }
+  m.runs = static_cast<int>(runs.size());
+  m.restricted_mean_s = kaplan_meier_restricted_mean(times, m.restricted_to_s);
+  return m;
 }
 
 double raise_rate(const std::vector<sim::DetectorTrace>& traces, const std::vector<std::size_t>& runs, TraceOf input,
@@ -84,6 +149,7 @@ DetectorEvaluation evaluate(const std::vector<RunRecord>& records, const std::ve
   e.persistence = persistence;
   e.calibration_rate = raise_rate(traces, s.calibration, input, threshold, persistence);
   e.held_out_rate = raise_rate(traces, s.held_out, input, threshold, persistence);
+  e.mean_time_to_false_alarm = mean_time_to_false_alarm(traces, s.held_out, input, threshold, persistence, dt);
   for (std::size_t i : s.attacked) {
     const RunRecord& r = records[i];
     auto found = std::find_if(e.families.begin(), e.families.end(), [&](const DetectorDelays& d) { return d.family == r.setup.family; });
@@ -126,6 +192,11 @@ nlohmann::ordered_json evaluation_json(const DetectorEvaluation& e) {
   j["persistence_steps"] = e.persistence;
   j["false_alarm_rate_calibration"] = e.calibration_rate;
   j["false_alarm_rate_held_out"] = e.held_out_rate;
+  const MeanTimeToFalseAlarm& m = e.mean_time_to_false_alarm;
+  j["mean_time_to_false_alarm"] = {{"kaplan_meier_restricted_mean_s", m.restricted_mean_s},
+                                   {"restricted_to_s", m.restricted_to_s},
+                                   {"alarm_runs", m.alarms},
+                                   {"held_out_runs", m.runs}};
   for (const auto& f : e.families) {
     nlohmann::ordered_json d;
     d["attacked_runs"] = f.runs;
@@ -163,6 +234,25 @@ CalibrationResult calibrate(const models::Campaign& campaign, const std::vector<
   result.held_out_runs = static_cast<int>(s.held_out.size());
   result.attacked_runs = static_cast<int>(s.attacked.size());
   const double target = result.target_false_alarm_rate;
+  if (!(target > 0)) {
+    throw common::InputError(campaign.source.string(), "target_false_alarm_rate",
+                             "expected a target > 0 for the conformal calibration (no finite threshold is exceeded by a "
+                             "fresh run with probability 0; 1 / (n + 1) takes the largest of n calibration levels), got " +
+                                 common::text::exact(target));
+  }
+  result.conformal_rank = conformal_rank(s.calibration.size(), target);
+  if (result.conformal_rank > s.calibration.size()) {
+    const std::size_t needed = smallest_conformal_sample(target);
+    // The calibration runs are the attack-free runs of even index: scale the run count by their share.
+    const auto runs = static_cast<long long>(std::ceil(static_cast<double>(needed) * static_cast<double>(records.size()) /
+                                                       static_cast<double>(s.calibration.size())));
+    throw common::InputError(campaign.source.string(), "runs",
+                             "expected at least " + std::to_string(needed) + " attack-free calibration runs (even run "
+                             "index) for target_false_alarm_rate " + common::text::exact(target) +
+                             " (no finite threshold meets it: ceil((1 - target)(n + 1)) = " +
+                             std::to_string(result.conformal_rank) + " > n = " + std::to_string(s.calibration.size()) +
+                             "), about " + std::to_string(runs) + " runs, got " + std::to_string(records.size()));
+  }
   for (int persistence : campaign.calibration.persistence) {
     const double threshold = threshold_for(traces, s.calibration, alarm_input, persistence, target, campaign.calibration.margin);
     result.candidates.push_back(evaluate(records, traces, s, alarm_input, threshold, persistence, result.dt));
@@ -173,13 +263,18 @@ CalibrationResult calibrate(const models::Campaign& campaign, const std::vector<
   result.chi_square_nominal = evaluate(records, traces, s, chi_square_input, nominal, 1, result.dt);
   const double calibrated = threshold_for(traces, s.calibration, chi_square_input, 1, target, campaign.calibration.margin);
   result.chi_square_calibrated = evaluate(records, traces, s, chi_square_input, calibrated, 1, result.dt);
+  const double cusum = threshold_for(traces, s.calibration, cusum_input, 1, target, campaign.calibration.margin);
+  result.cusum = evaluate(records, traces, s, cusum_input, cusum, 1, result.dt);
   return result;
 }
 
 std::string calibration_json(const CalibrationResult& r) {
   nlohmann::ordered_json j;
   j["target_false_alarm_rate"] = r.target_false_alarm_rate;
+  j["threshold_rule"] = "conformal: the ceil((1 - target)(n + 1))-th smallest sustained level of the n calibration runs";
+  j["conformal_rank"] = r.conformal_rank;
   j["margin"] = r.margin;
+  if (r.margin != 1) j["margin_note"] = "the thresholds are multiplied by the margin: outside the conformal guarantee";
   j["false_alarm_rate_means"] = "fraction of attack-free runs of the campaign's duration with at least one alarm";
   j["calibration_runs"] = r.calibration_runs;
   j["held_out_runs"] = r.held_out_runs;
@@ -188,6 +283,7 @@ std::string calibration_json(const CalibrationResult& r) {
   for (const auto& c : r.candidates) j["alarm_candidates"].push_back(evaluation_json(c));
   j["chi_square_nominal"] = evaluation_json(r.chi_square_nominal);
   j["chi_square_calibrated"] = evaluation_json(r.chi_square_calibrated);
+  j["cusum"] = evaluation_json(r.cusum);
   return j.dump(2) + "\n";
 }
 

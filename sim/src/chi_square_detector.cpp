@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <vector>
 #include <string>
 
 #include "spoofguard/common/error.hpp"
@@ -39,9 +40,24 @@ double chi_square_upper_quantile(int dof, double p) {
   return k * cube * cube * cube;
 }
 
+Eigen::Matrix3d odometry_process_noise(const models::Model& model, const models::OdometryError& odometry,
+                                       const Eigen::Vector3d& x, const Eigen::Vector2d& u) {
+  const double dt = model.dt, l = model.vehicle.wheelbase, v = u(0), delta = u(1);
+  const double cos_delta = std::cos(delta);
+  Eigen::Matrix<double, 3, 2> G;
+  G << dt * std::cos(x(2)), 0.0,
+       dt * std::sin(x(2)), 0.0,
+       dt * std::tan(delta) / l, dt * v / (l * cos_delta * cos_delta);
+  const double speed_error = odometry.speed_scale_error * v;
+  const Eigen::Vector2d input_variance(odometry.speed_noise_std * odometry.speed_noise_std + speed_error * speed_error,
+                                       odometry.steering_noise_std * odometry.steering_noise_std +
+                                           odometry.steering_bias * odometry.steering_bias);
+  return G * input_variance.asDiagonal() * G.transpose();
+}
+
 ChiSquareDetector::ChiSquareDetector(const models::Model& model, const Eigen::VectorXd& noise_std,
-                                     const ChiSquareSettings& settings)
-    : model_(model), settings_(settings) {
+                                     const ChiSquareSettings& settings, const models::OdometryError& odometry)
+    : model_(model), settings_(settings), odometry_(settings.declared_odometry.value_or(odometry)) {
   if (model.n() != 3) {
     throw common::InternalError("sim/chi_square_detector: the EKF runs car_like models (3 states) only, got n = " +
                                 std::to_string(model.n()));
@@ -53,7 +69,7 @@ ChiSquareDetector::ChiSquareDetector(const models::Model& model, const Eigen::Ve
     R_(i, i) = s * s;
   }
   const double qp = settings.process_noise_position, qh = settings.process_noise_heading;
-  process_noise_ = Eigen::Vector3d(qp * qp, qp * qp, qh * qh).asDiagonal();
+  process_noise_floor_ = Eigen::Vector3d(qp * qp, qp * qp, qh * qh).asDiagonal();
   threshold_ = chi_square_upper_quantile(settings.window * static_cast<int>(m), settings.false_alarm_probability);
   x_.setZero();
   P_.setZero();
@@ -62,7 +78,7 @@ ChiSquareDetector::ChiSquareDetector(const models::Model& model, const Eigen::Ve
 void ChiSquareDetector::initialize(const Eigen::VectorXd& x0) {
   x_ = x0;
   // The start is known as well as the observer's (docs/robustness.md): the first measurement's noise.
-  P_ = process_noise_;
+  P_ = process_noise_floor_;
   for (Eigen::Index i = 0; i < model_.m(); ++i) {
     for (int j = 0; j < 3; ++j) {
       if (model_.C(i, j) != 0) P_(j, j) = std::max(P_(j, j), R_(i, i));
@@ -70,17 +86,30 @@ void ChiSquareDetector::initialize(const Eigen::VectorXd& x0) {
   }
   window_.clear();
   sum_ = 0;
+  cusum_ = 0;
 }
 
 double ChiSquareDetector::step(const Eigen::VectorXd& y, const Eigen::Vector2d& u) {
   double statistic = std::numeric_limits<double>::quiet_NaN();
-  if (y.allFinite()) {
-    const Eigen::MatrixXd& C = model_.C;
-    const Eigen::VectorXd innovation = y - C * x_;
-    const Eigen::MatrixXd S = C * P_ * C.transpose() + R_;
+  std::vector<Eigen::Index> rows;
+  for (Eigen::Index i = 0; i < y.size(); ++i) {
+    if (std::isfinite(y(i))) rows.push_back(i);
+  }
+  if (!rows.empty()) {
+    // The Kalman update on the finite rows only (a NaN channel is not measured this step).
+    const Eigen::Index mk = static_cast<Eigen::Index>(rows.size());
+    Eigen::MatrixXd C(mk, 3), R = Eigen::MatrixXd::Zero(mk, mk);
+    Eigen::VectorXd innovation(mk);
+    for (Eigen::Index r = 0; r < mk; ++r) {
+      const Eigen::Index i = rows[static_cast<std::size_t>(r)];
+      C.row(r) = model_.C.row(i);
+      R(r, r) = R_(i, i);
+      innovation(r) = y(i) - model_.C.row(i).dot(x_);
+    }
+    const Eigen::MatrixXd S = C * P_ * C.transpose() + R;
     const Eigen::LDLT<Eigen::MatrixXd> S_factor(S);
     const double nis = innovation.dot(S_factor.solve(innovation));
-    const Eigen::MatrixXd gain = P_ * C.transpose() * S_factor.solve(Eigen::MatrixXd::Identity(S.rows(), S.cols()));
+    const Eigen::MatrixXd gain = P_ * C.transpose() * S_factor.solve(Eigen::MatrixXd::Identity(mk, mk));
     x_ += gain * innovation;
     P_ = (Eigen::Matrix3d::Identity() - gain * C) * P_;
     window_.push_back(nis);
@@ -90,8 +119,12 @@ double ChiSquareDetector::step(const Eigen::VectorXd& y, const Eigen::Vector2d& 
       window_.pop_front();
     }
     if (static_cast<int>(window_.size()) == settings_.window) statistic = sum_;
+    // One-sided CUSUM on NIS - m_k: E[NIS_k] = m_k under the noise model, kappa below that.
+    cusum_ = std::max(0.0, cusum_ + nis - static_cast<double>(mk) - settings_.cusum_drift);
   }
-  // Prediction with (4)-(6) (errata: v/l) and its Jacobian, both from runtime/car_like.hpp.
+  // Prediction with (4)-(6) (errata: v/l) and its Jacobian, both from runtime/car_like.hpp; the
+  // process noise of the odometry error at the prior state and the measured input.
+  const Eigen::Matrix3d process_noise = process_noise_floor_ + odometry_process_noise(model_, odometry_, x_, u);
   const runtime::CarLikeDynamics<double> car(model_.dt, model_.vehicle.wheelbase);
   const runtime::CarLikeDynamics<double>::State state{x_(0), x_(1), x_(2)};
   const runtime::CarLikeDynamics<double>::Input input{u(0), u(1)};
@@ -102,7 +135,7 @@ double ChiSquareDetector::step(const Eigen::VectorXd& y, const Eigen::Vector2d& 
   }
   const runtime::CarLikeDynamics<double>::State next = car.step(state, input);
   x_ = Eigen::Vector3d(next[0], next[1], next[2]);
-  P_ = F * P_ * F.transpose() + process_noise_;
+  P_ = F * P_ * F.transpose() + process_noise;
   return statistic;
 }
 

@@ -40,7 +40,8 @@ void SimulationOptions::validate() const {
   }
   const std::pair<const char*, double> process_noises[] = {
       {"SimulationOptions::chi_square.process_noise_position", c.process_noise_position},
-      {"SimulationOptions::chi_square.process_noise_heading", c.process_noise_heading}};
+      {"SimulationOptions::chi_square.process_noise_heading", c.process_noise_heading},
+      {"SimulationOptions::chi_square.cusum_drift", c.cusum_drift}};
   for (const auto& [field, value] : process_noises) {
     if (!(std::isfinite(value) && value >= 0)) {
       throw common::InvalidOption(field, "a finite standard deviation >= 0, got " + common::text::exact(value));
@@ -308,7 +309,7 @@ class ClosedLoop {
         steps_(static_cast<int>(std::floor(scenario.duration / scenario.model.dt + 1e-9)) + 1),
         disturbances_(scenario),
         replay_(scenario),
-        chi_square_(scenario.model, scenario.noise_std, options.chi_square),
+        chi_square_(scenario.model, scenario.noise_std, options.chi_square, scenario.odometry),
         oracle_(scenario.attack_update == models::AttackUpdate::kOracle),
         printed_update_(scenario.model, matrices_),
         recorder_(M, Q, options.record_trajectory ? static_cast<std::size_t>(steps_) : 0),
@@ -320,6 +321,7 @@ class ClosedLoop {
       DetectorTrace& trace = recorder_.result().trace;
       trace.theta_hat_norm.reserve(static_cast<std::size_t>(steps_));
       trace.chi_square.reserve(static_cast<std::size_t>(steps_));
+      trace.cusum.reserve(static_cast<std::size_t>(steps_));
       trace.chi_square_threshold = chi_square_.threshold();
     }
   }
@@ -458,7 +460,10 @@ class ClosedLoop {
     const double statistic =
         options_.run_chi_square ? chi_square_.step(y, odometry) : std::numeric_limits<double>::quiet_NaN();
     metrics_.add_anchor(t, statistic, chi_square_.threshold());
-    if (options_.record_detector_trace) recorder_.result().trace.chi_square.push_back(statistic);
+    if (options_.record_detector_trace) {
+      recorder_.result().trace.chi_square.push_back(statistic);
+      recorder_.result().trace.cusum.push_back(chi_square_.cusum());
+    }
   }
 
   /// Printed (22): replace the realizable theta^_{k+1} of the observer step by the one computed from

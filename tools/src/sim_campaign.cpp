@@ -197,13 +197,20 @@ int calibrate_command(const std::string& campaign_file, const CampaignCommand& c
   runs_file.commit();
   output.keep();
   if (!command.quiet) {
-    std::printf("calibrated on %d attack-free runs (held out: %d), target false-alarm rate %s per run of %s s\n",
+    std::printf("calibrated on %d attack-free runs (held out: %d), target false-alarm rate %s per run of %s s: "
+                "each threshold is the conformal rank %zu of the %d calibration levels%s\n",
                 result.calibration_runs, result.held_out_runs, common::text::number(result.target_false_alarm_rate, 4).c_str(),
-                common::text::fixed(campaign.base.duration, 0).c_str());
+                common::text::fixed(campaign.base.duration, 0).c_str(), result.conformal_rank, result.calibration_runs,
+                result.margin != 1 ? (", times the margin " + common::text::number(result.margin, 4) +
+                                      " (outside the conformal guarantee)").c_str() : "");
     auto show = [&](const char* name, const spoofguard::campaign::DetectorEvaluation& e) {
-      std::printf("%-22s threshold %-10s persistence %3d steps  false alarms: calibration %s, held out %s\n", name,
-                  common::text::number(e.threshold, 4).c_str(), e.persistence, common::text::fixed(e.calibration_rate, 4).c_str(),
-                  common::text::fixed(e.held_out_rate, 4).c_str());
+      const spoofguard::campaign::MeanTimeToFalseAlarm& m = e.mean_time_to_false_alarm;
+      std::printf("%-24s threshold %-10s persistence %3d steps  false alarms: calibration %s, held out %s; "
+                  "mean time to a false alarm (Kaplan-Meier, restricted to %s s): %s (%d of %d held-out runs alarm)\n",
+                  name, common::text::number(e.threshold, 4).c_str(), e.persistence,
+                  common::text::fixed(e.calibration_rate, 4).c_str(), common::text::fixed(e.held_out_rate, 4).c_str(),
+                  common::text::fixed(m.restricted_to_s, 0).c_str(), cell(m.restricted_mean_s, 1, " s").c_str(), m.alarms,
+                  m.runs);
       for (const auto& f : e.families) {
         std::printf("  %-16s detected %4d/%-4d  early %3d  delay median %7s  p95 %7s  max %7s\n", f.family.c_str(), f.detected,
                     f.runs, f.false_alarm_before_onset,
@@ -215,6 +222,7 @@ int calibrate_command(const std::string& campaign_file, const CampaignCommand& c
     show("alarm |theta^|", result.alarm);
     show("chi-square (nominal)", result.chi_square_nominal);
     show("chi-square (calibrated)", result.chi_square_calibrated);
+    show("CUSUM (calibrated)", result.cusum);
     std::printf("wrote %s: calibration.json, %s (the model with the calibrated [alarm]: give it to spoofguard-synth or "
                 "spoofguard-emit for the header), runs.csv\n",
                 dir.string().c_str(), model_name.c_str());

@@ -4,8 +4,10 @@
 // measurement, as a GNSS/odometry fusion filter does. It knows nothing of theta.
 #include <Eigen/Dense>
 #include <deque>
+#include <optional>
 
 #include "spoofguard/models/model.hpp"
+#include "spoofguard/models/scenario.hpp"
 
 namespace spoofguard::sim {
 
@@ -13,10 +15,26 @@ namespace spoofguard::sim {
 struct ChiSquareSettings {
   int window = 20;                           ///< W samples summed: S_k = sum of the last W NIS values
   double false_alarm_probability = 1e-6;     ///< per test, under the noise model: threshold = chi2 quantile(W m, 1 - p)
-  double process_noise_position = 0.02;      ///< [m] per step, std of the EKF's position process noise
-  double process_noise_heading = 0.005;      ///< [rad] per step
+  /// [m] per step: a floor on the EKF's position process noise for what the odometry error does
+  /// not explain (the plant's integration and wheelbase error); added to odometry_process_noise.
+  double process_noise_position = 0.002;
+  double process_noise_heading = 0.0005;     ///< [rad] per step, the same floor for the heading
   double measurement_noise_floor = 0.01;     ///< [m] smallest std used in R (a noise-free scenario still needs R > 0)
+  /// The odometry error the process noise follows from (odometry_process_noise); absent: the
+  /// scenario's own. A campaign sets the bound it declares (the largest |value| of each range).
+  std::optional<models::OdometryError> declared_odometry;
+  /// kappa of the CUSUM anchor, S_k = max(0, S_{k-1} + NIS_k - m_k - kappa), per sample
+  /// (docs/robustness.md): its drift below the statistic's mean m_k under the noise model.
+  double cusum_drift = 1.0;
 };
+
+/// The EKF's process noise per step from the odometry error (docs/robustness.md, "The anchors'
+/// process noise"): to first order, x_{k+1} = x_k + f(x_k, u_meas - e_u) with the input error e_u
+/// of covariance diag(speed_noise_std^2 + (speed_scale_error v)^2, steering_noise_std^2 +
+/// steering_bias^2), so Q = G diag(...) G^T with G = df/du at (x, u_meas) =
+/// dt [[cos phi, 0], [sin phi, 0], [tan delta / l, v / (l cos^2 delta)]].
+Eigen::Matrix3d odometry_process_noise(const models::Model& model, const models::OdometryError& odometry,
+                                       const Eigen::Vector3d& x, const Eigen::Vector2d& u);
 
 /// Upper quantile of the chi-square distribution: x with P(X > x) = p for X ~ chi2(dof).
 /// Wilson-Hilferty cube-root normal approximation (relative error < 1e-3 for dof >= 10 and the
@@ -24,31 +42,40 @@ struct ChiSquareSettings {
 double chi_square_upper_quantile(int dof, double p);
 
 /// EKF on the discrete car-like model (4)-(6) with the measured inputs; each finite measurement
-/// gives the normalized innovation squared NIS = nu^T S^-1 nu, nu = y - C x^-, S = C P C^T + R;
-/// the detector statistic is the sum of the last W NIS values (samples without a finite measurement
-/// are skipped), and the alarm is raised while it is above the threshold (no persistence: the
-/// window already integrates).
+/// gives the normalized innovation squared NIS = nu^T S^-1 nu, nu = y - C x^-, S = C P C^T + R,
+/// over the finite channels only (the Kalman update on the finite rows of C and R: a channel that
+/// is NaN this step is simply not measured); the detector statistic is the sum of the last W NIS
+/// values (samples without any finite channel are skipped), and the alarm is raised while it is
+/// above the threshold (no persistence: the window already integrates). Beside it, the CUSUM of
+/// the same NIS (ChiSquareSettings::cusum_drift).
 class ChiSquareDetector {
  public:
-  /// noise_std: per output (the scenario's), floored at settings.measurement_noise_floor.
-  ChiSquareDetector(const models::Model& model, const Eigen::VectorXd& noise_std, const ChiSquareSettings& settings);
+  /// noise_std: per output (the scenario's), floored at settings.measurement_noise_floor;
+  /// odometry: the scenario's odometry error, used unless settings.declared_odometry is set.
+  ChiSquareDetector(const models::Model& model, const Eigen::VectorXd& noise_std, const ChiSquareSettings& settings,
+                    const models::OdometryError& odometry = {});
 
   void initialize(const Eigen::VectorXd& x0);
   /// One step with y_k (may hold NaN) and the measured input u_k; returns the windowed statistic
   /// after this sample (NaN until the window has W samples).
   double step(const Eigen::VectorXd& y, const Eigen::Vector2d& u);
   double threshold() const { return threshold_; }
+  /// The CUSUM statistic after the last step (0 before any finite sample).
+  double cusum() const { return cusum_; }
   const Eigen::Vector3d& state() const { return x_; }
+  const Eigen::Matrix3d& covariance() const { return P_; }
 
  private:
   const models::Model& model_;
   ChiSquareSettings settings_;
   Eigen::MatrixXd R_;
-  Eigen::Matrix3d process_noise_;
+  models::OdometryError odometry_;
+  Eigen::Matrix3d process_noise_floor_;
   Eigen::Vector3d x_;
   Eigen::Matrix3d P_;
   std::deque<double> window_;
   double sum_ = 0;
+  double cusum_ = 0;
   double threshold_ = 0;
 };
 

@@ -39,7 +39,7 @@ struct SimulationOptions {
 
   /// Throws common::InvalidOption naming the field: a detector trace without the anchor, a
   /// chi_square window < 1, a false-alarm probability outside (0, 1), a negative or
-  /// non-finite process noise, a measurement noise floor not > 0.
+  /// non-finite process noise or CUSUM drift, a measurement noise floor not > 0.
   /// simulate() calls it before any work.
   void validate() const;
 };
@@ -49,6 +49,7 @@ struct DetectorTrace {
   std::vector<double> theta_hat_norm;   ///< |theta^_k|, the alarm's input (Euclidean norm)
   std::vector<double> chi_square;       ///< the anchor's windowed NIS after sample k (NaN while undefined)
   double chi_square_threshold = 0;      ///< the anchor's threshold from its settings
+  std::vector<double> cusum;            ///< the CUSUM anchor's statistic after sample k
 };
 
 /// The trajectory as columns of equal length; names follow the CSV header of docs/simulation.md.
