@@ -1,6 +1,7 @@
 # Tests for sim/: the closed loop, its disturbances and the chi-square anchor.
 spoofguard_add_test(sim_simulation_test SOURCES simulation_test.cpp LIBS spoofguard::sim)
 spoofguard_add_test(sim_disturbance_simulation_test SOURCES disturbance_simulation_test.cpp LIBS spoofguard::sim)
+spoofguard_add_test(sim_chi_square_anchor_test SOURCES chi_square_anchor_test.cpp LIBS spoofguard::sim)
 # Gains for the vehicles' scenarios (models/scenarios/vehicles/ name no record): synthesized and
 # verified at build time from every models/vehicles/*.toml, as a user's build would.
 file(GLOB vehicle_models CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/models/vehicles/*.toml")

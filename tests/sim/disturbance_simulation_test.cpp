@@ -270,13 +270,16 @@ TEST(ChiSquare, WindowedNisHasItsChiSquareMeanWithoutAttack) {
   EXPECT_GT(std::abs(mismatched.mean - expected), 4 * nominal.sd) << mismatched.mean;
 }
 
-// The anchor's known profile (docs/robustness.md): a step shows in the next innovations, a slow
-// drift is followed by the EKF as if it were motion and never shows.
+// The anchor's known profile (docs/robustness.md): a step shows in the next innovations; with a
+// loose process noise (0.02 m, 0.005 rad per step, ten times the floor) a slow drift is followed by
+// the EKF as if it were motion and never shows.
 TEST(ChiSquare, DetectsAStepAtOnceAndMissesASlowDrift) {
   sm::Scenario s = paper("paper_no_attack");
   s.noise_std = Eigen::Vector2d(0.1, 0.1);
   spoofguard::sim::SimulationOptions options;
   options.run_chi_square = true;
+  options.chi_square.process_noise_position = 0.02;
+  options.chi_square.process_noise_heading = 0.005;
   const spoofguard::models::GainsRecord gains = spoofguard::models::load_gains_record(s.gains_file, s.model);
   s.attack[0].components = {component(sm::AttackComponent::Kind::kStep, 3.0)};
   const spoofguard::sim::SimulationResult stepped = spoofguard::sim::simulate(s, gains, options);
