@@ -472,6 +472,21 @@ TEST(SimTool, GainsGiveACalibrationTheRecordItsScenarioDoesNotName) {
   EXPECT_EQ(read(work / "given" / "runs.csv"), read(work / "named" / "runs.csv"));
 }
 
+// Too few calibration runs for the conformal rank: bad input (exit 2) naming the campaign file and
+// the key that sets the run count, with the smallest number of calibration runs that would do.
+TEST(SimTool, CalibrateRefusesTooFewRunsForItsTarget) {
+  const fs::path work = scratch("calibrate_too_few");
+  const fs::path file = work / "strict.toml";
+  std::ofstream(file) << "[campaign]\nname = \"c\"\nscenario = \"" << scenario("paper_observer_feedback")
+                      << "\"\nruns = 8\nduration = 5.0\n[disturbances]\nnoise_std = 0.02\n"
+                      << "[[family]]\nname = \"none\"\nkind = \"none\"\n"
+                      << "[calibration]\ntarget_false_alarm_rate = 0.05\npersistence = [1]\n";
+  const ToolRun run = sim("--calibrate '" + file.string() + "' --quiet --out '" + (work / "out").string() + "'", work);
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_THAT(run.stderr_text, HasSubstr("strict.toml: runs: expected at least 19 attack-free calibration runs"));
+  EXPECT_FALSE(fs::exists(work / "out"));
+}
+
 // A record of another model given with --campaign is bad input: one line naming the record, the key
 // (model) and the model expected; nothing written.
 TEST(SimTool, CampaignGainsOfAnotherModelAreRefusedNamingTheFileAndKey) {
