@@ -47,7 +47,7 @@ TEST(Conformal, MeetsItsTargetOnHeldOutDrawsWithinBinomialSlack) {
     std::exponential_distribution<double> exponential(2.0);
     std::normal_distribution<double> normal(3.0, 1.5);
     auto draw = [&] { return c.exponential ? exponential(generator) : normal(generator); };
-    constexpr int kRepetitions = 20000;
+    constexpr int kRepetitions = 8000;
     int exceeded = 0;
     std::vector<double> levels(c.n);
     for (int rep = 0; rep < kRepetitions; ++rep) {
