@@ -218,14 +218,49 @@ nlohmann::ordered_json evaluation_json(const DetectorEvaluation& e) {
 
 }  // namespace
 
+void check_calibration_runs(const models::Campaign& campaign, std::size_t calibration_runs, std::size_t held_out_runs,
+                            std::size_t runs) {
+  if (calibration_runs == 0 || held_out_runs == 0) {
+    throw common::InputError(campaign.source.string(), "family",
+                             "expected attack-free runs (a family of kind \"none\") with even and odd run indices to "
+                             "calibrate on and hold out, got " + std::to_string(calibration_runs + held_out_runs));
+  }
+  const double target = campaign.calibration.target_false_alarm_rate;
+  if (!(target > 0)) {
+    throw common::InputError(campaign.source.string(), "target_false_alarm_rate",
+                             "expected a target > 0 for the conformal calibration (no finite threshold is exceeded by a "
+                             "fresh run with probability 0; 1 / (n + 1) takes the largest of n calibration levels), got " +
+                                 common::text::exact(target));
+  }
+  const std::size_t rank = conformal_rank(calibration_runs, target);
+  if (rank > calibration_runs) {
+    const std::size_t needed = smallest_conformal_sample(target);
+    // The calibration runs are the attack-free runs of even index: scale the run count by their share.
+    const auto about = static_cast<long long>(std::ceil(static_cast<double>(needed) * static_cast<double>(runs) /
+                                                        static_cast<double>(calibration_runs)));
+    throw common::InputError(campaign.source.string(), "runs",
+                             "expected at least " + std::to_string(needed) + " attack-free calibration runs (even run "
+                             "index) for target_false_alarm_rate " + common::text::exact(target) +
+                             " (no finite threshold meets it: ceil((1 - target)(n + 1)) = " + std::to_string(rank) +
+                             " > n = " + std::to_string(calibration_runs) + "), about " + std::to_string(about) +
+                             " runs, got " + std::to_string(runs));
+  }
+}
+
+void check_calibration_runs(const models::Campaign& campaign) {
+  std::size_t calibration = 0, held_out = 0;
+  for (int i = 0; i < campaign.runs; ++i) {
+    const RunSetup setup = draw_run(campaign, i);
+    if (setup.attack_start) continue;
+    ++(setup.run % 2 == 0 ? calibration : held_out);
+  }
+  check_calibration_runs(campaign, calibration, held_out, static_cast<std::size_t>(campaign.runs));
+}
+
 CalibrationResult calibrate(const models::Campaign& campaign, const std::vector<RunRecord>& records,
                             const std::vector<sim::DetectorTrace>& traces) {
   const Split s = split(records);
-  if (s.calibration.empty() || s.held_out.empty()) {
-    throw common::InputError(campaign.source.string(), "family",
-                             "expected attack-free runs (a family of kind \"none\") with even and odd run indices to "
-                             "calibrate on and hold out, got " + std::to_string(s.calibration.size() + s.held_out.size()));
-  }
+  check_calibration_runs(campaign, s.calibration.size(), s.held_out.size(), records.size());
   CalibrationResult result;
   result.dt = campaign.base.model.dt;
   result.target_false_alarm_rate = campaign.calibration.target_false_alarm_rate;
@@ -234,25 +269,7 @@ CalibrationResult calibrate(const models::Campaign& campaign, const std::vector<
   result.held_out_runs = static_cast<int>(s.held_out.size());
   result.attacked_runs = static_cast<int>(s.attacked.size());
   const double target = result.target_false_alarm_rate;
-  if (!(target > 0)) {
-    throw common::InputError(campaign.source.string(), "target_false_alarm_rate",
-                             "expected a target > 0 for the conformal calibration (no finite threshold is exceeded by a "
-                             "fresh run with probability 0; 1 / (n + 1) takes the largest of n calibration levels), got " +
-                                 common::text::exact(target));
-  }
   result.conformal_rank = conformal_rank(s.calibration.size(), target);
-  if (result.conformal_rank > s.calibration.size()) {
-    const std::size_t needed = smallest_conformal_sample(target);
-    // The calibration runs are the attack-free runs of even index: scale the run count by their share.
-    const auto runs = static_cast<long long>(std::ceil(static_cast<double>(needed) * static_cast<double>(records.size()) /
-                                                       static_cast<double>(s.calibration.size())));
-    throw common::InputError(campaign.source.string(), "runs",
-                             "expected at least " + std::to_string(needed) + " attack-free calibration runs (even run "
-                             "index) for target_false_alarm_rate " + common::text::exact(target) +
-                             " (no finite threshold meets it: ceil((1 - target)(n + 1)) = " +
-                             std::to_string(result.conformal_rank) + " > n = " + std::to_string(s.calibration.size()) +
-                             "), about " + std::to_string(runs) + " runs, got " + std::to_string(records.size()));
-  }
   for (int persistence : campaign.calibration.persistence) {
     const double threshold = threshold_for(traces, s.calibration, alarm_input, persistence, target, campaign.calibration.margin);
     result.candidates.push_back(evaluate(records, traces, s, alarm_input, threshold, persistence, result.dt));

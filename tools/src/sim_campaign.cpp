@@ -174,6 +174,7 @@ int merge_command(const std::vector<std::string>& shard_dirs, const CampaignComm
 
 int calibrate_command(const std::string& campaign_file, const CampaignCommand& command) {
   const sm::Campaign campaign = load(campaign_file, command);
+  spoofguard::campaign::check_calibration_runs(campaign);  // refuse before simulating
   const spoofguard::models::GainsRecord gains = spoofguard::models::load_gains_record(campaign.base.gains_file, campaign.base.model);
   std::vector<int> indices(static_cast<std::size_t>(campaign.runs));
   for (int i = 0; i < campaign.runs; ++i) indices[static_cast<std::size_t>(i)] = i;

@@ -83,6 +83,14 @@ struct CalibrationResult {
 CalibrationResult calibrate(const models::Campaign& campaign, const std::vector<RunRecord>& records,
                             const std::vector<sim::DetectorTrace>& traces);
 
+/// The checks calibrate() makes on the runs before any threshold, from the campaign's draws alone
+/// (cheap: no simulation), so that --calibrate refuses before running: InputError(campaign file,
+/// "family" | "target_false_alarm_rate" | "runs", ...).
+void check_calibration_runs(const models::Campaign& campaign);
+/// The same on given counts of calibration, held-out and all runs.
+void check_calibration_runs(const models::Campaign& campaign, std::size_t calibration_runs, std::size_t held_out_runs,
+                            std::size_t runs);
+
 std::string calibration_json(const CalibrationResult& result);
 
 /// The model file's text with its [alarm] table set to the calibrated threshold and on_steps
