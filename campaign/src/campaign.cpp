@@ -261,12 +261,13 @@ std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const mode
   // The anchors' process noise follows from the odometry error the campaign declares (its bound),
   // not from the value drawn for the run: a filter knows its sensor's specification, not its error.
   auto bound = [](const models::Range& r) { return std::max(std::abs(r.low), std::abs(r.high)); };
-  models::OdometryError declared;
-  declared.speed_scale_error = bound(campaign.disturbances.speed_scale_error);
-  declared.speed_noise_std = bound(campaign.disturbances.speed_noise_std);
-  declared.steering_bias = bound(campaign.disturbances.steering_bias);
-  declared.steering_noise_std = bound(campaign.disturbances.steering_noise_std);
-  options.chi_square.declared_odometry = declared;
+  sim::AnchorErrors declared;
+  declared.odometry.speed_scale_error = bound(campaign.disturbances.speed_scale_error);
+  declared.odometry.speed_noise_std = bound(campaign.disturbances.speed_noise_std);
+  declared.odometry.steering_bias = bound(campaign.disturbances.steering_bias);
+  declared.odometry.steering_noise_std = bound(campaign.disturbances.steering_noise_std);
+  declared.wheelbase_error = bound(campaign.disturbances.wheelbase_error);
+  options.chi_square.declared = declared;
 
   // Workers take the next slot and count each finished run under `mutex`, notifying `finished`;
   // the calling thread sleeps on it and reports every count in order.

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/common/number_text.hpp"
@@ -40,14 +40,29 @@ double chi_square_upper_quantile(int dof, double p) {
   return k * cube * cube * cube;
 }
 
+namespace {
+
+/// The across-track unit vector n = (-sin phi, cos phi) of the heading phi.
+Eigen::Vector2d across_track(double phi) { return Eigen::Vector2d(-std::sin(phi), std::cos(phi)); }
+
+/// A column of the input-error sensitivity: an error that moves the heading by h over the step
+/// also moves the position across the track by (dt v / 2) h (the plant turns during the step,
+/// Euler's prediction does not), besides its along-heading part `along`.
+Eigen::Vector3d error_column(double along, double heading_change, double dt, double v, double phi) {
+  const Eigen::Vector2d position = along * Eigen::Vector2d(std::cos(phi), std::sin(phi)) +
+                                   0.5 * dt * v * heading_change * across_track(phi);
+  return Eigen::Vector3d(position(0), position(1), heading_change);
+}
+
+}  // namespace
+
 Eigen::Matrix3d odometry_process_noise(const models::Model& model, const models::OdometryError& odometry,
                                        const Eigen::Vector3d& x, const Eigen::Vector2d& u) {
   const double dt = model.dt, l = model.vehicle.wheelbase, v = u(0), delta = u(1);
   const double cos_delta = std::cos(delta);
   Eigen::Matrix<double, 3, 2> G;
-  G << dt * std::cos(x(2)), 0.0,
-       dt * std::sin(x(2)), 0.0,
-       dt * std::tan(delta) / l, dt * v / (l * cos_delta * cos_delta);
+  G.col(0) = error_column(dt, dt * std::tan(delta) / l, dt, v, x(2));
+  G.col(1) = error_column(0.0, dt * v / (l * cos_delta * cos_delta), dt, v, x(2));
   const double speed_error = odometry.speed_scale_error * v;
   const Eigen::Vector2d input_variance(odometry.speed_noise_std * odometry.speed_noise_std + speed_error * speed_error,
                                        odometry.steering_noise_std * odometry.steering_noise_std +
@@ -55,9 +70,24 @@ Eigen::Matrix3d odometry_process_noise(const models::Model& model, const models:
   return G * input_variance.asDiagonal() * G.transpose();
 }
 
+Eigen::Matrix3d plant_process_noise(const models::Model& model, double wheelbase_error, bool continuous_plant,
+                                    const Eigen::Vector3d& x, const Eigen::Vector2d& u) {
+  const double dt = model.dt, l = model.vehicle.wheelbase, v = u(0), curvature = std::tan(u(1)) / l;
+  // The plant's l = (1 + e) l turns at v tan(delta) / ((1 + e) l) = (1 - e) v tan(delta) / l to first order.
+  const Eigen::Vector3d wheelbase = error_column(0.0, dt * v * curvature * wheelbase_error, dt, v, x(2));
+  Eigen::Matrix3d Q = wheelbase * wheelbase.transpose();
+  if (continuous_plant) {
+    // Euler against the integrated arc: the chord of an arc of length dt v and curvature kappa
+    // leaves the straight step by (dt v)^2 kappa / 2 across the track.
+    const Eigen::Vector2d chord = 0.5 * dt * v * dt * v * curvature * across_track(x(2));
+    Q.topLeftCorner<2, 2>() += chord * chord.transpose();
+  }
+  return Q;
+}
+
 ChiSquareDetector::ChiSquareDetector(const models::Model& model, const Eigen::VectorXd& noise_std,
-                                     const ChiSquareSettings& settings, const models::OdometryError& odometry)
-    : model_(model), settings_(settings), odometry_(settings.declared_odometry.value_or(odometry)) {
+                                     const ChiSquareSettings& settings, const AnchorErrors& errors, bool continuous_plant)
+    : model_(model), settings_(settings), errors_(settings.declared.value_or(errors)), continuous_plant_(continuous_plant) {
   if (model.n() != 3) {
     throw common::InternalError("sim/chi_square_detector: the EKF runs car_like models (3 states) only, got n = " +
                                 std::to_string(model.n()));
@@ -123,8 +153,10 @@ double ChiSquareDetector::step(const Eigen::VectorXd& y, const Eigen::Vector2d& 
     cusum_ = std::max(0.0, cusum_ + nis - static_cast<double>(mk) - settings_.cusum_drift);
   }
   // Prediction with (4)-(6) (errata: v/l) and its Jacobian, both from runtime/car_like.hpp; the
-  // process noise of the odometry error at the prior state and the measured input.
-  const Eigen::Matrix3d process_noise = process_noise_floor_ + odometry_process_noise(model_, odometry_, x_, u);
+  // process noise of the odometry error, the wheelbase error and Euler's discretization at the
+  // prior state and the measured input.
+  const Eigen::Matrix3d process_noise = process_noise_floor_ + odometry_process_noise(model_, errors_.odometry, x_, u) +
+                                        plant_process_noise(model_, errors_.wheelbase_error, continuous_plant_, x_, u);
   const runtime::CarLikeDynamics<double> car(model_.dt, model_.vehicle.wheelbase);
   const runtime::CarLikeDynamics<double>::State state{x_(0), x_(1), x_(2)};
   const runtime::CarLikeDynamics<double>::Input input{u(0), u(1)};

@@ -31,17 +31,20 @@ sm::OdometryError odometry() {
 
 // Q = G diag(a, b) G^T with G = d(x + f(x, u)) / du, written out entry by entry:
 // a = speed_noise^2 + (scale v)^2 into the position rows along the heading (and the heading through
-// tan delta / l), b = steering_noise^2 + bias^2 into the heading row through v / (l cos^2 delta).
+// tan delta / l), b = steering_noise^2 + bias^2 into the heading row through v / (l cos^2 delta);
+// each heading entry h also moves the position by (dt v / 2) h across the track (-sin phi, cos phi).
 Eigen::Matrix3d expected_process_noise(double dt, double l, const sm::OdometryError& o, double phi, double v,
                                        double delta) {
   const double a = o.speed_noise_std * o.speed_noise_std + std::pow(o.speed_scale_error * v, 2);
   const double b = o.steering_noise_std * o.steering_noise_std + o.steering_bias * o.steering_bias;
-  const double gx = dt * std::cos(phi), gy = dt * std::sin(phi), gv = dt * std::tan(delta) / l;
-  const double gd = dt * v / (l * std::cos(delta) * std::cos(delta));
+  const double gv = dt * std::tan(delta) / l, gd = dt * v / (l * std::cos(delta) * std::cos(delta));
+  const double half = 0.5 * dt * v;
+  const double sx = dt * std::cos(phi) - half * gv * std::sin(phi), sy = dt * std::sin(phi) + half * gv * std::cos(phi);
+  const double dx = -half * gd * std::sin(phi), dy = half * gd * std::cos(phi);
   Eigen::Matrix3d Q;
-  Q << gx * gx * a, gx * gy * a, gx * gv * a,
-       gx * gy * a, gy * gy * a, gy * gv * a,
-       gx * gv * a, gy * gv * a, gv * gv * a + gd * gd * b;
+  Q << sx * sx * a + dx * dx * b, sx * sy * a + dx * dy * b, sx * gv * a + dx * gd * b,
+       sx * sy * a + dx * dy * b, sy * sy * a + dy * dy * b, sy * gv * a + dy * gd * b,
+       sx * gv * a + dx * gd * b, sy * gv * a + dy * gd * b, gv * gv * a + gd * gd * b;
   return Q;
 }
 
@@ -105,6 +108,36 @@ TEST(ChiSquareAnchor, ProcessNoiseFollowsTheDeclaredOdometryError) {
   EXPECT_EQ(spoofguard::sim::odometry_process_noise(s.model, {}, Eigen::Vector3d(0, 0, 1), Eigen::Vector2d(5, 0.2)).norm(), 0);
 }
 
+// The plant's share against the exact arc of the car-like plant, a second route: the wheelbase
+// error's heading std is the heading difference of the two wheelbases over the step, and the
+// continuous plant's across-track std is the distance of the arc's end from Euler's straight step
+// (to first order in dt v kappa).
+TEST(ChiSquareAnchor, PlantProcessNoiseMatchesTheExactArc) {
+  const sm::Scenario s = paper();
+  const double dt = s.model.dt, l = s.model.vehicle.wheelbase, e = 0.01;
+  for (const double phi : {0.0, 0.7, -2.1}) {
+    for (const double delta : {0.15, -0.3, 0.6}) {
+      const double v = 2.0, kappa = std::tan(delta) / l;
+      const Eigen::Vector3d x(1, 2, phi);
+      const Eigen::Matrix3d wheelbase =
+          spoofguard::sim::plant_process_noise(s.model, e, false, x, Eigen::Vector2d(v, delta));
+      const double heading_difference = dt * v * std::tan(delta) / l - dt * v * std::tan(delta) / ((1 + e) * l);
+      EXPECT_NEAR(std::sqrt(wheelbase(2, 2)), std::abs(heading_difference), 0.02 * std::abs(heading_difference));
+      const Eigen::Matrix3d arc = spoofguard::sim::plant_process_noise(s.model, 0.0, true, x, Eigen::Vector2d(v, delta));
+      // The exact arc of curvature kappa over dt v, against Euler's step along phi.
+      const double turn = dt * v * kappa;
+      const Eigen::Vector2d end((std::sin(phi + turn) - std::sin(phi)) / kappa, (std::cos(phi) - std::cos(phi + turn)) / kappa);
+      const Eigen::Vector2d miss = end - dt * v * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+      const double along_miss = miss.norm();
+      EXPECT_NEAR(std::sqrt(arc.topLeftCorner<2, 2>().trace()), along_miss, 0.05 * along_miss) << phi << " " << delta;
+      EXPECT_NEAR(std::abs(miss.dot(Eigen::Vector2d(std::cos(phi), std::sin(phi)))), 0.0, 0.05 * along_miss);
+      EXPECT_EQ(arc(2, 2), 0);
+    }
+  }
+  // A discrete plant steps (4)-(6) like the filter: no discretization error; no wheelbase error: none.
+  EXPECT_EQ(spoofguard::sim::plant_process_noise(s.model, 0.0, false, Eigen::Vector3d(0, 0, 1), Eigen::Vector2d(2, 0.3)).norm(), 0);
+}
+
 // A channel that is NaN is not measured: the update uses the finite rows, equal to the Kalman
 // update written in the test; the windowed NIS and the CUSUM follow the reference's NIS.
 TEST(ChiSquareAnchor, PerChannelNanUpdatesOnTheFiniteRowsAndTheCusumFollowsItsRecursion) {
@@ -114,12 +147,12 @@ TEST(ChiSquareAnchor, PerChannelNanUpdatesOnTheFiniteRowsAndTheCusumFollowsItsRe
   spoofguard::sim::ChiSquareSettings settings;
   settings.window = 3;
   settings.cusum_drift = 0.4;
-  settings.declared_odometry = declared;
+  settings.declared = spoofguard::sim::AnchorErrors{declared, 0.0};
   const Eigen::Vector2d noise_std(0.1, 0.3);
   // The scenario's odometry is ignored when the settings declare one.
   sm::OdometryError other;
   other.speed_noise_std = 5;
-  spoofguard::sim::ChiSquareDetector detector(s.model, noise_std, settings, other);
+  spoofguard::sim::ChiSquareDetector detector(s.model, noise_std, settings, spoofguard::sim::AnchorErrors{other, 0.0});
   detector.initialize(Eigen::Vector3d(0.5, -0.2, 0.3));
   ReferenceFilter reference{detector.state(), detector.covariance()};
   const double qp = settings.process_noise_position, qh = settings.process_noise_heading;
