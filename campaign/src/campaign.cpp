@@ -258,7 +258,7 @@ std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const mode
   options.run_chi_square = true;
   options.chi_square.window = campaign.chi_square_window;
   options.chi_square.false_alarm_probability = campaign.chi_square_false_alarm_probability;
-  // The anchors' process noise follows from the odometry error the campaign declares (its bound),
+  // The anchors' process noise and starting covariance follow from the errors the campaign declares (its bounds),
   // not from the value drawn for the run: a filter knows its sensor's specification, not its error.
   auto bound = [](const models::Range& r) { return std::max(std::abs(r.low), std::abs(r.high)); };
   sim::AnchorErrors declared;
@@ -267,6 +267,7 @@ std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const mode
   declared.odometry.steering_bias = bound(campaign.disturbances.steering_bias);
   declared.odometry.steering_noise_std = bound(campaign.disturbances.steering_noise_std);
   declared.wheelbase_error = bound(campaign.disturbances.wheelbase_error);
+  declared.initial_position_error = bound(campaign.disturbances.initial_error);  // the start's heading is known
   options.chi_square.declared = declared;
 
   // Workers take the next slot and count each finished run under `mutex`, notifying `finished`;

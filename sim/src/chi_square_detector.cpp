@@ -107,13 +107,17 @@ ChiSquareDetector::ChiSquareDetector(const models::Model& model, const Eigen::Ve
 
 void ChiSquareDetector::initialize(const Eigen::VectorXd& x0) {
   x_ = x0;
-  // The start is known as well as the observer's (docs/robustness.md): the first measurement's noise.
+  // The start is known as well as the observer's (docs/robustness.md): the first measurement's
+  // noise, or the declared start error if that is larger.
   P_ = process_noise_floor_;
   for (Eigen::Index i = 0; i < model_.m(); ++i) {
     for (int j = 0; j < 3; ++j) {
       if (model_.C(i, j) != 0) P_(j, j) = std::max(P_(j, j), R_(i, i));
     }
   }
+  const double e0 = errors_.initial_position_error, eh = errors_.initial_heading_error;
+  for (int j = 0; j < 2; ++j) P_(j, j) = std::max(P_(j, j), e0 * e0);
+  P_(2, 2) = std::max(P_(2, 2), eh * eh);
   window_.clear();
   sum_ = 0;
   cusum_ = 0;

@@ -138,6 +138,25 @@ TEST(ChiSquareAnchor, PlantProcessNoiseMatchesTheExactArc) {
   EXPECT_EQ(spoofguard::sim::plant_process_noise(s.model, 0.0, false, Eigen::Vector3d(0, 0, 1), Eigen::Vector2d(2, 0.3)).norm(), 0);
 }
 
+// The starting covariance: the measured positions' variance, raised to the declared start error squared.
+TEST(ChiSquareAnchor, StartingCovarianceCoversTheDeclaredStartError) {
+  const sm::Scenario s = paper();
+  spoofguard::sim::ChiSquareSettings settings;
+  spoofguard::sim::AnchorErrors errors;
+  errors.initial_position_error = 0.8;
+  errors.initial_heading_error = 0.05;
+  spoofguard::sim::ChiSquareDetector detector(s.model, Eigen::Vector2d(0.1, 0.1), settings, errors);
+  detector.initialize(Eigen::Vector3d(1, 2, 0.3));
+  EXPECT_DOUBLE_EQ(detector.covariance()(0, 0), 0.64);
+  EXPECT_DOUBLE_EQ(detector.covariance()(1, 1), 0.64);
+  EXPECT_DOUBLE_EQ(detector.covariance()(2, 2), 0.0025);
+  // A start error below the measurement noise leaves the measurement's variance 0.1^2.
+  errors.initial_position_error = 0.05;
+  spoofguard::sim::ChiSquareDetector small(s.model, Eigen::Vector2d(0.1, 0.1), settings, errors);
+  small.initialize(Eigen::Vector3d(1, 2, 0.3));
+  EXPECT_DOUBLE_EQ(small.covariance()(0, 0), 0.01 + 0.0);
+}
+
 // A channel that is NaN is not measured: the update uses the finite rows, equal to the Kalman
 // update written in the test; the windowed NIS and the CUSUM follow the reference's NIS.
 TEST(ChiSquareAnchor, PerChannelNanUpdatesOnTheFiniteRowsAndTheCusumFollowsItsRecursion) {

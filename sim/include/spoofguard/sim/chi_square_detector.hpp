@@ -16,6 +16,8 @@ namespace spoofguard::sim {
 struct AnchorErrors {
   models::OdometryError odometry;  ///< the odometry error (odometry_process_noise)
   double wheelbase_error = 0;      ///< |e_l|, the plant's l = (1 + e_l) l (plant_process_noise)
+  double initial_position_error = 0;  ///< [m] distance of the start estimate from the truth: P_0's position floor
+  double initial_heading_error = 0;   ///< [rad] the same for the heading
 };
 
 /// Settings of the anchor detector (campaign file [chi_square], docs/robustness.md).
@@ -73,6 +75,8 @@ class ChiSquareDetector {
   ChiSquareDetector(const models::Model& model, const Eigen::VectorXd& noise_std, const ChiSquareSettings& settings,
                     const AnchorErrors& errors = {}, bool continuous_plant = false);
 
+  /// Starts at x0 with P_0 = diag of the larger of the measurement's variance (positions it
+  /// measures), the declared start error squared and the process-noise floor.
   void initialize(const Eigen::VectorXd& x0);
   /// One step with y_k (may hold NaN) and the measured input u_k; returns the windowed statistic
   /// after this sample (NaN until the window has W samples).
