@@ -269,6 +269,7 @@ std::vector<RunRecord> run_campaign(const models::Campaign& campaign, const mode
   declared.wheelbase_error = bound(campaign.disturbances.wheelbase_error);
   declared.initial_position_error = bound(campaign.disturbances.initial_error);  // the start's heading is known
   options.chi_square.declared = declared;
+  options.chi_square.declared_noise_std = bound(campaign.disturbances.noise_std);
 
   // Workers take the next slot and count each finished run under `mutex`, notifying `finished`;
   // the calling thread sleeps on it and reports every count in order.

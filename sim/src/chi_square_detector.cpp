@@ -95,7 +95,7 @@ ChiSquareDetector::ChiSquareDetector(const models::Model& model, const Eigen::Ve
   const Eigen::Index m = model.m();
   R_ = Eigen::MatrixXd::Zero(m, m);
   for (Eigen::Index i = 0; i < m; ++i) {
-    const double s = std::max(noise_std(i), settings.measurement_noise_floor);
+    const double s = std::max(settings.declared_noise_std.value_or(noise_std(i)), settings.measurement_noise_floor);
     R_(i, i) = s * s;
   }
   const double qp = settings.process_noise_position, qh = settings.process_noise_heading;

@@ -155,6 +155,11 @@ TEST(ChiSquareAnchor, StartingCovarianceCoversTheDeclaredStartError) {
   spoofguard::sim::ChiSquareDetector small(s.model, Eigen::Vector2d(0.1, 0.1), settings, errors);
   small.initialize(Eigen::Vector3d(1, 2, 0.3));
   EXPECT_DOUBLE_EQ(small.covariance()(0, 0), 0.01 + 0.0);
+  // A declared noise std replaces the scenario's in R (and so in P_0's measured positions).
+  settings.declared_noise_std = 0.3;
+  spoofguard::sim::ChiSquareDetector declared(s.model, Eigen::Vector2d(0.1, 0.1), settings, errors);
+  declared.initialize(Eigen::Vector3d(1, 2, 0.3));
+  EXPECT_DOUBLE_EQ(declared.covariance()(0, 0), 0.09);
 }
 
 // A channel that is NaN is not measured: the update uses the finite rows, equal to the Kalman

@@ -33,6 +33,9 @@ struct ChiSquareSettings {
   /// The errors the process noise follows from; absent: the scenario's own. A campaign sets the
   /// bounds it declares (the largest |value| of each range).
   std::optional<AnchorErrors> declared;
+  /// [m] the measurement noise std R follows from, every output; absent: the scenario's noise_std.
+  /// A campaign sets the bound of its noise_std range (the sensor's specification, not the draw).
+  std::optional<double> declared_noise_std;
   /// kappa of the CUSUM anchor, S_k = max(0, S_{k-1} + NIS_k - m_k - kappa), per sample
   /// (docs/robustness.md): its drift below the statistic's mean m_k under the noise model.
   double cusum_drift = 1.0;
@@ -69,7 +72,8 @@ double chi_square_upper_quantile(int dof, double p);
 /// the same NIS (ChiSquareSettings::cusum_drift).
 class ChiSquareDetector {
  public:
-  /// noise_std: per output (the scenario's), floored at settings.measurement_noise_floor;
+  /// noise_std: per output (the scenario's, unless settings.declared_noise_std is set), floored at
+  /// settings.measurement_noise_floor;
   /// errors: the scenario's own, used unless settings.declared is set; continuous_plant: the
   /// plant integrates (1) (RK4) rather than stepping (4)-(6).
   ChiSquareDetector(const models::Model& model, const Eigen::VectorXd& noise_std, const ChiSquareSettings& settings,
