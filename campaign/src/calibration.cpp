@@ -227,7 +227,7 @@ void check_calibration_runs(const models::Campaign& campaign, std::size_t calibr
   }
   const double target = campaign.calibration.target_false_alarm_rate;
   if (!(target > 0)) {
-    throw common::InputError(campaign.source.string(), "target_false_alarm_rate",
+    throw common::InputError(campaign.source.string(), "calibration.target_false_alarm_rate",
                              "expected a target > 0 for the conformal calibration (no finite threshold is exceeded by a "
                              "fresh run with probability 0; 1 / (n + 1) takes the largest of n calibration levels), got " +
                                  common::text::exact(target));
@@ -238,7 +238,7 @@ void check_calibration_runs(const models::Campaign& campaign, std::size_t calibr
     // The calibration runs are the attack-free runs of even index: scale the run count by their share.
     const auto about = static_cast<long long>(std::ceil(static_cast<double>(needed) * static_cast<double>(runs) /
                                                         static_cast<double>(calibration_runs)));
-    throw common::InputError(campaign.source.string(), "runs",
+    throw common::InputError(campaign.source.string(), "campaign.runs",
                              "expected at least " + std::to_string(needed) + " attack-free calibration runs (even run "
                              "index) for target_false_alarm_rate " + common::text::exact(target) +
                              " (no finite threshold meets it: ceil((1 - target)(n + 1)) = " + std::to_string(rank) +

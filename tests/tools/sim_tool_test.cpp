@@ -483,8 +483,18 @@ TEST(SimTool, CalibrateRefusesTooFewRunsForItsTarget) {
                       << "[calibration]\ntarget_false_alarm_rate = 0.05\npersistence = [1]\n";
   const ToolRun run = sim("--calibrate '" + file.string() + "' --quiet --out '" + (work / "out").string() + "'", work);
   EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
-  EXPECT_THAT(run.stderr_text, HasSubstr("strict.toml: runs: expected at least 19 attack-free calibration runs"));
+  EXPECT_THAT(run.stderr_text, HasSubstr("strict.toml: campaign.runs: expected at least 19 attack-free calibration runs"));
   EXPECT_FALSE(fs::exists(work / "out"));
+  // A target of 0 names the target's key.
+  const fs::path zero = work / "zero.toml";
+  std::ofstream(zero) << "[campaign]\nname = \"c\"\nscenario = \"" << scenario("paper_observer_feedback")
+                      << "\"\nruns = 8\nduration = 5.0\n[disturbances]\nnoise_std = 0.02\n"
+                      << "[[family]]\nname = \"none\"\nkind = \"none\"\n"
+                      << "[calibration]\ntarget_false_alarm_rate = 0.0\npersistence = [1]\n";
+  const ToolRun at_zero = sim("--calibrate '" + zero.string() + "' --quiet --out '" + (work / "out0").string() + "'", work);
+  EXPECT_EQ(at_zero.exit_code, 2) << at_zero.stderr_text;
+  EXPECT_THAT(at_zero.stderr_text, HasSubstr("zero.toml: calibration.target_false_alarm_rate: expected a target > 0"));
+  EXPECT_FALSE(fs::exists(work / "out0"));
 }
 
 // A record of another model given with --campaign is bad input: one line naming the record, the key
