@@ -476,25 +476,24 @@ TEST(SimTool, GainsGiveACalibrationTheRecordItsScenarioDoesNotName) {
 // the key that sets the run count, with the smallest number of calibration runs that would do.
 TEST(SimTool, CalibrateRefusesTooFewRunsForItsTarget) {
   const fs::path work = scratch("calibrate_too_few");
-  const fs::path file = work / "strict.toml";
-  std::ofstream(file) << "[campaign]\nname = \"c\"\nscenario = \"" << scenario("paper_observer_feedback")
-                      << "\"\nruns = 8\nduration = 5.0\n[disturbances]\nnoise_std = 0.02\n"
-                      << "[[family]]\nname = \"none\"\nkind = \"none\"\n"
-                      << "[calibration]\ntarget_false_alarm_rate = 0.05\npersistence = [1]\n";
-  const ToolRun run = sim("--calibrate '" + file.string() + "' --quiet --out '" + (work / "out").string() + "'", work);
+  // 8 runs of the attack-free family only, at the given target; --calibrate on it.
+  auto calibrate_with_target = [&](const std::string& name, const std::string& target) {
+    const fs::path file = work / (name + ".toml");
+    std::ofstream(file) << "[campaign]\nname = \"c\"\nscenario = \"" << scenario("paper_observer_feedback")
+                        << "\"\nruns = 8\nduration = 5.0\n[disturbances]\nnoise_std = 0.02\n"
+                        << "[[family]]\nname = \"none\"\nkind = \"none\"\n"
+                        << "[calibration]\ntarget_false_alarm_rate = " << target << "\npersistence = [1]\n";
+    return sim("--calibrate '" + file.string() + "' --quiet --out '" + (work / name).string() + "'", work);
+  };
+  const ToolRun run = calibrate_with_target("strict", "0.05");
   EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
   EXPECT_THAT(run.stderr_text, HasSubstr("strict.toml: campaign.runs: expected at least 19 attack-free calibration runs"));
-  EXPECT_FALSE(fs::exists(work / "out"));
+  EXPECT_FALSE(fs::exists(work / "strict"));
   // A target of 0 names the target's key.
-  const fs::path zero = work / "zero.toml";
-  std::ofstream(zero) << "[campaign]\nname = \"c\"\nscenario = \"" << scenario("paper_observer_feedback")
-                      << "\"\nruns = 8\nduration = 5.0\n[disturbances]\nnoise_std = 0.02\n"
-                      << "[[family]]\nname = \"none\"\nkind = \"none\"\n"
-                      << "[calibration]\ntarget_false_alarm_rate = 0.0\npersistence = [1]\n";
-  const ToolRun at_zero = sim("--calibrate '" + zero.string() + "' --quiet --out '" + (work / "out0").string() + "'", work);
+  const ToolRun at_zero = calibrate_with_target("zero", "0.0");
   EXPECT_EQ(at_zero.exit_code, 2) << at_zero.stderr_text;
   EXPECT_THAT(at_zero.stderr_text, HasSubstr("zero.toml: calibration.target_false_alarm_rate: expected a target > 0"));
-  EXPECT_FALSE(fs::exists(work / "out0"));
+  EXPECT_FALSE(fs::exists(work / "zero"));
 }
 
 // A record of another model given with --campaign is bad input: one line naming the record, the key
