@@ -147,14 +147,14 @@ TEST(Calibrate, WorksOnTheDefaultCampaignsRealisticDisturbances) {
   }
   EXPECT_NE(sc::calibration_json(result).find("\"kaplan_meier_restricted_mean_s\""), std::string::npos);
 
-  // Too few calibration runs for the target: bad input naming the campaign file and "runs".
+  // Too few calibration runs for the target: bad input naming the campaign file and "campaign.runs".
   spoofguard::models::Campaign strict = campaign;
   strict.calibration.target_false_alarm_rate = 0.01;
   try {
     sc::calibrate(strict, records, traces);
     FAIL() << "expected an InputError";
   } catch (const spoofguard::common::InputError& e) {
-    EXPECT_EQ(e.key(), "runs");
+    EXPECT_EQ(e.key(), "campaign.runs");
     EXPECT_EQ(e.file(), campaign.source.string());
     EXPECT_NE(std::string(e.what()).find("at least 99 attack-free calibration runs"), std::string::npos) << e.what();
   }
