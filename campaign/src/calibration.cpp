@@ -38,8 +38,16 @@ double sustained_level(const std::vector<double>& trace, int persistence) {
 }
 
 std::size_t conformal_rank(std::size_t n, double target) {
-  // The 1e-9 keeps an exact product (e.g. 0.9 * 10) from rounding up past its integer.
-  return static_cast<std::size_t>(std::ceil((1.0 - target) * static_cast<double>(n + 1) - 1e-9));
+  // A target of 1 or more: every fresh run may exceed, rank 0 (-infinity); 0 or less: n + 1.
+  const double t = std::min(std::max(target, 0.0), 1.0);
+  const double product = (1.0 - t) * static_cast<double>(n + 1);
+  // An exact product such as 0.9 * 10 may come out a few ulps above its integer: an integer within
+  // a relative 8 ulps of the product is taken as the product itself, not rounded up past.
+  const double nearest = std::round(product);
+  if (std::abs(product - nearest) <= 8 * std::numeric_limits<double>::epsilon() * std::max(1.0, product)) {
+    return static_cast<std::size_t>(nearest);
+  }
+  return static_cast<std::size_t>(std::ceil(product));
 }
 
 std::size_t smallest_conformal_sample(double target) {

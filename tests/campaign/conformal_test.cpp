@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -32,6 +33,37 @@ TEST(Conformal, TakesTheExactRankOnAHandExample) {
   EXPECT_EQ(sc::smallest_conformal_sample(0.5), 1u);
 }
 
+// The rank against exact integer arithmetic: for target = k / 1000, ceil((1000 - k)(n + 1) / 1000);
+// a target above 1 is clamped (rank 0), and on levels with many ties the threshold is the rank-th
+// smallest of the sorted levels, so at most n - rank levels lie above it.
+TEST(Conformal, RankAgreesWithIntegerArithmeticAndHandlesTiesAndTargetsAboveOne) {
+  for (std::size_t n : {1u, 9u, 10u, 99u, 120u, 999u, 4095u}) {
+    for (long long k = 1; k < 1000; k += 7) {
+      const long long numerator = (1000 - k) * static_cast<long long>(n + 1);
+      const auto expected = static_cast<std::size_t>((numerator + 999) / 1000);
+      EXPECT_EQ(sc::conformal_rank(n, static_cast<double>(k) / 1000.0), expected) << n << " " << k;
+    }
+  }
+  EXPECT_EQ(sc::conformal_rank(10, 1.0), 0u);
+  EXPECT_EQ(sc::conformal_rank(10, 1.5), 0u);
+  EXPECT_EQ(sc::conformal_threshold({1, 2, 3}, 1.5).value(), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(sc::conformal_rank(10, -0.5), 11u);
+  // 300 levels in {0, 1, 2, 3} (ties everywhere).
+  std::vector<double> levels;
+  for (int i = 0; i < 300; ++i) levels.push_back(static_cast<double>((i * 7) % 4));
+  std::vector<double> sorted = levels;
+  std::sort(sorted.begin(), sorted.end());
+  for (double target : {0.01, 0.1, 0.25, 0.5, 0.75, 0.9}) {
+    const std::size_t rank = sc::conformal_rank(levels.size(), target);
+    ASSERT_GE(rank, 1u);
+    ASSERT_LE(rank, levels.size());
+    const double threshold = sc::conformal_threshold(levels, target).value();
+    EXPECT_EQ(threshold, sorted[rank - 1]) << target;
+    const auto above = std::count_if(levels.begin(), levels.end(), [&](double l) { return l > threshold; });
+    EXPECT_LE(static_cast<std::size_t>(above), levels.size() - rank) << target;
+  }
+}
+
 // A fresh exchangeable level exceeds the threshold with probability (n + 1 - r) / (n + 1) <= target
 // (continuous levels: no ties). Many independent repetitions with fixed seeds, each with its own
 // calibration sample and one fresh level: the exceedance rate is within 3 binomial standard
@@ -56,7 +88,7 @@ TEST(Conformal, MeetsItsTargetOnHeldOutDrawsWithinBinomialSlack) {
       exceeded += draw() > threshold;
     }
     const double rate = static_cast<double>(exceeded) / kRepetitions;
-    const double r = std::ceil((1 - c.target) * static_cast<double>(c.n + 1) - 1e-9);
+    const double r = static_cast<double>(sc::conformal_rank(c.n, c.target));  // the integer route: the test above
     const double exact = (static_cast<double>(c.n) + 1 - r) / static_cast<double>(c.n + 1);
     ASSERT_LE(exact, c.target + 1e-12);
     const double sigma = std::sqrt(c.target * (1 - c.target) / kRepetitions);

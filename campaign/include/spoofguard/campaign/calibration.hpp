@@ -22,6 +22,7 @@ double sustained_level(const std::vector<double>& trace, int persistence);
 /// ceil((1 - target)(n + 1)): the rank (1-based) among n exchangeable calibration levels whose
 /// value, as a threshold, a fresh level exceeds with probability at most target
 /// (docs/robustness.md, "The conformal threshold"). May exceed n: then no finite threshold does.
+/// The target is clamped to [0, 1] (1: rank 0, every level may be exceeded).
 std::size_t conformal_rank(std::size_t n, double target);
 /// The smallest n with conformal_rank(n, target) <= n (0 < target < 1).
 std::size_t smallest_conformal_sample(double target);
