@@ -40,12 +40,15 @@ void SimulationOptions::validate() const {
   }
   const std::pair<const char*, double> process_noises[] = {
       {"SimulationOptions::chi_square.process_noise_position", c.process_noise_position},
-      {"SimulationOptions::chi_square.process_noise_heading", c.process_noise_heading},
-      {"SimulationOptions::chi_square.cusum_drift", c.cusum_drift}};
+      {"SimulationOptions::chi_square.process_noise_heading", c.process_noise_heading}};
   for (const auto& [field, value] : process_noises) {
     if (!(std::isfinite(value) && value >= 0)) {
       throw common::InvalidOption(field, "a finite standard deviation >= 0, got " + common::text::exact(value));
     }
+  }
+  if (!(std::isfinite(c.cusum_drift) && c.cusum_drift >= 0)) {
+    throw common::InvalidOption("SimulationOptions::chi_square.cusum_drift",
+                                "a finite drift >= 0, got " + common::text::exact(c.cusum_drift));
   }
   // R > 0 even for a noise-free scenario: the innovation covariance must stay invertible.
   if (!(std::isfinite(c.measurement_noise_floor) && c.measurement_noise_floor > 0)) {

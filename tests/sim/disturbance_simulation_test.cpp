@@ -236,8 +236,8 @@ double windowed_expectation(const std::vector<double>& nis, std::size_t first, i
 }  // namespace
 
 // Under its own measurement-noise model (no attack, exact model, known start) the windowed NIS has
-// the mean the covariance analysis predicts (expected_nis: 36.0 here, below W m = 40 because the
-// plant lacks the filter's process noise), to within 4 standard deviations of the windowed mean
+// the mean the covariance analysis predicts (expected_nis: below W m = 40 because the plant lacks
+// the filter's process noise), to within 4 standard deviations of the windowed mean
 // (2m per step is an upper estimate of Var NIS: S^-1 Cov(innovation) has eigenvalues near 0.9, and
 // the lag correlations of the innovations, below 0.1, add a few percent); a 10 % error in the noise
 // covariance lies outside that bound.
@@ -271,8 +271,8 @@ TEST(ChiSquare, WindowedNisHasItsChiSquareMeanWithoutAttack) {
 }
 
 // The anchor's known profile (docs/robustness.md): a step shows in the next innovations; with a
-// loose process noise (0.02 m, 0.005 rad per step, ten times the floor) a slow drift is followed by
-// the EKF as if it were motion and never shows.
+// loose process noise (0.02 m, 0.005 rad per step, the earlier hand tuning) a slow drift is
+// followed by the EKF as if it were motion and never shows.
 TEST(ChiSquare, DetectsAStepAtOnceAndMissesASlowDrift) {
   sm::Scenario s = paper("paper_no_attack");
   s.noise_std = Eigen::Vector2d(0.1, 0.1);
@@ -291,6 +291,33 @@ TEST(ChiSquare, DetectsAStepAtOnceAndMissesASlowDrift) {
   const spoofguard::sim::SimulationResult drifted = spoofguard::sim::simulate(s, gains, options);
   EXPECT_FALSE(drifted.metrics.chi_square_delay_s.has_value());
   ASSERT_TRUE(drifted.metrics.alarm_delay_s.has_value());  // the attack estimator does see it (6 m by the end)
+}
+
+// The default process noise, derived from the declared odometry error (docs/robustness.md, "The
+// anchors' process noise"), no longer lets the EKF follow a 0.2 m/s drift as motion: the nominal
+// chi-square detects it, where the earlier loose hand tuning (0.02 m, 5 mrad per step) misses it;
+// neither raises before the onset.
+TEST(ChiSquare, DefaultProcessNoiseDetectsADriftTheLooseTuningMisses) {
+  sm::Scenario s = paper("paper_no_attack");
+  s.noise_std = Eigen::Vector2d(0.1, 0.1);
+  s.odometry.speed_scale_error = 0.01;  // the default campaign's bounds
+  s.odometry.speed_noise_std = 0.01;
+  s.odometry.steering_bias = 0.001;
+  s.odometry.steering_noise_std = 0.002;
+  s.attack[0].components = {component(sm::AttackComponent::Kind::kDrift, 0.2)};
+  const spoofguard::models::GainsRecord gains = spoofguard::models::load_gains_record(s.gains_file, s.model);
+  spoofguard::sim::SimulationOptions derived;
+  derived.run_chi_square = true;
+  const spoofguard::sim::SimulationResult found = spoofguard::sim::simulate(s, gains, derived);
+  ASSERT_TRUE(found.metrics.chi_square_delay_s.has_value());
+  EXPECT_FALSE(found.metrics.chi_square_first_false_alarm_s.has_value());
+  spoofguard::sim::SimulationOptions loose = derived;
+  loose.chi_square.process_noise_position = 0.02;
+  loose.chi_square.process_noise_heading = 0.005;
+  loose.chi_square.declared = spoofguard::sim::AnchorErrors{};  // the hand tuning alone
+  const spoofguard::sim::SimulationResult missed = spoofguard::sim::simulate(s, gains, loose);
+  EXPECT_FALSE(missed.metrics.chi_square_delay_s.has_value());
+  EXPECT_FALSE(missed.metrics.chi_square_first_false_alarm_s.has_value());
 }
 
 // Each disturbance has its own stream: switching odometry noise on must leave the measurement-noise

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <map>
 
 #include "spoofguard/models/scenario.hpp"
@@ -312,6 +313,9 @@ TEST(SimulationOptions, ValidateNamesTheFieldBeforeAnyWork) {
        [](spoofguard::sim::SimulationOptions& o) { o.chi_square.process_noise_heading = -0.1; }},
       {"SimulationOptions::chi_square.measurement_noise_floor",
        [](spoofguard::sim::SimulationOptions& o) { o.chi_square.measurement_noise_floor = 0.0; }},
+      {"SimulationOptions::chi_square.cusum_drift",
+       [](spoofguard::sim::SimulationOptions& o) { o.chi_square.cusum_drift = std::numeric_limits<double>::infinity(); }},
+      {"SimulationOptions::chi_square.cusum_drift", [](spoofguard::sim::SimulationOptions& o) { o.chi_square.cusum_drift = -1.0; }},
   };
   for (const Case& c : cases) {
     spoofguard::sim::SimulationOptions options;
@@ -322,6 +326,9 @@ TEST(SimulationOptions, ValidateNamesTheFieldBeforeAnyWork) {
     } catch (const spoofguard::common::InvalidOption& e) {
       EXPECT_EQ(e.field(), c.field);
       EXPECT_THAT(e.what(), ::testing::Not(::testing::HasSubstr("--")));  // a field, never a flag
+      if (std::string(c.field) == "SimulationOptions::chi_square.cusum_drift") {
+        EXPECT_THAT(e.what(), ::testing::HasSubstr("a finite drift >= 0"));
+      }
     }
   }
   spoofguard::sim::SimulationOptions anchored;
