@@ -98,6 +98,14 @@ const std::vector<double>& alarm_input(const sim::DetectorTrace& t) { return t.t
 const std::vector<double>& chi_square_input(const sim::DetectorTrace& t) { return t.chi_square; }
 const std::vector<double>& cusum_input(const sim::DetectorTrace& t) { return t.cusum; }
 
+/// The one rule of the split: attacked runs are evaluated, attack-free runs of even index calibrate,
+/// those of odd index are held out.
+enum class RunRole { kAttacked, kCalibration, kHeldOut };
+RunRole role_of(const RunSetup& setup) {
+  if (setup.attack_start) return RunRole::kAttacked;
+  return setup.run % 2 == 0 ? RunRole::kCalibration : RunRole::kHeldOut;
+}
+
 struct Split {
   std::vector<std::size_t> calibration, held_out, attacked;  // positions in records
 };
@@ -105,9 +113,11 @@ struct Split {
 Split split(const std::vector<RunRecord>& records) {
   Split s;
   for (std::size_t i = 0; i < records.size(); ++i) {
-    if (records[i].setup.attack_start) s.attacked.push_back(i);
-    else if (records[i].setup.run % 2 == 0) s.calibration.push_back(i);
-    else s.held_out.push_back(i);
+    switch (role_of(records[i].setup)) {
+      case RunRole::kAttacked: s.attacked.push_back(i); break;
+      case RunRole::kCalibration: s.calibration.push_back(i); break;
+      case RunRole::kHeldOut: s.held_out.push_back(i); break;
+    }
   }
   return s;
 }
@@ -258,9 +268,9 @@ void check_calibration_runs(const models::Campaign& campaign, std::size_t calibr
 void check_calibration_runs(const models::Campaign& campaign) {
   std::size_t calibration = 0, held_out = 0;
   for (int i = 0; i < campaign.runs; ++i) {
-    const RunSetup setup = draw_run(campaign, i);
-    if (setup.attack_start) continue;
-    ++(setup.run % 2 == 0 ? calibration : held_out);
+    const RunRole role = role_of(draw_run(campaign, i));
+    if (role == RunRole::kCalibration) ++calibration;
+    if (role == RunRole::kHeldOut) ++held_out;
   }
   check_calibration_runs(campaign, calibration, held_out, static_cast<std::size_t>(campaign.runs));
 }

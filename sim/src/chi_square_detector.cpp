@@ -4,7 +4,6 @@
 #include <cstddef>
 #include <limits>
 #include <string>
-#include <vector>
 
 #include "spoofguard/common/error.hpp"
 #include "spoofguard/common/number_text.hpp"
@@ -100,6 +99,7 @@ ChiSquareDetector::ChiSquareDetector(const models::Model& model, const Eigen::Ve
   }
   const double qp = settings.process_noise_position, qh = settings.process_noise_heading;
   process_noise_floor_ = Eigen::Vector3d(qp * qp, qp * qp, qh * qh).asDiagonal();
+  finite_rows_ = Eigen::VectorXi::Zero(m);
   threshold_ = chi_square_upper_quantile(settings.window * static_cast<int>(m), settings.false_alarm_probability);
   x_.setZero();
   P_.setZero();
@@ -125,17 +125,18 @@ void ChiSquareDetector::initialize(const Eigen::VectorXd& x0) {
 
 double ChiSquareDetector::step(const Eigen::VectorXd& y, const Eigen::Vector2d& u) {
   double statistic = std::numeric_limits<double>::quiet_NaN();
-  std::vector<Eigen::Index> rows;
+  // The finite channels' indices, in a buffer of the model's size (no allocation per step).
+  Eigen::VectorXi& rows = finite_rows_;
+  Eigen::Index mk = 0;
   for (Eigen::Index i = 0; i < y.size(); ++i) {
-    if (std::isfinite(y(i))) rows.push_back(i);
+    if (std::isfinite(y(i))) rows(mk++) = static_cast<int>(i);
   }
-  if (!rows.empty()) {
+  if (mk > 0) {
     // The Kalman update on the finite rows only (a NaN channel is not measured this step).
-    const Eigen::Index mk = static_cast<Eigen::Index>(rows.size());
     Eigen::MatrixXd C(mk, 3), R = Eigen::MatrixXd::Zero(mk, mk);
     Eigen::VectorXd innovation(mk);
     for (Eigen::Index r = 0; r < mk; ++r) {
-      const Eigen::Index i = rows[static_cast<std::size_t>(r)];
+      const Eigen::Index i = rows(r);
       C.row(r) = model_.C.row(i);
       R(r, r) = R_(i, i);
       innovation(r) = y(i) - model_.C.row(i).dot(x_);

@@ -98,8 +98,8 @@ TEST(Conformal, MeetsItsTargetOnHeldOutDrawsWithinBinomialSlack) {
 }
 
 // Kaplan-Meier by hand: alarms at 2 and 5, censored at 3 and at the end 10 (tau = 10), 4 runs.
-// S = 1 on [0, 2), 3/4 on [2, 5) (3 at risk after the censoring at 3: 2), 3/4 (1 - 1/2) = 3/8 on
-// [5, 10]: the area is 2 + 3 (3/4) + 5 (3/8) = 6.125.
+// S = 1 on [0, 2), 1 - 1/4 = 3/4 on [2, 5) (4 at risk at 2; the censoring at 3 leaves 2 at risk
+// at 5), 3/4 (1 - 1/2) = 3/8 on [5, 10]: the area is 2 + 3 (3/4) + 5 (3/8) = 6.125.
 TEST(KaplanMeier, RestrictedMeanWithCensoringByHand) {
   const std::vector<sc::AlarmTime> runs{{2, true}, {3, false}, {5, true}, {10, false}};
   EXPECT_DOUBLE_EQ(sc::kaplan_meier_restricted_mean(runs, 10), 6.125);
@@ -174,7 +174,9 @@ TEST(Calibrate, WorksOnTheDefaultCampaignsRealisticDisturbances) {
     EXPECT_NEAR(m.restricted_to_s, 12.0, 1e-9);
     EXPECT_GE(m.restricted_mean_s, 0);
     EXPECT_LE(m.restricted_mean_s, m.restricted_to_s + 1e-9);
-    EXPECT_EQ(m.alarms == 0, m.restricted_mean_s == m.restricted_to_s);
+    if (m.alarms == 0) {
+      EXPECT_EQ(m.restricted_mean_s, m.restricted_to_s);  // (an alarm at tau leaves it tau too)
+    }
     EXPECT_FALSE(e->families.empty());
   }
   EXPECT_NE(sc::calibration_json(result).find("\"kaplan_meier_restricted_mean_s\""), std::string::npos);

@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <string>
 #include <map>
+#include <string>
 
 #include "spoofguard/models/scenario.hpp"
 #include "spoofguard/common/error.hpp"

@@ -100,6 +100,7 @@ class ChiSquareDetector {
   Eigen::Matrix3d process_noise_floor_;
   Eigen::Vector3d x_;
   Eigen::Matrix3d P_;
+  Eigen::VectorXi finite_rows_;  ///< step()'s buffer of the finite channels' indices (m entries)
   std::deque<double> window_;
   double sum_ = 0;
   double cusum_ = 0;
