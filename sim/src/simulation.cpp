@@ -46,6 +46,10 @@ void SimulationOptions::validate() const {
       throw common::InvalidOption(field, "a finite standard deviation >= 0, got " + common::text::exact(value));
     }
   }
+  if (!(std::isfinite(c.cusum_drift) && c.cusum_drift >= 0)) {
+    throw common::InvalidOption("SimulationOptions::chi_square.cusum_drift",
+                                "a finite drift >= 0, got " + common::text::exact(c.cusum_drift));
+  }
   // R > 0 even for a noise-free scenario: the innovation covariance must stay invertible.
   if (!(std::isfinite(c.measurement_noise_floor) && c.measurement_noise_floor > 0)) {
     throw common::InvalidOption("SimulationOptions::chi_square.measurement_noise_floor",
@@ -308,7 +312,11 @@ class ClosedLoop {
         steps_(static_cast<int>(std::floor(scenario.duration / scenario.model.dt + 1e-9)) + 1),
         disturbances_(scenario),
         replay_(scenario),
-        chi_square_(scenario.model, scenario.noise_std, options.chi_square),
+        chi_square_(scenario.model, scenario.noise_std, options.chi_square,
+                    sim::AnchorErrors{scenario.odometry, std::abs(scenario.plant_wheelbase / scenario.model.vehicle.wheelbase - 1),
+                                      scenario.initial_estimate_error.size() == 3 ? scenario.initial_estimate_error.head(2).norm() : 0.0,
+                                      scenario.initial_estimate_error.size() == 3 ? std::abs(scenario.initial_estimate_error(2)) : 0.0},
+                    scenario.integration == models::Integration::kRk4),
         oracle_(scenario.attack_update == models::AttackUpdate::kOracle),
         printed_update_(scenario.model, matrices_),
         recorder_(M, Q, options.record_trajectory ? static_cast<std::size_t>(steps_) : 0),
@@ -320,6 +328,7 @@ class ClosedLoop {
       DetectorTrace& trace = recorder_.result().trace;
       trace.theta_hat_norm.reserve(static_cast<std::size_t>(steps_));
       trace.chi_square.reserve(static_cast<std::size_t>(steps_));
+      trace.cusum.reserve(static_cast<std::size_t>(steps_));
       trace.chi_square_threshold = chi_square_.threshold();
     }
   }
@@ -461,7 +470,10 @@ class ClosedLoop {
     const double statistic =
         options_.run_chi_square ? chi_square_.step(y, odometry) : std::numeric_limits<double>::quiet_NaN();
     metrics_.add_anchor(t, statistic, chi_square_.threshold());
-    if (options_.record_detector_trace) recorder_.result().trace.chi_square.push_back(statistic);
+    if (options_.record_detector_trace) {
+      recorder_.result().trace.chi_square.push_back(statistic);
+      recorder_.result().trace.cusum.push_back(chi_square_.cusum());
+    }
   }
 
   /// Printed (22): replace the realizable theta^_{k+1} of the observer step by the one computed from

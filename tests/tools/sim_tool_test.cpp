@@ -472,6 +472,30 @@ TEST(SimTool, GainsGiveACalibrationTheRecordItsScenarioDoesNotName) {
   EXPECT_EQ(read(work / "given" / "runs.csv"), read(work / "named" / "runs.csv"));
 }
 
+// Too few calibration runs for the conformal rank: bad input (exit 2) naming the campaign file and
+// the key that sets the run count, with the smallest number of calibration runs that would do.
+TEST(SimTool, CalibrateRefusesTooFewRunsForItsTarget) {
+  const fs::path work = scratch("calibrate_too_few");
+  // 8 runs of the attack-free family only, at the given target; --calibrate on it.
+  auto calibrate_with_target = [&](const std::string& name, const std::string& target) {
+    const fs::path file = work / (name + ".toml");
+    std::ofstream(file) << "[campaign]\nname = \"c\"\nscenario = \"" << scenario("paper_observer_feedback")
+                        << "\"\nruns = 8\nduration = 5.0\n[disturbances]\nnoise_std = 0.02\n"
+                        << "[[family]]\nname = \"none\"\nkind = \"none\"\n"
+                        << "[calibration]\ntarget_false_alarm_rate = " << target << "\npersistence = [1]\n";
+    return sim("--calibrate '" + file.string() + "' --quiet --out '" + (work / name).string() + "'", work);
+  };
+  const ToolRun run = calibrate_with_target("strict", "0.05");
+  EXPECT_EQ(run.exit_code, 2) << run.stderr_text;
+  EXPECT_THAT(run.stderr_text, HasSubstr("strict.toml: campaign.runs: expected at least 19 attack-free calibration runs"));
+  EXPECT_FALSE(fs::exists(work / "strict"));
+  // A target of 0 names the target's key.
+  const ToolRun at_zero = calibrate_with_target("zero", "0.0");
+  EXPECT_EQ(at_zero.exit_code, 2) << at_zero.stderr_text;
+  EXPECT_THAT(at_zero.stderr_text, HasSubstr("zero.toml: calibration.target_false_alarm_rate: expected a target > 0"));
+  EXPECT_FALSE(fs::exists(work / "zero"));
+}
+
 // A record of another model given with --campaign is bad input: one line naming the record, the key
 // (model) and the model expected; nothing written.
 TEST(SimTool, CampaignGainsOfAnotherModelAreRefusedNamingTheFileAndKey) {
