@@ -383,6 +383,11 @@ void read_channel_sampling(const TableReader& z, Scenario& sc) {
                                     format_number(period(i)) + " at index " + std::to_string(i));
       }
     }
+  } else {
+    // Without the key the sensors run at the rates the model file declares ([sensors]
+    // sample_period), the pattern its certificate covers.
+    const std::vector<int> declared = sc.model.channel_periods();
+    for (Eigen::Index i = 0; i < m; ++i) channel(i).period_steps = declared[static_cast<std::size_t>(i)];
   }
   if (z.has("sample_phase")) {
     const Eigen::VectorXd phase = sized_vector(z, "sample_phase", m, outputs);

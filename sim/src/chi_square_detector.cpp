@@ -125,7 +125,12 @@ void ChiSquareDetector::initialize(const Eigen::VectorXd& x0) {
 
 double ChiSquareDetector::step(const Eigen::VectorXd& y, const Eigen::Vector2d& u) {
   double statistic = std::numeric_limits<double>::quiet_NaN();
-  // The finite channels' indices, in a buffer of the model's size (no allocation per step).
+  // The finite channels' indices, in a buffer of the model's size (the update's matrices below are
+  // still sized per step: this is the simulator's anchor, not firmware).
+  if (y.size() != finite_rows_.size()) {
+    throw common::InternalError("chi-square anchor: a measurement of " + std::to_string(y.size()) +
+                                " channels for a model of " + std::to_string(finite_rows_.size()));
+  }
   Eigen::VectorXi& rows = finite_rows_;
   Eigen::Index mk = 0;
   for (Eigen::Index i = 0; i < y.size(); ++i) {

@@ -67,18 +67,22 @@ std::string channel_list(const std::vector<int>& channels) {
 }
 
 // The sources in words, e.g. "channels 3, 4 every 4 steps or sooner; the rest every step".
-std::string describe(const SamplingPattern& pattern) {
+std::string describe_pattern(const SamplingPattern& pattern, int channels) {
   if (pattern.source_period.empty()) return "every channel every step";
   std::string out;
+  std::size_t slow_channels = 0;
   for (std::size_t s = 0; s < pattern.source_period.size(); ++s) {
     out += (s == 0 ? "" : "; ") + std::string("channel") + (pattern.source_channels[s].size() > 1 ? "s " : " ") +
            channel_list(pattern.source_channels[s]) + " every " + std::to_string(pattern.source_period[s]) +
            " steps or sooner";
+    slow_channels += pattern.source_channels[s].size();
   }
-  return out + "; the rest every step";
+  // every channel slow (a halved dt doubles every period): no "rest" to name
+  const bool every_channel_slow = slow_channels == static_cast<std::size_t>(channels);
+  return every_channel_slow ? out : out + "; the rest every step";
 }
 
-double spectral_radius(const MatrixXd& J) {
+double pattern_spectral_radius(const MatrixXd& J) {
   return Eigen::EigenSolver<MatrixXd>(J, false).eigenvalues().cwiseAbs().maxCoeff();
 }
 
@@ -132,14 +136,14 @@ SamplingPattern sampling_pattern(const models::Model& model) {
     }
     pattern.periodic_schedule.push_back(mask(model, pattern, subset));
   }
-  pattern.description = describe(pattern);
+  pattern.description = describe_pattern(pattern, model.m());
   return pattern;
 }
 
 std::string sampling_description(const models::Model& model) {
   SamplingPattern pattern;
   group_sources(model, pattern);
-  return describe(pattern);
+  return describe_pattern(pattern, model.m());
 }
 
 models::Model masked_model(const models::Model& model, const std::vector<bool>& sampled) {
@@ -191,7 +195,7 @@ double periodic_quotient_radius(const QuotientGeometry& geometry, const MatrixXd
                                             attack_gain, D);
       product = U.transpose() * J * U * product;
     }
-    radius = std::max(radius, std::pow(spectral_radius(product), 1.0 / steps));
+    radius = std::max(radius, std::pow(pattern_spectral_radius(product), 1.0 / steps));
   }
   return radius;
 }
