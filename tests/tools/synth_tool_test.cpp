@@ -20,6 +20,7 @@
 #include "dense_lmi27.hpp"
 #include "json_matrix.hpp"
 #include "model_settings.hpp"
+#include "sanitizers.hpp"
 #include "spoofguard/common/sha256.hpp"
 #include "spoofguard/models/model.hpp"
 
@@ -342,15 +343,42 @@ nlohmann::json verify_check(const nlohmann::json& report, const std::string& nam
 // The redundant model (a trusted position source every 0.2 s, docs/math.md 10.9): its [synthesis]
 // certificate = "realizable" is synthesized and spoofguard-verify, run here on the written record,
 // certifies it over the declared sampling pattern (4 modes, N = {0}: full convergence).
+// The model the test certifies over its sampling pattern. Release: models/car_like_redundant.toml
+// (GNSS attacked, a trusted 5 Hz position source, the heading; about a minute of synthesis and
+// verification, nearly all of it the multi-P barrier's Newton steps). Under the sanitizers, where
+// that minute grows several times, the same tool path on the smallest model with the same structure:
+// one state seen by an attacked channel and by a trusted one sampled every 4th step (4 modes, N = {0}).
+struct SampledModel {
+  std::string file;
+  std::string name;
+};
+SampledModel sampled_model(const fs::path& work) {
+#if defined(SPOOFGUARD_ADDRESS_SANITIZER)
+  const fs::path model = work / "scalar_slow_source.toml";
+  fs::create_directories(work);
+  std::ofstream(model) << "[model]\nname = \"scalar_slow_source\"\nkind = \"generic\"\ndt = 0.05\n"
+                          "[linear]\nA = [[1]]\n"
+                          "[sensors]\nC = [[1], [1]]\nPhi = [[1], [0]]\nA_f = [[5, 0], [0, 5]]\n"
+                          "sample_period = [0.05, 0.2]\n"
+                          "[assumption3]\nrho = 0\nbeta = 0\neta = 0\n"
+                          "[lmi]\nepsilon1 = \"search\"\nepsilon2 = \"search\"\nnu = \"search\"\n"
+                          "[synthesis]\ncertificate = \"realizable\"\n";
+  return {model.string(), "scalar_slow_source"};
+#else
+  (void)work;
+  return {source("models/car_like_redundant.toml"), "car_like_redundant"};
+#endif
+}
+
 TEST(SynthTool, TheRedundantModelIsCertifiedByTheoremROverItsSamplingPattern) {
   const fs::path work = scratch("synth_tool", "redundant");
-  const std::string model = source("models/car_like_redundant.toml");
-  const Synthesized s = synthesize("redundant_run", model, "");
+  const SampledModel model = sampled_model(work / "model");
+  const Synthesized s = synthesize("redundant_run", model.file, "");
   ASSERT_EQ(s.run.exit_code, 0) << s.run.stdout_text << s.run.stderr_text;
   EXPECT_EQ(s.report.at("outcome"), "certified");
   EXPECT_EQ(s.report.at("certificate_required"), "realizable");
   const fs::path verified = work / "verify.json";
-  const auto run = run_tool(kVerify, shell_quoted(model) + " --gains " + shell_quoted(s.out / "car_like_redundant_gains.json") +
+  const auto run = run_tool(kVerify, shell_quoted(model.file) + " --gains " + shell_quoted(s.out / (model.name + "_gains.json")) +
                                          " --certificate realizable --quiet --json " + shell_quoted(verified), work);
   ASSERT_EQ(run.exit_code, 0) << run.stdout_text << run.stderr_text;
   const nlohmann::json report = nlohmann::json::parse(read(verified));
