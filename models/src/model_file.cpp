@@ -15,6 +15,7 @@
 #include "spoofguard/models/model_name.hpp"
 #include "spoofguard/common/sha256.hpp"
 #include "toml_reader.hpp"
+#include "whole_steps.hpp"
 
 namespace spoofguard::models {
 
@@ -300,14 +301,13 @@ void read_sample_period(const TableReader& sensors, Model& model) {
                                       std::to_string(period.size()));
   }
   for (Eigen::Index j = 0; j < m; ++j) {
-    const double steps = period(j) / model.dt;
-    const double whole = std::round(steps);
-    if (!(period(j) > 0) || !(whole >= 1) || std::abs(steps - whole) > 1e-9 * whole || whole > 1e6) {
+    const std::optional<int> whole = detail::whole_steps(period(j), model.dt, 1e6);
+    if (!(period(j) > 0) || !whole || *whole < 1) {
       sensors.fail("sample_period", "expected every period a positive integer multiple of model.dt = " +
                                         format_number(model.dt) + " s (at most 1e6 steps), got " +
                                         format_number(period(j)) + " for channel " + std::to_string(j + 1));
     }
-    model.sample_period_steps[static_cast<std::size_t>(j)] = static_cast<int>(whole);
+    model.sample_period_steps[static_cast<std::size_t>(j)] = *whole;
   }
 }
 

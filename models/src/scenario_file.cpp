@@ -9,6 +9,7 @@
 #include "spoofguard/common/input_file.hpp"
 #include "spoofguard/models/scenario.hpp"
 #include "toml_reader.hpp"
+#include "whole_steps.hpp"
 
 namespace spoofguard::models {
 
@@ -355,13 +356,12 @@ void read_observer_table(const TableReader& o, Scenario& sc) {
 
 // Whole steps of dt in `seconds` of entry `index` of `key`, or the one-line error.
 int steps_of(const TableReader& z, std::string_view key, double seconds, Eigen::Index index, double dt) {
-  const double steps = seconds / dt;
-  const double whole = std::round(steps);
-  if (!(std::isfinite(steps) && whole <= 1e7 && std::fabs(steps - whole) <= 1e-9 * std::max(1.0, whole))) {
+  const std::optional<int> whole = detail::whole_steps(seconds, dt, 1e7);
+  if (!whole) {
     z.fail(key, "expected a multiple of model.dt = " + format_number(dt) + " s, got " + format_number(seconds) +
                     " at index " + std::to_string(index));
   }
-  return static_cast<int>(whole);
+  return *whole;
 }
 
 // [noise] sample_period, sample_phase, channel_dropout_rate, channel_dropout_burst: one entry per output.
