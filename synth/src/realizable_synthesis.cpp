@@ -155,10 +155,6 @@ double quotient_radius(const models::Model& model, const verify::QuotientGeometr
   return radius;
 }
 
-double quotient_radius(const models::Model& model, const MatrixXd& M, const MatrixXd& attack_gain, bool with_center) {
-  return quotient_radius(model, verify::quotient_geometry(model), M, attack_gain, with_center);
-}
-
 // The start: the dead-reckoning structure, each corrected state pulled towards its measurement by a
 // quarter of C^+, the filter rows 0.2 (I - A_ft) (the paper's structure where it applies).
 std::vector<double> structured_start(const models::Model& model, const RealizableDesignSpace& parametrization) {

@@ -45,10 +45,8 @@ RealizableDesignSpace every_entry_design_space(const models::Model& model);
 /// eigenvalue of J_q by lambda), so 1 - it bounds the Theorem R margin 1 - rate from above
 /// (docs/math.md 10.8). Under a declared sampling pattern also the periodic pattern's product per
 /// step (verify::periodic_quotient_radius, docs/math.md 10.9), a lower bound on the rate as well.
-double quotient_radius(const models::Model& model, const Eigen::MatrixXd& M, const Eigen::MatrixXd& attack_gain,
-                       bool with_center = false);
-/// The same with the model's geometry (verify::quotient_geometry(model)) computed once: what a
-/// search evaluates, without an SVD, the sampling pattern or a model copy per evaluation.
+/// `geometry` is verify::quotient_geometry(model), computed once per search: an evaluation then needs
+/// no SVD, sampling pattern or model copy of its own.
 double quotient_radius(const models::Model& model, const verify::QuotientGeometry& geometry, const Eigen::MatrixXd& M,
                        const Eigen::MatrixXd& attack_gain, bool with_center = false);
 
